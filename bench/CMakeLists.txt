@@ -1,0 +1,1 @@
+# Benchmarks (Google Benchmark), each beside a baseline measured in the same run.
