@@ -1,0 +1,117 @@
+#pragma once
+/// @file cayley.hpp
+/// The n-th order Cayley transform on dual vectors and its n-branch inverse (seed 001 eq. 3-5):
+/// higher-order Rodrigues dual vectors.
+///
+/// `cay_n(v) = (I + V)^n (I - V)^-n` (eq. 3), evaluated by the polynomial form (eq. 5)
+///   Rh = I + 2 p_n(s) q_n(s) / (1+s)^n V + 2 q_n(s)^2 / (1+s)^n V^2,   s = v.v (dual),
+/// whose quaternion counterpart is the normalized power (1, v)^n:
+///   cay_n(v) = (p_n(s), q_n(s) v) / (1+s)^(n/2)   (a unit dual quaternion).
+/// The inverse is a multifunction (eq. 4): v_k = tan((a_hat + 2k pi) / (2n)) u_hat, k = 0..n-1,
+/// with the dual angle a_hat = alpha + eps d, alpha in [0, pi]. Branch k = 0 has the smallest norm.
+/// Dimensionless primal part; the dual part has units of metres (like rho).
+
+#include <cmath>
+#include <optional>
+
+#include "dualpose/cayley_order.hpp"
+#include "dualpose/detail/half_angle_vector.hpp"
+#include "dualpose/dual_tensor.hpp"
+#include "dualpose/pose.hpp"
+
+namespace dualpose {
+
+/// A higher-order Rodrigues dual vector v_k of order n: `vector` is empty where branch k is
+/// singular (n = 1 at a half turn; any k >= 1 at zero rotation, where every axis fits).
+struct RodriguesVector {
+  int order = 2;
+  int branch = 0;
+  std::optional<DualVector> vector;
+  bool singular() const noexcept { return !vector.has_value(); }
+};
+
+/// The scalar coefficients (w, c) of cay_n(v) = (w, c v): w = p_n / (1+s)^(n/2), c = q_n / (1+s)^(n/2).
+struct CayleyCoefficients {
+  DualNumber scalar;  ///< w
+  DualNumber vector;  ///< c
+};
+
+inline CayleyCoefficients cayley_coefficients(DualNumber s, const CayleyOrder& order) noexcept {
+  const DualNumber one_plus_s = DualNumber(1.0) + s;
+  DualNumber root = pow(one_plus_s, order.n() / 2);  // (1+s)^(n/2), no allocation, no std::pow
+  if (order.n() % 2) root *= sqrt(one_plus_s);
+  const DualNumber inv = DualNumber(1.0) / root;
+  return {order.p(s) * inv, order.q(s) * inv};
+}
+
+/// cay_n(v) as a pose (seed 001 eq. 5 in quaternion form).
+inline Pose cayley(const DualVector& v, const CayleyOrder& order) noexcept {
+  const CayleyCoefficients k = cayley_coefficients(dot(v, v), order);
+  return Pose::from_dual_quaternion(DualQuaternion::from_scalar_vector(k.scalar, k.vector * v));
+}
+
+/// cay_n(v) as an orthogonal dual tensor, exactly as printed:
+/// Rh = I + 2 p q / (1+s)^n V + 2 q^2 / (1+s)^n V^2   (seed 001 eq. 5).
+inline DualTensor cayley_tensor(const DualVector& v, const CayleyOrder& order) noexcept {
+  const CayleyCoefficients k = cayley_coefficients(dot(v, v), order);
+  const DualTensor V = DualTensor::skew(v);
+  return DualTensor::identity() + DualNumber(2.0) * k.scalar * k.vector * V +
+         DualNumber(2.0) * k.vector * k.vector * (V * V);
+}
+
+/// cay_n(v) by the product form (I + V)^n (I - V)^-n (seed 001 eq. 3). Loses accuracy as |v|
+/// grows (MATH_NOTES); kept as an independent cross-check of eq. 5 at moderate |v|.
+inline DualTensor cayley_product_form(const DualVector& v, const CayleyOrder& order) noexcept {
+  const DualTensor V = DualTensor::skew(v);
+  const DualTensor plus = DualTensor::identity() + V;
+  const DualTensor minus_inv = (DualTensor::identity() - V).inverse();
+  DualTensor result = DualTensor::identity();
+  for (int i = 0; i < order.n(); ++i) result = plus * result * minus_inv;  // plus and minus_inv commute
+  return result;
+}
+
+namespace detail {
+/// F(x) = tan(x/n) / sin(x) and G = F'(x)/sin(x) for the principal branch, with series at x -> 0.
+inline DualVector principal_rodrigues(const DualQuaternion& canonical, double x, int n) noexcept {
+  double f, g;
+  if (x < kSeriesHalfAngle) {
+    const double c1 = 1.0 / (3.0 * n * n) + 1.0 / 6.0;  // tan(y)/y = 1 + y^2/3, x/sin x = 1 + x^2/6
+    f = (1.0 + c1 * x * x) / n;
+    g = 2.0 * c1 / n;
+  } else {
+    const double y = x / n, s = std::sin(x), t = std::tan(y);
+    f = t / s;
+    g = ((1.0 + t * t) / n - t * std::cos(x) / s) / (s * s);
+  }
+  return scale_vector_part(canonical, f, g);
+}
+
+/// Branch k is singular where cos((x + k pi)/n) = 0, i.e. alpha + 2k pi = n pi (mod 2n pi).
+inline bool branch_is_singular(double y) noexcept {
+  return std::abs(std::cos(y)) <= 8.0 * 2.220446049250313e-16 * (1.0 + std::abs(y));
+}
+}  // namespace detail
+
+/// The Rodrigues dual vector v_k of order n of a pose (seed 001 eq. 4), branch 0 <= k < n.
+/// Branch 0 goes through the dual quaternion, never the screw axis, so it is exact down to and
+/// including zero rotation (v_0 = eps rho / (2n) for a pure translation).
+inline RodriguesVector rodrigues(const Pose& pose, const CayleyOrder& order, int branch = 0) noexcept {
+  RodriguesVector out{order.n(), branch, std::nullopt};
+  if (branch < 0 || branch >= order.n()) return out;
+  const DualQuaternion dq = pose.dual_quaternion();
+  const double x = detail::half_angle(dq);
+  const double y = (x + branch * kPi) / order.n();
+  if (detail::branch_is_singular(y)) return out;
+  if (branch == 0) {
+    out.vector = detail::principal_rodrigues(dq, x, order.n());
+    return out;
+  }
+  const double sin_x = dq.real.vec().norm();
+  if (sin_x == 0.0) return out;  // zero rotation: every axis gives the identity, branch undefined
+  const DualNumber x_hat{x, -dq.dual.w() / sin_x};
+  const DualNumber y_hat = (x_hat + DualNumber(branch * kPi)) / DualNumber(order.n());
+  out.vector = (tan(y_hat) / sin(x_hat)) * dq.vector();
+  return out;
+}
+
+}  // namespace dualpose

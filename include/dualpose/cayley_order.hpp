@@ -1,0 +1,100 @@
+#pragma once
+/// @file cayley_order.hpp
+/// The polynomials of the n-th order Cayley transform (seed 001 eq. 6, 7 and eq. 10), all as
+/// polynomials in the dual number s = v.v.
+///
+/// Seed 001 prints the binomials of eq. 6-7 upside down; the correct ones are
+///   p_n(s) = sum_k (-1)^k C(n, 2k)   s^k          (eq. 6, corrected)
+///   q_n(s) = sum_k (-1)^k C(n, 2k+1) s^k          (eq. 7, corrected)
+/// i.e. (1 + iX)^n = p_n(X^2) + i X q_n(X^2). Only even powers of |v| occur, so no square root of
+/// a dual number is ever needed: this keeps pure dual v (pure translations) regular.
+///
+/// The v (x) v coefficients of eq. 10 divide by |v|^2, but their numerators vanish at s = 0; they
+/// are divided here exactly, as polynomials, so S and T are smooth everywhere.
+
+#include <array>
+#include <initializer_list>
+#include <stdexcept>
+#include <string>
+
+#include "dualpose/dual_number.hpp"
+
+namespace dualpose {
+
+/// The order n of a Cayley transform with its precomputed polynomial coefficients.
+/// Construct once (it validates n), then evaluate without allocation.
+class CayleyOrder {
+ public:
+  static constexpr int kMaxOrder = 16;
+
+  /// @throws std::invalid_argument unless 1 <= n <= kMaxOrder.
+  explicit CayleyOrder(int n) : n_(n) {
+    if (n < 1 || n > kMaxOrder)
+      throw std::invalid_argument("Cayley order must be in 1.." + std::to_string(kMaxOrder) + ", got " +
+                                  std::to_string(n));
+    Coefficients binomial{};  // C(n, j), exact in double for n <= 16
+    binomial[0] = 1.0;
+    for (int j = 1; j <= n; ++j) binomial[j] = binomial[j - 1] * (n - j + 1) / j;
+
+    for (int k = 0; 2 * k <= n; ++k) p_[k] = (k % 2 ? -1.0 : 1.0) * binomial[2 * k];
+    for (int k = 0; 2 * k + 1 <= n; ++k) q_[k] = (k % 2 ? -1.0 : 1.0) * binomial[2 * k + 1];
+
+    // (1 + s) q_n(s) - n p_n(s); constant term q_n(0) - n p_n(0) = n - n = 0.
+    Coefficients s_num{};
+    for (int k = 0; k < kMaxOrder; ++k) {
+      s_num[k] += q_[k] - n * p_[k];
+      s_num[k + 1] += q_[k];
+    }
+    // n (1 + s)^(n-1) - q_n(s) p_n(s); constant term n - n = 0.
+    Coefficients t_num{};
+    for (int k = 0; k <= n - 1; ++k) t_num[k] = n * binomial_of(n - 1, k);
+    for (int i = 0; i <= kMaxOrder; ++i)
+      for (int j = 0; i + j <= kMaxOrder; ++j) t_num[i + j] -= q_[i] * p_[j];
+    for (int k = 0; k < kMaxOrder; ++k) {
+      s_over_s_[k] = s_num[k + 1];
+      t_over_s_[k] = t_num[k + 1];
+    }
+    for (Polynomial* poly : {&p_, &q_, &s_over_s_, &t_over_s_}) {
+      poly->degree = kMaxOrder;
+      while (poly->degree > 0 && poly->c[poly->degree] == 0.0) --poly->degree;
+    }
+  }
+
+  int n() const noexcept { return n_; }
+
+  /// p_n(s) (seed 001 eq. 6, corrected).
+  DualNumber p(DualNumber s) const noexcept { return horner(p_, s); }
+  /// q_n(s) (seed 001 eq. 7, corrected).
+  DualNumber q(DualNumber s) const noexcept { return horner(q_, s); }
+  /// [(1 + s) q_n(s) - n p_n(s)] / s, divided exactly (numerator of S's v (x) v term, eq. 10).
+  DualNumber s_numerator_over_s(DualNumber s) const noexcept { return horner(s_over_s_, s); }
+  /// [n (1 + s)^(n-1) - q_n(s) p_n(s)] / s, divided exactly (numerator of T's v (x) v term, eq. 10).
+  DualNumber t_numerator_over_s(DualNumber s) const noexcept { return horner(t_over_s_, s); }
+  /// (1 + s)^n = p_n^2 + s q_n^2 = |(1, v)^n|^2.
+  DualNumber one_plus_s_to_n(DualNumber s) const noexcept { return pow(DualNumber(1.0) + s, n_); }
+
+ private:
+  using Coefficients = std::array<double, kMaxOrder + 1>;  // ascending powers of s
+  struct Polynomial {
+    Coefficients c{};
+    int degree = 0;
+    double& operator[](int k) noexcept { return c[k]; }
+    double operator[](int k) const noexcept { return c[k]; }
+  };
+
+  static double binomial_of(int n, int k) noexcept {
+    double c = 1.0;
+    for (int j = 1; j <= k; ++j) c = c * (n - j + 1) / j;
+    return c;
+  }
+  static DualNumber horner(const Polynomial& poly, DualNumber s) noexcept {
+    DualNumber acc = poly.c[poly.degree];
+    for (int k = poly.degree - 1; k >= 0; --k) acc = acc * s + poly.c[k];
+    return acc;
+  }
+
+  int n_;
+  Polynomial p_, q_, s_over_s_, t_over_s_;
+};
+
+}  // namespace dualpose

@@ -1,0 +1,33 @@
+#pragma once
+/// @file detail/half_angle_vector.hpp
+/// Dual vectors of the form `F(x_hat) r_hat` from a unit dual quaternion `(cos x_hat, r_hat)`,
+/// `r_hat = sin(x_hat) u_hat`, `x_hat = a_hat / 2` (half the dual screw angle).
+///
+/// The principal Rodrigues vector (F = tan(x/n)/sin x) and the screw log (F = 2x/sin x) are both
+/// of this form. Going through the screw axis u_hat would be singular at zero rotation (the axis
+/// point grows like 1/alpha, MATH_NOTES); this form is not: with x_du = -r0_du / sin x,
+///   F(x_hat) r_hat = F r + eps (F r_du - r0_du G r),  G(x) = F'(x) / sin x,
+/// and both F and G are analytic at x = 0 for these F. Near x = 0 the caller passes series values.
+
+#include <cmath>
+
+#include "dualpose/dual_quaternion.hpp"
+
+namespace dualpose::detail {
+
+/// The half rotation angle x = alpha/2 in [0, pi/2] of a canonical (w >= 0) unit dual quaternion.
+inline double half_angle(const DualQuaternion& canonical) noexcept {
+  return std::atan2(canonical.real.vec().norm(), canonical.real.w());
+}
+
+/// F(x_hat) r_hat given F(x) and G(x) = F'(x)/sin(x) at the primal half angle.
+inline DualVector scale_vector_part(const DualQuaternion& canonical, double f, double g) noexcept {
+  const Eigen::Vector3d r = canonical.real.vec();
+  return {f * r, f * canonical.dual.vec() - (canonical.dual.w() * g) * r};
+}
+
+/// Below this half angle the callers switch to Taylor series: the series' first omitted term
+/// is O(x^4) ~ 1e-16 relative there, and the closed forms lose digits to cancellation below it.
+inline constexpr double kSeriesHalfAngle = 1e-4;
+
+}  // namespace dualpose::detail

@@ -1,0 +1,64 @@
+#pragma once
+/// @file dual_quaternion.hpp
+/// Dual quaternions `real + eps*dual` (components w, x, y, z). A unit dual quaternion
+/// `q_r + eps*q_d` with `q_d = 0.5 (0, rho) (x) q_r` is a pose; it equals Angeles' dual
+/// Euler-Rodrigues parameters `(r0_hat, r_hat) = (cos(a_hat/2), sin(a_hat/2) u_hat)`
+/// (seed 002 eq. 1.84-1.86, read as MATH_NOTES says).
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "dualpose/dual_number.hpp"
+#include "dualpose/dual_vector.hpp"
+
+namespace dualpose {
+
+namespace detail {
+inline Eigen::Quaterniond add(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) noexcept {
+  return Eigen::Quaterniond(a.coeffs() + b.coeffs());
+}
+inline Eigen::Quaterniond scaled(const Eigen::Quaterniond& a, double c) noexcept {
+  return Eigen::Quaterniond(c * a.coeffs());
+}
+}  // namespace detail
+
+/// A dual quaternion `real + eps*dual`.
+struct DualQuaternion {
+  Eigen::Quaterniond real = Eigen::Quaterniond::Identity();
+  Eigen::Quaterniond dual = Eigen::Quaterniond(0.0, 0.0, 0.0, 0.0);
+
+  static DualQuaternion identity() noexcept { return {}; }
+
+  /// Built from a dual scalar part and a dual vector part: `(r0_hat, r_hat)`.
+  static DualQuaternion from_scalar_vector(DualNumber scalar, const DualVector& vector) noexcept {
+    return {Eigen::Quaterniond(scalar.re, vector.primal.x(), vector.primal.y(), vector.primal.z()),
+            Eigen::Quaterniond(scalar.du, vector.dual.x(), vector.dual.y(), vector.dual.z())};
+  }
+  /// The dual scalar part r0_hat = real.w + eps dual.w.
+  DualNumber scalar() const noexcept { return {real.w(), dual.w()}; }
+  /// The dual vector part r_hat = real.vec + eps dual.vec.
+  DualVector vector() const noexcept { return {real.vec(), dual.vec()}; }
+
+  /// Quaternion conjugate of both parts; for a unit dual quaternion, the inverse.
+  DualQuaternion conjugate() const noexcept { return {real.conjugate(), dual.conjugate()}; }
+
+  /// The dual norm squared: |q_r|^2 + eps 2 q_r.q_d (1 + eps 0 for a unit dual quaternion).
+  DualNumber squared_norm() const noexcept {
+    return {real.coeffs().squaredNorm(), 2.0 * real.coeffs().dot(dual.coeffs())};
+  }
+
+  /// The same rigid motion with the real part's scalar non-negative (the contract's form).
+  DualQuaternion canonical() const noexcept {
+    if (real.w() < 0.0) return {detail::scaled(real, -1.0), detail::scaled(dual, -1.0)};
+    return *this;
+  }
+
+  bool allFinite() const noexcept { return real.coeffs().allFinite() && dual.coeffs().allFinite(); }
+};
+
+/// (a + eps b)(c + eps d) = ac + eps (ad + bc); composes poses left to right as Rh_a Rh_b.
+inline DualQuaternion operator*(const DualQuaternion& a, const DualQuaternion& b) noexcept {
+  return {a.real * b.real, detail::add(a.real * b.dual, a.dual * b.real)};
+}
+
+}  // namespace dualpose

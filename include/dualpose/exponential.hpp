@@ -1,0 +1,56 @@
+#pragma once
+/// @file exponential.hpp
+/// The exponential map of SE(3) on dual vectors: a pose is `exp(a_hat skew(u_hat))`
+/// (seed 001 eq. 2, seed 002 eq. 1.43) and its log is the dual rotation vector `a_hat u_hat`
+/// (twist coordinates: primal alpha u in rad, dual d u + alpha (p* x u) in m).
+///
+/// Both are written as functions of s = w_hat . w_hat (never |w_hat|), so that zero rotation
+/// and pure translations are regular points, and evaluated in dual arithmetic with Taylor series
+/// where the closed forms cancel.
+
+#include <cmath>
+
+#include "dualpose/detail/half_angle_vector.hpp"
+#include "dualpose/pose.hpp"
+
+namespace dualpose {
+
+/// exp(w_hat): the pose of the screw motion with dual rotation vector w_hat. As a unit dual
+/// quaternion, (cos(sqrt(s)/2), sin(sqrt(s)/2)/sqrt(s) w_hat), with
+///   A(s) = cos(sqrt(s)/2), A'(s) = -B(s)/4,  B(s) = sin(sqrt(s)/2)/sqrt(s),
+///   B'(s) = [y cos(y/2)/2 - sin(y/2)] / (2 y^3),  y = sqrt(s).
+inline Pose exp(const DualVector& w_hat) noexcept {
+  const DualNumber s = dot(w_hat, w_hat);
+  const double y = std::sqrt(s.re);
+  double b, db;
+  if (y < 2.0 * detail::kSeriesHalfAngle) {
+    b = 0.5 - s.re / 48.0;
+    db = -1.0 / 48.0 + s.re / 1920.0;
+  } else {
+    const double sn = std::sin(0.5 * y), cs = std::cos(0.5 * y);
+    b = sn / y;
+    db = (0.5 * y * cs - sn) / (2.0 * y * s.re);
+  }
+  const DualNumber a{std::cos(0.5 * y), -0.25 * b * s.du};
+  const DualNumber bb{b, db * s.du};
+  return Pose::from_dual_quaternion(DualQuaternion::from_scalar_vector(a, bb * w_hat));
+}
+
+/// log(pose) = a_hat u_hat with alpha in [0, pi] (the inverse of exp on that range):
+/// F(x_hat) r_hat with F(x) = 2x / sin(x), G(x) = F'(x)/sin(x) = 2 (sin x - x cos x) / sin^3 x.
+inline DualVector log(const Pose& pose) noexcept {
+  const DualQuaternion dq = pose.dual_quaternion();
+  const double x = detail::half_angle(dq);
+  double f, g;
+  if (x < detail::kSeriesHalfAngle) {
+    f = 2.0 + x * x / 3.0;
+    g = 2.0 / 3.0 + 4.0 / 15.0 * x * x;
+  } else {
+    const double sn = std::sin(x);
+    f = 2.0 * x / sn;
+    g = 2.0 * (sn - x * std::cos(x)) / (sn * sn * sn);
+  }
+  return detail::scale_vector_part(dq, f, g);
+}
+
+}  // namespace dualpose

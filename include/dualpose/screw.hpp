@@ -1,0 +1,89 @@
+#pragma once
+/// @file screw.hpp
+/// Screw parameters of a pose (Mozzi-Chasles, seed 002 section 1.3): dual angle a_hat = alpha +
+/// eps d (alpha in [0, pi] rad, Angeles' sign convention sin(alpha) >= 0; d = u . rho in m),
+/// Plücker dual unit axis u_hat = u + eps (p* x u), p* the axis point closest to the origin
+/// (seed 002 eq. 1.34), pitch d / alpha (m/rad). Rh = exp(a_hat U) = I + sin(a_hat) U +
+/// (1 - cos(a_hat)) U^2 (seed 001 eq. 2).
+
+#include <cmath>
+#include <optional>
+
+#include "dualpose/detail/half_angle_vector.hpp"
+#include "dualpose/dual_tensor.hpp"
+#include "dualpose/pose.hpp"
+
+namespace dualpose {
+
+/// Screw parameters. Pure translation: angle 0, axis primal = direction of travel, moment 0,
+/// point = origin, pitch empty. Identity: angle 0, displacement 0, axis, point and pitch empty.
+struct Screw {
+  double angle = 0.0;         ///< alpha, rad, in [0, pi]
+  double displacement = 0.0;  ///< d, m, along the axis
+  std::optional<DualVector> axis;
+  std::optional<Eigen::Vector3d> point;
+  std::optional<double> pitch;
+  bool pure_translation = false;
+  bool identity = false;
+};
+
+/// The screw of a pose, from its unit dual quaternion (robust at every angle, including 0 and pi).
+inline Screw screw(const Pose& pose) noexcept {
+  const DualQuaternion dq = pose.dual_quaternion();
+  const Eigen::Vector3d rho = pose.position();
+  const Eigen::Vector3d r = dq.real.vec();
+  const double sin_x = r.norm();
+  Screw out;
+  if (sin_x == 0.0) {  // no rotation at all
+    const double d = rho.norm();
+    out.displacement = d;
+    if (d == 0.0) {
+      out.identity = true;
+    } else {
+      out.pure_translation = true;
+      out.axis = DualVector{rho / d, Eigen::Vector3d::Zero()};
+      out.point = Eigen::Vector3d::Zero();
+    }
+    return out;
+  }
+  const Eigen::Vector3d u = r / sin_x;
+  const double cot_x = dq.real.w() / sin_x;  // cot(alpha/2)
+  out.angle = 2.0 * detail::half_angle(dq);
+  out.displacement = u.dot(rho);
+  // rho = (I - R) p* + d u with p* . u = 0 gives p* = (rho_perp + cot(alpha/2) u x rho) / 2.
+  const Eigen::Vector3d p_star = 0.5 * (rho - out.displacement * u + cot_x * u.cross(rho));
+  out.axis = DualVector{u, p_star.cross(u)};
+  out.point = p_star;
+  out.pitch = out.displacement / out.angle;
+  return out;
+}
+
+/// The pose of a screw: the unit dual quaternion (cos(a_hat/2), sin(a_hat/2) u_hat)
+/// (seed 002 eq. 1.84-1.86). A screw without an axis is the identity.
+inline Pose pose_from_screw(const Screw& s) noexcept {
+  if (!s.axis) return Pose::identity();
+  const DualNumber half{0.5 * s.angle, 0.5 * s.displacement};
+  return Pose::from_dual_quaternion(DualQuaternion::from_scalar_vector(cos(half), sin(half) * *s.axis));
+}
+
+/// Dual angle and axis from the linear invariants of the orthogonal dual tensor (seed 002
+/// section 1.3.3): vect(Rh) = sin(a_hat) u_hat, tr(Rh) = 1 + 2 cos(a_hat). Defined only where
+/// sin(alpha) != 0 (neither zero rotation nor a half turn); screw() is the robust path.
+struct DualAngleAxis {
+  DualNumber angle;
+  DualVector axis;
+};
+inline std::optional<DualAngleAxis> screw_from_linear_invariants(const DualTensor& rh) noexcept {
+  const DualVector v = rh.vector();
+  const DualNumber c = (rh.trace() - DualNumber(1.0)) / DualNumber(2.0);  // cos(a_hat)
+  const double sin_alpha = v.primal.norm();
+  if (!(sin_alpha > 1e-12)) return std::nullopt;
+  const double alpha = std::atan2(sin_alpha, c.re);
+  // sin(a_hat) = sin a + eps d cos a and cos(a_hat) = cos a - eps d sin a; combining both dual
+  // parts gives d without dividing by a small sine or cosine.
+  const double d = (v.primal.dot(v.dual) / sin_alpha) * std::cos(alpha) - c.du * std::sin(alpha);
+  const DualNumber a_hat{alpha, d};
+  return DualAngleAxis{a_hat, (DualNumber(1.0) / sin(a_hat)) * v};
+}
+
+}  // namespace dualpose

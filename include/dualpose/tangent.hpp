@@ -1,0 +1,43 @@
+#pragma once
+/// @file tangent.hpp
+/// The tensors S and T of the kinematic equations of higher-order Rodrigues dual vectors
+/// (seed 001 eq. 8-10):
+///   space frame:  v_dot = S w_hat,      w_hat  = T v_dot      (eq. 8, 9)
+///   body frame:   v_dot = S^T wB_hat,   wB_hat = T^T v_dot
+/// with w_hat = w + eps v0 the space twist (rad/s, m/s) and wB_hat = Rh^T w_hat the body twist.
+///
+///   S = p_n/(2 q_n) I - 1/2 V + [(1+s) q_n - n p_n] / (2 n s q_n) v (x) v                 (eq. 10)
+///   T = 2 q_n p_n/(1+s)^n I + 2 q_n^2/(1+s)^n V + 2 [n (1+s)^(n-1) - q_n p_n] / (s (1+s)^n) v (x) v
+/// The printed eq. 12 (n = 2) has the wrong identity coefficient for S: it is (1 - s)/4, not
+/// (1 - s)/2 (MATH_NOTES). Both v (x) v numerators are divided by s exactly (cayley_order.hpp),
+/// so S and T are smooth at v = 0 and for pure dual v. T is never singular; S is singular only
+/// where q_n(s) = 0 (a full turn of the chart).
+
+#include <optional>
+
+#include "dualpose/cayley_order.hpp"
+#include "dualpose/dual_tensor.hpp"
+
+namespace dualpose {
+
+/// S (seed 001 eq. 10), space frame; empty where q_n(s) = 0.
+inline std::optional<DualTensor> tangent_s(const DualVector& v, const CayleyOrder& order) noexcept {
+  const DualNumber s = dot(v, v);
+  const DualNumber q = order.q(s);
+  if (q.re == 0.0) return std::nullopt;
+  const DualNumber inv_2q = DualNumber(1.0) / (DualNumber(2.0) * q);
+  const DualTensor result = isotropic_skew_outer(order.p(s) * inv_2q, DualNumber(-0.5),
+                                                 order.s_numerator_over_s(s) * inv_2q / DualNumber(order.n()), v);
+  if (!result.allFinite()) return std::nullopt;
+  return result;
+}
+
+/// T (seed 001 eq. 10), space frame; the inverse of S, defined everywhere.
+inline DualTensor tangent_t(const DualVector& v, const CayleyOrder& order) noexcept {
+  const DualNumber s = dot(v, v);
+  const DualNumber p = order.p(s), q = order.q(s);
+  const DualNumber inv = DualNumber(2.0) / order.one_plus_s_to_n(s);
+  return isotropic_skew_outer(q * p * inv, q * q * inv, order.t_numerator_over_s(s) * inv, v);
+}
+
+}  // namespace dualpose
