@@ -1,0 +1,18 @@
+# LCM types and adapters: fingerprints against the contract (C++ and Java), checked decoding,
+# wire <-> core conversions, and publish/subscribe over real liblcm (memq://, and udpm:// when run
+# inside tools/netns.sh, as tools/test.sh runs ctest).
+if(NOT TARGET dualpose_lcm)
+  return()
+endif()
+file(GLOB DUALPOSE_LCM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(dualpose_lcm_tests ${DUALPOSE_LCM_TEST_SOURCES})
+target_link_libraries(dualpose_lcm_tests PRIVATE dualpose::lcm GTest::gtest GTest::gtest_main)
+target_compile_definitions(dualpose_lcm_tests PRIVATE
+  DUALPOSE_JAVA="${Java_JAVA_EXECUTABLE}"
+  DUALPOSE_LCM_JAR="${DUALPOSE_LCM_JAR}"
+  DUALPOSE_LCM_RUNTIME_JAR="${LCM_JAR}"
+  DUALPOSE_FINGERPRINT_JAVA="${CMAKE_CURRENT_SOURCE_DIR}/PrintFingerprints.java"
+  DUALPOSE_CONTRACT_FILE="${PROJECT_SOURCE_DIR}/../shared/CONTRACT.md")
+add_dependencies(dualpose_lcm_tests dualpose_lcm_jar)  # the Java fingerprint test loads the jar
+dualpose_set_warnings(dualpose_lcm_tests)
+gtest_discover_tests(dualpose_lcm_tests PROPERTIES LABELS lcm DISCOVERY_TIMEOUT 60)

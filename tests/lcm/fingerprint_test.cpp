@@ -1,0 +1,165 @@
+// The .lcm matches the contract: the fingerprints lcm-gen put into the C++ classes equal the ones
+// computed here, independently, from the text of CONTRACT section 5 by LCM's fingerprint algorithm,
+// and equal the ones the Java classes (the jar lcm-spy loads) carry.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "lcm/channels.hpp"
+
+namespace {
+
+// CONTRACT.md section 5, verbatim (ContractTextIsVerbatim checks it against the file when present).
+constexpr const char* kContractLcm = R"(package dualpose;
+struct vector3_t { double x; double y; double z; }
+struct dual_vector3_t { vector3_t primal; vector3_t dual; }
+struct quaternion_t { double w; double x; double y; double z; }
+struct dual_quaternion_t { quaternion_t real; quaternion_t dual; }
+struct twist_t { string body; int64_t stamp_ns; int64_t seq; int8_t frame; dual_vector3_t velocity; }
+struct dual_quaternion_pose_t { string body; int64_t stamp_ns; int64_t seq; dual_quaternion_t pose; }
+struct dual_tensor_pose_t { string body; int64_t stamp_ns; int64_t seq; double primal[9]; double dual[9]; }
+struct position_quaternion_pose_t { string body; int64_t stamp_ns; int64_t seq; vector3_t position; quaternion_t orientation; }
+struct rodrigues_pose_t { string body; int8_t order; int64_t stamp_ns; int64_t seq; int8_t branch; boolean singular; dual_vector3_t vector; }
+struct screw_pose_t { string body; int64_t stamp_ns; int64_t seq; double angle; double displacement; dual_vector3_t axis; vector3_t point; double pitch; boolean pure_translation; boolean identity; }
+struct service_status_t { string instance; int64_t stamp_ns; int32_t bodies; int64_t twists_received; int64_t twists_rejected; int64_t poses_published; double latency_p50_us; double latency_p99_us; }
+)";
+
+struct Member {
+  std::string type, name;
+  std::vector<std::string> dims;  // constant sizes only (the contract has no variable arrays)
+};
+using Structs = std::map<std::string, std::vector<Member>>;
+
+Structs parse(const std::string& text) {
+  Structs out;
+  const std::regex st(R"(struct\s+(\w+)\s*\{([^}]*)\})");
+  const std::regex mem(R"(\s*(\w+)\s+(\w+)((?:\s*\[\s*\w+\s*\])*)\s*)");
+  const std::regex dim(R"(\[\s*(\w+)\s*\])");
+  for (std::sregex_iterator it(text.begin(), text.end(), st), end; it != end; ++it) {
+    std::vector<Member> members;
+    std::stringstream body((*it)[2].str());
+    for (std::string decl; std::getline(body, decl, ';');) {
+      if (decl.find_first_not_of(" \t\n") == std::string::npos) continue;
+      std::smatch m;
+      if (!std::regex_match(decl, m, mem)) throw std::runtime_error("cannot parse member '" + decl + "'");
+      Member mb{m[1], m[2], {}};
+      const std::string dims = m[3];
+      for (std::sregex_iterator d(dims.begin(), dims.end(), dim); d != std::sregex_iterator(); ++d)
+        mb.dims.push_back((*d)[1]);
+      members.push_back(mb);
+    }
+    out[(*it)[1]] = members;
+  }
+  return out;
+}
+
+// LCM's fingerprint (lcmgen.c): a base hash over member names, primitive type names and
+// dimensions (never the struct's or a nested type's name), plus the nested types' fingerprints,
+// rotated left by one. The arithmetic right shift of a signed 64-bit value is part of it.
+std::int64_t hash_update(std::int64_t v, char c) {
+  const auto u = static_cast<std::uint64_t>(v);
+  return static_cast<std::int64_t>(((u << 8) ^ static_cast<std::uint64_t>(v >> 55)) +
+                                   static_cast<std::uint64_t>(static_cast<std::int64_t>(c)));
+}
+std::int64_t hash_string_update(std::int64_t v, const std::string& s) {
+  v = hash_update(v, static_cast<char>(s.size()));
+  for (char c : s) v = hash_update(v, c);
+  return v;
+}
+bool primitive(const std::string& t) {
+  static const std::set<std::string> p{"int8_t", "int16_t", "int32_t", "int64_t", "byte",
+                                       "float",  "double",  "string",  "boolean"};
+  return p.count(t) > 0;
+}
+
+std::uint64_t fingerprint(const Structs& s, const std::string& name) {
+  std::int64_t v = 0x12345678;
+  for (const Member& m : s.at(name)) {
+    v = hash_string_update(v, m.name);
+    if (primitive(m.type)) v = hash_string_update(v, m.type);
+    v = hash_update(v, static_cast<char>(m.dims.size()));
+    for (const std::string& d : m.dims) {
+      v = hash_update(v, 0);  // LCM_CONST
+      v = hash_string_update(v, d);
+    }
+  }
+  auto h = static_cast<std::uint64_t>(v);
+  for (const Member& m : s.at(name))
+    if (!primitive(m.type)) h += fingerprint(s, m.type);
+  return (h << 1) + (h >> 63);
+}
+
+template <class Msg>
+std::uint64_t generated() {
+  return static_cast<std::uint64_t>(Msg::getHash());
+}
+
+const std::map<std::string, std::uint64_t>& generated_fingerprints() {
+  static const std::map<std::string, std::uint64_t> m{
+      {"vector3_t", generated<dualpose::vector3_t>()},
+      {"dual_vector3_t", generated<dualpose::dual_vector3_t>()},
+      {"quaternion_t", generated<dualpose::quaternion_t>()},
+      {"dual_quaternion_t", generated<dualpose::dual_quaternion_t>()},
+      {"twist_t", generated<dualpose::twist_t>()},
+      {"dual_quaternion_pose_t", generated<dualpose::dual_quaternion_pose_t>()},
+      {"dual_tensor_pose_t", generated<dualpose::dual_tensor_pose_t>()},
+      {"position_quaternion_pose_t", generated<dualpose::position_quaternion_pose_t>()},
+      {"rodrigues_pose_t", generated<dualpose::rodrigues_pose_t>()},
+      {"screw_pose_t", generated<dualpose::screw_pose_t>()},
+      {"service_status_t", generated<dualpose::service_status_t>()},
+  };
+  return m;
+}
+
+TEST(LcmFingerprint, GeneratedCppMatchesContract) {
+  const Structs contract = parse(kContractLcm);
+  ASSERT_EQ(contract.size(), 11u);
+  for (const auto& [name, members] : contract) {
+    ASSERT_TRUE(generated_fingerprints().count(name)) << name << " is in the contract but not generated";
+    EXPECT_EQ(generated_fingerprints().at(name), fingerprint(contract, name)) << name;
+  }
+}
+
+// A known value, so that the algorithm above cannot drift together with lcm-gen: lcm-gen 1.3.1's
+// base hash of vector3_t { double x; double y; double z; }.
+TEST(LcmFingerprint, AlgorithmReproducesKnownBaseHash) {
+  const std::uint64_t h = 0x573f2fdd2f76508fULL;
+  EXPECT_EQ(fingerprint(parse("struct v { double x; double y; double z; }"), "v"), (h << 1) + (h >> 63));
+}
+
+TEST(LcmFingerprint, ContractTextIsVerbatim) {
+  std::ifstream f(DUALPOSE_CONTRACT_FILE);
+  if (!f) GTEST_SKIP() << "no " << DUALPOSE_CONTRACT_FILE;
+  std::stringstream ss;
+  ss << f.rdbuf();
+  EXPECT_NE(ss.str().find(kContractLcm), std::string::npos) << "CONTRACT section 5 changed; update this test";
+}
+
+TEST(LcmFingerprint, JavaClassesMatchCpp) {
+  std::string cmd = std::string(DUALPOSE_JAVA) + " -cp " + DUALPOSE_LCM_JAR + ":" + DUALPOSE_LCM_RUNTIME_JAR + " " +
+                    DUALPOSE_FINGERPRINT_JAVA;
+  for (const auto& [name, fp] : generated_fingerprints()) cmd += " " + name;
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen((cmd + " 2>&1").c_str(), "r"), pclose);
+  ASSERT_TRUE(pipe) << cmd;
+  std::string out;
+  std::array<char, 256> buf{};
+  while (fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
+  std::map<std::string, std::uint64_t> java;
+  std::stringstream lines(out);
+  std::string name;
+  long long fp = 0;
+  while (lines >> name >> fp) java[name] = static_cast<std::uint64_t>(fp);
+  EXPECT_EQ(java, generated_fingerprints()) << "java said:\n" << out;
+}
+
+}  // namespace
