@@ -16,6 +16,7 @@
 #include <initializer_list>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "dualpose/dual_number.hpp"
 
@@ -28,10 +29,7 @@ class CayleyOrder {
   static constexpr int kMaxOrder = 16;
 
   /// @throws std::invalid_argument unless 1 <= n <= kMaxOrder.
-  explicit CayleyOrder(int n) : n_(n) {
-    if (n < 1 || n > kMaxOrder)
-      throw std::invalid_argument("Cayley order must be in 1.." + std::to_string(kMaxOrder) + ", got " +
-                                  std::to_string(n));
+  explicit CayleyOrder(int n) : n_(check(n)) {
     Coefficients binomial{};  // C(n, j), exact in double for n <= 16
     binomial[0] = 1.0;
     for (int j = 1; j <= n; ++j) binomial[j] = binomial[j - 1] * (n - j + 1) / j;
@@ -61,6 +59,14 @@ class CayleyOrder {
   }
 
   int n() const noexcept { return n_; }
+
+  /// @returns n if it is a supported order. @throws std::invalid_argument otherwise.
+  static int check(int n) {
+    if (n < 1 || n > kMaxOrder)
+      throw std::invalid_argument("Cayley order must be in 1.." + std::to_string(kMaxOrder) + ", got " +
+                                  std::to_string(n));
+    return n;
+  }
 
   /// p_n(s) (seed 001 eq. 6, corrected).
   DualNumber p(DualNumber s) const noexcept { return horner(p_, s); }
@@ -96,5 +102,20 @@ class CayleyOrder {
   int n_;
   Polynomial p_, q_, s_over_s_, t_over_s_;
 };
+
+namespace detail {
+template <std::size_t... I>
+std::array<CayleyOrder, sizeof...(I)> make_cayley_orders(std::index_sequence<I...>) {
+  return {CayleyOrder(static_cast<int>(I) + 1)...};
+}
+}  // namespace detail
+
+/// The shared, immutable CayleyOrder of order n, built once (thread-safe) on first use, so that
+/// per-body integrator state holds no polynomial tables. @throws std::invalid_argument for a bad n.
+inline const CayleyOrder& cayley_order(int n) {
+  static const std::array<CayleyOrder, CayleyOrder::kMaxOrder> table =
+      detail::make_cayley_orders(std::make_index_sequence<CayleyOrder::kMaxOrder>{});
+  return table[CayleyOrder::check(n) - 1];
+}
 
 }  // namespace dualpose

@@ -12,3 +12,6 @@
 #include "dualpose/pose.hpp"
 #include "dualpose/screw.hpp"
 #include "dualpose/tangent.hpp"
+#include "dualpose/integrator.hpp"
+#include "dualpose/integrator_steps.hpp"
+#include "dualpose/twist_hold.hpp"

@@ -20,16 +20,38 @@
 
 namespace dualpose {
 
-/// S (seed 001 eq. 10), space frame; empty where q_n(s) = 0.
-inline std::optional<DualTensor> tangent_s(const DualVector& v, const CayleyOrder& order) noexcept {
+/// The coefficients of S = a I + b V + c v (x) v (seed 001 eq. 10, corrected as MATH_NOTES says).
+struct TangentCoefficients {
+  DualNumber identity;  ///< a = p_n / (2 q_n)
+  DualNumber skew;      ///< b = -1/2
+  DualNumber outer;     ///< c = [(1+s) q_n - n p_n] / (2 n s q_n), divided by s exactly
+};
+
+/// S's coefficients at v; empty where q_n(s) = 0 (the chart's only singularity).
+inline std::optional<TangentCoefficients> tangent_s_coefficients(const DualVector& v, const CayleyOrder& order) noexcept {
   const DualNumber s = dot(v, v);
   const DualNumber q = order.q(s);
   if (q.re == 0.0) return std::nullopt;
   const DualNumber inv_2q = DualNumber(1.0) / (DualNumber(2.0) * q);
-  const DualTensor result = isotropic_skew_outer(order.p(s) * inv_2q, DualNumber(-0.5),
-                                                 order.s_numerator_over_s(s) * inv_2q / DualNumber(order.n()), v);
+  return TangentCoefficients{order.p(s) * inv_2q, DualNumber(-0.5),
+                             order.s_numerator_over_s(s) * inv_2q / DualNumber(order.n())};
+}
+
+/// S (seed 001 eq. 10), space frame; empty where q_n(s) = 0.
+inline std::optional<DualTensor> tangent_s(const DualVector& v, const CayleyOrder& order) noexcept {
+  const auto k = tangent_s_coefficients(v, order);
+  if (!k) return std::nullopt;
+  const DualTensor result = isotropic_skew_outer(k->identity, k->skew, k->outer, v);
   if (!result.allFinite()) return std::nullopt;
   return result;
+}
+
+/// v_dot = S w_hat (space frame) or S^T wB_hat (body frame, `transposed`), eq. 8, without forming
+/// the tensor: S w = a w + b v x w + c v (v . w); the transpose flips the sign of the skew term.
+inline DualVector apply_tangent_s(const TangentCoefficients& k, const DualVector& v, const DualVector& w,
+                                  bool transposed) noexcept {
+  const DualNumber b = transposed ? -k.skew : k.skew;
+  return k.identity * w + b * cross(v, w) + (k.outer * dot(v, w)) * v;
 }
 
 /// T (seed 001 eq. 10), space frame; the inverse of S, defined everywhere.

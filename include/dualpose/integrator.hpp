@@ -1,0 +1,302 @@
+#pragma once
+/// @file integrator.hpp
+/// The per-body integrator of a streamed dual twist (CONTRACT section 3).
+///
+/// Samples (stamp_ns, seq, frame, twist) arrive one at a time. The first sets the body's start
+/// time and its pose is the initial pose; each later accepted sample integrates the held twist
+/// (twist_hold.hpp) from the previous stamp to its own, by one of three methods on the Cayley map
+/// of order n (integrator_steps.hpp), in substeps no longer than `max_step_s`, and leaves the pose
+/// at that stamp. Twists: space frame w + eps v0 (Rh_dot = skew(w_hat) Rh), body frame
+/// Rh^T w_hat (Rh_dot = Rh skew(wB_hat)); rad/s and m/s; stamps in integer nanoseconds.
+///
+/// A sample is validated first; a rejected one changes nothing (push() computes the new state in
+/// a copy and commits it only on success). push() never allocates and never throws; its cost is
+/// constant per substep.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "dualpose/cayley.hpp"
+#include "dualpose/integrator_steps.hpp"
+#include "dualpose/pose.hpp"
+#include "dualpose/twist_hold.hpp"
+
+namespace dualpose {
+
+enum class Method : std::uint8_t { CayleyRk4, CayleyExact, RodriguesRk4 };
+/// What a gap longer than `max_gap_ns` does: Reset restarts the body's hold at the new sample
+/// (the pose is kept, nothing is integrated across the gap); Hold integrates across it with the
+/// last twist held constant.
+enum class GapPolicy : std::uint8_t { Reset, Hold };
+
+/// The outcome of one sample. The first three are acceptances.
+enum class SampleStatus : std::uint8_t {
+  Accepted,
+  AcceptedGapReset,
+  FirstSample,
+  AcceptedGapHeld,
+  NonFinite,
+  StampNotAfterLast,
+  SeqNotIncreasing,
+  AngularRateTooLarge,
+  LinearRateTooLarge,
+  FrameChanged,
+  IntegrationFailed,
+};
+inline constexpr int kSampleStatusCount = 11;
+
+constexpr bool accepted(SampleStatus s) noexcept {
+  return s == SampleStatus::Accepted || s == SampleStatus::AcceptedGapReset || s == SampleStatus::FirstSample ||
+         s == SampleStatus::AcceptedGapHeld;
+}
+
+inline const char* to_string(SampleStatus s) noexcept {
+  switch (s) {
+    case SampleStatus::Accepted: return "accepted";
+    case SampleStatus::AcceptedGapReset: return "accepted_gap_reset";
+    case SampleStatus::FirstSample: return "first_sample";
+    case SampleStatus::AcceptedGapHeld: return "accepted_gap_held";
+    case SampleStatus::NonFinite: return "non_finite";
+    case SampleStatus::StampNotAfterLast: return "stamp_not_after_last";
+    case SampleStatus::SeqNotIncreasing: return "seq_not_increasing";
+    case SampleStatus::AngularRateTooLarge: return "angular_rate_too_large";
+    case SampleStatus::LinearRateTooLarge: return "linear_rate_too_large";
+    case SampleStatus::FrameChanged: return "frame_changed";
+    case SampleStatus::IntegrationFailed: return "integration_failed";
+  }
+  return "?";
+}
+
+inline const char* to_string(Method m) noexcept {
+  switch (m) {
+    case Method::CayleyRk4: return "cayley-rk4";
+    case Method::CayleyExact: return "cayley-exact";
+    case Method::RodriguesRk4: return "rodrigues-rk4";
+  }
+  return "?";
+}
+inline std::optional<Method> parse_method(std::string_view name) noexcept {
+  for (Method m : {Method::CayleyRk4, Method::CayleyExact, Method::RodriguesRk4})
+    if (name == to_string(m)) return m;
+  return std::nullopt;
+}
+inline const char* to_string(Frame f) noexcept { return f == Frame::Space ? "space" : "body"; }
+inline const char* to_string(GapPolicy g) noexcept { return g == GapPolicy::Reset ? "reset" : "hold"; }
+inline std::optional<GapPolicy> parse_gap_policy(std::string_view name) noexcept {
+  if (name == "reset") return GapPolicy::Reset;
+  if (name == "hold") return GapPolicy::Hold;
+  return std::nullopt;
+}
+
+/// One twist sample of one body.
+struct TwistSample {
+  std::int64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  Frame frame = Frame::Space;
+  DualVector twist;  ///< w + eps v (rad/s, m/s), in `frame`
+};
+
+struct IntegratorConfig {
+  Method method = Method::CayleyRk4;
+  Hold hold = Hold::Linear;
+  int order = 2;                              ///< n of the Cayley map, 1..16
+  double max_step_s = 1e-3;                   ///< longer intervals are split into substeps
+  double max_step_angle = 0.25;               ///< rad; substeps also keep h |w| below this
+  std::int64_t max_gap_ns = 1'000'000'000;    ///< a longer gap triggers gap_policy
+  GapPolicy gap_policy = GapPolicy::Reset;
+  double max_angular_rate = 1e4;              ///< rad/s; |w| above is rejected
+  double max_linear_rate = 1e9;               ///< m/s; |v| above is rejected (v0 grows with |w| |rho|)
+  Pose initial = Pose::identity();
+
+  /// @throws std::invalid_argument with a message naming the bad field.
+  void validate() const {
+    CayleyOrder::check(order);
+    auto positive = [](double x, const char* name) {
+      if (!(x > 0.0) || !std::isfinite(x)) throw std::invalid_argument(std::string(name) + " must be positive and finite");
+    };
+    positive(max_step_s, "max_step_s");
+    positive(max_step_angle, "max_step_angle");
+    positive(max_angular_rate, "max_angular_rate");
+    positive(max_linear_rate, "max_linear_rate");
+    if (max_gap_ns <= 0) throw std::invalid_argument("max_gap_ns must be positive");
+    if (!initial.allFinite()) throw std::invalid_argument("initial pose must be finite");
+  }
+};
+
+/// The state of one body: trivially copyable, so it can be checkpointed as bytes.
+struct BodyState {
+  static constexpr int kHistory = 4;  ///< samples kept for the cubic hold
+  Pose pose;                          ///< at `stamp_ns`
+  Pose chart_origin;                  ///< rodrigues-rk4: pose = cay_n(v) origin (space) / origin cay_n(v) (body)
+  DualVector rodrigues;               ///< rodrigues-rk4: the global Rodrigues vector v
+  DualVector twist[kHistory];         ///< newest last
+  std::int64_t stamp_ns[kHistory] = {};
+  std::uint64_t seq = 0;
+  std::uint8_t history = 0;  ///< samples in the history (0 = not started)
+  Frame frame = Frame::Space;
+};
+
+class BodyIntegrator {
+ public:
+  /// @throws std::invalid_argument for a bad configuration. Keeps a pointer: `config` must
+  /// outlive the integrator (one configuration serves every body).
+  explicit BodyIntegrator(const IntegratorConfig& config) : config_(&config), order_(&cayley_order(config.order)) {
+    config.validate();
+    state_.pose = config.initial;
+    reset_chart(state_);
+  }
+
+  /// Validates and integrates one sample; a rejected sample changes nothing.
+  SampleStatus push(const TwistSample& sample) noexcept {
+    if (!sample.twist.allFinite()) return SampleStatus::NonFinite;
+    if (sample.twist.primal.norm() > config_->max_angular_rate) return SampleStatus::AngularRateTooLarge;
+    if (sample.twist.dual.norm() > config_->max_linear_rate) return SampleStatus::LinearRateTooLarge;
+    BodyState next = state_;
+    if (next.history == 0) {
+      next.frame = sample.frame;
+      remember(next, sample);
+      state_ = next;
+      return SampleStatus::FirstSample;
+    }
+    if (sample.frame != next.frame) return SampleStatus::FrameChanged;
+    const std::int64_t last = next.stamp_ns[next.history - 1];
+    if (sample.stamp_ns <= last) return SampleStatus::StampNotAfterLast;
+    if (sample.seq <= next.seq) return SampleStatus::SeqNotIncreasing;
+
+    // Stamps may span the whole int64 range; the difference is taken in unsigned arithmetic.
+    const std::uint64_t gap = static_cast<std::uint64_t>(sample.stamp_ns) - static_cast<std::uint64_t>(last);
+    SampleStatus status = SampleStatus::Accepted;
+    if (gap > static_cast<std::uint64_t>(config_->max_gap_ns)) {
+      if (config_->gap_policy == GapPolicy::Reset) {
+        next.history = 0;
+        remember(next, sample);
+        state_ = next;
+        return SampleStatus::AcceptedGapReset;
+      }
+      status = SampleStatus::AcceptedGapHeld;
+      const DualVector held = next.twist[next.history - 1];
+      next.history = 0;
+      remember(next, TwistSample{last, next.seq, next.frame, held});
+    }
+    remember(next, sample);
+    if (!integrate_newest_interval(next, status == SampleStatus::AcceptedGapHeld ? Hold::Forward : config_->hold))
+      return SampleStatus::IntegrationFailed;
+    state_ = next;
+    return status;
+  }
+
+  const Pose& pose() const noexcept { return state_.pose; }
+  std::int64_t stamp_ns() const noexcept { return state_.history ? state_.stamp_ns[state_.history - 1] : 0; }
+  std::uint64_t seq() const noexcept { return state_.seq; }
+  bool started() const noexcept { return state_.history > 0; }
+  const IntegratorConfig& config() const noexcept { return *config_; }
+
+  /// The whole per-body state, for checkpoints; restore() takes one back.
+  const BodyState& state() const noexcept { return state_; }
+  void restore(const BodyState& s) noexcept { state_ = s; }
+
+ private:
+  /// Appends a sample to the history (dropping the oldest when full).
+  static void remember(BodyState& s, const TwistSample& sample) noexcept {
+    if (s.history == BodyState::kHistory) {
+      std::rotate(s.twist, s.twist + 1, s.twist + BodyState::kHistory);
+      std::rotate(s.stamp_ns, s.stamp_ns + 1, s.stamp_ns + BodyState::kHistory);
+      --s.history;
+    }
+    s.twist[s.history] = sample.twist;
+    s.stamp_ns[s.history] = sample.stamp_ns;
+    ++s.history;
+    s.seq = sample.seq;
+  }
+
+  /// rodrigues-rk4's chart: the principal Rodrigues vector of the pose about the identity, or
+  /// (where that is singular: n = 1 at a half turn) v = 0 about the pose itself.
+  void reset_chart(BodyState& s) const noexcept {
+    const RodriguesVector v = rodrigues(s.pose, *order_, 0);
+    s.chart_origin = v.vector ? Pose::identity() : s.pose;
+    s.rodrigues = v.vector.value_or(DualVector::zero());
+  }
+
+  /// Integrates over [t_newest-1, t_newest] into `s`; false if a step failed (non-finite).
+  bool integrate_newest_interval(BodyState& s, Hold hold) const noexcept {
+    const int count = s.history;
+    const std::int64_t t_i = s.stamp_ns[count - 2];
+    double tau[BodyState::kHistory];
+    double max_rate = 0.0;
+    for (int j = 0; j < count; ++j) {
+      // Wrapping unsigned subtraction gives the exact signed difference for any two int64 stamps
+      // less than 2^63 ns apart (the gap limit keeps them far closer).
+      const auto diff = static_cast<std::int64_t>(static_cast<std::uint64_t>(s.stamp_ns[j]) - static_cast<std::uint64_t>(t_i));
+      tau[j] = static_cast<double>(diff) * 1e-9;
+      max_rate = std::max(max_rate, s.twist[j].primal.norm());
+    }
+    const HeldTwist twist = hold_twist(hold, tau, s.twist, count);
+    const double span = tau[count - 1];
+    const double substeps = std::ceil(std::max(span / config_->max_step_s, span * max_rate / config_->max_step_angle));
+    const std::int64_t m = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(substeps, 1e12)));
+    const double h = span / static_cast<double>(m);
+    for (std::int64_t k = 0; k < m; ++k) {
+      if (!substep(s, twist, static_cast<double>(k) * h, h)) return false;
+    }
+    return s.pose.allFinite();
+  }
+
+  bool substep(BodyState& s, const HeldTwist& twist, double tau0, double h) const noexcept {
+    switch (config_->method) {
+      case Method::CayleyExact:
+        s.pose = apply_chart_step(s.pose, exact_chart_step(twist.at(tau0 + 0.5 * h), h, *order_), *order_, s.frame);
+        return true;
+      case Method::CayleyRk4: {
+        const auto dv = rk4_chart_step(DualVector::zero(), twist, tau0, h, *order_, s.frame);
+        if (!dv) return false;
+        s.pose = apply_chart_step(s.pose, *dv, *order_, s.frame);
+        return true;
+      }
+      case Method::RodriguesRk4: {
+        const auto v = rk4_chart_step(s.rodrigues, twist, tau0, h, *order_, s.frame);
+        if (!v || !v->allFinite()) return false;
+        s.rodrigues = *v;
+        switch_branch_if_needed(s);
+        const Pose chart = cayley(s.rodrigues, *order_);
+        s.pose = s.frame == Frame::Space ? chart * s.chart_origin : s.chart_origin * chart;
+        s.pose.normalize();
+        return true;
+      }
+    }
+    return false;
+  }
+
+  /// Keeps the Rodrigues vector away from the chart's singularity (|v| -> infinity at
+  /// (alpha + 2k pi)/(2n) = pi/2). For n >= 2 it switches to the principal branch (smallest norm,
+  /// |v| <= tan(pi/(2n))) of the same pose as soon as |v| exceeds that bound: for n = 2 this is the
+  /// MRP shadow-set switch at |v| = 1. For n = 1 there is no other branch (the Gibbs vector is
+  /// infinite at every half turn), so the chart is re-centred on the current pose at |v| > 1.
+  void switch_branch_if_needed(BodyState& s) const noexcept {
+    const int n = order_->n();
+    const double bound = n == 1 ? 1.0 : std::tan(kPi / (2.0 * n));
+    if (s.rodrigues.primal.norm() <= bound) return;
+    if (n >= 2) {
+      const RodriguesVector principal = rodrigues(cayley(s.rodrigues, *order_), *order_, 0);
+      if (principal.vector) {
+        s.rodrigues = *principal.vector;
+        return;
+      }
+    }
+    const Pose chart = cayley(s.rodrigues, *order_);
+    s.chart_origin = s.frame == Frame::Space ? chart * s.chart_origin : s.chart_origin * chart;
+    s.chart_origin.normalize();
+    s.rodrigues = DualVector::zero();
+  }
+
+  const IntegratorConfig* config_;
+  const CayleyOrder* order_;
+  BodyState state_;
+};
+
+}  // namespace dualpose

@@ -1,0 +1,79 @@
+#pragma once
+/// @file integrator_steps.hpp
+/// One integration step of the pose under a held twist, by the three methods of CONTRACT
+/// section 3, all on the Cayley map of order n. Pure functions: no state, no allocation, no throw.
+///
+/// Local chart (RKMK): Rh(t) = cay_n(dv(t)) Rh_0 (space) or Rh_0 cay_n(dv(t)) (body), dv(0) = 0,
+/// and dv obeys the kinematic equation of seed 001 eq. 8: dv_dot = S(dv) w_hat (space),
+/// S(dv)^T wB_hat (body). The step returns dv at the end of the step.
+
+#include <cmath>
+#include <optional>
+
+#include "dualpose/cayley.hpp"
+#include "dualpose/tangent.hpp"
+#include "dualpose/twist_hold.hpp"
+
+namespace dualpose {
+
+enum class Frame : std::uint8_t { Space = 0, Body = 1 };
+
+namespace detail {
+/// dv_dot = S(dv) w (space) or S(dv)^T w (body); empty at the chart singularity.
+inline std::optional<DualVector> chart_rate(const DualVector& dv, const DualVector& w, const CayleyOrder& order,
+                                            Frame frame) noexcept {
+  const auto k = tangent_s_coefficients(dv, order);
+  if (!k) return std::nullopt;
+  return apply_tangent_s(*k, dv, w, frame == Frame::Body);
+}
+}  // namespace detail
+
+/// Classical RK4 for dv_dot = S(dv) w(tau) from `v0` over [tau0, tau0 + h]: the local chart
+/// (v0 = 0, cayley-rk4) or the global Rodrigues vector (rodrigues-rk4). Empty if a stage lands
+/// on a chart singularity.
+inline std::optional<DualVector> rk4_chart_step(const DualVector& v0, const HeldTwist& twist, double tau0, double h,
+                                                const CayleyOrder& order, Frame frame) noexcept {
+  const DualVector w0 = twist.at(tau0), w_mid = twist.at(tau0 + 0.5 * h), w1 = twist.at(tau0 + h);
+  const auto k1 = detail::chart_rate(v0, w0, order, frame);
+  if (!k1) return std::nullopt;
+  const auto k2 = detail::chart_rate(v0 + (0.5 * h) * *k1, w_mid, order, frame);
+  if (!k2) return std::nullopt;
+  const auto k3 = detail::chart_rate(v0 + (0.5 * h) * *k2, w_mid, order, frame);
+  if (!k3) return std::nullopt;
+  const auto k4 = detail::chart_rate(v0 + h * *k3, w1, order, frame);
+  if (!k4) return std::nullopt;
+  return v0 + (h / 6.0) * (*k1 + 2.0 * (*k2 + *k3) + *k4);
+}
+
+/// The exact local step for a twist w_hat held constant over h (cayley-exact):
+///   dv = tan(h |w_hat| / (2n)) w_hat / |w_hat| = g(s) h w_hat,  s = h^2 w_hat . w_hat,
+///   g(s) = tan(sqrt(s)/(2n)) / sqrt(s),  g'(s) = [z sec^2 z - tan z] / (2 y^3), y = sqrt(s), z = y/(2n),
+/// evaluated as a dual function of s (never through |w_hat|), so a pure translation is exact.
+/// cay_n(dv) is then exactly exp(h w_hat) (seed 001 eq. 2, 4).
+inline DualVector exact_chart_step(const DualVector& w, double h, const CayleyOrder& order) noexcept {
+  const DualVector hw = h * w;
+  const DualNumber s = dot(hw, hw);
+  const double two_n = 2.0 * order.n();
+  const double y = std::sqrt(s.re), z = y / two_n;
+  double g, dg;
+  if (z < 1e-4) {  // tan z / y = (1 + z^2/3 + ...)/(2n); the next terms are O(z^4) ~ 1e-16
+    g = (1.0 + z * z / 3.0) / two_n;
+    dg = (1.0 / 3.0 + 4.0 / 15.0 * z * z) / (two_n * two_n * two_n);
+  } else {
+    const double t = std::tan(z);
+    g = t / y;
+    dg = (z * (1.0 + t * t) - t) / (2.0 * y * s.re);
+  }
+  return DualNumber{g, dg * s.du} * hw;
+}
+
+/// Applies a chart increment: cay_n(dv) Rh (space) or Rh cay_n(dv) (body), then re-projects onto
+/// the unit dual quaternions so that rounding does not drift off SE(3).
+inline Pose apply_chart_step(const Pose& pose, const DualVector& dv, const CayleyOrder& order, Frame frame) noexcept {
+  const Pose step = cayley(dv, order);
+  Pose next = frame == Frame::Space ? step * pose : pose * step;
+  next.normalize();
+  return next;
+}
+
+}  // namespace dualpose
