@@ -1,0 +1,59 @@
+#pragma once
+/// @file channels.hpp
+/// LCM channel names and the default URL (CONTRACT section 5), and which wire type each carries.
+
+#include <cstddef>
+#include <string_view>
+#include <type_traits>
+
+#include <dualpose/dual_quaternion_pose_t.hpp>
+#include <dualpose/dual_tensor_pose_t.hpp>
+#include <dualpose/position_quaternion_pose_t.hpp>
+#include <dualpose/rodrigues_pose_t.hpp>
+#include <dualpose/screw_pose_t.hpp>
+#include <dualpose/service_status_t.hpp>
+#include <dualpose/twist_t.hpp>
+
+namespace dualpose::lcm {
+
+/// Multicast on the LCM default group; ttl=0 keeps every packet on this host.
+inline constexpr std::string_view kDefaultUrl = "udpm://239.255.76.67:7667?ttl=0";
+
+inline constexpr std::string_view kTwistChannel = "DUALPOSE_TWIST";
+inline constexpr std::string_view kDualQuaternionChannel = "DUALPOSE_POSE_DUAL_QUATERNION";
+inline constexpr std::string_view kDualTensorChannel = "DUALPOSE_POSE_DUAL_TENSOR";
+inline constexpr std::string_view kPositionQuaternionChannel = "DUALPOSE_POSE_POSITION_QUATERNION";
+inline constexpr std::string_view kRodriguesChannel = "DUALPOSE_POSE_RODRIGUES";
+inline constexpr std::string_view kScrewChannel = "DUALPOSE_POSE_SCREW";
+inline constexpr std::string_view kStatusChannel = "DUALPOSE_STATUS";
+
+/// The longest body (or instance) name in bytes, CONTRACT section 3 (DDS `string<63>`).
+inline constexpr std::size_t kMaxNameBytes = 63;
+
+/// The messages that travel on a channel of their own (the nested structs never do).
+template <class Msg>
+inline constexpr bool kIsTopLevel = false;
+template <> inline constexpr bool kIsTopLevel<twist_t> = true;
+template <> inline constexpr bool kIsTopLevel<dual_quaternion_pose_t> = true;
+template <> inline constexpr bool kIsTopLevel<dual_tensor_pose_t> = true;
+template <> inline constexpr bool kIsTopLevel<position_quaternion_pose_t> = true;
+template <> inline constexpr bool kIsTopLevel<rodrigues_pose_t> = true;
+template <> inline constexpr bool kIsTopLevel<screw_pose_t> = true;
+template <> inline constexpr bool kIsTopLevel<service_status_t> = true;
+
+template <class Msg>
+concept TopLevelMessage = kIsTopLevel<Msg>;
+
+/// The contract's channel for a message type.
+template <TopLevelMessage Msg>
+constexpr std::string_view default_channel() noexcept {
+  if constexpr (std::is_same_v<Msg, twist_t>) return kTwistChannel;
+  else if constexpr (std::is_same_v<Msg, dual_quaternion_pose_t>) return kDualQuaternionChannel;
+  else if constexpr (std::is_same_v<Msg, dual_tensor_pose_t>) return kDualTensorChannel;
+  else if constexpr (std::is_same_v<Msg, position_quaternion_pose_t>) return kPositionQuaternionChannel;
+  else if constexpr (std::is_same_v<Msg, rodrigues_pose_t>) return kRodriguesChannel;
+  else if constexpr (std::is_same_v<Msg, screw_pose_t>) return kScrewChannel;
+  else return kStatusChannel;
+}
+
+}  // namespace dualpose::lcm
