@@ -72,3 +72,12 @@ add_jar(dualpose_lcm_jar
   OUTPUT_DIR ${DUALPOSE_LCM_JAR_DIR})
 set(DUALPOSE_LCM_JAR ${DUALPOSE_LCM_JAR_DIR}/dualpose_lcm.jar CACHE INTERNAL "The built jar of the LCM Java classes")
 install_jar(dualpose_lcm_jar DESTINATION ${CMAKE_INSTALL_DATADIR}/java)
+# What lcm-spy needs on its classpath: our jar, liblcm's, and jchart2d (lcm-spy's plotting
+# dependency, Debian libjchart2d-java; without it lcm-spy does not start). tools/lcm-spy.sh uses it.
+find_file(JCHART2D_JAR jchart2d.jar PATHS /usr/share/java /usr/local/share/java)
+set(_spy_cp ${DUALPOSE_LCM_JAR} ${LCM_JAR})
+if(JCHART2D_JAR)
+  list(APPEND _spy_cp ${JCHART2D_JAR})
+endif()
+string(JOIN ":" _spy_cp ${_spy_cp})
+set(DUALPOSE_LCM_SPY_CLASSPATH ${_spy_cp} CACHE INTERNAL "Classpath for lcm-spy with the dualpose types")

@@ -8,7 +8,7 @@ packages=(
   build-essential cmake pkg-config git iproute2
   libeigen3-dev
   cyclonedds-dev cyclonedds-tools
-  liblcm-dev liblcm-bin liblcm-java default-jdk-headless
+  liblcm-dev liblcm-bin liblcm-java libjchart2d-java default-jdk-headless
   libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
   python3

@@ -9,8 +9,7 @@ add_executable(dualpose_lcm_tests ${DUALPOSE_LCM_TEST_SOURCES})
 target_link_libraries(dualpose_lcm_tests PRIVATE dualpose::lcm GTest::gtest GTest::gtest_main)
 target_compile_definitions(dualpose_lcm_tests PRIVATE
   DUALPOSE_JAVA="${Java_JAVA_EXECUTABLE}"
-  DUALPOSE_LCM_JAR="${DUALPOSE_LCM_JAR}"
-  DUALPOSE_LCM_RUNTIME_JAR="${LCM_JAR}"
+  DUALPOSE_LCM_SPY_CLASSPATH="${DUALPOSE_LCM_SPY_CLASSPATH}"
   DUALPOSE_FINGERPRINT_JAVA="${CMAKE_CURRENT_SOURCE_DIR}/PrintFingerprints.java"
   DUALPOSE_CONTRACT_FILE="${PROJECT_SOURCE_DIR}/../shared/CONTRACT.md")
 add_dependencies(dualpose_lcm_tests dualpose_lcm_jar)  # the Java fingerprint test loads the jar

@@ -145,20 +145,26 @@ TEST(LcmFingerprint, ContractTextIsVerbatim) {
   EXPECT_NE(ss.str().find(kContractLcm), std::string::npos) << "CONTRACT section 5 changed; update this test";
 }
 
-TEST(LcmFingerprint, JavaClassesMatchCpp) {
-  std::string cmd = std::string(DUALPOSE_JAVA) + " -cp " + DUALPOSE_LCM_JAR + ":" + DUALPOSE_LCM_RUNTIME_JAR + " " +
-                    DUALPOSE_FINGERPRINT_JAVA;
+TEST(LcmFingerprint, JavaClassesMatchCppAndLcmSpyResolvesThem) {
+  // The classpath tools/lcm-spy.sh gives lcm-spy (jchart2d: lcm-spy's own dependency).
+  std::string cmd = std::string(DUALPOSE_JAVA) + " -cp " + DUALPOSE_LCM_SPY_CLASSPATH + " " + DUALPOSE_FINGERPRINT_JAVA;
   for (const auto& [name, fp] : generated_fingerprints()) cmd += " " + name;
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen((cmd + " 2>&1").c_str(), "r"), pclose);
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
   ASSERT_TRUE(pipe) << cmd;
   std::string out;
   std::array<char, 256> buf{};
   while (fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
   std::map<std::string, std::uint64_t> java;
   std::stringstream lines(out);
-  std::string name;
-  long long fp = 0;
-  while (lines >> name >> fp) java[name] = static_cast<std::uint64_t>(fp);
+  const std::regex row(R"((\w+) (-?\d+) (\S+))");  // other lines are lcm's own chatter
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (!std::regex_match(line, m, row)) continue;
+    const std::string name = m[1], spy_class = m[3];
+    java[name] = static_cast<std::uint64_t>(std::stoll(m[2]));
+    // What lcm-spy decodes a message with: it looks the fingerprint up in the classpath's classes.
+    EXPECT_EQ(spy_class, "dualpose." + name) << "lcm-spy's type database does not resolve " << name;
+  }
   EXPECT_EQ(java, generated_fingerprints()) << "java said:\n" << out;
 }
 
