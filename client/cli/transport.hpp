@@ -1,0 +1,68 @@
+#pragma once
+/// @file cli/transport.hpp
+/// The seam between the CLI's streaming subcommands (send, echo, demo) and a transport. Each
+/// subcommand talks to a TwistOutput or a PoseInput; open_*() picks the implementation named by
+/// --transport. Only "dds" exists today; an LCM implementation adds one branch in transport.cpp
+/// (and its own file) and nothing else.
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <CLI/CLI.hpp>
+
+#include "dds/topics.hpp"
+#include "dualpose/integrator.hpp"
+#include "dualpose/pose.hpp"
+#include "json/json_fwd.hpp"
+
+namespace dualpose::cli {
+
+/// --transport, --domain, --prefix.
+struct TransportOptions {
+  std::string transport = "dds";
+  std::optional<std::uint32_t> domain;  ///< nullopt: CYCLONEDDS_URI's domain, else 0
+  std::string prefix{dds::kDefaultPrefix};
+};
+void add_transport_options(CLI::App& sub, TransportOptions& options);
+
+/// Where `send` writes twist samples.
+class TwistOutput {
+ public:
+  virtual ~TwistOutput() = default;
+  /// Throws std::invalid_argument for a bad body name, std::runtime_error if the write fails.
+  virtual void publish(std::string_view body, const TwistSample& sample) = 0;
+  virtual std::int32_t matched_readers() const = 0;
+  virtual bool wait_for_readers(std::int32_t n, std::chrono::nanoseconds timeout) const = 0;
+};
+/// `depth`: the writer's keep-last depth per body.
+std::unique_ptr<TwistOutput> open_twist_output(const TransportOptions& options, std::int32_t depth);
+
+/// One received pose, transport-neutral: the header and the value in its CONTRACT section 1
+/// JSON form, made by the client/json codec from the core value rebuilt from the wire message.
+struct ReceivedPose {
+  std::string body;
+  std::int64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  int order = 0;              ///< rodrigues: the order n (a key); 0 for the other kinds
+  std::optional<Pose> pose;   ///< the pose itself, where the parameterization determines it
+  json::Json value;
+};
+
+/// Where `echo` reads poses of one parameterization.
+class PoseInput {
+ public:
+  virtual ~PoseInput() = default;
+  /// The next pose, waiting at most `timeout`.
+  virtual std::optional<ReceivedPose> wait(std::chrono::nanoseconds timeout) = 0;
+  virtual std::int32_t matched_writers() const = 0;
+};
+std::unique_ptr<PoseInput> open_pose_input(const TransportOptions& options, dds::PoseKind kind);
+
+/// The names of every pose topic (for --topic): "dual_quaternion, dual_tensor, ...".
+std::vector<std::string> pose_topic_names();
+
+}  // namespace dualpose::cli
