@@ -1,0 +1,103 @@
+#pragma once
+/// @file json/pose_json.hpp
+/// The JSON forms of a pose (CONTRACT section 1), both directions, one encoder and one
+/// validating decoder per parameterization. Used by `dualpose convert`, `integrate`, `echo` and
+/// the tests; nothing else in the project formats or parses a pose.
+///
+/// Encoders take core values and never fail. Decoders check the input and throw InputError
+/// naming the field; a value within kInputTolerance of a valid pose is accepted and projected
+/// exactly onto SE(3) (README, "Input tolerances").
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "dualpose/cayley.hpp"
+#include "dualpose/cayley_order.hpp"
+#include "dualpose/dual_quaternion.hpp"
+#include "dualpose/dual_tensor.hpp"
+#include "dualpose/dual_vector.hpp"
+#include "dualpose/pose.hpp"
+#include "dualpose/screw.hpp"
+#include "json/json_fwd.hpp"
+
+namespace dualpose::json {
+
+/// How far (absolute, on dimensionless quantities; relative to max(1, size) on lengths) an
+/// input may be from a valid pose before it is rejected. See README, "Input tolerances".
+inline constexpr double kInputTolerance = 1e-6;
+
+/// The parameterizations of CONTRACT section 1.
+enum class Form : std::uint8_t {
+  DualQuaternion,
+  DualTensor,
+  Matrix,
+  PositionQuaternion,
+  Rodrigues,
+  Screw,
+  Exponential,
+};
+inline constexpr std::array<Form, 7> kAllForms{Form::DualQuaternion, Form::DualTensor,  Form::Matrix,
+                                               Form::PositionQuaternion, Form::Rodrigues, Form::Screw,
+                                               Form::Exponential};
+
+/// The contract's name of a form ("dual_quaternion", ...).
+std::string_view form_name(Form form) noexcept;
+/// The form of a name; empty for an unknown name.
+std::optional<Form> form_from_name(std::string_view name) noexcept;
+/// "dual_quaternion, dual_tensor, ..." (for messages).
+std::string form_names();
+
+// ---- encoders: core value -> JSON value of one form --------------------------------------------
+
+/// {"real":[w,x,y,z],"dual":[w,x,y,z]}, as given (Pose::dual_quaternion() is already canonical).
+Json dual_quaternion_to_json(const DualQuaternion& dq);
+/// {"primal":[9],"dual":[9]}, row-major. Also the form of any dual tensor (S and T of `tangent`).
+Json dual_tensor_to_json(const DualTensor& t);
+/// [16], row-major.
+Json matrix_to_json(const Eigen::Matrix4d& m);
+/// {"position":[3],"orientation":[w,x,y,z]}.
+Json position_quaternion_to_json(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation);
+/// {"order":n,"branch":k,"vector":{..}|null,"singular":bool}.
+Json rodrigues_to_json(const RodriguesVector& v);
+/// {"angle","displacement","axis":{..}|null,"point":[3]|null,"pitch":p|null}.
+Json screw_to_json(const Screw& s);
+/// {"primal":[3],"dual":[3]}.
+Json exponential_to_json(const DualVector& log);
+
+/// The JSON value of `pose` in `form` (`order` is used by Form::Rodrigues only, branch 0).
+Json pose_to_json(const Pose& pose, Form form, const CayleyOrder& order);
+/// [v_0, ..., v_{n-1}], each in the rodrigues form (`convert --all-branches`).
+Json rodrigues_branches_to_json(const Pose& pose, const CayleyOrder& order);
+
+// ---- decoders: JSON value of one form -> validated core value ----------------------------------
+// `where` is the path of the value in the input, used in messages.
+
+Pose pose_from_dual_quaternion_json(const Json& value, std::string_view where = "dual_quaternion");
+Pose pose_from_dual_tensor_json(const Json& value, std::string_view where = "dual_tensor");
+Pose pose_from_matrix_json(const Json& value, std::string_view where = "matrix");
+Pose pose_from_position_quaternion_json(const Json& value, std::string_view where = "position_quaternion");
+Pose pose_from_rodrigues_json(const Json& value, std::string_view where = "rodrigues");
+Pose pose_from_screw_json(const Json& value, std::string_view where = "screw");
+Pose pose_from_exponential_json(const Json& value, std::string_view where = "exponential");
+
+/// A rodrigues value as a RodriguesVector (may be singular: vector null); "branch" defaults to
+/// 0 and "singular" to whether vector is null. The branch is checked to be in 0..n-1 only.
+RodriguesVector rodrigues_from_json(const Json& value, std::string_view where = "rodrigues");
+/// A screw value, axis normalized and made Plücker (u . m = 0); "point" and "pitch" may be
+/// omitted and, when given, must agree with axis and angle.
+Screw screw_from_json(const Json& value, std::string_view where = "screw");
+/// Any dual tensor {"primal":[9],"dual":[9]} (no orthogonality check).
+DualTensor dual_tensor_from_json(const Json& value, std::string_view where);
+
+/// The pose of a value of `form`.
+Pose pose_from_json(Form form, const Json& value, std::string_view where);
+/// The pose of a pose object {"<form name>": value} with exactly one parameterization key.
+Pose pose_from_json(const Json& object);
+
+}  // namespace dualpose::json

@@ -1,0 +1,41 @@
+#include "json/twist_json.hpp"
+
+#include <cstdint>
+#include <limits>
+
+#include "json/primitives.hpp"
+
+namespace dualpose::json {
+
+Frame frame_from_json(const Json& value, std::string_view where) {
+  const std::string name = read_string(value, where);
+  if (name == to_string(Frame::Space)) return Frame::Space;
+  if (name == to_string(Frame::Body)) return Frame::Body;
+  fail(where, "expected \"space\" or \"body\", got " + value.dump());
+}
+
+Json frame_to_json(Frame frame) { return to_string(frame); }
+
+BodyTwistSample twist_sample_from_json(const Json& value) {
+  expect_keys(value, {"body", "stamp_ns", "seq", "frame", "twist"}, "");
+  BodyTwistSample out;
+  out.body = read_string(member(value, "body", ""), "body");
+  if (out.body.size() > kMaxBodyBytes)
+    fail("body", "longer than " + std::to_string(kMaxBodyBytes) + " bytes (" + std::to_string(out.body.size()) + ")");
+  out.sample.stamp_ns = read_integer(member(value, "stamp_ns", ""), std::numeric_limits<std::int64_t>::min(),
+                                     std::numeric_limits<std::int64_t>::max(), "stamp_ns");
+  out.sample.seq = read_unsigned(member(value, "seq", ""), "seq");
+  out.sample.frame = frame_from_json(member(value, "frame", ""), "frame");
+  out.sample.twist = read_dual_vector(member(value, "twist", ""), "twist");
+  return out;
+}
+
+Json twist_sample_to_json(std::string_view body, const TwistSample& sample) {
+  return Json{{"body", body},
+              {"stamp_ns", sample.stamp_ns},
+              {"seq", sample.seq},
+              {"frame", frame_to_json(sample.frame)},
+              {"twist", write_dual_vector(sample.twist)}};
+}
+
+}  // namespace dualpose::json
