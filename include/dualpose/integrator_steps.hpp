@@ -7,6 +7,7 @@
 /// and dv obeys the kinematic equation of seed 001 eq. 8: dv_dot = S(dv) w_hat (space),
 /// S(dv)^T wB_hat (body). The step returns dv at the end of the step.
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -67,12 +68,29 @@ inline DualVector exact_chart_step(const DualVector& w, double h, const CayleyOr
   return DualNumber{g, dg * s.du} * hw;
 }
 
+/// How far (in |q_r|^2 - 1 and 2 q_r.q_d / max(1, |q_d|)) a composed pose may drift off the unit
+/// dual quaternions before apply_chart_step re-projects it.
+inline constexpr double kReprojectTolerance = 1e-14;
+
+/// Re-projects onto the unit dual quaternions only once rounding has moved the pose measurably off
+/// them. Re-projecting after every step costs accuracy: each normalize() rounds every component once
+/// more, with a bias that repeats step after step (the step quaternion is nearly the same each time),
+/// and over 10^5 cayley-exact steps of a constant twist that added up to 2.3e-12 rad of attitude
+/// error (n = 5; CONTRACT 3 allows 1e-12). With the threshold the worst case is 9e-14 rad, the pose
+/// stays within ~4e-14 of SE(3), and about one step in 70 re-projects.
+inline void reproject_if_needed(Pose& pose) noexcept {
+  const DualNumber sq = pose.raw().squared_norm();
+  if (std::abs(sq.re - 1.0) > kReprojectTolerance ||
+      std::abs(sq.du) > kReprojectTolerance * std::max(1.0, pose.raw().dual.norm()))
+    pose.normalize();
+}
+
 /// Applies a chart increment: cay_n(dv) Rh (space) or Rh cay_n(dv) (body), then re-projects onto
-/// the unit dual quaternions so that rounding does not drift off SE(3).
+/// the unit dual quaternions when needed so that rounding does not drift off SE(3).
 inline Pose apply_chart_step(const Pose& pose, const DualVector& dv, const CayleyOrder& order, Frame frame) noexcept {
   const Pose step = cayley(dv, order);
   Pose next = frame == Frame::Space ? step * pose : pose * step;
-  next.normalize();
+  reproject_if_needed(next);
   return next;
 }
 
