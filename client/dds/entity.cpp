@@ -1,0 +1,22 @@
+#include "dds/entity.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace dualpose::dds {
+
+dds_return_t check(dds_return_t rc, const char* what) {
+  if (rc < 0) throw std::runtime_error(std::string(what) + ": " + dds_strretcode(rc));
+  return rc;
+}
+
+Participant::Participant(dds_domainid_t domain)
+    : entity_(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant") {}
+
+Listener::Listener(void* arg) : listener_(dds_create_listener(arg)) {
+  if (listener_ == nullptr) throw std::runtime_error("dds_create_listener: out of memory");
+}
+
+Listener::~Listener() { dds_delete_listener(listener_); }
+
+}  // namespace dualpose::dds

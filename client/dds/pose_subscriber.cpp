@@ -1,0 +1,86 @@
+#include "dds/pose_subscriber.hpp"
+
+#include "dds/convert.hpp"
+
+#include <utility>
+
+namespace dualpose::dds {
+namespace {
+
+template <PoseKind K>
+auto reader_for(const Participant& participant, const PoseSubscriberOptions& options, PoseSubscriber::Callback cb) {
+  using Msg = typename PoseWire<K>::type;
+  typename Reader<Msg>::Callback typed;
+  if (cb) typed = [cb = std::move(cb)](const Msg& m) { cb(PoseMessage(std::in_place_type<Msg>, m)); };
+  return Reader<Msg>(participant, options.names.pose(K), pose_reader_qos(options.depth), std::move(typed));
+}
+
+}  // namespace
+
+PoseKind kind_of(const PoseMessage& m) noexcept { return static_cast<PoseKind>(m.index()); }
+std::string_view body_of(const PoseMessage& m) noexcept {
+  return std::visit([](const auto& msg) { return key_view(msg.body); }, m);
+}
+std::int64_t stamp_of(const PoseMessage& m) noexcept {
+  return std::visit([](const auto& msg) { return msg.stamp_ns; }, m);
+}
+std::uint64_t seq_of(const PoseMessage& m) noexcept {
+  return std::visit([](const auto& msg) { return msg.seq; }, m);
+}
+
+Qos pose_reader_qos(std::int32_t depth) {
+  Qos q;
+  q.reliable().keep_last(depth).durability(Durability::TransientLocal);
+  return q;
+}
+
+PoseSubscriber::AnyReader PoseSubscriber::make_reader(const Participant& p, PoseKind kind,
+                                                      const PoseSubscriberOptions& o, Callback cb) {
+  switch (kind) {
+    case PoseKind::DualQuaternion: return reader_for<PoseKind::DualQuaternion>(p, o, std::move(cb));
+    case PoseKind::DualTensor: return reader_for<PoseKind::DualTensor>(p, o, std::move(cb));
+    case PoseKind::PositionQuaternion: return reader_for<PoseKind::PositionQuaternion>(p, o, std::move(cb));
+    case PoseKind::Rodrigues: return reader_for<PoseKind::Rodrigues>(p, o, std::move(cb));
+    case PoseKind::Screw: break;
+  }
+  return reader_for<PoseKind::Screw>(p, o, std::move(cb));
+}
+
+PoseSubscriber::PoseSubscriber(const Participant& participant, PoseKind kind, const PoseSubscriberOptions& options,
+                               Callback callback)
+    : kind_(kind), reader_(make_reader(participant, kind, options, std::move(callback))) {}
+
+std::vector<PoseMessage> PoseSubscriber::take() {
+  return std::visit(
+      [](auto& reader) {
+        using Msg = typename std::decay_t<decltype(reader)>::Message;
+        std::vector<Msg> typed;
+        reader.take(typed);
+        return std::vector<PoseMessage>(typed.begin(), typed.end());
+      },
+      reader_);
+}
+
+std::optional<PoseMessage> PoseSubscriber::wait(std::chrono::nanoseconds timeout) {
+  return std::visit(
+      [timeout](auto& reader) -> std::optional<PoseMessage> {
+        if (auto m = reader.wait(timeout)) return PoseMessage(*m);
+        return std::nullopt;
+      },
+      reader_);
+}
+
+std::int32_t PoseSubscriber::matched_writers() const {
+  return std::visit([](const auto& reader) { return reader.matched_writers(); }, reader_);
+}
+
+bool PoseSubscriber::wait_for_writers(std::int32_t n, std::chrono::nanoseconds timeout) const {
+  return std::visit([&](const auto& reader) { return reader.wait_for_writers(n, timeout); }, reader_);
+}
+
+Reader<dualpose_msg_ServiceStatus> make_status_reader(const Participant& participant, const TopicNames& names,
+                                                       Reader<dualpose_msg_ServiceStatus>::Callback callback) {
+  return Reader<dualpose_msg_ServiceStatus>(participant, names.status(), pose_reader_qos(16), std::move(callback));
+}
+
+}  // namespace dualpose::dds

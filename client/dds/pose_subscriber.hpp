@@ -1,0 +1,66 @@
+#pragma once
+// Client API: subscribe to any pose parameterization `<prefix>pose/<kind>` (CONTRACT section 4),
+// chosen at run time, with a callback or a blocking wait.
+#include "dds/pubsub.hpp"
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+namespace dualpose::dds {
+
+/// One received pose; the alternative index is the PoseKind.
+using PoseMessage = std::variant<dualpose_msg_DualQuaternionPose, dualpose_msg_DualTensorPose,
+                                 dualpose_msg_PositionQuaternionPose, dualpose_msg_RodriguesPose,
+                                 dualpose_msg_ScrewPose>;
+static_assert(std::variant_size_v<PoseMessage> == kAllPoseKinds.size());
+
+PoseKind kind_of(const PoseMessage&) noexcept;
+std::string_view body_of(const PoseMessage&) noexcept;
+std::int64_t stamp_of(const PoseMessage&) noexcept;
+std::uint64_t seq_of(const PoseMessage&) noexcept;
+
+struct PoseSubscriberOptions {
+  TopicNames names{};
+  /// Reader-side keep-last depth per instance (history is not matched against the writer's
+  /// keep-last 1): large enough that polling with take()/wait() loses no pose of a stream.
+  std::int32_t depth = 1000;
+};
+
+class PoseSubscriber {
+ public:
+  using Callback = std::function<void(const PoseMessage&)>;
+  /// With a callback, every pose is handed to it on Cyclone's receive thread (take()/wait() then
+  /// find nothing); without one, poll with take() or wait(). Transient-local: the latest pose of
+  /// every body arrives at once after matching.
+  PoseSubscriber(const Participant& participant, PoseKind kind, const PoseSubscriberOptions& options = {},
+                 Callback callback = {});
+  PoseKind kind() const noexcept { return kind_; }
+  std::vector<PoseMessage> take();
+  std::optional<PoseMessage> wait(std::chrono::nanoseconds timeout);
+  std::int32_t matched_writers() const;
+  bool wait_for_writers(std::int32_t n, std::chrono::nanoseconds timeout) const;
+
+ private:
+  template <class... Msg>
+  using Readers = std::variant<Reader<Msg>...>;
+  using AnyReader = Readers<dualpose_msg_DualQuaternionPose, dualpose_msg_DualTensorPose,
+                            dualpose_msg_PositionQuaternionPose, dualpose_msg_RodriguesPose, dualpose_msg_ScrewPose>;
+  static AnyReader make_reader(const Participant&, PoseKind, const PoseSubscriberOptions&, Callback);
+
+  PoseKind kind_;
+  AnyReader reader_;
+};
+
+/// Reader-side QoS for poses and status: the contract's (reliable, transient-local) with a
+/// deeper keep-last.
+Qos pose_reader_qos(std::int32_t depth);
+
+/// `<prefix>status` (ServiceStatus), polled or with a callback.
+Reader<dualpose_msg_ServiceStatus> make_status_reader(const Participant&, const TopicNames& names = {},
+                                                       Reader<dualpose_msg_ServiceStatus>::Callback callback = {});
+
+}  // namespace dualpose::dds

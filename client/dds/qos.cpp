@@ -1,0 +1,56 @@
+#include "dds/qos.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace dualpose::dds {
+
+std::optional<Durability> parse_durability(std::string_view s) noexcept {
+  if (s == "volatile") return Durability::Volatile;
+  if (s == "transient-local") return Durability::TransientLocal;
+  return std::nullopt;
+}
+
+const char* to_string(Durability d) noexcept {
+  return d == Durability::Volatile ? "volatile" : "transient-local";
+}
+
+Qos::Qos() : qos_(dds_create_qos()) {
+  if (qos_ == nullptr) throw std::runtime_error("dds_create_qos: out of memory");
+}
+Qos::~Qos() {
+  if (qos_ != nullptr) dds_delete_qos(qos_);
+}
+Qos::Qos(Qos&& other) noexcept : qos_(other.qos_) { other.qos_ = nullptr; }
+
+Qos& Qos::reliable(dds_duration_t max_blocking) {
+  dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, max_blocking);
+  return *this;
+}
+
+Qos& Qos::keep_last(std::int32_t depth) {
+  if (depth < 1) throw std::invalid_argument("keep-last depth must be >= 1, got " + std::to_string(depth));
+  dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, depth);
+  return *this;
+}
+
+Qos& Qos::durability(Durability d) {
+  dds_qset_durability(qos_, d == Durability::Volatile ? DDS_DURABILITY_VOLATILE : DDS_DURABILITY_TRANSIENT_LOCAL);
+  return *this;
+}
+
+Qos pose_qos() {
+  Qos q;
+  q.reliable().keep_last(1).durability(Durability::TransientLocal);
+  return q;
+}
+
+Qos status_qos() { return pose_qos(); }
+
+Qos twist_qos(std::int32_t depth, Durability durability) {
+  Qos q;
+  q.reliable().keep_last(depth).durability(durability);
+  return q;
+}
+
+}  // namespace dualpose::dds

@@ -1,0 +1,46 @@
+#pragma once
+// QoS objects and the QoS of each dualpose topic (CONTRACT section 4). Created, set and handed to
+// dds_create_* at once, like Cyclone's examples; the owner deletes them.
+#include <dds/dds.h>
+
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+namespace dualpose::dds {
+
+enum class Durability : std::uint8_t { Volatile, TransientLocal };
+std::optional<Durability> parse_durability(std::string_view) noexcept;  // "volatile", "transient-local"
+const char* to_string(Durability) noexcept;
+
+/// Owns a dds_qos_t; the setters chain.
+class Qos {
+ public:
+  Qos();
+  ~Qos();
+  Qos(const Qos&) = delete;
+  Qos& operator=(const Qos&) = delete;
+  Qos(Qos&& other) noexcept;
+  Qos& operator=(Qos&&) = delete;
+  const dds_qos_t* get() const noexcept { return qos_; }
+
+  /// Reliable; a write blocks at most `max_blocking` when the history would overflow (only a
+  /// keep-all or resource-limited writer ever does).
+  Qos& reliable(dds_duration_t max_blocking = DDS_MSECS(100));
+  /// Keep the last `depth` samples per instance (depth >= 1).
+  Qos& keep_last(std::int32_t depth);
+  Qos& durability(Durability d);
+
+ private:
+  dds_qos_t* qos_;
+};
+
+/// Every `dualpose/pose/...` topic: reliable, keep-last 1, transient-local (a late reader gets
+/// the latest pose of every body at once).
+Qos pose_qos();
+/// `dualpose/status`: as the poses.
+Qos status_qos();
+/// `dualpose/twist`: reliable, keep-last `depth` (per body), volatile or transient-local.
+Qos twist_qos(std::int32_t depth, Durability durability);
+
+}  // namespace dualpose::dds

@@ -1,0 +1,37 @@
+#pragma once
+// Client API: publish twist samples on `<prefix>twist` (CONTRACT section 3, 4).
+#include "dds/pubsub.hpp"
+
+#include <dualpose/integrator.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <string_view>
+
+namespace dualpose::dds {
+
+inline constexpr std::int32_t kDefaultTwistDepth = 64;
+
+struct TwistPublisherOptions {
+  TopicNames names{};
+  std::int32_t depth = kDefaultTwistDepth;  // keep-last depth per body
+  Durability durability = Durability::Volatile;
+};
+
+class TwistPublisher {
+ public:
+  explicit TwistPublisher(const Participant& participant, const TwistPublisherOptions& options = {});
+  /// Publishes one sample for `body`. Throws std::invalid_argument for a body longer than 63
+  /// bytes, std::runtime_error if the write fails.
+  void publish(std::string_view body, const TwistSample& sample);
+  std::int32_t matched_readers() const noexcept { return writer_.matched(); }
+  /// True once at least `n` readers (e.g. a started dualposed) are matched.
+  bool wait_for_readers(std::int32_t n, std::chrono::nanoseconds timeout) const {
+    return writer_.wait_for_readers(n, timeout);
+  }
+
+ private:
+  Writer<dualpose_msg_Twist> writer_;
+};
+
+}  // namespace dualpose::dds
