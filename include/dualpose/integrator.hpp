@@ -216,11 +216,23 @@ class BodyIntegrator {
   }
 
   /// rodrigues-rk4's chart: the principal Rodrigues vector of the pose about the identity, or
-  /// (where that is singular: n = 1 at a half turn) v = 0 about the pose itself.
+  /// v = 0 about the pose itself where that vector is singular or beyond the switching bound. For
+  /// n >= 2 the principal vector is always within the bound; for n = 1 (Gibbs vector tan(alpha/2))
+  /// it is not beyond a quarter turn, and starting RK4 there is badly conditioned: from a pose
+  /// 1e-3 rad short of a half turn (|v| = 2e3) the first second of integration was 0.05 rad off,
+  /// 1.7 rad at 1e-6 rad short.
   void reset_chart(BodyState& s) const noexcept {
     const RodriguesVector v = rodrigues(s.pose, *order_, 0);
-    s.chart_origin = v.vector ? Pose::identity() : s.pose;
-    s.rodrigues = v.vector.value_or(DualVector::zero());
+    const bool usable = v.vector && v.vector->primal.norm() <= switch_bound();
+    s.chart_origin = usable ? Pose::identity() : s.pose;
+    s.rodrigues = usable ? *v.vector : DualVector::zero();
+  }
+
+  /// The largest |v| rodrigues-rk4 keeps: tan(pi/(2n)) for n >= 2 (the principal branch's largest
+  /// norm), 1 for n = 1 (a quarter turn of the Gibbs vector).
+  double switch_bound() const noexcept {
+    const int n = order_->n();
+    return n == 1 ? 1.0 : std::tan(kPi / (2.0 * n));
   }
 
   /// Integrates over [t_newest-1, t_newest] into `s`; false if a step failed (non-finite).
@@ -278,10 +290,8 @@ class BodyIntegrator {
   /// MRP shadow-set switch at |v| = 1. For n = 1 there is no other branch (the Gibbs vector is
   /// infinite at every half turn), so the chart is re-centred on the current pose at |v| > 1.
   void switch_branch_if_needed(BodyState& s) const noexcept {
-    const int n = order_->n();
-    const double bound = n == 1 ? 1.0 : std::tan(kPi / (2.0 * n));
-    if (s.rodrigues.primal.norm() <= bound) return;
-    if (n >= 2) {
+    if (s.rodrigues.primal.norm() <= switch_bound()) return;
+    if (order_->n() >= 2) {
       const RodriguesVector principal = rodrigues(cayley(s.rodrigues, *order_), *order_, 0);
       if (principal.vector) {
         s.rodrigues = *principal.vector;
