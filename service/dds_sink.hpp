@@ -1,0 +1,54 @@
+#pragma once
+// The DDS pose writers, one sink: only parameterizations with a matched reader are computed.
+#include "pose_sink.hpp"
+
+#include "dds/pubsub.hpp"
+
+#include <dualpose/cayley.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+namespace dualpose::service {
+
+using KindMask = std::uint32_t;
+constexpr KindMask bit(dds::PoseKind k) noexcept { return KindMask{1} << static_cast<unsigned>(k); }
+inline constexpr KindMask kAllKinds = 0x1f;
+
+class DdsPoseSink final : public PoseSink {
+ public:
+  /// Creates a writer for each of `kinds` (CONTRACT QoS: reliable, keep-last 1,
+  /// transient-local). `on_new_reader(kind)` is called on Cyclone's thread when a reader
+  /// matches a writer; it must be quick and must not throw (the service wakes its main loop).
+  DdsPoseSink(const dds::Participant& participant, const dds::TopicNames& names, const std::vector<dds::PoseKind>& kinds,
+              const std::vector<int>& rodrigues_orders, std::function<void(dds::PoseKind)> on_new_reader);
+
+  /// Every offered kind that has a matched reader.
+  PublishCount publish(const PoseUpdate& update) noexcept override { return publish(update, matched_kinds()); }
+  /// The offered kinds among `kinds` (matched or not).
+  PublishCount publish(const PoseUpdate& update, KindMask kinds) noexcept;
+  KindMask matched_kinds() const noexcept;
+  /// Blocks until every matched reader acknowledged every pose written, or `timeout` passes.
+  void wait_for_acks(std::chrono::nanoseconds timeout) noexcept;
+
+ private:
+  template <dds::PoseKind K>
+  using WriterOf = std::optional<dds::Writer<typename dds::PoseWire<K>::type>>;
+  template <dds::PoseKind K>
+  void create(const dds::Participant&, const dds::TopicNames&, WriterOf<K>& slot);
+  template <class W, class F>
+  static void for_each_writer(W& self, F&& f);
+
+  std::function<void(dds::PoseKind)> on_new_reader_;
+  std::vector<CayleyOrder> orders_;
+  WriterOf<dds::PoseKind::DualQuaternion> dual_quaternion_;
+  WriterOf<dds::PoseKind::DualTensor> dual_tensor_;
+  WriterOf<dds::PoseKind::PositionQuaternion> position_quaternion_;
+  WriterOf<dds::PoseKind::Rodrigues> rodrigues_;
+  WriterOf<dds::PoseKind::Screw> screw_;
+};
+
+}  // namespace dualpose::service

@@ -1,0 +1,68 @@
+#include "pipeline.hpp"
+
+#include <cmath>
+
+namespace dualpose::service {
+
+Pipeline::Pipeline(const IntegratorConfig& config, std::uint32_t max_bodies, std::vector<PoseSink*> sinks,
+                   std::shared_ptr<spdlog::logger> log, double reject_log_interval_s)
+    : registry_(config, max_bodies),
+      sinks_(std::move(sinks)),
+      log_(std::move(log)),
+      reject_interval_ns_(static_cast<std::int64_t>(std::llround(reject_log_interval_s * 1e9))) {}
+
+void Pipeline::reject(std::size_t s, std::string_view body, std::uint64_t seq, std::int64_t now_ns) noexcept {
+  stats_.twists_rejected.fetch_add(1, std::memory_order_relaxed);
+  stats_.rejected[s].fetch_add(1, std::memory_order_relaxed);
+  RateLimit& limit = limits_[s];
+  std::int64_t next = limit.next_ns.load(std::memory_order_relaxed);
+  // One thread wins the right to log for this interval; the others only count.
+  if (now_ns < next || !limit.next_ns.compare_exchange_strong(next, now_ns + reject_interval_ns_, std::memory_order_relaxed)) {
+    limit.suppressed.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  const std::uint64_t more = limit.suppressed.exchange(0, std::memory_order_relaxed);
+  try {
+    // Async logger with overrun_oldest: formats here into a stack buffer, enqueues, never waits.
+    log_->warn("rejected twist: body=\"{}\" seq={} reason={} (+{} more of this reason since the last report)", body, seq,
+               slot_name(s), more);
+  } catch (...) {
+  }
+}
+
+void Pipeline::on_undecodable(std::string_view body, std::uint64_t seq, Reject why) noexcept {
+  stats_.twists_received.fetch_add(1, std::memory_order_relaxed);
+  reject(slot(why), body, seq, steady_ns());
+}
+
+void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::int64_t arrival_ns) noexcept {
+  stats_.twists_received.fetch_add(1, std::memory_order_relaxed);
+  if (body.empty()) return reject(slot(Reject::EmptyBody), body, sample.seq, arrival_ns);
+  std::lock_guard lock(mutex_);
+  BodyEntry* state = nullptr;
+  try {
+    state = registry_.find_or_add(body);
+  } catch (...) {
+    return reject(slot(Reject::Internal), body, sample.seq, arrival_ns);
+  }
+  if (state == nullptr) return reject(slot(Reject::TooManyBodies), body, sample.seq, arrival_ns);
+
+  const SampleStatus status = state->integrator.push(sample);
+  if (!accepted(status)) return reject(slot(status), body, sample.seq, arrival_ns);
+  if (status == SampleStatus::AcceptedGapReset) stats_.gap_resets.fetch_add(1, std::memory_order_relaxed);
+
+  const BodyIntegrator& integ = state->integrator;
+  const PoseUpdate update{state->name, integ.stamp_ns(), integ.seq(), integ.pose()};
+  PublishCount total;
+  for (PoseSink* sink : sinks_) {
+    const PublishCount c = sink->publish(update);
+    total.written += c.written;
+    total.failed += c.failed;
+  }
+  stats_.poses_published.fetch_add(total.written, std::memory_order_relaxed);
+  if (total.failed != 0) stats_.publish_errors.fetch_add(total.failed, std::memory_order_relaxed);
+  const std::int64_t done = steady_ns();
+  stats_.latency.record(static_cast<std::uint64_t>(done > arrival_ns ? done - arrival_ns : 0));
+}
+
+}  // namespace dualpose::service

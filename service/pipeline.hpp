@@ -1,0 +1,74 @@
+#pragma once
+// The receive path, transport-agnostic: validate -> registry -> integrator step -> every sink.
+// Called by the DDS twist listener (and later by the LCM bridge, on its own thread: a mutex,
+// uncontended in the common case, serialises them and the catch-up publishing of the main loop).
+#include "pose_sink.hpp"
+#include "registry.hpp"
+#include "stats.hpp"
+
+#include <spdlog/logger.h>
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string_view>
+#include <vector>
+
+namespace dualpose::service {
+
+/// Nanoseconds on the steady clock: arrival and latency times (never the wire's stamp clock).
+inline std::int64_t steady_ns() noexcept {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+class Pipeline {
+ public:
+  /// `config` and `sinks` must outlive the pipeline. `reject_log_interval_s`: at most one log
+  /// line per rejection reason per interval (the rest are counted and summarised).
+  Pipeline(const IntegratorConfig& config, std::uint32_t max_bodies, std::vector<PoseSink*> sinks,
+           std::shared_ptr<spdlog::logger> log, double reject_log_interval_s);
+
+  /// One twist sample that arrived at `arrival_ns` (steady_ns()). Never throws, never blocks on
+  /// logging; allocates only for a body seen for the first time.
+  void on_twist(std::string_view body, const TwistSample& sample, std::int64_t arrival_ns) noexcept;
+  /// A sample the transport could not even decode (e.g. a bad frame enumerator).
+  void on_undecodable(std::string_view body, std::uint64_t seq, Reject why) noexcept;
+
+  /// Calls f(const PoseUpdate&) for the current pose of every started body, under the lock
+  /// (catch-up for a newly matched reader; later, checkpoints).
+  template <class F>
+  void for_each_pose(F&& f) {
+    std::lock_guard lock(mutex_);
+    registry_.for_each([&](const BodyEntry& b) {
+      if (b.integrator.started()) f(PoseUpdate{b.name, b.integrator.stamp_ns(), b.integrator.seq(), b.integrator.pose()});
+    });
+  }
+
+  std::size_t bodies() noexcept {
+    std::lock_guard lock(mutex_);
+    return registry_.size();
+  }
+  Stats& stats() noexcept { return stats_; }
+
+ private:
+  void reject(std::size_t slot, std::string_view body, std::uint64_t seq, std::int64_t now_ns) noexcept;
+
+  /// Per reason: the earliest time of the next log line, and how many were not logged since.
+  struct RateLimit {
+    std::atomic<std::int64_t> next_ns{0};
+    std::atomic<std::uint64_t> suppressed{0};
+  };
+
+  std::mutex mutex_;
+  Registry registry_;
+  std::vector<PoseSink*> sinks_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::int64_t reject_interval_ns_;
+  Stats stats_;
+  std::array<RateLimit, kRejectSlots> limits_{};
+};
+
+}  // namespace dualpose::service

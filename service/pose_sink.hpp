@@ -1,0 +1,40 @@
+#pragma once
+// The seam between the body registry and the transports: after each accepted sample the
+// pipeline hands the body's pose to every sink (the DDS writers; later the LCM bridge).
+#include <dualpose/pose.hpp>
+
+#include <cstdint>
+#include <cstring>
+#include <string_view>
+
+namespace dualpose::service {
+
+/// A body name as on the wire: NUL-terminated in 64 bytes (IDL string<63>), trivially copyable.
+struct BodyName {
+  char data[64];
+  std::string_view view() const noexcept { return {data, ::strnlen(data, sizeof(data))}; }
+};
+
+/// A pose at a sample's stamp, with that sample's seq (CONTRACT section 3). Valid only during
+/// the publish() call.
+struct PoseUpdate {
+  const BodyName& body;
+  std::int64_t stamp_ns;
+  std::uint64_t seq;
+  const Pose& pose;
+};
+
+struct PublishCount {
+  std::uint32_t written = 0;  // messages handed to the transport
+  std::uint32_t failed = 0;   // writes that returned an error
+};
+
+class PoseSink {
+ public:
+  virtual ~PoseSink() = default;
+  /// Called on the receive thread, under the pipeline's lock: must not block, throw or allocate.
+  /// A sink computes only the parameterizations it will actually send.
+  virtual PublishCount publish(const PoseUpdate& update) noexcept = 0;
+};
+
+}  // namespace dualpose::service

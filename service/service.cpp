@@ -1,0 +1,208 @@
+#include "service.hpp"
+
+#include "dds_sink.hpp"
+#include "pipeline.hpp"
+#include "twist_source.hpp"
+
+#include "dds/convert.hpp"
+
+#include <spdlog/async.h>
+#include <spdlog/async_logger.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <stdexcept>
+
+namespace dualpose::service {
+namespace {
+
+/// Wakes the main loop from a signal handler or a DDS listener: an eventfd, whose write(2) is
+/// async-signal-safe (a condition variable's notify is not).
+class Waker {
+ public:
+  Waker() : fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
+    if (fd_ < 0) throw std::runtime_error(std::string("eventfd: ") + std::strerror(errno));
+  }
+  ~Waker() { ::close(fd_); }
+  Waker(const Waker&) = delete;
+  Waker& operator=(const Waker&) = delete;
+  void wake() const noexcept {
+    const std::uint64_t one = 1;
+    [[maybe_unused]] const ssize_t n = ::write(fd_, &one, sizeof(one));
+  }
+  /// Waits until woken or `timeout_ms` passes, and clears the wakeups.
+  void wait(int timeout_ms) const noexcept {
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, timeout_ms) > 0) {
+      std::uint64_t count;
+      [[maybe_unused]] const ssize_t n = ::read(fd_, &count, sizeof(count));
+    }
+  }
+
+ private:
+  int fd_;
+};
+
+volatile std::sig_atomic_t g_stop = 0;
+const Waker* g_waker = nullptr;
+
+extern "C" void on_signal(int) {
+  g_stop = 1;
+  if (g_waker != nullptr) g_waker->wake();
+}
+
+void install_signal_handlers(const Waker& waker) {
+  g_waker = &waker;
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  for (int sig : {SIGINT, SIGTERM})
+    if (::sigaction(sig, &sa, nullptr) != 0) throw std::runtime_error(std::string("sigaction: ") + std::strerror(errno));
+}
+
+std::shared_ptr<spdlog::logger> make_logger(const ServiceConfig& c) {
+  // Bounded queue, one worker thread, overrun_oldest: a full queue drops the oldest line rather
+  // than blocking the receive thread.
+  spdlog::init_thread_pool(c.log_queue_size, 1);
+  auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
+  auto log = std::make_shared<spdlog::async_logger>("dualposed", sink, spdlog::thread_pool(),
+                                                    spdlog::async_overflow_policy::overrun_oldest);
+  log->set_level(spdlog::level::from_str(c.log_level));
+  log->set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ dualposed: %v");
+  log->flush_on(spdlog::level::warn);
+  spdlog::set_default_logger(log);
+  return log;
+}
+
+/// Publishes dualpose/status and logs the period's summary; on the main thread.
+class StatusReporter {
+ public:
+  StatusReporter(const dds::Participant& participant, const ServiceConfig& config, Pipeline& pipeline,
+                 std::shared_ptr<spdlog::logger> log)
+      : writer_(participant, dds::TopicNames{config.prefix}.status(), dds::status_qos()),
+        pipeline_(pipeline),
+        log_(std::move(log)) {
+    if (!dds::set_key(msg_.instance, config.instance)) throw std::invalid_argument("instance name longer than 63 bytes");
+    pipeline_.stats().latency.snapshot(before_);
+  }
+
+  void report() {
+    Stats& s = pipeline_.stats();
+    s.latency.snapshot(now_);
+    msg_.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+    msg_.bodies = static_cast<std::uint32_t>(pipeline_.bodies());
+    msg_.twists_received = s.twists_received.load(std::memory_order_relaxed);
+    msg_.twists_rejected = s.twists_rejected.load(std::memory_order_relaxed);
+    msg_.poses_published = s.poses_published.load(std::memory_order_relaxed);
+    // Latency over the last period only (NaN if no sample arrived in it).
+    msg_.latency_p50_us = LatencyHistogram::quantile(now_, before_, 0.50) * 1e-3;
+    msg_.latency_p99_us = LatencyHistogram::quantile(now_, before_, 0.99) * 1e-3;
+    before_ = now_;
+    if (writer_.write(msg_) < 0) log_->warn("writing the status failed");
+    log_->debug("status: bodies={} received={} rejected={} published={} publish_errors={} gap_resets={} p50={:.1f}us p99={:.1f}us",
+                msg_.bodies, msg_.twists_received, msg_.twists_rejected, msg_.poses_published,
+                s.publish_errors.load(std::memory_order_relaxed), s.gap_resets.load(std::memory_order_relaxed),
+                msg_.latency_p50_us, msg_.latency_p99_us);
+    if (msg_.twists_rejected != last_rejected_) {
+      last_rejected_ = msg_.twists_rejected;
+      std::string by_reason;
+      for (std::size_t i = 0; i < kRejectSlots; ++i)
+        if (const auto n = s.rejected[i].load(std::memory_order_relaxed))
+          by_reason += fmt::format(" {}={}", slot_name(i), n);
+      log_->info("rejected so far:{}", by_reason);
+    }
+  }
+
+ private:
+  dds::Writer<dualpose_msg_ServiceStatus> writer_;
+  Pipeline& pipeline_;
+  std::shared_ptr<spdlog::logger> log_;
+  dualpose_msg_ServiceStatus msg_{};
+  LatencyHistogram::Snapshot before_{}, now_{};
+  std::uint64_t last_rejected_ = 0;
+};
+
+std::string join_kinds(const std::vector<dds::PoseKind>& kinds) {
+  std::string s;
+  for (dds::PoseKind k : kinds) {
+    if (!s.empty()) s += ',';
+    s += dds::to_string(k);
+  }
+  return s;
+}
+
+}  // namespace
+
+int run(const ServiceConfig& config) {
+  auto log = make_logger(config);
+  Waker waker;
+  install_signal_handlers(waker);
+
+  const dds::TopicNames names{config.prefix};
+  const dds::Participant participant(config.domain ? *config.domain : DDS_DOMAIN_DEFAULT);
+
+  // Kinds whose writer got a new reader: the main loop republishes the latest pose of every
+  // body on them, so that a late subscriber gets it at once even when no reader was there to
+  // make the receive path compute it.
+  std::atomic<KindMask> catch_up{0};
+  DdsPoseSink dds_sink(participant, names, config.topics, config.rodrigues_orders, [&](dds::PoseKind k) {
+    catch_up.fetch_or(bit(k), std::memory_order_relaxed);
+    waker.wake();
+  });
+  // service/lcm_bridge.* will add its sink here when lcm.enabled.
+  std::vector<PoseSink*> sinks{&dds_sink};
+  if (config.lcm_enabled) log->warn("lcm.enabled: the LCM bridge is not part of this build yet (url {}); DDS only", config.lcm_url);
+
+  Pipeline pipeline(config.integrator, config.max_bodies, sinks, log, config.reject_log_interval_s);
+  StatusReporter status(participant, config, pipeline, log);
+  DdsTwistSource source(participant, names, dds::twist_qos(config.twist_depth, config.twist_durability), pipeline);
+
+  log->info("running: domain {} topics {}twist -> {}pose/{{{}}} rodrigues orders {} method {} hold {} order {} instance \"{}\"",
+            config.domain ? std::to_string(*config.domain) : std::string("default"), config.prefix, config.prefix,
+            join_kinds(config.topics), fmt::join(config.rodrigues_orders, ","), to_string(config.integrator.method),
+            to_string(config.integrator.hold), config.integrator.order, config.instance);
+
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(config.status_period_s));
+  auto next_status = std::chrono::steady_clock::now();
+  while (!g_stop) {
+    if (const KindMask kinds = catch_up.exchange(0, std::memory_order_relaxed)) {
+      PublishCount total;
+      pipeline.for_each_pose([&](const PoseUpdate& u) {
+        const PublishCount c = dds_sink.publish(u, kinds);
+        total.written += c.written;
+        total.failed += c.failed;
+      });
+      pipeline.stats().poses_published.fetch_add(total.written, std::memory_order_relaxed);
+      log->debug("new reader: republished {} poses", total.written);
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= next_status) {
+      status.report();
+      next_status += period;
+      if (next_status < now) next_status = now + period;  // after a stall, do not burst
+    }
+    const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_status - std::chrono::steady_clock::now());
+    waker.wait(static_cast<int>(std::max<std::int64_t>(wait.count() + 1, 0)));
+  }
+
+  log->info("stopping");
+  source.stop();  // no more samples; the last poses are written
+  status.report();
+  dds_sink.wait_for_acks(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(config.shutdown_ack_timeout_s)));
+  log->info("stopped: {} twists received, {} rejected, {} poses published", pipeline.stats().twists_received.load(),
+            pipeline.stats().twists_rejected.load(), pipeline.stats().poses_published.load());
+  spdlog::shutdown();
+  g_waker = nullptr;
+  return 0;
+}
+
+}  // namespace dualpose::service

@@ -1,0 +1,85 @@
+#pragma once
+// Counters and the latency histogram: written on the receive path (relaxed atomics, no
+// allocation, no lock), read once a period by the status thread.
+#include <dualpose/integrator.hpp>
+
+#include <array>
+#include <atomic>
+#include <bit>
+#include <cstddef>
+#include <cstdint>
+
+namespace dualpose::service {
+
+/// Why a twist sample was not integrated. The integrator's own verdicts keep their SampleStatus
+/// value as index; the service's checks before the integrator come after them.
+enum class Reject : std::uint8_t {
+  // 0..kIntegratorSlots-1: SampleStatus values (only the rejecting ones are ever counted)
+  BadFrame = 16,    // frame enum neither SPACE nor BODY
+  EmptyBody,        // empty body key
+  TooManyBodies,    // service.max_bodies reached: a new body is refused
+  Internal,         // an exception escaped (out of memory adding a body): counted, never thrown
+  Count
+};
+inline constexpr std::size_t kIntegratorSlots = 16;
+static_assert(kSampleStatusCount <= static_cast<int>(kIntegratorSlots));
+inline constexpr std::size_t kRejectSlots = static_cast<std::size_t>(Reject::Count);
+/// The slot of an integrator verdict (clamped to Internal if the enum ever outgrows its slots).
+constexpr std::size_t slot(SampleStatus s) noexcept {
+  const auto i = static_cast<std::size_t>(s);
+  return i < kIntegratorSlots ? i : static_cast<std::size_t>(Reject::Internal);
+}
+constexpr std::size_t slot(Reject r) noexcept { return static_cast<std::size_t>(r); }
+/// snake_case name of a slot, as in the log ("stamp_not_after_last", "too_many_bodies").
+const char* slot_name(std::size_t slot) noexcept;
+
+/// Log-linear histogram of durations in nanoseconds (HdrHistogram's layout): 32 sub-buckets per
+/// power of two, so every value is within 3% of its bucket; 1 ns .. ~18 min. Single writer or
+/// several; readers take a snapshot and difference two of them for a window.
+class LatencyHistogram {
+ public:
+  static constexpr int kSubBits = 5;
+  static constexpr std::size_t kSub = std::size_t{1} << kSubBits;
+  static constexpr int kMaxExp = 40;
+  static constexpr std::size_t kBuckets = (kMaxExp - kSubBits + 2) * kSub;
+  using Snapshot = std::array<std::uint64_t, kBuckets>;
+
+  static constexpr std::size_t index(std::uint64_t ns) noexcept {
+    if (ns < kSub) return static_cast<std::size_t>(ns);
+    int e = std::bit_width(ns) - 1;  // ns in [2^e, 2^(e+1))
+    if (e > kMaxExp) return kBuckets - 1;
+    const std::size_t sub = static_cast<std::size_t>(ns >> (e - kSubBits)) & (kSub - 1);
+    return static_cast<std::size_t>(e - kSubBits + 1) * kSub + sub;
+  }
+  /// The midpoint of a bucket, in nanoseconds.
+  static constexpr double value(std::size_t index) noexcept {
+    if (index < kSub) return static_cast<double>(index);
+    const int e = static_cast<int>(index / kSub) + kSubBits - 1;
+    const std::size_t sub = index % kSub;
+    const double width = static_cast<double>(std::uint64_t{1} << (e - kSubBits));
+    return static_cast<double>((kSub + sub) * (std::uint64_t{1} << (e - kSubBits))) + 0.5 * width;
+  }
+
+  void record(std::uint64_t ns) noexcept { counts_[index(ns)].fetch_add(1, std::memory_order_relaxed); }
+  void snapshot(Snapshot& out) const noexcept {
+    for (std::size_t i = 0; i < kBuckets; ++i) out[i] = counts_[i].load(std::memory_order_relaxed);
+  }
+  /// The q-quantile (0 < q <= 1), in ns, of the samples recorded between `before` and `now`;
+  /// NaN if there were none (the wire's null).
+  static double quantile(const Snapshot& now, const Snapshot& before, double q) noexcept;
+
+ private:
+  std::array<std::atomic<std::uint64_t>, kBuckets> counts_{};
+};
+
+struct Stats {
+  std::atomic<std::uint64_t> twists_received{0};
+  std::atomic<std::uint64_t> twists_rejected{0};
+  std::atomic<std::uint64_t> poses_published{0};
+  std::atomic<std::uint64_t> publish_errors{0};
+  std::atomic<std::uint64_t> gap_resets{0};
+  std::array<std::atomic<std::uint64_t>, kRejectSlots> rejected{};
+  LatencyHistogram latency;
+};
+
+}  // namespace dualpose::service
