@@ -11,3 +11,13 @@ if(TARGET dualpose_lcm)
   dualpose_set_warnings(dualpose_lcm_raw_bench)
 endif()
 # ---- end dualpose_lcm_raw_bench ------------------------------------------------------------------
+
+# ---- relay: the thinnest possible service, the latency baseline (issue 4 item 6) -------------
+# A plain Cyclone C program; self-contained so that the Google Benchmark targets need nothing of it.
+if(DUALPOSE_BUILD_SERVICE AND TARGET dualpose::idl_dds)
+  add_executable(dualpose_relay relay.c)
+  set_target_properties(dualpose_relay PROPERTIES OUTPUT_NAME relay C_STANDARD 11 C_STANDARD_REQUIRED ON)
+  target_link_libraries(dualpose_relay PRIVATE dualpose::idl_dds)
+  target_compile_options(dualpose_relay PRIVATE -Wall -Wextra -Wpedantic)
+endif()
+# ---- end relay -----------------------------------------------------------------------------------
