@@ -87,8 +87,13 @@ inline DualVector principal_rodrigues(const DualQuaternion& canonical, double x,
 }
 
 /// Branch k is singular where cos((x + k pi)/n) = 0, i.e. alpha + 2k pi = n pi (mod 2n pi).
+/// cos has no zero for |y| < 1.5 nor for 1.65 < |y| < 4.6: there |cos y| > 0.07, far above the
+/// tolerance (< 2e-14), so the answer is "no" without a call to cos (every y = (x + k pi)/n < pi
+/// of rodrigues() outside [1.5, 1.65]). Same answers as the cos test alone, a libm call cheaper.
 inline bool branch_is_singular(double y) noexcept {
-  return std::abs(std::cos(y)) <= 8.0 * 2.220446049250313e-16 * (1.0 + std::abs(y));
+  const double a = std::abs(y);
+  if (a < 1.5 || (a > 1.65 && a < 4.6)) return false;
+  return std::abs(std::cos(y)) <= 8.0 * 2.220446049250313e-16 * (1.0 + a);
 }
 }  // namespace detail
 
