@@ -15,8 +15,7 @@
 namespace dualpose::service {
 namespace {
 
-std::string where(const toml::node& node) {
-  const auto& src = node.source();
+std::string where(const toml::source_region& src) {
   std::ostringstream os;
   if (src.path) os << *src.path << ':';
   os << src.begin.line << ':' << src.begin.column << ": ";
@@ -89,13 +88,13 @@ class Section {
   }
 
   [[noreturn]] void fail(const toml::node& node, std::string_view key, std::string_view what) const {
-    throw ConfigError(where(node) + qualified(key) + " " + std::string(what));
+    throw ConfigError(where(node.source()) + qualified(key) + " " + std::string(what));
   }
 
   void finish() const {
     if (table_ == nullptr) return;
     for (const auto& [key, node] : *table_)
-      if (!used_.count(std::string(key.str()))) throw ConfigError(where(node) + "unknown key " + qualified(key.str()));
+      if (!used_.count(std::string(key.str()))) throw ConfigError(where(key.source()) + "unknown key " + qualified(key.str()));
   }
 
  private:

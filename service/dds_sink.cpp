@@ -32,7 +32,7 @@ DdsPoseSink::DdsPoseSink(const dds::Participant& participant, const dds::TopicNa
                          const std::vector<dds::PoseKind>& kinds, const std::vector<int>& rodrigues_orders,
                          std::function<void(dds::PoseKind)> on_new_reader)
     : on_new_reader_(std::move(on_new_reader)) {
-  for (int n : rodrigues_orders) orders_.emplace_back(n);
+  for (int n : rodrigues_orders) orders_.push_back(&cayley_order(n));
   auto offered = [&](dds::PoseKind k) { return std::find(kinds.begin(), kinds.end(), k) != kinds.end(); };
   if (offered(dds::PoseKind::DualQuaternion)) create<dds::PoseKind::DualQuaternion>(participant, names, dual_quaternion_);
   if (offered(dds::PoseKind::DualTensor)) create<dds::PoseKind::DualTensor>(participant, names, dual_tensor_);
@@ -70,8 +70,8 @@ PublishCount DdsPoseSink::publish(const PoseUpdate& u, KindMask kinds) noexcept 
   if (position_quaternion_ && wants(dds::PoseKind::PositionQuaternion))
     write(*position_quaternion_, u, [&](auto& m) { dds::fill(m, pose); }, count);
   if (rodrigues_ && wants(dds::PoseKind::Rodrigues))
-    for (const CayleyOrder& order : orders_)  // one instance (body, order) per configured order
-      write(*rodrigues_, u, [&](auto& m) { dds::fill(m, rodrigues(pose, order)); }, count);
+    for (const CayleyOrder* order : orders_)  // one instance (body, order) per configured order
+      write(*rodrigues_, u, [&](auto& m) { dds::fill(m, rodrigues(pose, *order)); }, count);
   if (screw_ && wants(dds::PoseKind::Screw)) write(*screw_, u, [&](auto& m) { dds::fill(m, screw(pose)); }, count);
   return count;
 }

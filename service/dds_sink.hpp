@@ -43,7 +43,7 @@ class DdsPoseSink final : public PoseSink {
   static void for_each_writer(W& self, F&& f);
 
   std::function<void(dds::PoseKind)> on_new_reader_;
-  std::vector<CayleyOrder> orders_;
+  std::vector<const CayleyOrder*> orders_;  // the core's shared tables
   WriterOf<dds::PoseKind::DualQuaternion> dual_quaternion_;
   WriterOf<dds::PoseKind::DualTensor> dual_tensor_;
   WriterOf<dds::PoseKind::PositionQuaternion> position_quaternion_;

@@ -1,0 +1,143 @@
+// The receive pipeline without a network: registry, rejections by reason, publication to the
+// sinks, no allocation per sample once a body is known, the latency histogram.
+#include "pipeline.hpp"
+
+#include <gtest/gtest.h>
+#include <spdlog/sinks/null_sink.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+// Counts heap allocations of the whole test binary, to check the hot path makes none. GCC's
+// -Wmismatched-new-delete cannot see that this operator new is malloc-based.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+static std::atomic<std::size_t> g_allocations{0};
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace dualpose;
+using namespace dualpose::service;
+
+namespace {
+
+/// Records the last update; preallocated, so recording allocates nothing.
+struct FakeSink final : PoseSink {
+  int calls = 0;
+  std::string last_body;
+  std::int64_t last_stamp = 0;
+  std::uint64_t last_seq = 0;
+  DualQuaternion last_pose{};
+  FakeSink() { last_body.reserve(64); }
+  PublishCount publish(const PoseUpdate& u) noexcept override {
+    ++calls;
+    last_body.assign(u.body.view());
+    last_stamp = u.stamp_ns;
+    last_seq = u.seq;
+    last_pose = u.pose.dual_quaternion();
+    return {3, 0};
+  }
+};
+
+TwistSample sample(std::int64_t k) {
+  return TwistSample{1'000'000 * k, static_cast<std::uint64_t>(k), Frame::Space,
+                     DualVector{Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(1, 0, 0)}};
+}
+
+struct PipelineTest : ::testing::Test {
+  IntegratorConfig config;
+  FakeSink sink;
+  Pipeline pipeline{config, 2, {&sink}, std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()), 1.0};
+  std::uint64_t rejected(std::size_t s) { return pipeline.stats().rejected[s].load(); }
+};
+
+TEST_F(PipelineTest, FirstSamplePublishesTheInitialPoseThenIntegrates) {
+  pipeline.on_twist("arm", sample(1), steady_ns());
+  EXPECT_EQ(sink.calls, 1);
+  EXPECT_EQ(sink.last_body, "arm");
+  EXPECT_EQ(sink.last_seq, 1u);
+  EXPECT_EQ(sink.last_stamp, 1'000'000);
+  EXPECT_EQ(sink.last_pose.real.w(), 1.0);
+  BodyIntegrator offline(config);
+  offline.push(sample(1));
+  for (int k = 2; k <= 10; ++k) {
+    pipeline.on_twist("arm", sample(k), steady_ns());
+    offline.push(sample(k));
+  }
+  EXPECT_EQ(sink.calls, 10);
+  EXPECT_EQ(sink.last_pose.real.coeffs(), offline.pose().dual_quaternion().real.coeffs());
+  EXPECT_EQ(sink.last_pose.dual.coeffs(), offline.pose().dual_quaternion().dual.coeffs());
+  EXPECT_EQ(pipeline.stats().poses_published.load(), 30u);
+  EXPECT_EQ(pipeline.stats().twists_received.load(), 10u);
+  EXPECT_EQ(pipeline.bodies(), 1u);
+}
+
+TEST_F(PipelineTest, RejectionsAreCountedByReasonAndPublishNothing) {
+  pipeline.on_twist("arm", sample(5), steady_ns());
+  pipeline.on_twist("arm", sample(4), steady_ns());  // stamp before the last
+  pipeline.on_twist("", sample(6), steady_ns());
+  TwistSample nan = sample(7);
+  nan.twist.primal.x() = std::nan("");
+  pipeline.on_twist("arm", nan, steady_ns());
+  pipeline.on_undecodable("arm", 8, Reject::BadFrame);
+  EXPECT_EQ(sink.calls, 1);
+  EXPECT_EQ(rejected(slot(SampleStatus::StampNotAfterLast)), 1u);
+  EXPECT_EQ(rejected(slot(SampleStatus::NonFinite)), 1u);
+  EXPECT_EQ(rejected(slot(Reject::EmptyBody)), 1u);
+  EXPECT_EQ(rejected(slot(Reject::BadFrame)), 1u);
+  EXPECT_EQ(pipeline.stats().twists_rejected.load(), 4u);
+  EXPECT_EQ(pipeline.stats().twists_received.load(), 5u);
+  EXPECT_STREQ(slot_name(slot(Reject::TooManyBodies)), "too_many_bodies");
+  EXPECT_STREQ(slot_name(slot(SampleStatus::StampNotAfterLast)), "stamp_not_after_last");
+}
+
+TEST_F(PipelineTest, BodiesBeyondTheLimitAreRefused) {
+  pipeline.on_twist("a", sample(1), steady_ns());
+  pipeline.on_twist("b", sample(1), steady_ns());
+  pipeline.on_twist("c", sample(1), steady_ns());
+  EXPECT_EQ(pipeline.bodies(), 2u);
+  EXPECT_EQ(rejected(slot(Reject::TooManyBodies)), 1u);
+  std::vector<std::string> seen;
+  pipeline.for_each_pose([&](const PoseUpdate& u) { seen.emplace_back(u.body.view()); });
+  EXPECT_EQ(seen, (std::vector<std::string>{"a", "b"}));
+}
+
+TEST_F(PipelineTest, KnownBodyAllocatesNothingPerSample) {
+  const std::string long_name(63, 'x');  // beyond any small-string buffer
+  pipeline.on_twist(long_name, sample(1), steady_ns());
+  pipeline.on_twist(long_name, sample(2), steady_ns());
+  const std::size_t before = g_allocations.load();
+  for (int k = 3; k < 1000; ++k) pipeline.on_twist(long_name, sample(k), steady_ns());
+  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(sink.calls, 999);
+}
+
+TEST(LatencyHistogram, BucketsAreWithin3Percent) {
+  for (std::uint64_t ns : {0ull, 1ull, 31ull, 32ull, 33ull, 100ull, 1000ull, 36'000ull, 123'456'789ull, 1ull << 40}) {
+    const double v = LatencyHistogram::value(LatencyHistogram::index(ns));
+    EXPECT_NEAR(v, static_cast<double>(ns), 0.5 + 0.03 * static_cast<double>(ns)) << ns;
+  }
+  EXPECT_EQ(LatencyHistogram::index(~0ull), LatencyHistogram::kBuckets - 1);
+  for (std::size_t i = 1; i < LatencyHistogram::kBuckets; ++i)
+    EXPECT_LT(LatencyHistogram::value(i - 1), LatencyHistogram::value(i));
+}
+
+TEST(LatencyHistogram, QuantilesOfAWindow) {
+  LatencyHistogram h;
+  LatencyHistogram::Snapshot a{}, b{};
+  h.snapshot(a);
+  EXPECT_TRUE(std::isnan(LatencyHistogram::quantile(a, a, 0.5)));
+  for (int i = 1; i <= 1000; ++i) h.record(static_cast<std::uint64_t>(i) * 1000);  // 1..1000 us
+  h.snapshot(b);
+  EXPECT_NEAR(LatencyHistogram::quantile(b, a, 0.50), 500e3, 0.03 * 500e3);
+  EXPECT_NEAR(LatencyHistogram::quantile(b, a, 0.99), 990e3, 0.03 * 990e3);
+}
+
+}  // namespace
