@@ -21,15 +21,21 @@ int run_json_lines(std::istream& in, std::ostream& out, std::ostream& err, std::
   for (long long number = 1; std::getline(in, line); ++number) {
     if (blank(line)) continue;
     std::string message;
+    json::Json input;
     try {
-      const json::Json input = json::Json::parse(line);
-      if (!input.is_object()) throw json::InputError(std::string("expected a JSON object, got ") + input.type_name());
-      if (const std::optional<json::Json> result = handler(input)) out << line_of(*result) << '\n' << std::flush;
-      continue;
-    } catch (const json::Json::parse_error& e) {
+      input = json::Json::parse(line);  // parse_error, or out_of_range for an overflowing number
+    } catch (const json::Json::exception& e) {
       message = std::string("invalid JSON: ") + e.what();
-    } catch (const std::exception& e) {
-      message = e.what();
+    }
+    if (message.empty()) {
+      try {
+        if (!input.is_object())
+          throw json::InputError(std::string("expected a JSON object, got ") + input.type_name());
+        if (const std::optional<json::Json> result = handler(input)) out << line_of(*result) << '\n' << std::flush;
+        continue;
+      } catch (const std::exception& e) {
+        message = e.what();
+      }
     }
     failed = true;
     out << line_of(json::Json{{"error", message}}) << '\n' << std::flush;
