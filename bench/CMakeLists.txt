@@ -1,5 +1,14 @@
 # Benchmarks (Google Benchmark), each beside a baseline measured in the same run.
 
+# ---- dualpose_core_bench: kinematics core (issue 2, item 5) -----------------------------------
+# ns per call of cay_n, its inverse, S, T, every conversion, composition and inverse, beside plain
+# Eigen 4x4 baselines in the same binary. Table: python3 tools/bench_table.py (BENCHMARKS.md).
+find_package(benchmark REQUIRED)
+add_executable(dualpose_core_bench core_bench.cpp)
+target_link_libraries(dualpose_core_bench PRIVATE dualpose::core benchmark::benchmark)
+dualpose_set_warnings(dualpose_core_bench)
+# ---- end dualpose_core_bench --------------------------------------------------------------------
+
 # ---- dualpose_lcm_raw_bench: raw LCM baseline (issue 5, item 5) --------------------------------
 # One-way publish -> subscribe latency (paced, percentiles) and burst throughput of a twist_t-sized
 # message over liblcm; the service's LCM twist -> pose figures are read against it. Networked: run
