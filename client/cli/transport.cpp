@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "cli/lcm_transport.hpp"
 #include "dds/convert.hpp"
 #include "dds/entity.hpp"
 #include "dds/pose_subscriber.hpp"
@@ -96,25 +97,28 @@ class DdsPoseInput final : public PoseInput {
 };
 
 [[noreturn]] void unknown_transport(const std::string& name) {
-  throw std::invalid_argument("transport \"" + name + "\" is not available in this build (available: dds)");
+  throw std::invalid_argument("transport \"" + name + "\" is not available in this build (available: dds, lcm)");
 }
 
 }  // namespace
 
 void add_transport_options(CLI::App& sub, TransportOptions& options) {
-  sub.add_option("--transport", options.transport, "Transport")->check(CLI::IsMember({"dds"}))->capture_default_str();
+  sub.add_option("--transport", options.transport, "Transport")->check(CLI::IsMember({"dds", "lcm"}))->capture_default_str();
   sub.add_option("--domain", options.domain, "DDS domain id (default: CYCLONEDDS_URI's domain, else 0)")
       ->check(CLI::Range(0u, 232u));
   sub.add_option("--prefix", options.prefix, "Topic prefix")->capture_default_str();
+  add_lcm_transport_options(sub, options);
 }
 
 std::unique_ptr<TwistOutput> open_twist_output(const TransportOptions& options, std::int32_t depth) {
   if (options.transport == "dds") return std::make_unique<DdsTwistOutput>(options, depth);
+  if (options.transport == "lcm") return open_lcm_twist_output(options);
   unknown_transport(options.transport);
 }
 
 std::unique_ptr<PoseInput> open_pose_input(const TransportOptions& options, dds::PoseKind kind) {
   if (options.transport == "dds") return std::make_unique<DdsPoseInput>(options, kind);
+  if (options.transport == "lcm") return open_lcm_pose_input(options, kind);
   unknown_transport(options.transport);
 }
 

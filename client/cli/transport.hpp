@@ -2,8 +2,7 @@
 /// @file cli/transport.hpp
 /// The seam between the CLI's streaming subcommands (send, echo, demo) and a transport. Each
 /// subcommand talks to a TwistOutput or a PoseInput; open_*() picks the implementation named by
-/// --transport. Only "dds" exists today; an LCM implementation adds one branch in transport.cpp
-/// (and its own file) and nothing else.
+/// --transport: "dds" here, "lcm" in cli/lcm_transport.cpp.
 
 #include <chrono>
 #include <cstdint>
@@ -21,11 +20,12 @@
 
 namespace dualpose::cli {
 
-/// --transport, --domain, --prefix.
+/// --transport, --domain, --prefix, --lcm-url.
 struct TransportOptions {
   std::string transport = "dds";
   std::optional<std::uint32_t> domain;  ///< nullopt: CYCLONEDDS_URI's domain, else 0
   std::string prefix{dds::kDefaultPrefix};
+  std::string lcm_url{"udpm://239.255.76.67:7667?ttl=0"};  ///< --lcm-url, for --transport lcm (cli/lcm_transport.hpp)
 };
 void add_transport_options(CLI::App& sub, TransportOptions& options);
 

@@ -37,10 +37,6 @@ quaternion_t wire(const Eigen::Quaterniond& q) noexcept {
   return w;
 }
 
-Eigen::Vector3d core(const vector3_t& v) noexcept { return {v.x, v.y, v.z}; }
-DualVector core(const dual_vector3_t& v) noexcept { return {core(v.primal), core(v.dual)}; }
-Eigen::Quaterniond core(const quaternion_t& q) noexcept { return {q.w, q.x, q.y, q.z}; }
-
 // Unsigned counters travel bit for bit in LCM's signed integers (see convert.hpp).
 std::int64_t wire_u64(std::uint64_t v) noexcept { return static_cast<std::int64_t>(v); }
 
@@ -64,6 +60,10 @@ Eigen::Matrix3d row_major(const double (&in)[9]) noexcept {
 
 }  // namespace
 
+Eigen::Vector3d to_core(const vector3_t& v) noexcept { return {v.x, v.y, v.z}; }
+DualVector to_core(const dual_vector3_t& v) noexcept { return {to_core(v.primal), to_core(v.dual)}; }
+Eigen::Quaterniond to_core(const quaternion_t& q) noexcept { return {q.w, q.x, q.y, q.z}; }
+
 void to_wire(std::string_view body, const TwistSample& s, twist_t& out) {
   out.body.assign(body.data(), body.size());
   out.stamp_ns = s.stamp_ns;
@@ -77,7 +77,7 @@ TwistSample to_core(const twist_t& m) noexcept {
   s.stamp_ns = m.stamp_ns;
   s.seq = static_cast<std::uint64_t>(m.seq);
   s.frame = m.frame == 1 ? Frame::Body : Frame::Space;
-  s.twist = core(m.velocity);
+  s.twist = to_core(m.velocity);
   return s;
 }
 
@@ -137,19 +137,19 @@ void to_wire(const StatusSample& s, service_status_t& out) {
   out.latency_p99_us = s.latency_p99_us;
 }
 
-DualQuaternion to_core(const dual_quaternion_t& q) noexcept { return {core(q.real), core(q.dual)}; }
+DualQuaternion to_core(const dual_quaternion_t& q) noexcept { return {to_core(q.real), to_core(q.dual)}; }
 
 Pose to_pose(const dual_quaternion_pose_t& m) noexcept { return Pose::from_dual_quaternion(to_core(m.pose)); }
 
 Pose to_pose(const position_quaternion_pose_t& m) noexcept {
-  return Pose::from_rotation_position(core(m.orientation), core(m.position));
+  return Pose::from_rotation_position(to_core(m.orientation), to_core(m.position));
 }
 
 DualTensor to_core(const dual_tensor_pose_t& m) noexcept { return {row_major(m.primal), row_major(m.dual)}; }
 
 RodriguesVector to_core(const rodrigues_pose_t& m) noexcept {
   RodriguesVector v{m.order, m.branch, std::nullopt};
-  if (!m.singular) v.vector = core(m.vector);
+  if (!m.singular) v.vector = to_core(m.vector);
   return v;
 }
 
@@ -160,8 +160,8 @@ Screw to_core(const screw_pose_t& m) noexcept {
   s.identity = m.identity;
   s.pure_translation = m.pure_translation;
   if (!s.identity) {
-    s.axis = core(m.axis);
-    s.point = core(m.point);
+    s.axis = to_core(m.axis);
+    s.point = to_core(m.point);
     if (!s.pure_translation) s.pitch = m.pitch;
   }
   return s;

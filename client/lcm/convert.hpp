@@ -62,6 +62,10 @@ void to_wire(const PoseHeader& h, const Pose& p, const CayleyOrder& order, rodri
 void to_wire(const StatusSample& s, service_status_t& out);
 
 // ---- poses, back to the core (for clients such as `dualpose echo`) ----
+Eigen::Vector3d to_core(const vector3_t& v) noexcept;
+DualVector to_core(const dual_vector3_t& v) noexcept;
+/// (w, x, y, z) as sent; not normalised.
+Eigen::Quaterniond to_core(const quaternion_t& q) noexcept;
 DualQuaternion to_core(const dual_quaternion_t& q) noexcept;
 Pose to_pose(const dual_quaternion_pose_t& m) noexcept;
 Pose to_pose(const position_quaternion_pose_t& m) noexcept;
