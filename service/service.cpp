@@ -1,6 +1,7 @@
 #include "service.hpp"
 
 #include "dds_sink.hpp"
+#include "lcm_bridge.hpp"
 #include "pipeline.hpp"
 #include "twist_source.hpp"
 
@@ -95,6 +96,9 @@ class StatusReporter {
     pipeline_.stats().latency.snapshot(before_);
   }
 
+  /// Also publish every status on LCM.
+  void mirror_to(LcmBridge* lcm) noexcept { lcm_ = lcm; }
+
   void report() {
     Stats& s = pipeline_.stats();
     s.latency.snapshot(now_);
@@ -108,6 +112,7 @@ class StatusReporter {
     msg_.latency_p99_us = LatencyHistogram::quantile(now_, before_, 0.99) * 1e-3;
     before_ = now_;
     if (writer_.write(msg_) < 0) log_->warn("writing the status failed");
+    if (lcm_) lcm_->publish_status(msg_);  // the same numbers on DUALPOSE_STATUS
     log_->debug("status: bodies={} received={} rejected={} published={} publish_errors={} gap_resets={} p50={:.1f}us p99={:.1f}us",
                 msg_.bodies, msg_.twists_received, msg_.twists_rejected, msg_.poses_published,
                 s.publish_errors.load(std::memory_order_relaxed), s.gap_resets.load(std::memory_order_relaxed),
@@ -129,6 +134,7 @@ class StatusReporter {
   dualpose_msg_ServiceStatus msg_{};
   LatencyHistogram::Snapshot before_{}, now_{};
   std::uint64_t last_rejected_ = 0;
+  LcmBridge* lcm_ = nullptr;
 };
 
 std::string join_kinds(const std::vector<dds::PoseKind>& kinds) {
@@ -158,13 +164,19 @@ int run(const ServiceConfig& config) {
     catch_up.fetch_or(bit(k), std::memory_order_relaxed);
     waker.wake();
   });
-  // service/lcm_bridge.* will add its sink here when lcm.enabled.
   std::vector<PoseSink*> sinks{&dds_sink};
-  if (config.lcm_enabled) log->warn("lcm.enabled: the LCM bridge is not part of this build yet (url {}); DDS only", config.lcm_url);
+  std::optional<LcmBridge> lcm;  // lcm.enabled: its own thread and lcm_t (service/lcm_bridge.hpp)
+  if (config.lcm_enabled) sinks.push_back(&lcm.emplace(LcmBridgeOptions::from(config), log).sink());
 
   Pipeline pipeline(config.integrator, config.max_bodies, sinks, log, config.reject_log_interval_s);
   StatusReporter status(participant, config, pipeline, log);
   DdsTwistSource source(participant, names, dds::twist_qos(config.twist_depth, config.twist_durability), pipeline);
+  if (lcm) {
+    lcm->start(pipeline);
+    status.mirror_to(&*lcm);
+  }
+  // The bridge thread stops before the pipeline goes, also when an exception unwinds.
+  const std::unique_ptr<LcmBridge, void (*)(LcmBridge*)> lcm_running(lcm ? &*lcm : nullptr, [](LcmBridge* b) { b->stop(); });
 
   log->info("running: domain {} topics {}twist -> {}pose/{{{}}} rodrigues orders {} method {} hold {} order {} instance \"{}\"",
             config.domain ? std::to_string(*config.domain) : std::string("default"), config.prefix, config.prefix,
@@ -196,6 +208,7 @@ int run(const ServiceConfig& config) {
 
   log->info("stopping");
   source.stop();  // no more samples; the last poses are written
+  if (lcm) lcm->stop();  // LCM input too; the poses left in its ring are sent
   status.report();
   dds_sink.wait_for_acks(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(config.shutdown_ack_timeout_s)));
   log->info("stopped: {} twists received, {} rejected, {} poses published", pipeline.stats().twists_received.load(),

@@ -11,6 +11,7 @@ const char* slot_name(std::size_t s) noexcept {
     case Reject::EmptyBody: return "empty_body";
     case Reject::TooManyBodies: return "too_many_bodies";
     case Reject::Internal: return "internal_error";
+    case Reject::Malformed: return "malformed";
     case Reject::Count: break;
   }
   if (s < kIntegratorSlots) return to_string(static_cast<SampleStatus>(s));

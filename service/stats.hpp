@@ -19,6 +19,7 @@ enum class Reject : std::uint8_t {
   EmptyBody,        // empty body key
   TooManyBodies,    // service.max_bodies reached: a new body is refused
   Internal,         // an exception escaped (out of memory adding a body): counted, never thrown
+  Malformed,        // a transport message that did not decode (LCM: foreign fingerprint, truncated, bad name)
   Count
 };
 inline constexpr std::size_t kIntegratorSlots = 16;

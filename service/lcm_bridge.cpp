@@ -1,0 +1,272 @@
+#include "lcm_bridge.hpp"
+
+#include "config.hpp"
+
+#include "dds/convert.hpp"
+
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace dualpose::service {
+
+// ---- PoseRing -----------------------------------------------------------------------------------
+
+PoseRing::PoseRing(std::size_t capacity) : slots_(std::bit_ceil(std::max<std::size_t>(capacity, 2))), mask_(slots_.size() - 1) {}
+
+bool PoseRing::push(const PoseUpdate& u) noexcept {
+  const std::uint64_t head = head_.load(std::memory_order_relaxed);
+  if (head - tail_.load(std::memory_order_acquire) >= slots_.size()) {
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  Entry& e = slots_[head & mask_];
+  e.body = u.body;
+  e.stamp_ns = u.stamp_ns;
+  e.seq = u.seq;
+  e.pose = u.pose;
+  head_.store(head + 1, std::memory_order_release);
+  return true;
+}
+
+bool PoseRing::pop(Entry& out) noexcept {
+  const std::uint64_t tail = tail_.load(std::memory_order_relaxed);
+  if (tail == head_.load(std::memory_order_acquire)) return false;
+  out = slots_[tail & mask_];
+  tail_.store(tail + 1, std::memory_order_release);
+  return true;
+}
+
+bool PoseRing::empty() const noexcept {
+  return tail_.load(std::memory_order_acquire) == head_.load(std::memory_order_acquire);
+}
+
+// ---- options ------------------------------------------------------------------------------------
+
+LcmBridgeOptions LcmBridgeOptions::from(const ServiceConfig& config) {
+  LcmBridgeOptions o;
+  o.url = config.lcm_url;
+  o.kinds = config.topics;
+  o.rodrigues_orders = config.rodrigues_orders;
+  o.reject_log_interval_s = config.reject_log_interval_s;
+  return o;
+}
+
+namespace {
+
+/// The pipeline's reason for a message on DUALPOSE_TWIST that did not decode: a bad frame and a
+/// non-finite twist are the verdicts a DDS sample gets for the same fault; anything else (foreign
+/// fingerprint, truncated, bad name) only LCM can produce.
+Reject reject_of(lcm::WireError e) noexcept {
+  switch (e) {
+    case lcm::WireError::kBadFrame: return Reject::BadFrame;
+    case lcm::WireError::kNonFinite: return static_cast<Reject>(SampleStatus::NonFinite);
+    default: return Reject::Malformed;
+  }
+}
+
+std::int64_t interval_ns(double s) noexcept { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+
+}  // namespace
+
+// ---- LcmBridge ----------------------------------------------------------------------------------
+
+LcmBridge::LcmBridge(LcmBridgeOptions options, std::shared_ptr<spdlog::logger> log)
+    : options_(std::move(options)), log_(std::move(log)), lcm_(options_.url), ring_(options_.ring_capacity) {
+  for (dds::PoseKind k : options_.kinds) {
+    switch (k) {
+      case dds::PoseKind::DualQuaternion: want_dual_quaternion_ = true; break;
+      case dds::PoseKind::DualTensor: want_dual_tensor_ = true; break;
+      case dds::PoseKind::PositionQuaternion: want_position_quaternion_ = true; break;
+      case dds::PoseKind::Rodrigues: want_rodrigues_ = true; break;
+      case dds::PoseKind::Screw: want_screw_ = true; break;
+    }
+  }
+  for (int n : options_.rodrigues_orders) orders_.emplace_back(n);
+  // Names up to 63 bytes then never allocate on the bridge thread.
+  for (std::string* s : {&dual_quaternion_msg_.body, &dual_tensor_msg_.body, &position_quaternion_msg_.body,
+                         &rodrigues_msg_.body, &screw_msg_.body, &status_msg_.instance})
+    s->reserve(lcm::kMaxNameBytes + 1);
+  wake_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  if (wake_fd_ < 0) throw std::runtime_error(std::string("lcm bridge: eventfd: ") + std::strerror(errno));
+}
+
+LcmBridge::~LcmBridge() {
+  stop();
+  ::close(wake_fd_);
+}
+
+void LcmBridge::start(Pipeline& pipeline) {
+  if (thread_.joinable()) return;
+  pipeline_ = &pipeline;
+  input_.emplace(
+      lcm_, std::string(lcm::kTwistChannel),
+      [this](const twist_t& m, std::int64_t) {
+        // Arrival is the handler's entry: the twist's latency covers decode, step and the LCM sends.
+        pipeline_->on_twist(m.body, lcm::to_core(m), steady_ns());
+      },
+      [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable({}, 0, reject_of(why)); },
+      options_.twist_queue);
+  stop_.store(false, std::memory_order_relaxed);
+  thread_ = std::thread([this] { run(); });
+  log_->info("lcm: bridge on {}: {} -> pose channels, {}", lcm_.url(), lcm::kTwistChannel, lcm::kStatusChannel);
+}
+
+void LcmBridge::stop() noexcept {
+  if (!thread_.joinable()) return;
+  stop_.store(true, std::memory_order_release);
+  wake();
+  thread_.join();
+  input_.reset();  // its thread is gone: unsubscribing here is the dispatcher's own business
+  log_->info("lcm: bridge stopped: {} twists decoded, {} refused, {} messages published, {} publish failures, "
+             "{} pose updates dropped (ring full)",
+             twists_decoded(), twists_refused(), counters_.messages_published.load(), counters_.publish_failed.load(),
+             poses_dropped());
+}
+
+PublishCount LcmBridge::Sink::publish(const PoseUpdate& update) noexcept {
+  if (!bridge_.ring_.push(update)) return {};  // dropped: counted by the ring
+  // Pairs with the fence in run(): either the bridge sees the entry before sleeping, or we see it
+  // sleeping and wake it.
+  std::atomic_thread_fence(std::memory_order_seq_cst);
+  if (bridge_.sleeping_.load(std::memory_order_relaxed) && bridge_.sleeping_.exchange(false, std::memory_order_relaxed))
+    bridge_.wake();
+  return {};  // the bridge thread counts what it actually sends
+}
+
+void LcmBridge::wake() noexcept {
+  const std::uint64_t one = 1;
+  [[maybe_unused]] const ssize_t n = ::write(wake_fd_, &one, sizeof(one));
+}
+
+template <class Msg>
+void LcmBridge::send_message(const Msg& msg) noexcept {
+  lcm::WireError error = lcm::WireError::kNone;
+  const std::size_t n = lcm::encode(msg, buffer_, &error);
+  const bool ok = error == lcm::WireError::kNone &&
+                  lcm_.publish(lcm::default_channel<Msg>().data(), std::span<const std::uint8_t>(buffer_.data(), n));
+  if (ok) {
+    counters_.messages_published.fetch_add(1, std::memory_order_relaxed);
+    pipeline_->stats().poses_published.fetch_add(1, std::memory_order_relaxed);
+  } else {
+    counters_.publish_failed.fetch_add(1, std::memory_order_relaxed);
+    pipeline_->stats().publish_errors.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+void LcmBridge::send(const PoseRing::Entry& e) noexcept {
+  const lcm::PoseHeader h{e.body.view(), e.stamp_ns, e.seq};
+  try {  // the names' capacity is reserved: nothing below allocates, but run() must not throw
+    if (want_dual_quaternion_) lcm::to_wire(h, e.pose, dual_quaternion_msg_), send_message(dual_quaternion_msg_);
+    if (want_dual_tensor_) lcm::to_wire(h, e.pose, dual_tensor_msg_), send_message(dual_tensor_msg_);
+    if (want_position_quaternion_) lcm::to_wire(h, e.pose, position_quaternion_msg_), send_message(position_quaternion_msg_);
+    if (want_rodrigues_)
+      for (const CayleyOrder& order : orders_)  // one message per configured order, as on DDS
+        lcm::to_wire(h, e.pose, order, rodrigues_msg_), send_message(rodrigues_msg_);
+    if (want_screw_) lcm::to_wire(h, e.pose, screw_msg_), send_message(screw_msg_);
+  } catch (...) {
+    counters_.publish_failed.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+void LcmBridge::drain() noexcept {
+  PoseRing::Entry e;
+  while (ring_.pop(e)) send(e);
+}
+
+void LcmBridge::handle_pending(int budget) noexcept {
+  for (int i = 0; i < budget; ++i) {
+    const int r = lcm_.handle(std::chrono::milliseconds(0));
+    if (r < 0) counters_.handler_errors.fetch_add(1, std::memory_order_relaxed);
+    if (r <= 0) return;
+    drain();  // an LCM twist's poses leave before the next twist is taken
+  }
+}
+
+void LcmBridge::run() noexcept {
+  pollfd fds[2] = {{lcm_.fileno(), POLLIN, 0}, {wake_fd_, POLLIN, 0}};
+  while (!stop_.load(std::memory_order_acquire)) {
+    drain();
+    report_refused(false);
+    sleeping_.store(true, std::memory_order_relaxed);
+    std::atomic_thread_fence(std::memory_order_seq_cst);
+    if (!ring_.empty() || stop_.load(std::memory_order_acquire)) {
+      sleeping_.store(false, std::memory_order_relaxed);
+      continue;
+    }
+    const int n = ::poll(fds, 2, 100);  // the timeout only bounds the refused-summary's delay
+    sleeping_.store(false, std::memory_order_relaxed);
+    if (n <= 0) continue;
+    if (fds[1].revents & POLLIN) {
+      std::uint64_t count;
+      [[maybe_unused]] const ssize_t r = ::read(wake_fd_, &count, sizeof(count));
+    }
+    if (fds[0].revents & POLLIN) handle_pending(256);
+  }
+  // Stopping: the twists already received, then every pose still in the ring.
+  handle_pending(1 << 16);
+  drain();
+  report_refused(true);
+}
+
+void LcmBridge::report_refused(bool force) noexcept {
+  const std::int64_t now = steady_ns();
+  if (!force && now < next_refused_log_ns_) return;
+  next_refused_log_ns_ = now + interval_ns(options_.reject_log_interval_s);
+  const std::uint64_t total = twists_refused();
+  if (total == refused_logged_ || !input_) return;
+  refused_logged_ = total;
+  try {
+    std::string by_reason;
+    for (std::size_t i = 1; i < lcm::kWireErrorCount; ++i)
+      if (const std::uint64_t k = input_->counters().rejected[i].load(std::memory_order_relaxed))
+        by_reason += fmt::format(" {}={}", lcm::to_string(static_cast<lcm::WireError>(i)), k);
+    log_->warn("lcm: refused on {} so far:{}", lcm::kTwistChannel, by_reason);
+  } catch (...) {
+  }
+}
+
+std::uint64_t LcmBridge::twists_refused(lcm::WireError why) const noexcept {
+  return input_ ? input_->counters().rejected_for(why) : 0;
+}
+std::uint64_t LcmBridge::twists_refused() const noexcept { return input_ ? input_->counters().rejected_total() : 0; }
+std::uint64_t LcmBridge::twists_decoded() const noexcept {
+  return input_ ? input_->counters().accepted.load(std::memory_order_relaxed) : 0;
+}
+
+void LcmBridge::publish_status(const lcm::StatusSample& s) noexcept {
+  std::lock_guard lock(status_mutex_);
+  lcm::WireError error = lcm::WireError::kNone;
+  std::size_t n = 0;
+  try {
+    lcm::to_wire(s, status_msg_);
+    n = lcm::encode(status_msg_, status_buffer_, &error);
+  } catch (...) {
+    error = lcm::WireError::kEncodeFailed;
+  }
+  const bool ok = error == lcm::WireError::kNone &&
+                  lcm_.publish(lcm::kStatusChannel.data(), std::span<const std::uint8_t>(status_buffer_.data(), n));
+  (ok ? counters_.messages_published : counters_.publish_failed).fetch_add(1, std::memory_order_relaxed);
+}
+
+void LcmBridge::publish_status(const dualpose_msg_ServiceStatus& m) noexcept {
+  lcm::StatusSample s;
+  s.instance = dds::key_view(m.instance);
+  s.stamp_ns = m.stamp_ns;
+  s.bodies = m.bodies;
+  s.twists_received = m.twists_received;
+  s.twists_rejected = m.twists_rejected;
+  s.poses_published = m.poses_published;
+  s.latency_p50_us = m.latency_p50_us;
+  s.latency_p99_us = m.latency_p99_us;
+  publish_status(s);
+}
+
+}  // namespace dualpose::service

@@ -1,0 +1,180 @@
+#pragma once
+// The LCM bridge (CONTRACT section 5, issue 5). Its own thread and its own lcm_t:
+//   DUALPOSE_TWIST --decode (client/lcm)--> Pipeline::on_twist (the same integrators as DDS)
+//   every pose update --LcmPoseSink: copy into a ring--> bridge thread --> DUALPOSE_POSE_* channels
+//   the service's status, once a period --> DUALPOSE_STATUS
+// The DDS side never waits for LCM: the sink only copies the update into a fixed ring (a full ring
+// drops the update and counts it) and, when the bridge thread sleeps, writes one eventfd.
+#include "pipeline.hpp"
+#include "pose_sink.hpp"
+
+#include "dds/topics.hpp"
+#include "lcm/codec.hpp"
+#include "lcm/convert.hpp"
+#include "lcm/lcm_handle.hpp"
+#include "lcm/subscriber.hpp"
+
+#include <dualpose/cayley.hpp>
+
+#include <spdlog/logger.h>
+
+#include <array>
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+struct dualpose_msg_ServiceStatus;
+
+namespace dualpose::service {
+
+struct ServiceConfig;
+
+/// A fixed-capacity ring of pose updates between the pipeline (producer) and the bridge thread
+/// (consumer). Single producer at a time: the pipeline calls its sinks under its lock, which also
+/// orders successive producers on different threads; single consumer. push() and pop() never
+/// block, allocate or throw; a push into a full ring drops that update (counted).
+class PoseRing {
+ public:
+  struct Entry {
+    BodyName body;
+    std::int64_t stamp_ns = 0;
+    std::uint64_t seq = 0;
+    Pose pose;
+  };
+
+  /// `capacity` is rounded up to a power of two (at least 2). Allocates once, here.
+  explicit PoseRing(std::size_t capacity);
+
+  bool push(const PoseUpdate& update) noexcept;
+  bool pop(Entry& out) noexcept;
+  bool empty() const noexcept;
+  std::size_t capacity() const noexcept { return slots_.size(); }
+  std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
+
+ private:
+  std::vector<Entry> slots_;
+  std::size_t mask_;
+  alignas(64) std::atomic<std::uint64_t> head_{0};  // next slot to write; the producer's
+  alignas(64) std::atomic<std::uint64_t> tail_{0};  // next slot to read; the consumer's
+  alignas(64) std::atomic<std::uint64_t> dropped_{0};
+};
+
+/// What the bridge needs of the service configuration.
+struct LcmBridgeOptions {
+  std::string url{lcm::kDefaultUrl};
+  std::vector<dds::PoseKind> kinds{dds::kAllPoseKinds.begin(), dds::kAllPoseKinds.end()};  ///< published kinds
+  std::vector<int> rodrigues_orders{1, 2};  ///< one rodrigues_pose_t per order, as on DDS
+  std::size_t ring_capacity = 16384;        ///< pose updates in flight to the bridge thread (~150 B each)
+  int twist_queue = 4096;                   ///< liblcm's receive queue for DUALPOSE_TWIST (its default is 30)
+  double reject_log_interval_s = 1.0;       ///< at most one summary line of refused messages per interval
+
+  static LcmBridgeOptions from(const ServiceConfig& config);
+};
+
+/// The bridge's own counters (relaxed atomics; any thread may read them).
+struct LcmBridgeCounters {
+  std::atomic<std::uint64_t> messages_published{0};  ///< pose and status messages sent
+  std::atomic<std::uint64_t> publish_failed{0};      ///< encode or lcm_publish failures
+  std::atomic<std::uint64_t> handler_errors{0};      ///< liblcm dispatch errors (lcm_handle < 0)
+};
+
+class LcmBridge {
+ public:
+  /// Opens the LCM instance; throws std::runtime_error naming the URL when liblcm cannot. No thread
+  /// and no subscription yet: give sink() to the Pipeline, then start() with it.
+  LcmBridge(LcmBridgeOptions options, std::shared_ptr<spdlog::logger> log);
+  /// stop().
+  ~LcmBridge();
+  LcmBridge(const LcmBridge&) = delete;
+  LcmBridge& operator=(const LcmBridge&) = delete;
+
+  /// The pipeline's side: copies each update into the ring. Must outlive the pipeline's use of it.
+  PoseSink& sink() noexcept { return sink_; }
+
+  /// Subscribes to DUALPOSE_TWIST and starts the bridge thread, which feeds `pipeline` (it must
+  /// outlive stop()). Throws std::runtime_error if liblcm refuses the subscription.
+  void start(Pipeline& pipeline);
+
+  /// Handles the twists already received, sends every pose left in the ring, unsubscribes and
+  /// joins the thread. Call after the other twist sources stopped. Idempotent.
+  void stop() noexcept;
+
+  /// Publishes the service's status on DUALPOSE_STATUS from the calling thread (liblcm serialises
+  /// publishing; the caller is the status loop, never the DDS receive thread).
+  void publish_status(const lcm::StatusSample& status) noexcept;
+  /// The same, from the DDS status message the service just wrote (so both carry the same numbers).
+  void publish_status(const dualpose_msg_ServiceStatus& status) noexcept;
+
+  const std::string& url() const noexcept { return lcm_.url(); }
+  std::uint64_t poses_dropped() const noexcept { return ring_.dropped(); }
+  /// Messages on DUALPOSE_TWIST that did not decode, for one reason and in total.
+  std::uint64_t twists_refused(lcm::WireError why) const noexcept;
+  std::uint64_t twists_refused() const noexcept;
+  std::uint64_t twists_decoded() const noexcept;
+  const LcmBridgeCounters& counters() const noexcept { return counters_; }
+
+ private:
+  class Sink final : public PoseSink {
+   public:
+    explicit Sink(LcmBridge& bridge) : bridge_(bridge) {}
+    /// Returns nothing written: the bridge thread counts what it actually sends.
+    PublishCount publish(const PoseUpdate& update) noexcept override;
+
+   private:
+    LcmBridge& bridge_;
+  };
+
+  void run() noexcept;
+  /// Sends every pose in the ring.
+  void drain() noexcept;
+  /// Dispatches the twists liblcm has waiting (at most `budget`), draining the ring after each.
+  void handle_pending(int budget) noexcept;
+  void send(const PoseRing::Entry& entry) noexcept;
+  template <class Msg>
+  void send_message(const Msg& msg) noexcept;
+  void wake() noexcept;
+  void report_refused(bool force) noexcept;
+
+  LcmBridgeOptions options_;
+  std::shared_ptr<spdlog::logger> log_;
+  bool want_dual_quaternion_ = false, want_dual_tensor_ = false, want_position_quaternion_ = false,
+       want_rodrigues_ = false, want_screw_ = false;
+  std::vector<CayleyOrder> orders_;
+
+  lcm::Lcm lcm_;
+  PoseRing ring_;
+  Sink sink_{*this};
+  LcmBridgeCounters counters_;
+  Pipeline* pipeline_ = nullptr;
+  std::optional<lcm::Subscriber<twist_t>> input_;  // created by start(), on DUALPOSE_TWIST
+
+  int wake_fd_ = -1;
+  std::atomic<bool> sleeping_{false};
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+
+  // The bridge thread's reusable messages (string capacity kept) and encode buffer.
+  dual_quaternion_pose_t dual_quaternion_msg_{};
+  dual_tensor_pose_t dual_tensor_msg_{};
+  position_quaternion_pose_t position_quaternion_msg_{};
+  rodrigues_pose_t rodrigues_msg_{};
+  screw_pose_t screw_msg_{};
+  lcm::EncodeBuffer buffer_{};
+
+  // Status is published from the status loop's thread: its own message and buffer.
+  std::mutex status_mutex_;
+  service_status_t status_msg_{};
+  lcm::EncodeBuffer status_buffer_{};
+
+  // The summary of refused twists (bridge thread only).
+  std::int64_t next_refused_log_ns_ = 0;
+  std::uint64_t refused_logged_ = 0;
+};
+
+}  // namespace dualpose::service

@@ -1,0 +1,345 @@
+// service/lcm_bridge: the pose ring on its own, and the bridge between a Pipeline and real liblcm
+// over udpm (inside tools/netns.sh only: DUALPOSE_IN_NETNS=1), each test on its own port.
+#include <gtest/gtest.h>
+
+#include <spdlog/sinks/null_sink.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lcm/pose_subscriber.hpp"
+#include "lcm/twist_publisher.hpp"
+#include "lcm_bridge.hpp"
+
+namespace dl = dualpose::lcm;
+namespace ds = dualpose::service;
+using namespace std::chrono_literals;
+using dualpose::Pose;
+using dualpose::TwistSample;
+
+namespace {
+
+std::shared_ptr<spdlog::logger> quiet_log() {
+  return std::make_shared<spdlog::logger>("test", std::make_shared<spdlog::sinks::null_sink_mt>());
+}
+
+ds::BodyName name_of(const std::string& s) {
+  ds::BodyName n{};
+  std::memcpy(n.data, s.data(), std::min(s.size(), sizeof(n.data) - 1));
+  return n;
+}
+
+Pose pose_at(double k) {
+  return Pose::from_rotation_position(Eigen::Quaterniond(Eigen::AngleAxisd(0.1 * k, Eigen::Vector3d::UnitZ())),
+                                      Eigen::Vector3d(k, -k, 0.5 * k));
+}
+
+TEST(PoseRing, KeepsOrderAndDropsWhenFull) {
+  ds::PoseRing ring(3);  // rounded up to 4
+  EXPECT_EQ(ring.capacity(), 4u);
+  EXPECT_TRUE(ring.empty());
+  const ds::BodyName body = name_of("arm");
+  for (std::uint64_t i = 0; i < 6; ++i) {
+    const Pose p = pose_at(static_cast<double>(i));
+    EXPECT_EQ(ring.push(ds::PoseUpdate{body, static_cast<std::int64_t>(i), i, p}), i < 4);
+  }
+  EXPECT_EQ(ring.dropped(), 2u);
+  ds::PoseRing::Entry e;
+  for (std::uint64_t i = 0; i < 4; ++i) {
+    ASSERT_TRUE(ring.pop(e));
+    EXPECT_EQ(e.seq, i);
+    EXPECT_EQ(e.body.view(), "arm");
+    EXPECT_EQ(e.pose.position().x(), pose_at(static_cast<double>(i)).position().x());  // copied, not recomputed
+  }
+  EXPECT_FALSE(ring.pop(e));
+  EXPECT_TRUE(ring.empty());
+}
+
+TEST(PoseRing, ProducerAndConsumerThreadsSeeEveryAcceptedUpdateInOrder) {
+  ds::PoseRing ring(64);
+  constexpr std::uint64_t kN = 200000;
+  std::atomic<bool> done{false};
+  std::thread producer([&] {
+    const ds::BodyName body = name_of("b");
+    const Pose p;
+    for (std::uint64_t i = 1; i <= kN; ++i) ring.push(ds::PoseUpdate{body, static_cast<std::int64_t>(i), i, p});
+    done = true;
+  });
+  std::uint64_t got = 0, last = 0;
+  bool ordered = true;
+  ds::PoseRing::Entry e;
+  for (;;) {
+    const bool finished = done.load();  // read before the last pops: nothing is pushed after it
+    while (ring.pop(e)) {
+      ordered = ordered && e.seq > last && e.stamp_ns == static_cast<std::int64_t>(e.seq) && e.body.view() == "b";
+      last = e.seq, ++got;
+    }
+    if (finished) break;
+  }
+  producer.join();
+  EXPECT_TRUE(ordered);
+  EXPECT_GE(got, ring.capacity());
+  EXPECT_EQ(got + ring.dropped(), kN);
+}
+
+TEST(LcmBridge, ABadUrlIsAnErrorNamingIt) {
+  ds::LcmBridgeOptions o;
+  o.url = "nonsense://x";
+  try {
+    ds::LcmBridge bridge(o, quiet_log());
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("nonsense://x"), std::string::npos) << e.what();
+  }
+}
+
+/// Records every update the pipeline hands out (a second sink beside the bridge's).
+class RecordingSink final : public ds::PoseSink {
+ public:
+  struct Record {
+    std::string body;
+    std::int64_t stamp_ns;
+    std::uint64_t seq;
+    Pose pose;
+  };
+  ds::PublishCount publish(const ds::PoseUpdate& u) noexcept override {
+    records.push_back({std::string(u.body.view()), u.stamp_ns, u.seq, u.pose});
+    return {};
+  }
+  std::vector<Record> records;
+};
+
+template <class Msg>
+std::vector<std::uint8_t> bytes_of(const Msg& m) {
+  dl::EncodeBuffer b;
+  const std::size_t n = dl::encode(m, b);
+  return {b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n)};
+}
+
+class BridgeOverUdpm : public ::testing::Test {
+ protected:
+  /// `port`: this test's own (7301..7319; tests/lcm/process uses 7320 and up).
+  void open(int port, ds::LcmBridgeOptions o = {}) {
+    if (const char* in = std::getenv("DUALPOSE_IN_NETNS"); !in || std::string(in) != "1")
+      GTEST_SKIP() << "udpm runs only inside tools/netns.sh (a loopback-only namespace)";
+    url_ = "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
+    o.url = url_;
+    bridge_ = std::make_unique<ds::LcmBridge>(o, log_);
+    pipeline_ = std::make_unique<ds::Pipeline>(config_, 100, std::vector<ds::PoseSink*>{&bridge_->sink(), &recorder_}, log_, 1.0);
+    client_ = std::make_unique<dl::Lcm>(url_);
+  }
+  void TearDown() override {
+    if (bridge_) bridge_->stop();
+  }
+  template <class Pred>
+  bool spin(Pred done, std::chrono::milliseconds timeout = 5s) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (!done()) {
+      if (std::chrono::steady_clock::now() > deadline) return false;
+      client_->handle(20ms);
+    }
+    return true;
+  }
+  static TwistSample twist(std::uint64_t seq) {
+    TwistSample s;
+    s.stamp_ns = 1'000'000'000 + 1'000'000 * static_cast<std::int64_t>(seq);
+    s.seq = seq;
+    const double t = 1e-3 * static_cast<double>(seq);
+    s.twist.primal = {std::sin(3 * t), 0.5, 0.2};
+    s.twist.dual = {0.3, -0.1 * t, 0.1};
+    return s;
+  }
+
+  std::shared_ptr<spdlog::logger> log_ = quiet_log();
+  dualpose::IntegratorConfig config_{};
+  RecordingSink recorder_;
+  std::string url_;
+  std::unique_ptr<ds::LcmBridge> bridge_;
+  std::unique_ptr<ds::Pipeline> pipeline_;
+  std::unique_ptr<dl::Lcm> client_;
+};
+
+TEST_F(BridgeOverUdpm, TwistsInPosesOutOnEveryChannelAsTheCoreComputesThem) {
+  open(7301);
+  if (IsSkipped()) return;
+  std::map<std::string, std::vector<std::vector<std::uint8_t>>> got;  // channel -> messages
+  dl::PoseHandlers h;
+  h.dual_quaternion = [&](const dualpose::dual_quaternion_pose_t& m, std::int64_t) { got["dq"].push_back(bytes_of(m)); };
+  h.dual_tensor = [&](const dualpose::dual_tensor_pose_t& m, std::int64_t) { got["dt"].push_back(bytes_of(m)); };
+  h.position_quaternion = [&](const dualpose::position_quaternion_pose_t& m, std::int64_t) { got["pq"].push_back(bytes_of(m)); };
+  h.rodrigues = [&](const dualpose::rodrigues_pose_t& m, std::int64_t) { got["rod"].push_back(bytes_of(m)); };
+  h.screw = [&](const dualpose::screw_pose_t& m, std::int64_t) { got["screw"].push_back(bytes_of(m)); };
+  dl::PoseSubscriber sub(*client_, h);
+  bridge_->start(*pipeline_);
+  dl::TwistPublisher pub(*client_);
+  constexpr std::uint64_t kN = 50;
+  for (std::uint64_t i = 1; i <= kN; ++i) {
+    ASSERT_EQ(pub.publish("arm", twist(i)), dl::WireError::kNone);
+    spin([] { return false; }, 2ms);  // keeps liblcm's per-subscription queues (30) from overflowing
+  }
+  ASSERT_TRUE(spin([&] { return got["screw"].size() == kN && got["rod"].size() == 2 * kN && got["dq"].size() == kN &&
+                                got["dt"].size() == kN && got["pq"].size() == kN; }))
+      << "screw " << got["screw"].size() << " rodrigues " << got["rod"].size();
+  ASSERT_EQ(recorder_.records.size(), kN);
+
+  // Each message is exactly the one client/lcm makes from the pose the pipeline handed out.
+  for (std::size_t i = 0; i < kN; ++i) {
+    const RecordingSink::Record& r = recorder_.records[i];
+    const dl::PoseHeader hd{r.body, r.stamp_ns, r.seq};
+    dualpose::dual_quaternion_pose_t dq;
+    dl::to_wire(hd, r.pose, dq);
+    EXPECT_EQ(got["dq"][i], bytes_of(dq)) << i;
+    dualpose::dual_tensor_pose_t dt;
+    dl::to_wire(hd, r.pose, dt);
+    EXPECT_EQ(got["dt"][i], bytes_of(dt)) << i;
+    dualpose::position_quaternion_pose_t pq;
+    dl::to_wire(hd, r.pose, pq);
+    EXPECT_EQ(got["pq"][i], bytes_of(pq)) << i;
+    for (int k = 0; k < 2; ++k) {  // orders 1 then 2, as configured
+      dualpose::rodrigues_pose_t rod;
+      dl::to_wire(hd, r.pose, dualpose::CayleyOrder(k + 1), rod);
+      EXPECT_EQ(got["rod"][2 * i + static_cast<std::size_t>(k)], bytes_of(rod)) << i;
+    }
+    dualpose::screw_pose_t sc;
+    dl::to_wire(hd, r.pose, sc);
+    EXPECT_EQ(got["screw"][i], bytes_of(sc)) << i;
+  }
+  EXPECT_EQ(pipeline_->stats().twists_received, kN);
+  EXPECT_EQ(pipeline_->stats().poses_published, 6 * kN);
+  EXPECT_EQ(bridge_->poses_dropped(), 0u);
+}
+
+TEST_F(BridgeOverUdpm, OnlyTheConfiguredParameterizationsAndOrdersAreSent) {
+  ds::LcmBridgeOptions o;
+  o.kinds = {dualpose::dds::PoseKind::Rodrigues};
+  o.rodrigues_orders = {3};
+  open(7302, o);
+  if (IsSkipped()) return;
+  std::vector<int> orders;
+  int others = 0;
+  dl::PoseHandlers h;
+  h.rodrigues = [&](const dualpose::rodrigues_pose_t& m, std::int64_t) { orders.push_back(m.order); };
+  h.dual_quaternion = [&](const auto&, std::int64_t) { ++others; };
+  h.screw = [&](const auto&, std::int64_t) { ++others; };
+  dl::PoseSubscriber sub(*client_, h);
+  bridge_->start(*pipeline_);
+  dl::TwistPublisher pub(*client_);
+  for (std::uint64_t i = 1; i <= 5; ++i) ASSERT_EQ(pub.publish("arm", twist(i)), dl::WireError::kNone);
+  ASSERT_TRUE(spin([&] { return orders.size() == 5; }));
+  spin([] { return false; }, 200ms);  // anything else would have come by now
+  EXPECT_EQ(orders, std::vector<int>(5, 3));
+  EXPECT_EQ(others, 0);
+}
+
+TEST_F(BridgeOverUdpm, RefusedMessagesAreCountedByReasonAndTheBridgeGoesOn) {
+  open(7303);
+  if (IsSkipped()) return;
+  std::vector<std::int64_t> seqs;
+  dl::PoseHandlers h;
+  h.dual_quaternion = [&](const dualpose::dual_quaternion_pose_t& m, std::int64_t) { seqs.push_back(m.seq); };
+  dl::PoseSubscriber sub(*client_, h);
+  bridge_->start(*pipeline_);
+
+  const char* channel = "DUALPOSE_TWIST";
+  dualpose::dual_quaternion_pose_t foreign{};
+  foreign.body = "arm";
+  ASSERT_TRUE(client_->publish(channel, bytes_of(foreign)));  // another type's fingerprint
+  dualpose::twist_t t;
+  dl::to_wire("arm", twist(1), t);
+  std::vector<std::uint8_t> b = bytes_of(t);
+  ASSERT_TRUE(client_->publish(channel, std::span(b.data(), b.size() - 5)));  // truncated
+  ASSERT_TRUE(client_->publish(channel, std::vector<std::uint8_t>{0xde, 0xad}));  // garbage
+  std::vector<std::uint8_t> bad_frame = b;
+  bad_frame[8 + 4 + 4 + 8 + 8] = 7;  // hash, length, "arm\0", stamp, seq, then the frame byte
+  ASSERT_TRUE(client_->publish(channel, bad_frame));
+  dl::TwistPublisher pub(*client_);
+  for (std::uint64_t i = 1; i <= 3; ++i) ASSERT_EQ(pub.publish("arm", twist(i)), dl::WireError::kNone);
+
+  ASSERT_TRUE(spin([&] { return seqs.size() == 3; }));
+  EXPECT_EQ(seqs, (std::vector<std::int64_t>{1, 2, 3}));
+  const ds::Stats& s = pipeline_->stats();
+  EXPECT_EQ(s.twists_received, 7u);
+  EXPECT_EQ(s.twists_rejected, 4u);
+  EXPECT_EQ(s.rejected[ds::slot(ds::Reject::Malformed)], 3u);
+  EXPECT_EQ(s.rejected[ds::slot(ds::Reject::BadFrame)], 1u);
+  EXPECT_EQ(bridge_->twists_refused(dl::WireError::kFingerprint), 1u);
+  EXPECT_EQ(bridge_->twists_refused(dl::WireError::kTruncated), 2u);
+  EXPECT_EQ(bridge_->twists_refused(dl::WireError::kBadFrame), 1u);
+  EXPECT_EQ(bridge_->twists_decoded(), 3u);
+}
+
+TEST_F(BridgeOverUdpm, AFullRingDropsAndCountsWithoutWaiting) {
+  ds::LcmBridgeOptions o;
+  o.ring_capacity = 4;
+  o.kinds = {dualpose::dds::PoseKind::DualQuaternion};
+  open(7304, o);
+  if (IsSkipped()) return;
+  std::vector<std::int64_t> seqs;
+  dl::PoseHandlers h;
+  h.dual_quaternion = [&](const dualpose::dual_quaternion_pose_t& m, std::int64_t) { seqs.push_back(m.seq); };
+  dl::PoseSubscriber sub(*client_, h);
+  // Not started: nothing drains, so the fifth and later updates are dropped at once.
+  const ds::BodyName body = name_of("arm");
+  const Pose p = pose_at(1.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::uint64_t i = 1; i <= 10; ++i) bridge_->sink().publish(ds::PoseUpdate{body, 1, i, p});
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 50ms);
+  EXPECT_EQ(bridge_->poses_dropped(), 6u);
+  bridge_->start(*pipeline_);
+  ASSERT_TRUE(spin([&] { return seqs.size() == 4; }));
+  EXPECT_EQ(seqs, (std::vector<std::int64_t>{1, 2, 3, 4}));
+}
+
+TEST_F(BridgeOverUdpm, StatusGoesOutOnItsChannel) {
+  open(7305);
+  if (IsSkipped()) return;
+  std::vector<dualpose::service_status_t> got;
+  dl::Subscriber<dualpose::service_status_t> sub(*client_, [&](const dualpose::service_status_t& m, std::int64_t) { got.push_back(m); });
+  bridge_->start(*pipeline_);
+  dl::StatusSample s;
+  s.instance = "dualposed@test";
+  s.stamp_ns = 42;
+  s.bodies = 3;
+  s.twists_received = 10;
+  s.twists_rejected = 2;
+  s.poses_published = 48;
+  s.latency_p50_us = std::nan("");
+  s.latency_p99_us = 12.5;
+  bridge_->publish_status(s);
+  ASSERT_TRUE(spin([&] { return !got.empty(); }));
+  EXPECT_EQ(got[0].instance, "dualposed@test");
+  EXPECT_EQ(got[0].bodies, 3);
+  EXPECT_EQ(got[0].twists_rejected, 2);
+  EXPECT_EQ(got[0].poses_published, 48);
+  EXPECT_TRUE(std::isnan(got[0].latency_p50_us));
+  EXPECT_EQ(got[0].latency_p99_us, 12.5);
+}
+
+TEST_F(BridgeOverUdpm, StopSendsThePosesStillInTheRing) {
+  ds::LcmBridgeOptions o;
+  o.kinds = {dualpose::dds::PoseKind::DualQuaternion};
+  open(7306, o);
+  if (IsSkipped()) return;
+  std::vector<std::int64_t> seqs;
+  // A deep queue: the 100 poses come as one burst while nothing dispatches here.
+  dl::Subscriber<dualpose::dual_quaternion_pose_t> sub(
+      *client_, "DUALPOSE_POSE_DUAL_QUATERNION",
+      [&](const dualpose::dual_quaternion_pose_t& m, std::int64_t) { seqs.push_back(m.seq); }, {}, 1000);
+  bridge_->start(*pipeline_);
+  const ds::BodyName body = name_of("arm");
+  const Pose p = pose_at(2.0);
+  for (std::uint64_t i = 1; i <= 100; ++i) bridge_->sink().publish(ds::PoseUpdate{body, 1, i, p});
+  bridge_->stop();
+  ASSERT_TRUE(spin([&] { return seqs.size() == 100; })) << seqs.size();
+  EXPECT_EQ(seqs.back(), 100);
+}
+
+}  // namespace
