@@ -10,7 +10,7 @@
 /// Rh^T w_hat (Rh_dot = Rh skew(wB_hat)); rad/s and m/s; stamps in integer nanoseconds.
 ///
 /// A sample is validated first; a rejected one changes nothing (push() computes the new state in
-/// a copy and commits it only on success). push() never allocates and never throws; its cost is
+/// a copy of the motion state and commits it only on success). push() never allocates and never throws; its cost is
 /// constant per substep.
 
 #include <algorithm>
@@ -157,37 +157,46 @@ class BodyIntegrator {
     if (!sample.twist.allFinite()) return SampleStatus::NonFinite;
     if (sample.twist.primal.norm() > config_->max_angular_rate) return SampleStatus::AngularRateTooLarge;
     if (sample.twist.dual.norm() > config_->max_linear_rate) return SampleStatus::LinearRateTooLarge;
-    BodyState next = state_;
-    if (next.history == 0) {
-      next.frame = sample.frame;
-      remember(next, sample);
-      state_ = next;
+    if (state_.history == 0) {
+      state_.frame = sample.frame;
+      restart_history(state_, sample);
       return SampleStatus::FirstSample;
     }
-    if (sample.frame != next.frame) return SampleStatus::FrameChanged;
-    const std::int64_t last = next.stamp_ns[next.history - 1];
+    if (sample.frame != state_.frame) return SampleStatus::FrameChanged;
+    const std::int64_t last = state_.stamp_ns[state_.history - 1];
     if (sample.stamp_ns <= last) return SampleStatus::StampNotAfterLast;
-    if (sample.seq <= next.seq) return SampleStatus::SeqNotIncreasing;
+    if (sample.seq <= state_.seq) return SampleStatus::SeqNotIncreasing;
 
     // Stamps may span the whole int64 range; the difference is taken in unsigned arithmetic.
     const std::uint64_t gap = static_cast<std::uint64_t>(sample.stamp_ns) - static_cast<std::uint64_t>(last);
+    // The samples whose hold spans the new interval, oldest first: the history (the oldest
+    // dropped when full) and the new sample; across a held gap, the last twist at the last stamp.
+    Window window;
     SampleStatus status = SampleStatus::Accepted;
     if (gap > static_cast<std::uint64_t>(config_->max_gap_ns)) {
       if (config_->gap_policy == GapPolicy::Reset) {
-        next.history = 0;
-        remember(next, sample);
-        state_ = next;
+        restart_history(state_, sample);
         return SampleStatus::AcceptedGapReset;
       }
       status = SampleStatus::AcceptedGapHeld;
-      const DualVector held = next.twist[next.history - 1];
-      next.history = 0;
-      remember(next, TwistSample{last, next.seq, next.frame, held});
+      window.append(last, state_.twist[state_.history - 1]);
+    } else {
+      for (int j = state_.history == BodyState::kHistory ? 1 : 0; j < state_.history; ++j)
+        window.append(state_.stamp_ns[j], state_.twist[j]);
     }
-    remember(next, sample);
-    if (!integrate_newest_interval(next, status == SampleStatus::AcceptedGapHeld ? Hold::Forward : config_->hold))
+    window.append(sample.stamp_ns, sample.twist);
+
+    // Integrate into a copy of the motion state only; commit it and the window on success.
+    Motion motion{state_.pose, state_.chart_origin, state_.rodrigues};
+    if (!integrate_interval(motion, window, status == SampleStatus::AcceptedGapHeld ? Hold::Forward : config_->hold))
       return SampleStatus::IntegrationFailed;
-    state_ = next;
+    state_.pose = motion.pose;
+    state_.chart_origin = motion.chart_origin;
+    state_.rodrigues = motion.rodrigues;
+    std::copy_n(window.stamp_ns, window.count, state_.stamp_ns);
+    std::copy_n(window.twist, window.count, state_.twist);
+    state_.history = static_cast<std::uint8_t>(window.count);
+    state_.seq = sample.seq;
     return status;
   }
 
@@ -202,16 +211,30 @@ class BodyIntegrator {
   void restore(const BodyState& s) noexcept { state_ = s; }
 
  private:
-  /// Appends a sample to the history (dropping the oldest when full).
-  static void remember(BodyState& s, const TwistSample& sample) noexcept {
-    if (s.history == BodyState::kHistory) {
-      std::rotate(s.twist, s.twist + 1, s.twist + BodyState::kHistory);
-      std::rotate(s.stamp_ns, s.stamp_ns + 1, s.stamp_ns + BodyState::kHistory);
-      --s.history;
+  /// What integrating one interval changes, besides the history.
+  struct Motion {
+    Pose pose;
+    Pose chart_origin;
+    DualVector rodrigues;
+  };
+
+  /// The samples of one interval's hold, oldest first (the newest ends the interval).
+  struct Window {
+    std::int64_t stamp_ns[BodyState::kHistory];
+    DualVector twist[BodyState::kHistory];
+    int count = 0;
+    void append(std::int64_t stamp, const DualVector& w) noexcept {
+      stamp_ns[count] = stamp;
+      twist[count] = w;
+      ++count;
     }
-    s.twist[s.history] = sample.twist;
-    s.stamp_ns[s.history] = sample.stamp_ns;
-    ++s.history;
+  };
+
+  /// The history restarted at `sample` (first sample, gap reset); the pose is kept.
+  static void restart_history(BodyState& s, const TwistSample& sample) noexcept {
+    s.twist[0] = sample.twist;
+    s.stamp_ns[0] = sample.stamp_ns;
+    s.history = 1;
     s.seq = sample.seq;
   }
 
@@ -235,48 +258,49 @@ class BodyIntegrator {
     return n == 1 ? 1.0 : std::tan(kPi / (2.0 * n));
   }
 
-  /// Integrates over [t_newest-1, t_newest] into `s`; false if a step failed (non-finite).
-  bool integrate_newest_interval(BodyState& s, Hold hold) const noexcept {
-    const int count = s.history;
-    const std::int64_t t_i = s.stamp_ns[count - 2];
-    double tau[BodyState::kHistory];
-    double max_rate = 0.0;
-    for (int j = 0; j < count; ++j) {
+  /// Integrates `m` over the window's newest interval; false if a step failed (non-finite).
+  bool integrate_interval(Motion& m, const Window& w, Hold hold) const noexcept {
+    const std::int64_t t_i = w.stamp_ns[w.count - 2];
+    double tau[BodyState::kHistory] = {};
+    double max_rate2 = 0.0;
+    for (int j = 0; j < w.count; ++j) {
       // Wrapping unsigned subtraction gives the exact signed difference for any two int64 stamps
       // less than 2^63 ns apart (the gap limit keeps them far closer).
-      const auto diff = static_cast<std::int64_t>(static_cast<std::uint64_t>(s.stamp_ns[j]) - static_cast<std::uint64_t>(t_i));
+      const auto diff = static_cast<std::int64_t>(static_cast<std::uint64_t>(w.stamp_ns[j]) - static_cast<std::uint64_t>(t_i));
       tau[j] = static_cast<double>(diff) * 1e-9;
-      max_rate = std::max(max_rate, s.twist[j].primal.norm());
+      max_rate2 = std::max(max_rate2, w.twist[j].primal.squaredNorm());
     }
-    const HeldTwist twist = hold_twist(hold, tau, s.twist, count);
-    const double span = tau[count - 1];
-    const double substeps = std::ceil(std::max(span / config_->max_step_s, span * max_rate / config_->max_step_angle));
-    const std::int64_t m = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(substeps, 1e12)));
-    const double h = span / static_cast<double>(m);
-    for (std::int64_t k = 0; k < m; ++k) {
-      if (!substep(s, twist, static_cast<double>(k) * h, h)) return false;
+    const HeldTwist twist = hold_twist(hold, tau, w.twist, w.count);
+    const double span = tau[w.count - 1];
+    const double substeps =
+        std::ceil(std::max(span / config_->max_step_s, span * std::sqrt(max_rate2) / config_->max_step_angle));
+    const std::int64_t count = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(substeps, 1e12)));
+    const double h = span / static_cast<double>(count);
+    for (std::int64_t k = 0; k < count; ++k) {
+      if (!substep(m, twist, static_cast<double>(k) * h, h)) return false;
     }
-    return s.pose.allFinite();
+    return m.pose.allFinite();
   }
 
-  bool substep(BodyState& s, const HeldTwist& twist, double tau0, double h) const noexcept {
+  bool substep(Motion& s, const HeldTwist& twist, double tau0, double h) const noexcept {
+    const Frame frame = state_.frame;
     switch (config_->method) {
       case Method::CayleyExact:
-        s.pose = apply_chart_step(s.pose, exact_chart_step(twist.at(tau0 + 0.5 * h), h, *order_), *order_, s.frame);
+        s.pose = apply_chart_step(s.pose, exact_chart_step(twist.at(tau0 + 0.5 * h), h, *order_), *order_, frame);
         return true;
       case Method::CayleyRk4: {
-        const auto dv = rk4_chart_step(DualVector::zero(), twist, tau0, h, *order_, s.frame);
+        const auto dv = rk4_chart_step(DualVector::zero(), twist, tau0, h, *order_, frame);
         if (!dv) return false;
-        s.pose = apply_chart_step(s.pose, *dv, *order_, s.frame);
+        s.pose = apply_chart_step(s.pose, *dv, *order_, frame);
         return true;
       }
       case Method::RodriguesRk4: {
-        const auto v = rk4_chart_step(s.rodrigues, twist, tau0, h, *order_, s.frame);
+        const auto v = rk4_chart_step(s.rodrigues, twist, tau0, h, *order_, frame);
         if (!v || !v->allFinite()) return false;
         s.rodrigues = *v;
-        switch_branch_if_needed(s);
+        switch_branch_if_needed(s, frame);
         const Pose chart = cayley(s.rodrigues, *order_);
-        s.pose = s.frame == Frame::Space ? chart * s.chart_origin : s.chart_origin * chart;
+        s.pose = frame == Frame::Space ? chart * s.chart_origin : s.chart_origin * chart;
         s.pose.normalize();
         return true;
       }
@@ -289,7 +313,7 @@ class BodyIntegrator {
   /// |v| <= tan(pi/(2n))) of the same pose as soon as |v| exceeds that bound: for n = 2 this is the
   /// MRP shadow-set switch at |v| = 1. For n = 1 there is no other branch (the Gibbs vector is
   /// infinite at every half turn), so the chart is re-centred on the current pose at |v| > 1.
-  void switch_branch_if_needed(BodyState& s) const noexcept {
+  void switch_branch_if_needed(Motion& s, Frame frame) const noexcept {
     if (s.rodrigues.primal.norm() <= switch_bound()) return;
     if (order_->n() >= 2) {
       const RodriguesVector principal = rodrigues(cayley(s.rodrigues, *order_), *order_, 0);
@@ -299,7 +323,7 @@ class BodyIntegrator {
       }
     }
     const Pose chart = cayley(s.rodrigues, *order_);
-    s.chart_origin = s.frame == Frame::Space ? chart * s.chart_origin : s.chart_origin * chart;
+    s.chart_origin = frame == Frame::Space ? chart * s.chart_origin : s.chart_origin * chart;
     s.chart_origin.normalize();
     s.rodrigues = DualVector::zero();
   }
