@@ -9,6 +9,19 @@ target_link_libraries(dualpose_core_bench PRIVATE dualpose::core benchmark::benc
 dualpose_set_warnings(dualpose_core_bench)
 # ---- end dualpose_core_bench --------------------------------------------------------------------
 
+# ---- dualpose_integrator_bench, dualpose_accuracy_cost: the integrator (issue 3, item 6) -------
+# ns per BodyIntegrator::push (method x hold x order) beside a 4x4 SE(3)-exponential baseline in the
+# same binary (table: python3 tools/integrator_bench_table.py); and the accuracy-versus-cost study,
+# a plain executable printing CSV (plot: python3 tools/plot_accuracy.py). See BENCHMARKS.md.
+find_package(benchmark REQUIRED)
+add_executable(dualpose_integrator_bench integrator_bench.cpp)
+target_link_libraries(dualpose_integrator_bench PRIVATE dualpose::core benchmark::benchmark)
+dualpose_set_warnings(dualpose_integrator_bench)
+add_executable(dualpose_accuracy_cost accuracy_cost.cpp)
+target_link_libraries(dualpose_accuracy_cost PRIVATE dualpose::core)
+dualpose_set_warnings(dualpose_accuracy_cost)
+# ---- end dualpose_integrator_bench, dualpose_accuracy_cost --------------------------------------
+
 # ---- dualpose_lcm_raw_bench: raw LCM baseline (issue 5, item 5) --------------------------------
 # One-way publish -> subscribe latency (paced, percentiles) and burst throughput of a twist_t-sized
 # message over liblcm; the service's LCM twist -> pose figures are read against it. Networked: run

@@ -1,0 +1,181 @@
+// dualpose_integrator_bench: ns per integration step of the per-body integrator (issue 3, item 6),
+// beside a baseline stepping a 4x4 homogeneous matrix with the closed-form SE(3) exponential,
+// measured in the same run.
+//
+// A step is one BodyIntegrator::push of a 1 kHz sample (one substep: the default max_step_s is
+// 1 ms), validation, hold and state commit included. The samples come from a pre-computed ring of
+// the two-screw motion's twists (bench/motions.hpp), so the twist varies as in a real stream.
+// Consecutive steps depend on each other (the pose is carried), for core and baseline alike, so
+// the figures are latencies per step.
+//
+// Names: "push/<method>/<hold>/n:<order>" (space frame), "push_body/<method>/<hold>/n:<order>",
+// and "baseline/se3_exp_matrix4d[_body]". Table: python3 tools/integrator_bench_table.py.
+// At start-up the binary checks that the baseline integrates the same motion as cayley-exact
+// (exits non-zero otherwise).
+
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "motions.hpp"
+#include "dualpose/dualpose.hpp"
+
+namespace {
+
+using namespace dualpose;
+
+constexpr std::size_t kRing = 1024;  // power of two
+constexpr std::size_t kMask = kRing - 1;
+constexpr std::int64_t kPeriodNs = 1'000'000;  // 1 kHz
+constexpr double kPeriodS = 1e-3;
+
+/// The twist stream: the two-screw motion's body twist sampled at 1 kHz (used in either frame).
+const std::vector<DualVector>& twist_ring() {
+  static const std::vector<DualVector> ring = [] {
+    std::vector<DualVector> r(kRing);
+    const bench::TwoScrewMotion motion;
+    for (std::size_t k = 0; k < kRing; ++k) r[k] = motion.body_twist(static_cast<double>(k) * kPeriodS);
+    return r;
+  }();
+  return ring;
+}
+
+// ---- the baseline: T <- exp(h xi^) T on 4x4 matrices ----------------------------------------
+
+/// exp(h xi^) for xi = (w, v) (space twist w + eps v0): R by Rodrigues' formula and the
+/// translation V h v, V = I + (1 - cos t)/t^2 K + (t - sin t)/t^3 K^2, K = skew(h w), t = |h w|.
+Eigen::Matrix4d se3_exp_matrix(const DualVector& xi, double h) {
+  const Eigen::Vector3d w = h * xi.primal, v = h * xi.dual;
+  const double t2 = w.squaredNorm(), t = std::sqrt(t2);
+  double a, b, c;  // sin t / t, (1 - cos t) / t^2, (t - sin t) / t^3
+  if (t < 1e-4) {
+    a = 1.0 - t2 / 6.0;
+    b = 0.5 - t2 / 24.0;
+    c = 1.0 / 6.0 - t2 / 120.0;
+  } else {
+    const double s = std::sin(t), co = std::cos(t);
+    a = s / t;
+    b = (1.0 - co) / t2;
+    c = (t - s) / (t2 * t);
+  }
+  const Eigen::Matrix3d k = skew(w), k2 = k * k;
+  Eigen::Matrix4d e = Eigen::Matrix4d::Identity();
+  e.topLeftCorner<3, 3>() += a * k + b * k2;
+  e.topRightCorner<3, 1>() = v + b * (k * v) + c * (k2 * v);
+  return e;
+}
+
+/// One first-order polar step R <- R (3 I - R^T R) / 2, enough to hold R on SO(3) when applied
+/// every step.
+void reorthonormalize(Eigen::Matrix4d& m) {
+  const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
+  m.topLeftCorner<3, 3>() = r * (1.5 * Eigen::Matrix3d::Identity() - 0.5 * (r.transpose() * r));
+}
+
+/// One baseline step over [t_i, t_i + h] with the twist at mid-interval (as cayley-exact with the
+/// linear hold): space T <- exp(h xi^) T, body T <- T exp(h xi^).
+void baseline_step(Eigen::Matrix4d& m, const DualVector& w0, const DualVector& w1, double h, Frame frame) {
+  const Eigen::Matrix4d e = se3_exp_matrix(0.5 * (w0 + w1), h);
+  m = frame == Frame::Space ? Eigen::Matrix4d(e * m) : Eigen::Matrix4d(m * e);
+  reorthonormalize(m);
+}
+
+// ---- benchmarks ----------------------------------------------------------------------------
+
+/// A body already started, with its history full (so the cubic hold runs its cubic).
+struct Stream {
+  explicit Stream(const IntegratorConfig& config, Frame f) : body(config), frame(f) {
+    for (int k = 0; k < BodyState::kHistory; ++k) push();
+  }
+  SampleStatus push() {
+    ++seq;
+    stamp += kPeriodNs;
+    return body.push(TwistSample{stamp, seq, frame, twist_ring()[seq & kMask]});
+  }
+  BodyIntegrator body;
+  Frame frame;
+  std::int64_t stamp = 0;
+  std::uint64_t seq = 0;
+};
+
+void bm_push(benchmark::State& state, IntegratorConfig config, Frame frame) {
+  Stream stream(config, frame);
+  for (auto _ : state) {
+    const SampleStatus status = stream.push();
+    if (!accepted(status)) {
+      state.SkipWithError(to_string(status));
+      break;
+    }
+    benchmark::DoNotOptimize(stream.body.pose());
+  }
+}
+
+void bm_baseline(benchmark::State& state, Frame frame) {
+  const std::vector<DualVector>& ring = twist_ring();
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    baseline_step(m, ring[k & kMask], ring[(k + 1) & kMask], kPeriodS, frame);
+    ++k;
+    benchmark::DoNotOptimize(m.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+/// The baseline and cayley-exact (linear hold: the mid-interval twist) integrate the same ODE
+/// with the same step; over 1 s they must agree to the O(h^2) splitting error of the midpoint
+/// rule alike, far below 1e-6. A wrong baseline would be off by O(1).
+bool baseline_agrees() {
+  for (Frame frame : {Frame::Space, Frame::Body}) {
+    IntegratorConfig config;
+    config.method = Method::CayleyExact;
+    BodyIntegrator body(config);
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    const std::vector<DualVector>& ring = twist_ring();
+    for (std::size_t k = 0; k <= 1000; ++k) {
+      body.push(TwistSample{static_cast<std::int64_t>(k) * kPeriodNs, k + 1, frame, ring[k]});
+      if (k > 0) baseline_step(m, ring[k - 1], ring[k], kPeriodS, frame);
+    }
+    const double diff = (body.pose().matrix() - m).cwiseAbs().maxCoeff();
+    if (!(diff < 1e-9)) {
+      std::fprintf(stderr, "baseline disagrees with cayley-exact (%s frame): max |diff| = %g\n", to_string(frame), diff);
+      return false;
+    }
+  }
+  return true;
+}
+
+void register_all() {
+  for (Method method : {Method::CayleyExact, Method::CayleyRk4, Method::RodriguesRk4})
+    for (Hold hold : {Hold::Forward, Hold::Backward, Hold::Linear, Hold::Cubic})
+      for (int n = 1; n <= 6; ++n) {
+        IntegratorConfig config;
+        config.method = method;
+        config.hold = hold;
+        config.order = n;
+        const std::string suffix = std::string(to_string(method)) + "/" + to_string(hold) + "/n:" + std::to_string(n);
+        benchmark::RegisterBenchmark(("push/" + suffix).c_str(), bm_push, config, Frame::Space);
+        if (hold == Hold::Linear && n == 2)
+          benchmark::RegisterBenchmark(("push_body/" + suffix).c_str(), bm_push, config, Frame::Body);
+      }
+  benchmark::RegisterBenchmark("baseline/se3_exp_matrix4d", bm_baseline, Frame::Space);
+  benchmark::RegisterBenchmark("baseline/se3_exp_matrix4d_body", bm_baseline, Frame::Body);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (!baseline_agrees()) return 1;
+  register_all();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

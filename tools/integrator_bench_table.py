@@ -1,0 +1,87 @@
+#!/usr/bin/env python3
+"""Runs dualpose_integrator_bench and prints ns per step as a Markdown table (BENCHMARKS.md).
+
+One row per method and hold, one column per order n = 1..6 (space frame), each the median over
+the repetitions of the CPU time per push; then the ratio to the SE(3)-exponential baseline of
+the same run at n = 2, the body-frame figures and the issue-3 targets (a cayley-exact step under
+40 ns, a cayley-rk4 step under 150 ns, read at the default hold `linear`, n = 2).
+
+    python3 tools/integrator_bench_table.py [--binary build/bin/dualpose_integrator_bench] [--repetitions 5]
+    python3 tools/integrator_bench_table.py --from-json run.json     # format a saved run
+
+Python 3 standard library only; the run and JSON parsing are those of tools/bench_table.py.
+"""
+
+import argparse
+import os
+import statistics
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_table import collect, fmt  # noqa: E402  (same JSON report handling as the core table)
+
+METHODS = ["cayley-exact", "cayley-rk4", "rodrigues-rk4"]
+HOLDS = ["forward", "backward", "linear", "cubic"]
+ORDERS = range(1, 7)
+TARGETS = {"cayley-exact": 40.0, "cayley-rk4": 150.0}
+BASELINE = "baseline/se3_exp_matrix4d"
+
+
+def table(report):
+    runs = collect(report)
+    med = {k: statistics.median(v) for k, v in runs.items()}
+    reps = max((len(v) for v in runs.values()), default=0)
+    base = med.get(BASELINE)
+    head = " | ".join(f"n={n}" for n in ORDERS)
+    lines = [f"ns per push (1 kHz sample, one substep), CPU time, median of {reps}; space frame.", "",
+             f"| method | hold | {head} | n=2 / baseline |", "|---|---|" + "---:|" * (len(ORDERS) + 1)]
+    for m in METHODS:
+        for h in HOLDS:
+            cells = [med.get(f"push/{m}/{h}/n:{n}") for n in ORDERS]
+            n2 = cells[1]
+            ratio = f"{n2 / base:.2f}" if (n2 and base) else "—"
+            lines.append(f"| `{m}` | {h} | " + " | ".join(fmt(c) for c in cells) + f" | {ratio} |")
+    lines += ["", "| baseline / body frame (n = 2, linear) | ns per step (median) | / baseline |", "|---|---:|---:|"]
+    for name in [BASELINE, BASELINE + "_body"] + [f"push_body/{m}/linear/n:2" for m in METHODS]:
+        if name in med:
+            base_for = med.get(BASELINE + ("_body" if "body" in name else ""))
+            ratio = f"{med[name] / base_for:.2f}" if base_for else "—"
+            lines.append(f"| `{name}` | {fmt(med[name])} | {ratio} |")
+    lines.append("")
+    for m, target in TARGETS.items():
+        got = med.get(f"push/{m}/linear/n:2")
+        verdict = "—" if got is None else ("met" if got < target else "**missed**")
+        lines.append(f"- `{m}` (linear, n = 2): {fmt(got)} ns against a target of {target:.0f} ns: {verdict}.")
+    return "\n".join(lines)
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--binary", default=os.path.join(here, "..", "build", "bin", "dualpose_integrator_bench"))
+    ap.add_argument("--repetitions", type=int, default=5)
+    ap.add_argument("--min-time", default="0.1", help="seconds per repetition (--benchmark_min_time)")
+    ap.add_argument("--save-json", default=None, help="also write the raw JSON report here")
+    ap.add_argument("--from-json", default=None, help="format a saved JSON report instead of running")
+    args = ap.parse_args()
+    import json
+    import subprocess
+    if args.from_json:
+        with open(args.from_json, encoding="utf-8") as f:
+            report = json.load(f)
+    else:
+        cmd = [args.binary, "--benchmark_format=json", f"--benchmark_repetitions={args.repetitions}",
+               f"--benchmark_min_time={args.min_time}"]
+        print("running: " + " ".join(cmd), file=sys.stderr)
+        out = subprocess.run(cmd, check=True, stdout=subprocess.PIPE, text=True).stdout
+        report = json.loads(out)
+        if args.save_json:
+            with open(args.save_json, "w", encoding="utf-8") as f:
+                f.write(out)
+    ctx = report.get("context", {})
+    print(f"<!-- {ctx.get('date', '?')}, {ctx.get('num_cpus', '?')} CPUs, load {ctx.get('load_avg', '?')} -->")
+    print(table(report))
+
+
+if __name__ == "__main__":
+    main()
