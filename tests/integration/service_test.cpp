@@ -1,0 +1,242 @@
+// Integration tests of issue 4: the real dualposed and dualpose processes over real Cyclone DDS.
+#include <csignal>
+#include <ostream>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "dds/convert.hpp"
+#include "dds/entity.hpp"
+#include "dds/pose_subscriber.hpp"
+#include "harness.hpp"
+
+namespace dualpose::it {
+namespace {
+
+/// Lines per body, in order.
+std::map<std::string, std::vector<Json>> by_body(const std::vector<Json>& lines) {
+  std::map<std::string, std::vector<Json>> out;
+  for (const Json& line : lines) out[line.at("body").get<std::string>()].push_back(line);
+  return out;
+}
+
+/// Every line of `received` bitwise equal to the line of `expected` at the same position.
+void expect_same_lines(const std::vector<Json>& received, const std::vector<Json>& expected, const std::string& what) {
+  ASSERT_EQ(received.size(), expected.size()) << what;
+  for (std::size_t i = 0; i < received.size(); ++i) expect_bitwise_equal(received[i], expected[i], what + " line " + std::to_string(i));
+}
+
+std::vector<std::string> names(const std::string& base, int n) {
+  std::vector<std::string> out;
+  for (int i = 0; i < n; ++i) out.push_back(base + std::to_string(i));
+  return out;
+}
+
+TEST(DomainIds, AreDistinctAndValid) {
+  std::set<std::uint32_t> seen;
+  for (const std::string& name : all_test_names()) {
+    const std::uint32_t d = domain_for(name);
+    EXPECT_TRUE(seen.insert(d).second) << name << " shares domain " << d;
+    EXPECT_LE(d, 232u) << name;  // Cyclone's port mapping allows domain ids up to 232
+  }
+}
+
+using Service = ProcessTest;
+
+// The pose published for every sample equals, to the last bit, what `dualpose integrate` prints
+// offline for the same input (the same integrator code), over a long body-frame stream.
+TEST_F(Service, PosesEqualOfflineIntegrateBitwise) {
+  const std::string input = scratch_.path("twists.jsonl");
+  write_json_lines(input, twist_stream({"arm"}, 1000, "body"));
+  const std::vector<Json> expected = integrate_offline(input, {"--to", "dual_quaternion"});
+  ASSERT_EQ(expected.size(), 1000u);
+
+  ChildProcess service = start_service();
+  ChildProcess echo = start_echo("dual_quaternion", 1000, "echo");
+  send_file(input);
+  ASSERT_EQ(wait_exit(echo, 30s, "echo"), 0) << read_text(scratch_.path("echo.err"));
+  expect_same_lines(read_json_lines(scratch_.path("echo.out")), expected, "dual_quaternion");
+  EXPECT_EQ(service.stop(10s), 0) << read_text(scratch_.path("dualposed.log"));
+}
+
+// Every pose topic, read at the same time by one echo each, bitwise equal to integrate --to NAME.
+TEST_F(Service, EveryParameterizationTopic) {
+  const std::string input = scratch_.path("twists.jsonl");
+  write_json_lines(input, twist_stream({"wrist"}, 100, "space"));
+  ChildProcess service = start_service();
+  const std::vector<std::string> topics{"dual_quaternion", "dual_tensor", "position_quaternion", "rodrigues", "screw"};
+  std::vector<ChildProcess> echoes;
+  for (const std::string& topic : topics)
+    echoes.push_back(start_echo(topic, 100, "echo_" + topic, topic == "rodrigues" ? std::vector<std::string>{"--order", "2"} : std::vector<std::string>{}));
+  ChildProcess order1 = start_echo("rodrigues", 100, "echo_rodrigues1", {"--order", "1"});
+  send_file(input);
+  for (std::size_t i = 0; i < topics.size(); ++i) {
+    SCOPED_TRACE(topics[i]);
+    ASSERT_EQ(wait_exit(echoes[i], 30s, topics[i]), 0) << read_text(scratch_.path("echo_" + topics[i] + ".err"));
+    // --order 2 is both the integrator's Cayley order (the service's default) and the rodrigues order.
+    const std::vector<Json> expected = integrate_offline(input, {"--to", topics[i], "--order", "2"});
+    expect_same_lines(read_json_lines(scratch_.path("echo_" + topics[i] + ".out")), expected, topics[i]);
+  }
+  // The other configured Rodrigues order (1) is its own instance of the same body.
+  ASSERT_EQ(wait_exit(order1, 30s, "rodrigues order 1"), 0);
+  const std::vector<Json> first_order = read_json_lines(scratch_.path("echo_rodrigues1.out"));
+  ASSERT_EQ(first_order.size(), 100u);
+  for (const Json& line : first_order) EXPECT_EQ(line.at("rodrigues").at("order"), 1);
+  EXPECT_EQ(service.stop(10s), 0);
+}
+
+// 64 bodies interleaved sample by sample: each body's poses are its own offline integration.
+TEST_F(Service, ManyBodiesInterleaved) {
+  const std::string input = scratch_.path("twists.jsonl");
+  const std::vector<std::string> bodies = names("body", 64);
+  write_json_lines(input, twist_stream(bodies, 20, "space"));
+  const auto expected = by_body(integrate_offline(input, {"--to", "position_quaternion"}));
+  ChildProcess service = start_service();
+  ChildProcess echo = start_echo("position_quaternion", 64 * 20, "echo");
+  send_file(input, 5000.0);
+  ASSERT_EQ(wait_exit(echo, 30s, "echo"), 0) << read_text(scratch_.path("echo.err"));
+  const auto received = by_body(read_json_lines(scratch_.path("echo.out")));
+  ASSERT_EQ(received.size(), bodies.size());
+  for (const auto& [body, lines] : expected) expect_same_lines(received.at(body), lines, body);
+  EXPECT_EQ(service.stop(10s), 0);
+}
+
+// Transient-local poses: a subscriber that starts after the stream ended gets every body's latest
+// pose at once.
+TEST_F(Service, LateSubscriberGetsLatestPoseAtOnce) {
+  const std::string input = scratch_.path("twists.jsonl");
+  write_json_lines(input, twist_stream({"a", "b", "c"}, 30, "body"));
+  const auto expected = by_body(integrate_offline(input, {"--to", "dual_quaternion"}));
+  ChildProcess service = start_service();
+  ChildProcess early = start_echo("dual_quaternion", 90, "early");  // also makes the service compute the topic
+  send_file(input);
+  ASSERT_EQ(wait_exit(early, 30s, "early echo"), 0);
+  const auto started = std::chrono::steady_clock::now();
+  ChildProcess late = start_cli({"echo", "--topic", "dual_quaternion", "--count", "3", "--timeout", "10"}, "late");
+  ASSERT_EQ(wait_exit(late, 15s, "late echo"), 0) << read_text(scratch_.path("late.err"));
+  EXPECT_LT(std::chrono::steady_clock::now() - started, 5s);
+  const auto received = by_body(read_json_lines(scratch_.path("late.out")));
+  ASSERT_EQ(received.size(), 3u);
+  for (const auto& [body, lines] : received) {
+    ASSERT_EQ(lines.size(), 1u) << body;
+    expect_bitwise_equal(lines[0], expected.at(body).back(), body);
+  }
+  EXPECT_EQ(service.stop(10s), 0);
+}
+
+// Restart of both clients: an echo is stopped and a new one started, a sender ends and a new one
+// continues the stream; the service carries the bodies across, the new echo gets the latest pose
+// at once and then the continuation, all equal to one offline integration of the whole stream.
+TEST_F(Service, ClientRestart) {
+  const std::string first = scratch_.path("first.jsonl"), second = scratch_.path("second.jsonl"), all = scratch_.path("all.jsonl");
+  const std::vector<Json> a = twist_stream({"x", "y"}, 50, "space", 1), b = twist_stream({"x", "y"}, 50, "space", 51);
+  std::vector<Json> whole = a;
+  whole.insert(whole.end(), b.begin(), b.end());
+  write_json_lines(first, a);
+  write_json_lines(second, b);
+  write_json_lines(all, whole);
+  const auto expected = by_body(integrate_offline(all, {"--to", "screw"}));
+
+  ChildProcess service = start_service();
+  ChildProcess echo1 = start_echo("screw", 2 * 50, "echo1");
+  send_file(first, 2000.0, "send1");
+  ASSERT_EQ(wait_exit(echo1, 30s, "echo1"), 0);
+  ChildProcess echo2 = start_echo("screw", 2 * 51, "echo2");  // the latest pose of each body, then 50 more each
+  send_file(second, 2000.0, "send2");
+  ASSERT_EQ(wait_exit(echo2, 30s, "echo2"), 0) << read_text(scratch_.path("echo2.err"));
+
+  const auto got1 = by_body(read_json_lines(scratch_.path("echo1.out")));
+  const auto got2 = by_body(read_json_lines(scratch_.path("echo2.out")));
+  for (const std::string body : {"x", "y"}) {
+    const std::vector<Json>& e = expected.at(body);
+    ASSERT_EQ(e.size(), 100u);
+    expect_same_lines(got1.at(body), std::vector<Json>(e.begin(), e.begin() + 50), body + " first echo");
+    expect_same_lines(got2.at(body), std::vector<Json>(e.begin() + 49, e.end()), body + " second echo");
+  }
+  EXPECT_EQ(service.stop(10s), 0);
+}
+
+// The status topic: bodies and counters, rejections counted.
+TEST_F(Service, StatusTopic) {
+  const std::string input = scratch_.path("twists.jsonl");
+  std::vector<Json> lines = twist_stream({"s0", "s1"}, 25, "space");
+  lines.push_back(lines.front());  // s0 seq 1 again: rejected (seq not increasing)
+  write_json_lines(input, lines);
+  dds::Participant participant(static_cast<dds_domainid_t>(domain_));
+  auto status = dds::make_status_reader(participant);
+  ChildProcess service = start_service({"--instance", "it-status"});
+  send_file(input);
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  std::optional<dualpose_msg_ServiceStatus> last;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (const auto s = status.wait(500ms)) last = s;
+    if (last && last->twists_received == 51 && last->bodies == 2) break;
+  }
+  ASSERT_TRUE(last.has_value()) << "no status message";
+  EXPECT_EQ(dds::key_view(last->instance), "it-status");
+  EXPECT_EQ(last->bodies, 2u);
+  EXPECT_EQ(last->twists_received, 51u);
+  EXPECT_EQ(last->twists_rejected, 1u);
+  EXPECT_GT(last->stamp_ns, 0);
+  EXPECT_EQ(service.stop(10s), 0);
+}
+
+// A bad configuration: non-zero exit and exactly one clear line naming the problem.
+struct BadConfig {
+  const char* name;
+  const char* toml;
+  const char* mentions;
+};
+void PrintTo(const BadConfig& c, std::ostream* os) { *os << c.name; }
+class ConfigErrors : public ProcessTest, public ::testing::WithParamInterface<BadConfig> {};
+
+TEST_P(ConfigErrors, ExitNonZeroWithOneLine) {
+  const std::string path = scratch_.path("bad.toml");
+  write_text(path, GetParam().toml);
+  ChildProcess service = start_service({"--config", path});
+  const int status = wait_exit(service, 10s, "dualposed");
+  EXPECT_NE(status, 0);
+  std::string log = read_text(scratch_.path("dualposed.log"));
+  while (!log.empty() && log.back() == '\n') log.pop_back();
+  EXPECT_EQ(log.find('\n'), std::string::npos) << "more than one line:\n" << log;
+  EXPECT_NE(log.find(GetParam().mentions), std::string::npos) << log;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Service, ConfigErrors,
+    ::testing::Values(BadConfig{"UnknownKey", "[integrator]\nmethd = \"cayley-rk4\"\n", "methd"},
+                      BadConfig{"UnknownSection", "[integrater]\nmethod = \"cayley-rk4\"\n", "integrater"},
+                      BadConfig{"BadEnum", "[integrator]\nmethod = \"euler\"\n", "integrator.method"},
+                      BadConfig{"WrongType", "[integrator]\norder = \"two\"\n", "order"},
+                      BadConfig{"OutOfRange", "[integrator]\norder = 99\n", "order"},
+                      BadConfig{"NotToml", "[dds\nprefix = 1\n", "bad.toml"}),
+    [](const ::testing::TestParamInfo<BadConfig>& p) { return p.param.name; });
+
+// SIGINT and SIGTERM: the service writes its last poses and exits 0.
+class Shutdown : public ProcessTest, public ::testing::WithParamInterface<int> {};
+
+TEST_P(Shutdown, CleanExitZero) {
+  const std::string input = scratch_.path("twists.jsonl");
+  write_json_lines(input, twist_stream({"q"}, 20, "space"));
+  ChildProcess service = start_service();
+  ChildProcess echo = start_echo("dual_quaternion", 20, "echo");
+  send_file(input);
+  EXPECT_EQ(wait_exit(echo, 30s, "echo"), 0);
+  service.signal(GetParam());
+  EXPECT_EQ(wait_exit(service, 10s, "dualposed"), 0) << read_text(scratch_.path("dualposed.log"));
+}
+
+INSTANTIATE_TEST_SUITE_P(Service, Shutdown, ::testing::Values(SIGINT, SIGTERM),
+                         [](const ::testing::TestParamInfo<int>& p) { return p.param == SIGINT ? "SIGINT" : "SIGTERM"; });
+
+// The demo runs the service, a coning source and the live view, and stops cleanly by itself.
+TEST_F(Service, DemoRunsAndStops) {
+  ChildProcess demo = start_cli({"demo", "--duration", "3", "--log", scratch_.path("demo-dualposed.log")}, "demo");
+  EXPECT_EQ(wait_exit(demo, 30s, "demo"), 0) << read_text(scratch_.path("demo.err"));
+  EXPECT_NE(read_text(scratch_.path("demo.out")).find("coning-0"), std::string::npos) << read_text(scratch_.path("demo.out"));
+}
+
+}  // namespace
+}  // namespace dualpose::it
