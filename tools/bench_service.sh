@@ -1,0 +1,130 @@
+#!/usr/bin/env bash
+# The service benchmarks of issue 4 (BENCHMARKS.md, "Service over DDS"), each beside its baseline
+# in the same run, inside the private loopback-only network namespace:
+#   - latency twist written -> pose received, one body at 1 kHz: dualposed vs the relay (the
+#     thinnest Cyclone program with the same QoS), and ddsperf ping/pong on the same loopback;
+#   - throughput: the largest twist rate held with zero loss for 1, 100, 10000 bodies, dualposed
+#     vs raw DDS one-way (the same twists, the same QoS, to a plain counting reader);
+#   - memory: dualposed's VmRSS before and after 10^5 bodies.
+# Usage: bash tools/bench_service.sh [BUILD_DIR]      (default build; needs the targets dualposed,
+#        relay, dualpose_service_load). Env: LAT_S (latency seconds, 10), TRIAL_S (seconds per
+#        throughput rate, 2), MEM_BODIES (100000). Prints Markdown tables on stdout.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ "${DUALPOSE_IN_NETNS:-}" != 1 ]; then exec bash tools/netns.sh bash "$0" "$@"; fi
+build=${1:-build}
+bin=$build/bin
+LAT_S=${LAT_S:-10}
+TRIAL_S=${TRIAL_S:-2}
+MEM_BODIES=${MEM_BODIES:-100000}
+RATES=${RATES:-1000,2000,5000,10000,15000,20000,30000,50000,100000}
+if [ -f deploy/cyclonedds-loopback.xml ] && [ -z "${CYCLONEDDS_URI:-}" ]; then
+  export CYCLONEDDS_URI="file://$PWD/deploy/cyclonedds-loopback.xml"
+fi
+out=$(mktemp -d)
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done; rm -rf "$out"; }
+trap cleanup EXIT
+results=$out/results.jsonl
+load() { "$bin/dualpose_service_load" "$@" | tee -a "$results" >&2; }
+
+start() {  # start NAME CMD...: runs CMD in the background, its pid in $started
+  local name=$1; shift
+  "$@" >"$out/$name.log" 2>&1 &
+  started=$!
+  pids+=("$started")
+  sleep 1
+}
+stop() { kill -INT "$1" 2>/dev/null || true; wait "$1" 2>/dev/null || true; }
+rss_kb() { awk '/^VmRSS:/ {print $2}' "/proc/$1/status"; }
+
+echo "== latency (${LAT_S} s at 1 kHz)" >&2
+for round in 1 2 3; do
+  start relay "$bin/relay" --prefix relay/; relay=$started
+  load --prefix relay/ --label relay latency --rate 1000 --duration "$LAT_S"
+  stop "$relay"
+  start dualposed "$bin/dualposed" --log-level warn; svc=$started
+  load --label dualposed latency --rate 1000 --duration "$LAT_S"
+  stop "$svc"
+done
+start pong ddsperf -D $((LAT_S + 3)) pong; pong=$started
+ddsperf -D "$LAT_S" ping 1kHz size 96 >"$out/ddsperf.txt" 2>&1 || true
+stop "$pong"
+
+echo "== throughput (${TRIAL_S} s per rate)" >&2
+for n in 1 100 10000; do
+  start sink "$bin/dualpose_service_load" --prefix raw/ sink --duration 600; sink=$started
+  load --prefix raw/ --label raw throughput --raw --bodies "$n" --rates "$RATES" --trial "$TRIAL_S"
+  stop "$sink"
+  start relay "$bin/relay" --prefix relay/; relay=$started
+  load --prefix relay/ --label relay throughput --bodies "$n" --rates "$RATES" --trial "$TRIAL_S"
+  stop "$relay"
+  start dualposed "$bin/dualposed" --log-level warn; svc=$started
+  load --label dualposed throughput --bodies "$n" --rates "$RATES" --trial "$TRIAL_S"
+  stop "$svc"
+done
+
+echo "== memory (${MEM_BODIES} bodies)" >&2
+memory() {  # memory LABEL PREFIX FEED_FLAGS CMD...: VmRSS of CMD before, during and after a feed of MEM_BODIES
+  local label=$1 prefix=$2 flags=$3; shift 3
+  start svc "$@"; local svc=$started
+  sleep 1
+  local before during after
+  before=$(rss_kb "$svc")
+  # shellcheck disable=SC2086
+  "$bin/dualpose_service_load" --prefix "$prefix" --label "$label" feed --bodies "$MEM_BODIES" --rate 50000 --hold 3 $flags >"$out/feed.out" 2>&1 &
+  local feed=$!; pids+=("$feed")
+  for _ in $(seq 1200); do grep -q '"mode":"feed"' "$out/feed.out" && break; sleep 0.1; done
+  sleep 1
+  during=$(rss_kb "$svc")
+  wait "$feed" || echo "feed failed: $(cat "$out/feed.out")" >&2
+  sleep 3
+  after=$(rss_kb "$svc")
+  cat "$out/feed.out" >&2
+  echo "{\"mode\":\"memory\",\"label\":\"$label\",\"with_reader\":$([ -n "$flags" ] && echo true || echo false),\"bodies\":$MEM_BODIES,\"rss_before_kb\":$before,\"rss_during_kb\":$during,\"rss_after_kb\":$after}" | tee -a "$results" >&2
+  stop "$svc"
+}
+memory "raw sink (DDS reader only)" raw/ "" "$bin/dualpose_service_load" --prefix raw/ sink --duration 600
+memory dualposed dualpose/ "" "$bin/dualposed" --log-level warn
+memory dualposed dualpose/ --with-reader "$bin/dualposed" --log-level warn
+
+python3 - "$results" "$out/ddsperf.txt" <<'PY'
+import json, re, statistics, sys
+rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+def pick(mode, **kw): return [r for r in rows if r["mode"] == mode and all(r.get(k) == v for k, v in kw.items())]
+print("### Latency, twist written -> pose received (one body, 1 kHz, loopback)\n")
+print("| program | samples | lost | p50 us | p90 us | p99 us | p99.9 us | max us |")
+print("|---|---:|---:|---:|---:|---:|---:|---:|")
+for r in pick("latency"):
+    print(f"| {r['label']} | {r['samples']} | {r['lost']} | {r['p50_us']:.1f} | {r['p90_us']:.1f} | {r['p99_us']:.1f} | {r['p999_us']:.1f} | {r['max_us']:.1f} |")
+lat = {l: [r for r in pick("latency", label=l)] for l in ("relay", "dualposed")}
+if lat["relay"] and lat["dualposed"]:
+    med = lambda l, k: statistics.median(r[k] for r in lat[l])
+    print(f"\nRatio dualposed / relay (medians of the rounds): p50 {med('dualposed','p50_us')/med('relay','p50_us'):.2f}x "
+          f"(target <= 1.2x), p99 {med('dualposed','p99_us')/med('relay','p99_us'):.2f}x (target <= 1.5x).")
+pings = []
+for line in open(sys.argv[2]):
+    m = re.search(r"size (\d+) mean ([\d.]+)us min ([\d.]+)us 50% ([\d.]+)us 90% ([\d.]+)us 99% ([\d.]+)us max ([\d.]+)us cnt (\d+)", line)
+    if m: pings.append([float(x) for x in m.groups()])
+if pings:
+    pings = pings[1:] or pings  # the first second includes discovery
+    print(f"\n`ddsperf ping 1kHz size 96` / `ddsperf pong` (round trip, two hops): per-second medians of "
+          f"{len(pings)} s: p50 {statistics.median(p[3] for p in pings):.1f} us, p90 {statistics.median(p[4] for p in pings):.1f} us, "
+          f"p99 {statistics.median(p[5] for p in pings):.1f} us, {sum(p[7] for p in pings):.0f} round trips.")
+print("\n### Throughput: the largest twist rate held with zero loss\n")
+print("| bodies | raw DDS one-way, samples/s | relay twist -> pose, samples/s | dualposed twist -> pose, samples/s | dualposed / raw | first losing trial (dualposed) |")
+print("|---:|---:|---:|---:|---:|---|")
+for n in (1, 100, 10000):
+    best = lambda l: (pick("throughput_max", label=l, bodies=n) or [{"max_zero_loss_hz": float("nan")}])[0]["max_zero_loss_hz"]
+    a, r, b = best("raw"), best("relay"), best("dualposed")
+    fail = [x for x in pick("throughput", label="dualposed", bodies=n) if x["lost"] > 0]
+    note = f"asked {fail[0]['rate_hz']:.0f}/s, sent {fail[0]['achieved_hz']:.0f}/s: {fail[0]['lost']} of {fail[0]['sent']} poses lost" if fail else "none (writer-limited)"
+    print(f"| {n} | {a:.0f} | {r:.0f} | {b:.0f} | {b / a if a else float('nan'):.2f} | {note} |")
+print("\n### Memory: dualposed VmRSS with 10^5 bodies\n")
+print("| process | pose reader matched | bodies | RSS before | RSS, feeder alive | RSS, feeder gone | bytes per body (feeder alive) |")
+print("|---|---|---:|---:|---:|---:|---:|")
+for r in pick("memory"):
+    per = (r["rss_during_kb"] - r["rss_before_kb"]) * 1024 / r["bodies"]
+    print(f"| {r['label']} | {'yes (dual_quaternion)' if r['with_reader'] else 'no'} | {r['bodies']} | {r['rss_before_kb']/1024:.1f} MiB | "
+          f"{r['rss_during_kb']/1024:.1f} MiB | {r['rss_after_kb']/1024:.1f} MiB | {per:.0f} |")
+PY
