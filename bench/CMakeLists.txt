@@ -43,3 +43,15 @@ if(DUALPOSE_BUILD_SERVICE AND TARGET dualpose::idl_dds)
   target_compile_options(dualpose_relay PRIVATE -Wall -Wextra -Wpedantic)
 endif()
 # ---- end relay -----------------------------------------------------------------------------------
+
+# ---- dualpose_service_load: the service over DDS (issue 4, item 6) ------------------------------
+# Load side of the latency / throughput / memory benchmarks against dualposed, the relay and a raw
+# twist sink, one JSON line per result. Networked: tools/bench_service.sh runs it inside
+# tools/netns.sh and prints the tables of BENCHMARKS.md ("Service over DDS").
+if(DUALPOSE_BUILD_SERVICE AND TARGET dualpose_dds)
+  find_package(CLI11 REQUIRED)
+  add_executable(dualpose_service_load service_load.cpp)
+  target_link_libraries(dualpose_service_load PRIVATE dualpose::dds CLI11::CLI11)
+  dualpose_set_warnings(dualpose_service_load)
+endif()
+# ---- end dualpose_service_load ------------------------------------------------------------------
