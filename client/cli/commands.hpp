@@ -13,6 +13,7 @@
 #define DUALPOSE_CLI_COMMANDS(X) \
   X(convert)                     \
   X(tangent)                     \
+  X(integrate)                   \
   X(send)                        \
   X(echo)                        \
   X(demo)

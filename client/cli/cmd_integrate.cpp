@@ -1,0 +1,126 @@
+// dualpose integrate [--method M] [--hold H] [--order n] [--to NAME,...] [--initial POSE_JSON]
+//                    [--max-step S] [--gap-policy reset|hold] [--max-gap-ns N]   (CONTRACT section 2)
+//
+// Twist samples in (CONTRACT section 3, JSON form), one pose out after each accepted sample:
+// {"body":..,"stamp_ns":..,"seq":..,NAME:..}. Each body has its own BodyIntegrator, the very code
+// the service runs on a live stream; bodies are independent and may be interleaved. A sample the
+// integrator rejects fails its line ({"error":"<body>: <reason>"}) and changes nothing.
+#include <cstdint>
+#include <initializer_list>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "cli/commands.hpp"
+#include "cli/jsonl.hpp"
+#include "dualpose/integrator.hpp"
+#include "json/pose_json.hpp"
+#include "json/twist_json.hpp"
+
+namespace dualpose::cli {
+
+namespace {
+
+struct IntegrateOptions {
+  std::string method = to_string(Method::CayleyRk4);
+  std::string hold = to_string(Hold::Linear);
+  int order = 2;
+  std::vector<std::string> to{std::string(json::form_name(json::Form::DualQuaternion))};
+  std::string initial;  // a pose object, e.g. {"matrix":[...]}; empty: identity
+  double max_step_s = IntegratorConfig{}.max_step_s;
+  std::string gap_policy = to_string(IntegratorConfig{}.gap_policy);
+  std::int64_t max_gap_ns = IntegratorConfig{}.max_gap_ns;
+};
+
+/// The names of some enumerators, for CLI::IsMember.
+template <class Enum>
+std::vector<std::string> names_of(std::initializer_list<Enum> values) {
+  std::vector<std::string> names;
+  for (Enum v : values) names.emplace_back(to_string(v));
+  return names;
+}
+
+std::vector<std::string> form_names_list() {
+  std::vector<std::string> names;
+  for (json::Form form : json::kAllForms) names.emplace_back(json::form_name(form));
+  return names;
+}
+
+/// The integrator configuration of the options (names already checked by CLI11).
+IntegratorConfig make_config(const IntegrateOptions& options) {
+  IntegratorConfig config;
+  config.method = *parse_method(options.method);
+  config.hold = *parse_hold(options.hold);
+  config.order = options.order;
+  config.max_step_s = options.max_step_s;
+  config.gap_policy = *parse_gap_policy(options.gap_policy);
+  config.max_gap_ns = options.max_gap_ns;
+  if (!options.initial.empty()) {
+    try {
+      config.initial = json::pose_from_json(json::Json::parse(options.initial));
+    } catch (const std::exception& e) {
+      throw CLI::ValidationError("--initial", e.what());
+    }
+  }
+  try {
+    config.validate();
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError(e.what());
+  }
+  return config;
+}
+
+void run_integrate(const IntegrateOptions& options) {
+  const IntegratorConfig config = make_config(options);  // outlives every BodyIntegrator below
+  const CayleyOrder& order = cayley_order(config.order);
+  std::vector<json::Form> forms;
+  for (const std::string& name : options.to) forms.push_back(*json::form_from_name(name));
+  std::unordered_map<std::string, BodyIntegrator> bodies;
+
+  run_json_lines_or_fail("integrate", [&](const json::Json& input) -> std::optional<json::Json> {
+    const json::BodyTwistSample in = json::twist_sample_from_json(input);
+    BodyIntegrator& body = bodies.try_emplace(in.body, config).first->second;
+    const SampleStatus status = body.push(in.sample);
+    if (!accepted(status)) throw json::InputError(in.body + ": " + to_string(status));
+    json::Json out{{"body", in.body}, {"stamp_ns", body.stamp_ns()}, {"seq", body.seq()}};
+    for (json::Form form : forms) out[std::string(json::form_name(form))] = json::pose_to_json(body.pose(), form, order);
+    return out;
+  });
+}
+
+}  // namespace
+
+void register_integrate(CLI::App& app) {
+  auto options = std::make_shared<IntegrateOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "integrate", "Integrate twist samples (one JSON object a line, CONTRACT section 3) into poses, per body");
+  sub->add_option("--method", options->method, "Integration method")
+      ->check(CLI::IsMember(names_of({Method::CayleyRk4, Method::CayleyExact, Method::RodriguesRk4})))
+      ->capture_default_str();
+  sub->add_option("--hold", options->hold, "The twist between samples")
+      ->check(CLI::IsMember(names_of({Hold::Forward, Hold::Backward, Hold::Linear, Hold::Cubic})))
+      ->capture_default_str();
+  sub->add_option("--order", options->order, "Order n of the Cayley map (and of the rodrigues output)")
+      ->check(CLI::Range(1, CayleyOrder::kMaxOrder))
+      ->capture_default_str();
+  sub->add_option("--to", options->to, "Output parameterizations, comma-separated")
+      ->delimiter(',')
+      ->check(CLI::IsMember(form_names_list()))
+      ->capture_default_str();
+  sub->add_option("--initial", options->initial,
+                  "Initial pose of every body, a pose object in any form, e.g. '{\"matrix\":[...]}' (default identity)");
+  sub->add_option("--max-step", options->max_step_s, "Longest integration step, s (longer intervals are split)")
+      ->capture_default_str();
+  sub->add_option("--gap-policy", options->gap_policy,
+                  "A gap over --max-gap-ns: reset (restart the hold, keep the pose) or hold (integrate the last twist)")
+      ->check(CLI::IsMember(names_of({GapPolicy::Reset, GapPolicy::Hold})))
+      ->capture_default_str();
+  sub->add_option("--max-gap-ns", options->max_gap_ns, "Longest gap between two samples of a body, ns")
+      ->capture_default_str();
+  sub->callback([options] { run_integrate(*options); });
+}
+
+}  // namespace dualpose::cli
