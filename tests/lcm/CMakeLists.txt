@@ -25,3 +25,23 @@ if(TARGET dualposed_lib)
   gtest_discover_tests(dualpose_lcm_bridge_tests PROPERTIES LABELS lcm TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 endif()
 
+# dualposed --lcm and the CLI as processes, with the real lcm-logger and lcm-logplayer (label lcm;
+# inside tools/netns.sh only). Reuses tests/integration's process harness.
+find_program(LCM_LOGGER_EXECUTABLE lcm-logger)
+find_program(LCM_LOGPLAYER_EXECUTABLE lcm-logplayer)
+find_package(CLI11 REQUIRED)
+if(TARGET dualposed AND TARGET dualpose AND LCM_LOGGER_EXECUTABLE AND LCM_LOGPLAYER_EXECUTABLE)
+  add_executable(dualpose_lcm_process_tests process/lcm_service_test.cpp
+    ${PROJECT_SOURCE_DIR}/tests/integration/harness.cpp ${PROJECT_SOURCE_DIR}/client/cli/process.cpp
+    ${PROJECT_SOURCE_DIR}/client/cli/lcm_transport.cpp)
+  target_include_directories(dualpose_lcm_process_tests PRIVATE ${PROJECT_SOURCE_DIR}/client ${PROJECT_SOURCE_DIR}/tests/integration)
+  target_link_libraries(dualpose_lcm_process_tests PRIVATE
+    dualpose::lcm dualpose::dds dualpose::json CLI11::CLI11 GTest::gtest GTest::gtest_main)
+  target_compile_definitions(dualpose_lcm_process_tests PRIVATE
+    DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>"
+    DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    LCM_LOGGER_PATH="${LCM_LOGGER_EXECUTABLE}" LCM_LOGPLAYER_PATH="${LCM_LOGPLAYER_EXECUTABLE}")
+  add_dependencies(dualpose_lcm_process_tests dualposed dualpose)
+  dualpose_set_warnings(dualpose_lcm_process_tests)
+  gtest_discover_tests(dualpose_lcm_process_tests PROPERTIES LABELS lcm TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+endif()
