@@ -99,7 +99,8 @@ class StatusReporter {
   /// Also publish every status on LCM.
   void mirror_to(LcmBridge* lcm) noexcept { lcm_ = lcm; }
 
-  void report() {
+  /// Writes the status and returns it (other transports publish the same numbers).
+  const dualpose_msg_ServiceStatus& report() {
     Stats& s = pipeline_.stats();
     s.latency.snapshot(now_);
     msg_.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -125,6 +126,7 @@ class StatusReporter {
           by_reason += fmt::format(" {}={}", slot_name(i), n);
       log_->info("rejected so far:{}", by_reason);
     }
+    return msg_;
   }
 
  private:
