@@ -14,9 +14,9 @@
 
 namespace dualpose::service {
 
-/// Everything the service keeps per body. Compact and, as long as the core's integrator is,
-/// trivially copyable: a checkpoint is a copy of this struct (the integrator's config pointer
-/// is re-seated on restore).
+/// Everything the service keeps per body. Compact plain data: a checkpoint is the name plus a
+/// copy of the integrator's BodyState (see integrator.hpp; the config pointer is re-seated on
+/// restore).
 struct BodyEntry {
   BodyName name;
   BodyIntegrator integrator;

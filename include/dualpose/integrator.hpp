@@ -23,6 +23,7 @@
 #include <string_view>
 
 #include "dualpose/cayley.hpp"
+#include "dualpose/exponential.hpp"
 #include "dualpose/integrator_steps.hpp"
 #include "dualpose/pose.hpp"
 #include "dualpose/twist_hold.hpp"
@@ -32,10 +33,10 @@ namespace dualpose {
 enum class Method : std::uint8_t { CayleyRk4, CayleyExact, RodriguesRk4 };
 /// What a gap longer than `max_gap_ns` does: Reset restarts the body's hold at the new sample
 /// (the pose is kept, nothing is integrated across the gap); Hold integrates across it with the
-/// last twist held constant.
+/// last twist held constant (an exact screw motion, in constant time).
 enum class GapPolicy : std::uint8_t { Reset, Hold };
 
-/// The outcome of one sample. The first three are acceptances.
+/// The outcome of one sample. The first four are acceptances.
 enum class SampleStatus : std::uint8_t {
   Accepted,
   AcceptedGapReset,
@@ -129,7 +130,9 @@ struct IntegratorConfig {
   }
 };
 
-/// The state of one body: trivially copyable, so it can be checkpointed as bytes.
+/// The state of one body: plain data (doubles and integers, no pointers), copyable with `=`, so a
+/// checkpoint is a copy of it. Eigen's fixed-size members make it not `std::is_trivially_copyable`
+/// in the standard's sense, so serialize it field by field, not with memcpy.
 struct BodyState {
   static constexpr int kHistory = 4;  ///< samples kept for the cubic hold
   Pose pose;                          ///< at `stamp_ns`
@@ -172,24 +175,21 @@ class BodyIntegrator {
     // The samples whose hold spans the new interval, oldest first: the history (the oldest
     // dropped when full) and the new sample; across a held gap, the last twist at the last stamp.
     Window window;
-    SampleStatus status = SampleStatus::Accepted;
+    const SampleStatus status = SampleStatus::Accepted;
     if (gap > static_cast<std::uint64_t>(config_->max_gap_ns)) {
       if (config_->gap_policy == GapPolicy::Reset) {
         restart_history(state_, sample);
         return SampleStatus::AcceptedGapReset;
       }
-      status = SampleStatus::AcceptedGapHeld;
-      window.append(last, state_.twist[state_.history - 1]);
-    } else {
-      for (int j = state_.history == BodyState::kHistory ? 1 : 0; j < state_.history; ++j)
-        window.append(state_.stamp_ns[j], state_.twist[j]);
+      return hold_across_gap(sample, gap);
     }
+    for (int j = state_.history == BodyState::kHistory ? 1 : 0; j < state_.history; ++j)
+      window.append(state_.stamp_ns[j], state_.twist[j]);
     window.append(sample.stamp_ns, sample.twist);
 
     // Integrate into a copy of the motion state only; commit it and the window on success.
     Motion motion{state_.pose, state_.chart_origin, state_.rodrigues};
-    if (!integrate_interval(motion, window, status == SampleStatus::AcceptedGapHeld ? Hold::Forward : config_->hold))
-      return SampleStatus::IntegrationFailed;
+    if (!integrate_interval(motion, window, config_->hold)) return SampleStatus::IntegrationFailed;
     state_.pose = motion.pose;
     state_.chart_origin = motion.chart_origin;
     state_.rodrigues = motion.rodrigues;
@@ -229,6 +229,21 @@ class BodyIntegrator {
       ++count;
     }
   };
+
+  /// GapPolicy::Hold: the last twist held constant across the gap is an exact screw motion,
+  /// exp(gap w_hat) (seed 001 eq. 2), applied in one step: a day-long gap costs what a millisecond
+  /// costs, and a gap of any length up to 2^64 - 1 ns is integrated forwards. The hold then restarts
+  /// at the new sample.
+  SampleStatus hold_across_gap(const TwistSample& sample, std::uint64_t gap_ns) noexcept {
+    const Pose motion = exp((static_cast<double>(gap_ns) * 1e-9) * state_.twist[state_.history - 1]);
+    Pose pose = state_.frame == Frame::Space ? motion * state_.pose : state_.pose * motion;
+    reproject_if_needed(pose);
+    if (!pose.allFinite()) return SampleStatus::IntegrationFailed;
+    state_.pose = pose;
+    reset_chart(state_);
+    restart_history(state_, sample);
+    return SampleStatus::AcceptedGapHeld;
+  }
 
   /// The history restarted at `sample` (first sample, gap reset); the pose is kept.
   static void restart_history(BodyState& s, const TwistSample& sample) noexcept {

@@ -147,12 +147,13 @@ TEST(IntegratorHold, CubicFallsBackToLinearForTheFirstSamples) {
       EXPECT_FALSE(same_bits(cubic.pose().raw(), linear.pose().raw())) << "the cubic never engaged";
 
       // After a gap the cubic restarts from scratch: from the same state, a linear integrator
-      // matches it again for two intervals (a held gap leaves a synthetic sample, so one interval).
+      // matches it again for two intervals (a held gap is one exact screw step, then the hold
+      // restarts at the new sample exactly as after a reset).
       ASSERT_TRUE(push_accepted(cubic, sample(22 * kMs, 4)));
       const std::int64_t restart = 22 * kMs + cubic_cfg.max_gap_ns + 1;
       ASSERT_TRUE(accepted(cubic.push(sample(restart, 5))));
       linear.restore(cubic.state());
-      const int fallback_intervals = policy == GapPolicy::Reset ? 2 : 1;
+      const int fallback_intervals = 2;
       for (int k = 1; k <= 3; ++k) {
         const TwistSample s = sample(restart + k * 7 * kMs, 5 + k);
         ASSERT_TRUE(push_accepted(cubic, s));
