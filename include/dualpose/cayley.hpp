@@ -72,9 +72,15 @@ inline DualTensor cayley_product_form(const DualVector& v, const CayleyOrder& or
 
 namespace detail {
 /// F(x) = tan(x/n) / sin(x) and G = F'(x)/sin(x) for the principal branch, with series at x -> 0.
+/// For n = 1, F = 1/cos x and G = 1/cos^2 x are taken straight from w = cos x: through x, tan x
+/// would lose digits next to the half turn (x is only known to an ulp of pi/2 there).
 inline DualVector principal_rodrigues(const DualQuaternion& canonical, double x, int n) noexcept {
   double f, g;
-  if (x < kSeriesHalfAngle) {
+  if (n == 1) {
+    const double w = canonical.real.w();
+    f = 1.0 / w;
+    g = f * f;
+  } else if (x < kSeriesHalfAngle) {
     const double c1 = 1.0 / (3.0 * n * n) + 1.0 / 6.0;  // tan(y)/y = 1 + y^2/3, x/sin x = 1 + x^2/6
     f = (1.0 + c1 * x * x) / n;
     g = 2.0 * c1 / n;
@@ -113,9 +119,24 @@ inline RodriguesVector rodrigues(const Pose& pose, const CayleyOrder& order, int
   }
   const double sin_x = dq.real.vec().norm();
   if (sin_x == 0.0) return out;  // zero rotation: every axis gives the identity, branch undefined
-  const DualNumber x_hat{x, -dq.dual.w() / sin_x};
-  const DualNumber y_hat = (x_hat + DualNumber(branch * kPi)) / DualNumber(order.n());
-  out.vector = (tan(y_hat) / sin(x_hat)) * dq.vector();
+  // tan(y), y = (x + k pi)/n. The two branches whose pole is at an end of [0, pi] are evaluated by
+  // their complementary forms: x + k pi would round x away (tiny angles) and x itself is only known
+  // to an ulp of pi/2 next to the half turn, which tan next to its pole amplifies (1e-4 relative
+  // error at alpha = 1e-12, 2e-7 at alpha = pi - 1e-9).
+  const int n = order.n();
+  const double w = dq.real.w();
+  double t;
+  if (2 * branch == n) {
+    t = -1.0 / std::tan(x / n);  // tan(pi/2 + x/n): pole at zero rotation
+  } else if (2 * branch + 1 == n) {
+    t = 1.0 / std::tan(std::atan2(w, sin_x) / n);  // tan(pi/2 - c/n), c = pi/2 - x: pole at the half turn
+  } else {
+    t = std::tan(y);
+  }
+  const double x_du = -dq.dual.w() / sin_x;  // cos(x_hat) = w + eps w_d
+  const DualNumber tan_y{t, (1.0 + t * t) * x_du / n};
+  const DualNumber sin_x_hat{sin_x, w * x_du};
+  out.vector = (tan_y / sin_x_hat) * dq.vector();
   return out;
 }
 
