@@ -128,35 +128,45 @@ def table(report):
     return "\n".join(lines)
 
 
-def main():
-    here = os.path.dirname(os.path.abspath(__file__))
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--binary", default=os.path.join(here, "..", "build", "bin", "dualpose_core_bench"))
+def add_run_arguments(ap, binary, min_time):
+    """The options every benchmark table script shares: which binary, how long, or a saved run."""
+    ap.add_argument("--binary", default=binary)
     ap.add_argument("--repetitions", type=int, default=5)
-    ap.add_argument("--min-time", default="0.2", help="seconds per repetition (--benchmark_min_time)")
+    ap.add_argument("--min-time", default=min_time, help="seconds per repetition (--benchmark_min_time)")
     ap.add_argument("--filter", default=None, help="--benchmark_filter regex")
     ap.add_argument("--save-json", default=None, help="also write the raw JSON report here")
     ap.add_argument("--from-json", default=None, help="format a saved JSON report instead of running")
-    args = ap.parse_args()
 
+
+def load_report(args):
+    """Runs the benchmark binary (or reads a saved run) and returns its JSON report."""
     if args.from_json:
         with open(args.from_json, encoding="utf-8") as f:
-            report = json.load(f)
-    else:
-        cmd = [args.binary, "--benchmark_format=json", f"--benchmark_repetitions={args.repetitions}",
-               f"--benchmark_min_time={args.min_time}"]
-        if args.filter:
-            cmd.append(f"--benchmark_filter={args.filter}")
-        print("running: " + " ".join(cmd), file=sys.stderr)
-        out = subprocess.run(cmd, check=True, stdout=subprocess.PIPE, text=True).stdout
-        report = json.loads(out)
-        if args.save_json:
-            with open(args.save_json, "w", encoding="utf-8") as f:
-                f.write(out)
+            return json.load(f)
+    cmd = [args.binary, "--benchmark_format=json", f"--benchmark_repetitions={args.repetitions}",
+           f"--benchmark_min_time={args.min_time}"]
+    if args.filter:
+        cmd.append(f"--benchmark_filter={args.filter}")
+    print("running: " + " ".join(cmd), file=sys.stderr)
+    out = subprocess.run(cmd, check=True, stdout=subprocess.PIPE, text=True).stdout
+    if args.save_json:
+        with open(args.save_json, "w", encoding="utf-8") as f:
+            f.write(out)
+    return json.loads(out)
+
+
+def print_report(report, table):
     ctx = report.get("context", {})
     print(f"<!-- {ctx.get('date', '?')}, {ctx.get('num_cpus', '?')} CPUs at {ctx.get('mhz_per_cpu', '?')} MHz, "
           f"load {ctx.get('load_avg', '?')} -->")
     print(table(report))
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_run_arguments(ap, os.path.join(here, "..", "build", "bin", "dualpose_core_bench"), "0.2")
+    print_report(load_report(ap.parse_args()), table)
 
 
 if __name__ == "__main__":

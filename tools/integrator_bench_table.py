@@ -18,7 +18,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_table import collect, fmt  # noqa: E402  (same JSON report handling as the core table)
+from bench_table import add_run_arguments, collect, fmt, load_report, print_report  # noqa: E402  (same JSON report handling as the core table)
 
 METHODS = ["cayley-exact", "cayley-rk4", "rodrigues-rk4"]
 HOLDS = ["forward", "backward", "linear", "cubic"]
@@ -58,29 +58,8 @@ def table(report):
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--binary", default=os.path.join(here, "..", "build", "bin", "dualpose_integrator_bench"))
-    ap.add_argument("--repetitions", type=int, default=5)
-    ap.add_argument("--min-time", default="0.1", help="seconds per repetition (--benchmark_min_time)")
-    ap.add_argument("--save-json", default=None, help="also write the raw JSON report here")
-    ap.add_argument("--from-json", default=None, help="format a saved JSON report instead of running")
-    args = ap.parse_args()
-    import json
-    import subprocess
-    if args.from_json:
-        with open(args.from_json, encoding="utf-8") as f:
-            report = json.load(f)
-    else:
-        cmd = [args.binary, "--benchmark_format=json", f"--benchmark_repetitions={args.repetitions}",
-               f"--benchmark_min_time={args.min_time}"]
-        print("running: " + " ".join(cmd), file=sys.stderr)
-        out = subprocess.run(cmd, check=True, stdout=subprocess.PIPE, text=True).stdout
-        report = json.loads(out)
-        if args.save_json:
-            with open(args.save_json, "w", encoding="utf-8") as f:
-                f.write(out)
-    ctx = report.get("context", {})
-    print(f"<!-- {ctx.get('date', '?')}, {ctx.get('num_cpus', '?')} CPUs, load {ctx.get('load_avg', '?')} -->")
-    print(table(report))
+    add_run_arguments(ap, os.path.join(here, "..", "build", "bin", "dualpose_integrator_bench"), "0.1")
+    print_report(load_report(ap.parse_args()), table)
 
 
 if __name__ == "__main__":
