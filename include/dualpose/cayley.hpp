@@ -37,6 +37,12 @@ struct CayleyCoefficients {
 };
 
 inline CayleyCoefficients cayley_coefficients(DualNumber s, const CayleyOrder& order) noexcept {
+  if (s.re > CayleyOrder::kLargeS) {  // |v| > 1e8: p_n and (1+s)^(n/2) would overflow long before w, c do
+    const DualNumber b = DualNumber(1.0) / (DualNumber(1.0) + s), a = s * b;
+    const DualNumber root_b = sqrt(b);
+    const bool odd = order.n() % 2;
+    return {order.p_scaled(a, b) * (odd ? root_b : DualNumber(1.0)), order.q_scaled(a, b) * (odd ? root_b : b)};
+  }
   const DualNumber one_plus_s = DualNumber(1.0) + s;
   DualNumber root = pow(one_plus_s, order.n() / 2);  // (1+s)^(n/2), no allocation, no std::pow
   if (order.n() % 2) root *= sqrt(one_plus_s);

@@ -79,6 +79,16 @@ class CayleyOrder {
   /// (1 + s)^n = p_n^2 + s q_n^2 = |(1, v)^n|^2.
   DualNumber one_plus_s_to_n(DualNumber s) const noexcept { return pow(DualNumber(1.0) + s, n_); }
 
+  /// For large s, where p_n, q_n and (1 + s)^n overflow although their ratios do not: the
+  /// polynomials scaled by a power of b = 1/(1+s), evaluated in a = s/(1+s) and b (both in [0, 1]):
+  ///   p_scaled = p_n(s) b^(n/2 floor),  q_scaled = q_n(s) b^((n-1)/2 floor),
+  ///   t_scaled = [n (1+s)^(n-1) - q_n p_n] / s * b^(n-2)   (0 for n = 1).
+  /// Callers switch to these above kLargeS.
+  static constexpr double kLargeS = 1e16;
+  DualNumber p_scaled(DualNumber a, DualNumber b) const noexcept { return homogeneous(p_, n_ / 2, a, b); }
+  DualNumber q_scaled(DualNumber a, DualNumber b) const noexcept { return homogeneous(q_, (n_ - 1) / 2, a, b); }
+  DualNumber t_scaled(DualNumber a, DualNumber b) const noexcept { return homogeneous(t_over_s_, n_ - 2, a, b); }
+
  private:
   using Coefficients = std::array<double, kMaxOrder + 1>;  // ascending powers of s
   struct Polynomial {
@@ -92,6 +102,17 @@ class CayleyOrder {
     double c = 1.0;
     for (int j = 1; j <= k; ++j) c = c * (n - j + 1) / j;
     return c;
+  }
+  /// sum_k c_k a^k b^(m-k) for a polynomial of degree <= m (m < degree only for the zero polynomial).
+  static DualNumber homogeneous(const Polynomial& poly, int m, DualNumber a, DualNumber b) noexcept {
+    if (m < poly.degree) return DualNumber(0.0);
+    DualNumber acc = poly.c[poly.degree], b_power = 1.0;
+    for (int k = poly.degree - 1; k >= 0; --k) {
+      b_power *= b;
+      acc = acc * a + poly.c[k] * b_power;
+    }
+    for (int k = poly.degree; k < m; ++k) acc *= b;
+    return acc;
   }
   static DualNumber horner(const Polynomial& poly, DualNumber s) noexcept {
     DualNumber acc = poly.c[poly.degree];

@@ -57,6 +57,13 @@ inline DualVector apply_tangent_s(const TangentCoefficients& k, const DualVector
 /// T (seed 001 eq. 10), space frame; the inverse of S, defined everywhere.
 inline DualTensor tangent_t(const DualVector& v, const CayleyOrder& order) noexcept {
   const DualNumber s = dot(v, v);
+  if (s.re > CayleyOrder::kLargeS) {  // |v| > 1e8: scaled so that nothing overflows (T -> 0 as |v| grows)
+    const DualNumber b = DualNumber(1.0) / (DualNumber(1.0) + s), a = s * b;
+    const DualNumber ps = order.p_scaled(a, b), qs = order.q_scaled(a, b);
+    const DualNumber skew_b = order.n() % 2 ? b : b * b;
+    return isotropic_skew_outer(DualNumber(2.0) * qs * ps * b, DualNumber(2.0) * qs * qs * skew_b,
+                                DualNumber(2.0) * order.t_scaled(a, b) * b * b, v);
+  }
   const DualNumber p = order.p(s), q = order.q(s);
   const DualNumber inv = DualNumber(2.0) / order.one_plus_s_to_n(s);
   return isotropic_skew_outer(q * p * inv, q * q * inv, order.t_numerator_over_s(s) * inv, v);
