@@ -220,6 +220,13 @@ void LcmBridge::report_refused(bool force) noexcept {
   const std::int64_t now = steady_ns();
   if (!force && now < next_refused_log_ns_) return;
   next_refused_log_ns_ = now + interval_ns(options_.reject_log_interval_s);
+  try {
+    if (const std::uint64_t dropped = poses_dropped(); dropped != dropped_logged_) {
+      log_->warn("lcm: {} pose updates dropped so far (the bridge fell {} updates behind)", dropped, ring_.capacity());
+      dropped_logged_ = dropped;
+    }
+  } catch (...) {
+  }
   const std::uint64_t total = twists_refused();
   if (total == refused_logged_ || !input_) return;
   refused_logged_ = total;

@@ -172,9 +172,10 @@ class LcmBridge {
   service_status_t status_msg_{};
   lcm::EncodeBuffer status_buffer_{};
 
-  // The summary of refused twists (bridge thread only).
+  // The summaries of refused twists and dropped updates (bridge thread only).
   std::int64_t next_refused_log_ns_ = 0;
   std::uint64_t refused_logged_ = 0;
+  std::uint64_t dropped_logged_ = 0;
 };
 
 }  // namespace dualpose::service

@@ -43,5 +43,7 @@ if(TARGET dualposed AND TARGET dualpose AND LCM_LOGGER_EXECUTABLE AND LCM_LOGPLA
     LCM_LOGGER_PATH="${LCM_LOGGER_EXECUTABLE}" LCM_LOGPLAYER_PATH="${LCM_LOGPLAYER_EXECUTABLE}")
   add_dependencies(dualpose_lcm_process_tests dualposed dualpose)
   dualpose_set_warnings(dualpose_lcm_process_tests)
-  gtest_discover_tests(dualpose_lcm_process_tests PROPERTIES LABELS lcm TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+  # RUN_SERIAL: lcm-logger dispatches through liblcm's default per-subscription queue (30 messages,
+  # not configurable in the tool), so a logger starved of CPU by parallel tests drops poses.
+  gtest_discover_tests(dualpose_lcm_process_tests PROPERTIES LABELS lcm TIMEOUT 120 RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
 endif()

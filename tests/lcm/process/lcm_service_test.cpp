@@ -152,9 +152,12 @@ class LcmProcessTest : public ProcessTest {
     return dispatch_until([&] { return statuses_ > 0 && static_cast<std::uint64_t>(last_status_.twists_received) >= n; }, 30s);
   }
   /// `dualpose send --transport lcm` over a file (waits for a service's status unless `wait` is false).
+  /// 250 twists/s: lcm-logger dispatches through liblcm's default per-subscription queue (30
+  /// messages), which a loaded machine overflows at 6 poses per twist and 1 kHz (these tests also
+  /// run serially, tests/lcm/CMakeLists.txt).
   void send_lcm(const std::string& input, bool wait = true, const std::string& name = "send_lcm") {
     ChildProcess send = start_cli({"send", "--transport", "lcm", "--lcm-url", url_, "--wait-readers", wait ? "1" : "0",
-                                   "--rate", "1000", "--quiet"},
+                                   "--rate", "250", "--quiet"},
                                   name, input);
     EXPECT_EQ(wait_exit(send, 60s, "dualpose send --transport lcm"), 0) << read_text(scratch_.path(name + ".err"));
   }
@@ -234,10 +237,11 @@ TEST_F(LcmProcessTest, DdsBodyOnLcmAndLcmBodyOnDds) {
   const std::string dds_in = scratch_.path("dds.jsonl"), lcm_in = scratch_.path("lcm.jsonl");
   write_json_lines(dds_in, twist_stream({"via-dds"}, 50));
   write_json_lines(lcm_in, twist_stream({"via-lcm"}, 50));
-  ChildProcess service = start_lcm_service();
+  // One parameterization, at 250 twists/s: the LCM traffic lcm-logger must keep up with (send_lcm).
+  ChildProcess service = start_lcm_service({"--topics", "dual_quaternion"});
   ChildProcess logger = start_logger(scratch_.path("poses.lcmlog"));
   ChildProcess echo = start_echo("dual_quaternion", 50, "echo_dds", {"--body", "via-lcm"});
-  send_file(dds_in, 1000.0, "send_dds");
+  send_file(dds_in, 250.0, "send_dds");
   send_lcm(lcm_in);
   ASSERT_EQ(wait_exit(echo, 30s, "dualpose echo (DDS)"), 0) << read_text(scratch_.path("echo_dds.err"));
   ASSERT_TRUE(wait_received(100));
