@@ -1,11 +1,12 @@
 find_package(GTest REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
 include(GoogleTest)
 set(DUALPOSE_VECTORS_DIR "${PROJECT_SOURCE_DIR}/../shared/vectors" CACHE PATH "Reference vectors (shared/vectors)")
 
 # Unit and property tests of the header-only core (also run under ASan/UBSan in CI).
 file(GLOB DUALPOSE_CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
 add_executable(dualpose_core_tests ${DUALPOSE_CORE_TEST_SOURCES})
-target_link_libraries(dualpose_core_tests PRIVATE dualpose::core GTest::gtest GTest::gtest_main)
+target_link_libraries(dualpose_core_tests PRIVATE dualpose::core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(dualpose_core_tests PRIVATE DUALPOSE_VECTORS_DIR="${DUALPOSE_VECTORS_DIR}")
 dualpose_set_warnings(dualpose_core_tests)
 gtest_discover_tests(dualpose_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
