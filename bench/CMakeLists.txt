@@ -34,6 +34,20 @@ if(TARGET dualpose_lcm)
 endif()
 # ---- end dualpose_lcm_raw_bench ------------------------------------------------------------------
 
+# ---- dualpose_lcm_bridge_bench: LCM twist -> LCM pose through dualposed (issue 5, item 5) -------
+# Starts build/bin/dualposed --lcm and measures twist -> pose latency and burst throughput beside the
+# raw baseline of lcm_raw.cpp, in the same run. Networked: run inside tools/netns.sh.
+if(TARGET dualpose_lcm AND TARGET dualposed)
+  find_package(Threads REQUIRED)
+  add_executable(dualpose_lcm_bridge_bench lcm_bridge.cpp ${PROJECT_SOURCE_DIR}/client/cli/process.cpp)
+  target_include_directories(dualpose_lcm_bridge_bench PRIVATE ${PROJECT_SOURCE_DIR}/client)
+  target_link_libraries(dualpose_lcm_bridge_bench PRIVATE dualpose::lcm Threads::Threads)
+  target_compile_definitions(dualpose_lcm_bridge_bench PRIVATE DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(dualpose_lcm_bridge_bench dualposed)
+  dualpose_set_warnings(dualpose_lcm_bridge_bench)
+endif()
+# ---- end dualpose_lcm_bridge_bench ---------------------------------------------------------------
+
 # ---- relay: the thinnest possible service, the latency baseline (issue 4 item 6) -------------
 # A plain Cyclone C program; self-contained so that the Google Benchmark targets need nothing of it.
 if(DUALPOSE_BUILD_SERVICE AND TARGET dualpose::idl_dds)
