@@ -304,7 +304,7 @@ class BodyIntegrator {
         s.pose = apply_chart_step(s.pose, exact_chart_step(twist.at(tau0 + 0.5 * h), h, *order_), *order_, frame);
         return true;
       case Method::CayleyRk4: {
-        const auto dv = rk4_chart_step(DualVector::zero(), twist, tau0, h, *order_, frame);
+        const auto dv = rk4_local_chart_step(twist, tau0, h, *order_, frame);
         if (!dv) return false;
         s.pose = apply_chart_step(s.pose, *dv, *order_, frame);
         return true;

@@ -29,21 +29,39 @@ inline std::optional<DualVector> chart_rate(const DualVector& dv, const DualVect
 }
 }  // namespace detail
 
-/// Classical RK4 for dv_dot = S(dv) w(tau) from `v0` over [tau0, tau0 + h]: the local chart
-/// (v0 = 0, cayley-rk4) or the global Rodrigues vector (rodrigues-rk4). Empty if a stage lands
-/// on a chart singularity.
+namespace detail {
+/// Classical RK4 for dv_dot = S(dv) w(tau) from `v0` over [tau0, tau0 + h], given the first stage
+/// k1 = S(v0) w(tau0). Empty if a later stage lands on a chart singularity.
+inline std::optional<DualVector> rk4_after_first_stage(const DualVector& v0, const DualVector& k1,
+                                                       const HeldTwist& twist, double tau0, double h,
+                                                       const CayleyOrder& order, Frame frame) noexcept {
+  const DualVector w_mid = twist.at(tau0 + 0.5 * h), w1 = twist.at(tau0 + h);
+  const auto k2 = chart_rate(v0 + (0.5 * h) * k1, w_mid, order, frame);
+  if (!k2) return std::nullopt;
+  const auto k3 = chart_rate(v0 + (0.5 * h) * *k2, w_mid, order, frame);
+  if (!k3) return std::nullopt;
+  const auto k4 = chart_rate(v0 + h * *k3, w1, order, frame);
+  if (!k4) return std::nullopt;
+  return v0 + (h / 6.0) * (k1 + 2.0 * (*k2 + *k3) + *k4);
+}
+}  // namespace detail
+
+/// Classical RK4 for dv_dot = S(dv) w(tau) from `v0` over [tau0, tau0 + h]: the global Rodrigues
+/// vector (rodrigues-rk4). Empty if a stage lands on a chart singularity.
 inline std::optional<DualVector> rk4_chart_step(const DualVector& v0, const HeldTwist& twist, double tau0, double h,
                                                 const CayleyOrder& order, Frame frame) noexcept {
-  const DualVector w0 = twist.at(tau0), w_mid = twist.at(tau0 + 0.5 * h), w1 = twist.at(tau0 + h);
-  const auto k1 = detail::chart_rate(v0, w0, order, frame);
+  const auto k1 = detail::chart_rate(v0, twist.at(tau0), order, frame);
   if (!k1) return std::nullopt;
-  const auto k2 = detail::chart_rate(v0 + (0.5 * h) * *k1, w_mid, order, frame);
-  if (!k2) return std::nullopt;
-  const auto k3 = detail::chart_rate(v0 + (0.5 * h) * *k2, w_mid, order, frame);
-  if (!k3) return std::nullopt;
-  const auto k4 = detail::chart_rate(v0 + h * *k3, w1, order, frame);
-  if (!k4) return std::nullopt;
-  return v0 + (h / 6.0) * (*k1 + 2.0 * (*k2 + *k3) + *k4);
+  return detail::rk4_after_first_stage(v0, *k1, twist, tau0, h, order, frame);
+}
+
+/// The same RK4 step on the local chart, from dv = 0 (cayley-rk4). There S(0) = p_n(0)/(2 q_n(0)) I
+/// = I/(2n) (p_n(0) = 1, q_n(0) = n; the V and v (x) v terms vanish), in either frame, so the
+/// first stage is k1 = w(tau0)/(2n) exactly, without evaluating the coefficients.
+inline std::optional<DualVector> rk4_local_chart_step(const HeldTwist& twist, double tau0, double h,
+                                                      const CayleyOrder& order, Frame frame) noexcept {
+  const DualVector k1 = (1.0 / (2.0 * order.n())) * twist.at(tau0);
+  return detail::rk4_after_first_stage(DualVector::zero(), k1, twist, tau0, h, order, frame);
 }
 
 /// The exact local step for a twist w_hat held constant over h (cayley-exact):
