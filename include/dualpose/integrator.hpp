@@ -287,9 +287,15 @@ class BodyIntegrator {
     }
     const HeldTwist twist = hold_twist(hold, tau, w.twist, w.count);
     const double span = tau[w.count - 1];
-    const double substeps =
-        std::ceil(std::max(span / config_->max_step_s, span * std::sqrt(max_rate2) / config_->max_step_angle));
-    const std::int64_t count = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(substeps, 1e12)));
+    // One substep (the usual case) without the sqrt and the two divisions: span <= max_step_s
+    // gives span / max_step_s <= 1 exactly, and the 1e-12 margin covers the rounding of the
+    // squared angle test, so this takes the same count as the formula below, never another.
+    const double angle = config_->max_step_angle;
+    std::int64_t count = 1;
+    if (!(span <= config_->max_step_s && span * span * max_rate2 <= (1.0 - 1e-12) * (angle * angle))) {
+      const double substeps = std::ceil(std::max(span / config_->max_step_s, span * std::sqrt(max_rate2) / angle));
+      count = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(substeps, 1e12)));
+    }
     const double h = span / static_cast<double>(count);
     for (std::int64_t k = 0; k < count; ++k) {
       if (!substep(m, twist, static_cast<double>(k) * h, h)) return false;
