@@ -336,7 +336,7 @@ TEST(EdgeLargeTranslations, RoundTripsRelativeToTheTranslation) {
   Rng rng(6030);
   for (double magnitude : {1e3, 1e4, 1e5, 1e6}) {
     const PoseSampler sampler{0.01, kPi - 0.01, magnitude};
-    for (int i = 0; i < 500; ++i) {
+    for (int i = 0; i < kRandomCases / 20; ++i) {
       const Pose pose = sampler(rng);
       const double scale = pose.position().norm();
       const Tol tol{1e-12, 1e-12 * scale};

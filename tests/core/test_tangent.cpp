@@ -126,7 +126,7 @@ TEST(Tangent, AgreesWithEq10EvaluatedAsPrintedInLongDouble) {
   Rng rng(4003);
   for (int n = 1; n <= kMaxTestedOrder; ++n) {
     const CayleyOrder order(n);
-    for (int i = 0; i < 2000; ++i) {
+    for (int i = 0; i < kRandomCases / 5; ++i) {
       const DualVector v{uniform(rng, 0.3, 3.0) * random_unit_vector(rng), random_vector(rng, 3.0)};
       const auto [S_ref, T_ref] = eq10_long_double(v, n);
       const auto S = tangent_s(v, order);
@@ -219,7 +219,7 @@ TEST(Tangent, Eq12ForOrderTwoWithTheCorrectedIdentityCoefficient) {
   Rng rng(4011);
   const CayleyOrder two(2);
   double printed_worst = 0.0;
-  for (int i = 0; i < 2000; ++i) {
+  for (int i = 0; i < kRandomCases / 5; ++i) {
     const DualVector v{uniform(rng, 0.1, 2.0) * random_unit_vector(rng), random_vector(rng, 2.0)};
     const DualNumber s = dot(v, v);
     const DualTensor S = *tangent_s(v, two);
