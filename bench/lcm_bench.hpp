@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -19,6 +21,33 @@ using namespace std::chrono_literals;
 
 inline std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+
+/// The options both LCM benchmarks take.
+struct RunOptions {
+  std::string url{dl::kDefaultUrl};
+  int count = 10000;      // timed samples of the latency run (after `warmup`)
+  int warmup = 500;
+  double rate_hz = 1000;  // the service's design rate (DESIGN.md)
+  int burst = 50000;      // messages of the throughput run, sent back to back
+};
+
+/// Parses `--flag value` pairs into `o`: the RunOptions flags here, any other through
+/// `extra(flag, value)`, which returns false for a flag it does not know either.
+template <class Extra>
+void parse_options(int argc, char** argv, RunOptions& o, Extra&& extra) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view a = argv[i];
+    if (i + 1 >= argc) throw std::invalid_argument(std::string(a) + " needs a value");
+    const std::string v = argv[++i];
+    if (a == "--url") o.url = v;
+    else if (a == "--count") o.count = std::stoi(v);
+    else if (a == "--warmup") o.warmup = std::stoi(v);
+    else if (a == "--rate") o.rate_hz = std::stod(v);
+    else if (a == "--burst") o.burst = std::stoi(v);
+    else if (!extra(a, v)) throw std::invalid_argument("unknown option " + std::string(a));
+  }
+  if (o.count < 1 || o.warmup < 0 || o.rate_hz <= 0 || o.burst < 1) throw std::invalid_argument("bad option value");
 }
 
 /// One receiving lcm_t on `channel`, dispatching on its own thread; records now - stamp_ns per seq

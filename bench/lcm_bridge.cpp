@@ -25,34 +25,19 @@ using dualpose::cli::ChildProcess;
 
 constexpr const char* kRawChannel = "DUALPOSE_BENCH_RAW";  // not a contract channel
 
-struct Options {
-  std::string url{dl::kDefaultUrl};
+struct Options : RunOptions {
   std::string dualposed = dualpose::cli::executable_dir() + "/dualposed";
   int domain = 231;  // the service's DDS domain (nothing reads it)
-  int count = 10000;
-  int warmup = 500;
-  double rate_hz = 1000;
-  int burst = 50000;
 };
 
 Options parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(std::string(a) + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--url") o.url = value();
-    else if (a == "--dualposed") o.dualposed = value();
-    else if (a == "--domain") o.domain = std::stoi(value());
-    else if (a == "--count") o.count = std::stoi(value());
-    else if (a == "--warmup") o.warmup = std::stoi(value());
-    else if (a == "--rate") o.rate_hz = std::stod(value());
-    else if (a == "--burst") o.burst = std::stoi(value());
-    else throw std::invalid_argument("unknown option " + std::string(a));
-  }
-  if (o.count < 1 || o.warmup < 0 || o.rate_hz <= 0 || o.burst < 1) throw std::invalid_argument("bad option value");
+  parse_options(argc, argv, o, [&o](std::string_view flag, const std::string& value) {
+    if (flag == "--dualposed") o.dualposed = value;
+    else if (flag == "--domain") o.domain = std::stoi(value);
+    else return false;
+    return true;
+  });
   return o;
 }
 

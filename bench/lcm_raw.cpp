@@ -32,30 +32,11 @@ using namespace dualpose::bench;
 
 constexpr const char* kChannel = "DUALPOSE_BENCH_RAW";  // not a contract channel: nothing else reads it
 
-struct Options {
-  std::string url{dl::kDefaultUrl};
-  int count = 10000;      // timed samples of the latency run (after `warmup`)
-  int warmup = 500;
-  double rate_hz = 1000;  // the service's design rate (DESIGN.md)
-  int burst = 50000;      // messages of the throughput run, sent back to back
-};
+using Options = RunOptions;
 
 Options parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw std::invalid_argument(std::string(a) + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--url") o.url = value();
-    else if (a == "--count") o.count = std::stoi(value());
-    else if (a == "--warmup") o.warmup = std::stoi(value());
-    else if (a == "--rate") o.rate_hz = std::stod(value());
-    else if (a == "--burst") o.burst = std::stoi(value());
-    else throw std::invalid_argument("unknown option " + std::string(a));
-  }
-  if (o.count < 1 || o.warmup < 0 || o.rate_hz <= 0 || o.burst < 1) throw std::invalid_argument("bad option value");
+  parse_options(argc, argv, o, [](std::string_view, const std::string&) { return false; });
   return o;
 }
 
