@@ -100,28 +100,26 @@ template <typename A, typename B>
 /// Dual objects: primal and dual parts compared separately (they carry different units). The
 /// dual part's scale is at least that of the primal part times `length` (e.g. |rho|), which is the
 /// natural size of its rounding error.
-inline ::testing::AssertionResult near(const DualNumber& got, const DualNumber& expected, Tol tol = {}, double scale = 0.0) {
-  auto p = near(got.re, expected.re, tol, scale);
+/// Compares the primal and the dual parts of any dual object, each with near().
+template <class Part>
+::testing::AssertionResult near_parts(const Part& got_primal, const Part& expected_primal, const Part& got_dual,
+                                      const Part& expected_dual, Tol tol, double scale) {
+  auto p = near(got_primal, expected_primal, tol, scale);
   if (!p) return ::testing::AssertionFailure() << "primal: " << p.message();
-  auto d = near(got.du, expected.du, tol, scale);
+  auto d = near(got_dual, expected_dual, tol, scale);
   if (!d) return ::testing::AssertionFailure() << "dual: " << d.message();
   return ::testing::AssertionSuccess();
+}
+inline ::testing::AssertionResult near(const DualNumber& got, const DualNumber& expected, Tol tol = {}, double scale = 0.0) {
+  return near_parts(got.re, expected.re, got.du, expected.du, tol, scale);
 }
 inline ::testing::AssertionResult near(const DualVector& got, const DualVector& expected, Tol tol = {},
                                        double scale = 0.0) {
-  auto p = near(got.primal, expected.primal, tol, scale);
-  if (!p) return ::testing::AssertionFailure() << "primal: " << p.message();
-  auto d = near(got.dual, expected.dual, tol, scale);
-  if (!d) return ::testing::AssertionFailure() << "dual: " << d.message();
-  return ::testing::AssertionSuccess();
+  return near_parts(got.primal, expected.primal, got.dual, expected.dual, tol, scale);
 }
 inline ::testing::AssertionResult near(const DualTensor& got, const DualTensor& expected, Tol tol = {},
                                        double scale = 0.0) {
-  auto p = near(got.primal, expected.primal, tol, scale);
-  if (!p) return ::testing::AssertionFailure() << "primal: " << p.message();
-  auto d = near(got.dual, expected.dual, tol, scale);
-  if (!d) return ::testing::AssertionFailure() << "dual: " << d.message();
-  return ::testing::AssertionSuccess();
+  return near_parts(got.primal, expected.primal, got.dual, expected.dual, tol, scale);
 }
 inline Eigen::Vector4d wxyz(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 /// Dual quaternions compared component-wise (no sign folding: callers pass canonical forms).
