@@ -173,7 +173,7 @@ class BodyIntegrator {
     // Stamps may span the whole int64 range; the difference is taken in unsigned arithmetic.
     const std::uint64_t gap = static_cast<std::uint64_t>(sample.stamp_ns) - static_cast<std::uint64_t>(last);
     // The samples whose hold spans the new interval, oldest first: the history (the oldest
-    // dropped when full) and the new sample; across a held gap, the last twist at the last stamp.
+    // dropped when full) and the new sample.
     Window window;
     const SampleStatus status = SampleStatus::Accepted;
     if (gap > static_cast<std::uint64_t>(config_->max_gap_ns)) {
