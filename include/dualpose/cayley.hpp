@@ -14,6 +14,7 @@
 #include <cmath>
 #include <optional>
 
+#include "dualpose/detail/inline.hpp"
 #include "dualpose/cayley_order.hpp"
 #include "dualpose/detail/half_angle_vector.hpp"
 #include "dualpose/dual_tensor.hpp"
@@ -36,22 +37,25 @@ struct CayleyCoefficients {
   DualNumber vector;  ///< c
 };
 
-inline CayleyCoefficients cayley_coefficients(DualNumber s, const CayleyOrder& order) noexcept {
-  if (s.re > CayleyOrder::kLargeS) {  // |v| > 1e8: p_n and (1+s)^(n/2) would overflow long before w, c do
-    const DualNumber b = DualNumber(1.0) / (DualNumber(1.0) + s), a = s * b;
-    const DualNumber root_b = sqrt(b);
-    const bool odd = order.n() % 2;
-    return {order.p_scaled(a, b) * (odd ? root_b : DualNumber(1.0)), order.q_scaled(a, b) * (odd ? root_b : b)};
-  }
-  const DualNumber one_plus_s = DualNumber(1.0) + s;
-  DualNumber root = pow(one_plus_s, order.n() / 2);  // (1+s)^(n/2), no allocation, no std::pow
-  if (order.n() % 2) root *= sqrt(one_plus_s);
-  const DualNumber inv = DualNumber(1.0) / root;
+namespace detail {
+/// cayley_coefficients for s > CayleyOrder::kLargeS (|v| > 1e8), where p_n and (1+s)^(n/2) would
+/// overflow long before w and c do: the scaled polynomials. Kept apart, off the step's path.
+inline CayleyCoefficients cayley_coefficients_large(DualNumber s, const CayleyOrder& order) noexcept {
+  const DualNumber b = DualNumber(1.0) / (DualNumber(1.0) + s), a = s * b;
+  const DualNumber root_b = sqrt(b);
+  const bool odd = order.n() % 2;
+  return {order.p_scaled(a, b) * (odd ? root_b : DualNumber(1.0)), order.q_scaled(a, b) * (odd ? root_b : b)};
+}
+}  // namespace detail
+
+DUALPOSE_HOT_INLINE CayleyCoefficients cayley_coefficients(DualNumber s, const CayleyOrder& order) noexcept {
+  if (s.re > CayleyOrder::kLargeS) return detail::cayley_coefficients_large(s, order);
+  const DualNumber inv = inverse_half_power(DualNumber(1.0) + s, order.n());  // (1+s)^(-n/2)
   return {order.p(s) * inv, order.q(s) * inv};
 }
 
 /// cay_n(v) as a pose (seed 001 eq. 5 in quaternion form).
-inline Pose cayley(const DualVector& v, const CayleyOrder& order) noexcept {
+DUALPOSE_HOT_INLINE Pose cayley(const DualVector& v, const CayleyOrder& order) noexcept {
   const CayleyCoefficients k = cayley_coefficients(dot(v, v), order);
   return Pose::from_dual_quaternion(DualQuaternion::from_scalar_vector(k.scalar, k.vector * v));
 }

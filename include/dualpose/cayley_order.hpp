@@ -29,7 +29,7 @@ class CayleyOrder {
   static constexpr int kMaxOrder = 16;
 
   /// @throws std::invalid_argument unless 1 <= n <= kMaxOrder.
-  explicit CayleyOrder(int n) : n_(check(n)) {
+  explicit CayleyOrder(int n) : n_(check(n)), inverse_n_(1.0 / n_) {
     Coefficients binomial{};  // C(n, j), exact in double for n <= 16
     binomial[0] = 1.0;
     for (int j = 1; j <= n; ++j) binomial[j] = binomial[j - 1] * (n - j + 1) / j;
@@ -59,6 +59,8 @@ class CayleyOrder {
   }
 
   int n() const noexcept { return n_; }
+  /// 1/n, so that hot paths multiply instead of dividing.
+  double inverse_n() const noexcept { return inverse_n_; }
 
   /// @returns n if it is a supported order. @throws std::invalid_argument otherwise.
   static int check(int n) {
@@ -121,6 +123,7 @@ class CayleyOrder {
   }
 
   int n_;
+  double inverse_n_;
   Polynomial p_, q_, s_over_s_, t_over_s_;
 };
 

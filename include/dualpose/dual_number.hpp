@@ -61,16 +61,39 @@ inline DualNumber atan2(DualNumber y, DualNumber x) noexcept {
   const double r2 = x.re * x.re + y.re * y.re;
   return {std::atan2(y.re, x.re), (x.re * y.du - y.re * x.du) / r2};
 }
-/// Integer power (x^k for k >= 0), by repeated squaring in dual arithmetic.
+/// Integer power (x^k for k >= 0), by repeated squaring in dual arithmetic; starts from the
+/// lowest set bit of k, so x^1 is x itself, not 1 * x.
 constexpr DualNumber pow(DualNumber x, int k) noexcept {
-  DualNumber result{1.0, 0.0};
-  while (k > 0) {
-    if (k & 1) result *= x;
+  if (k <= 0) return {1.0, 0.0};
+  for (; !(k & 1); k >>= 1) x *= x;
+  DualNumber result = x;
+  while (k >>= 1) {
     x *= x;
-    k >>= 1;
+    if (k & 1) result *= x;
   }
   return result;
 }
+/// x^k for k >= 0 of a real, by repeated squaring from the lowest set bit of k (x^1 is x).
+constexpr double integer_power(double x, int k) noexcept {
+  if (k <= 0) return 1.0;
+  for (; !(k & 1); k >>= 1) x *= x;
+  double result = x;
+  while (k >>= 1) {
+    x *= x;
+    if (k & 1) result *= x;
+  }
+  return result;
+}
+/// x^(-n/2) for n >= 0 and a positive primal part: (1/x)^(n/2), times sqrt(x) (1/x) for odd n.
+/// The one division and the square root both start from x, so they run side by side, and the
+/// derivative -(n/2) x^(-n/2) / x reuses the same reciprocal: no second division.
+inline DualNumber inverse_half_power(DualNumber x, int n) noexcept {
+  const double inv = 1.0 / x.re;
+  double value = integer_power(inv, n / 2);
+  if (n % 2) value *= std::sqrt(x.re) * inv;
+  return {value, -0.5 * n * value * inv * x.du};
+}
+
 inline DualNumber pow(DualNumber x, double k) noexcept {
   const double p = std::pow(x.re, k);
   return {p, x.du * k * p / x.re};

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "dualpose/detail/inline.hpp"
 #include "dualpose/dual_number.hpp"
 #include "dualpose/dual_vector.hpp"
 
@@ -43,7 +44,7 @@ struct DualQuaternion {
   DualQuaternion conjugate() const noexcept { return {real.conjugate(), dual.conjugate()}; }
 
   /// The dual norm squared: |q_r|^2 + eps 2 q_r.q_d (1 + eps 0 for a unit dual quaternion).
-  DualNumber squared_norm() const noexcept {
+  DUALPOSE_HOT_INLINE DualNumber squared_norm() const noexcept {
     return {real.coeffs().squaredNorm(), 2.0 * real.coeffs().dot(dual.coeffs())};
   }
 
@@ -53,11 +54,11 @@ struct DualQuaternion {
     return *this;
   }
 
-  bool allFinite() const noexcept { return real.coeffs().allFinite() && dual.coeffs().allFinite(); }
+  DUALPOSE_HOT_INLINE bool allFinite() const noexcept { return real.coeffs().allFinite() && dual.coeffs().allFinite(); }
 };
 
 /// (a + eps b)(c + eps d) = ac + eps (ad + bc); composes poses left to right as Rh_a Rh_b.
-inline DualQuaternion operator*(const DualQuaternion& a, const DualQuaternion& b) noexcept {
+DUALPOSE_HOT_INLINE DualQuaternion operator*(const DualQuaternion& a, const DualQuaternion& b) noexcept {
   return {a.real * b.real, detail::add(a.real * b.dual, a.dual * b.real)};
 }
 

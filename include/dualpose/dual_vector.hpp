@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "dualpose/detail/inline.hpp"
 #include "dualpose/dual_number.hpp"
 
 namespace dualpose {
@@ -21,26 +22,26 @@ struct DualVector {
   DualVector& operator-=(const DualVector& o) noexcept { primal -= o.primal; dual -= o.dual; return *this; }
 
   /// True when every component is a finite number.
-  bool allFinite() const noexcept { return primal.allFinite() && dual.allFinite(); }
+  DUALPOSE_HOT_INLINE bool allFinite() const noexcept { return primal.allFinite() && dual.allFinite(); }
 };
 
-inline DualVector operator+(DualVector a, const DualVector& b) noexcept { return a += b; }
-inline DualVector operator-(DualVector a, const DualVector& b) noexcept { return a -= b; }
-inline DualVector operator-(const DualVector& a) noexcept { return {-a.primal, -a.dual}; }
+DUALPOSE_HOT_INLINE DualVector operator+(DualVector a, const DualVector& b) noexcept { return a += b; }
+DUALPOSE_HOT_INLINE DualVector operator-(DualVector a, const DualVector& b) noexcept { return a -= b; }
+DUALPOSE_HOT_INLINE DualVector operator-(const DualVector& a) noexcept { return {-a.primal, -a.dual}; }
 
 /// Dual scalar times dual vector: (a + eps b)(u + eps w) = a u + eps (a w + b u).
-inline DualVector operator*(DualNumber a, const DualVector& v) noexcept {
+DUALPOSE_HOT_INLINE DualVector operator*(DualNumber a, const DualVector& v) noexcept {
   return {a.re * v.primal, a.re * v.dual + a.du * v.primal};
 }
-inline DualVector operator*(double a, const DualVector& v) noexcept { return {a * v.primal, a * v.dual}; }
+DUALPOSE_HOT_INLINE DualVector operator*(double a, const DualVector& v) noexcept { return {a * v.primal, a * v.dual}; }
 
 /// Dual dot product u.w (seed 002 eq. 1.9c), a dual number.
-inline DualNumber dot(const DualVector& u, const DualVector& w) noexcept {
+DUALPOSE_HOT_INLINE DualNumber dot(const DualVector& u, const DualVector& w) noexcept {
   return {u.primal.dot(w.primal), u.primal.dot(w.dual) + u.dual.dot(w.primal)};
 }
 
 /// Dual cross product u x w (seed 002 eq. 1.9d).
-inline DualVector cross(const DualVector& u, const DualVector& w) noexcept {
+DUALPOSE_HOT_INLINE DualVector cross(const DualVector& u, const DualVector& w) noexcept {
   return {u.primal.cross(w.primal), u.primal.cross(w.dual) + u.dual.cross(w.primal)};
 }
 

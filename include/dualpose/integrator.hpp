@@ -158,8 +158,8 @@ class BodyIntegrator {
   /// Validates and integrates one sample; a rejected sample changes nothing.
   SampleStatus push(const TwistSample& sample) noexcept {
     if (!sample.twist.allFinite()) return SampleStatus::NonFinite;
-    if (sample.twist.primal.norm() > config_->max_angular_rate) return SampleStatus::AngularRateTooLarge;
-    if (sample.twist.dual.norm() > config_->max_linear_rate) return SampleStatus::LinearRateTooLarge;
+    if (exceeds(sample.twist.primal, config_->max_angular_rate)) return SampleStatus::AngularRateTooLarge;
+    if (exceeds(sample.twist.dual, config_->max_linear_rate)) return SampleStatus::LinearRateTooLarge;
     if (state_.history == 0) {
       state_.frame = sample.frame;
       restart_history(state_, sample);
@@ -172,10 +172,6 @@ class BodyIntegrator {
 
     // Stamps may span the whole int64 range; the difference is taken in unsigned arithmetic.
     const std::uint64_t gap = static_cast<std::uint64_t>(sample.stamp_ns) - static_cast<std::uint64_t>(last);
-    // The samples whose hold spans the new interval, oldest first: the history (the oldest
-    // dropped when full) and the new sample.
-    Window window;
-    const SampleStatus status = SampleStatus::Accepted;
     if (gap > static_cast<std::uint64_t>(config_->max_gap_ns)) {
       if (config_->gap_policy == GapPolicy::Reset) {
         restart_history(state_, sample);
@@ -183,21 +179,40 @@ class BodyIntegrator {
       }
       return hold_across_gap(sample, gap);
     }
-    for (int j = state_.history == BodyState::kHistory ? 1 : 0; j < state_.history; ++j)
-      window.append(state_.stamp_ns[j], state_.twist[j]);
-    window.append(sample.stamp_ns, sample.twist);
 
-    // Integrate into a copy of the motion state only; commit it and the window on success.
-    Motion motion{state_.pose, state_.chart_origin, state_.rodrigues};
-    if (!integrate_interval(motion, window, config_->hold)) return SampleStatus::IntegrationFailed;
-    state_.pose = motion.pose;
-    state_.chart_origin = motion.chart_origin;
-    state_.rodrigues = motion.rodrigues;
-    std::copy_n(window.stamp_ns, window.count, state_.stamp_ns);
-    std::copy_n(window.twist, window.count, state_.twist);
-    state_.history = static_cast<std::uint8_t>(window.count);
+    // The samples the hold of the new interval reads, oldest first: for the cubic the history
+    // (the oldest dropped when full), else the last one; then the new sample. Read in place;
+    // nothing is written before success.
+    const int first = config_->hold != Hold::Cubic            ? state_.history - 1
+                      : state_.history == BodyState::kHistory ? 1
+                                                              : 0;
+    const int count = state_.history - first + 1;
+    double tau[BodyState::kHistory];
+    const DualVector* twist[BodyState::kHistory];
+    double max_rate2 = sample.twist.primal.squaredNorm();
+    for (int j = 0; j + 1 < count; ++j) {
+      // Wrapping unsigned subtraction gives the exact signed difference for any two int64 stamps
+      // less than 2^63 ns apart (the gap limit keeps them far closer).
+      const std::uint64_t diff = static_cast<std::uint64_t>(state_.stamp_ns[first + j]) - static_cast<std::uint64_t>(last);
+      tau[j] = static_cast<double>(static_cast<std::int64_t>(diff)) * 1e-9;
+      twist[j] = &state_.twist[first + j];
+      max_rate2 = std::max(max_rate2, twist[j]->primal.squaredNorm());
+    }
+    tau[count - 1] = static_cast<double>(gap) * 1e-9;
+    twist[count - 1] = &sample.twist;
+    const HeldTwist held = hold_twist(config_->hold, tau, twist, count);
+
+    if (!integrate_interval(held, tau[count - 1], max_rate2)) return SampleStatus::IntegrationFailed;
+    if (state_.history == BodyState::kHistory) {
+      std::copy(state_.stamp_ns + 1, state_.stamp_ns + BodyState::kHistory, state_.stamp_ns);
+      std::copy(state_.twist + 1, state_.twist + BodyState::kHistory, state_.twist);
+      --state_.history;
+    }
+    state_.stamp_ns[state_.history] = sample.stamp_ns;
+    state_.twist[state_.history] = sample.twist;
+    ++state_.history;
     state_.seq = sample.seq;
-    return status;
+    return SampleStatus::Accepted;
   }
 
   const Pose& pose() const noexcept { return state_.pose; }
@@ -211,38 +226,24 @@ class BodyIntegrator {
   void restore(const BodyState& s) noexcept { state_ = s; }
 
  private:
-  /// What integrating one interval changes, besides the history.
-  struct Motion {
-    Pose pose;
-    Pose chart_origin;
-    DualVector rodrigues;
-  };
-
-  /// The samples of one interval's hold, oldest first (the newest ends the interval).
-  struct Window {
-    std::int64_t stamp_ns[BodyState::kHistory];
-    DualVector twist[BodyState::kHistory];
-    int count = 0;
-    void append(std::int64_t stamp, const DualVector& w) noexcept {
-      stamp_ns[count] = stamp;
-      twist[count] = w;
-      ++count;
-    }
-  };
-
   /// GapPolicy::Hold: the last twist held constant across the gap is an exact screw motion,
   /// exp(gap w_hat) (seed 001 eq. 2), applied in one step: a day-long gap costs what a millisecond
   /// costs, and a gap of any length up to 2^64 - 1 ns is integrated forwards. The hold then restarts
   /// at the new sample.
   SampleStatus hold_across_gap(const TwistSample& sample, std::uint64_t gap_ns) noexcept {
     const Pose motion = exp((static_cast<double>(gap_ns) * 1e-9) * state_.twist[state_.history - 1]);
-    Pose pose = state_.frame == Frame::Space ? motion * state_.pose : state_.pose * motion;
+    Pose pose = on_chart(motion, state_.pose, state_.frame);
     reproject_if_needed(pose);
     if (!pose.allFinite()) return SampleStatus::IntegrationFailed;
     state_.pose = pose;
     reset_chart(state_);
     restart_history(state_, sample);
     return SampleStatus::AcceptedGapHeld;
+  }
+
+  /// |x| > bound, without a sqrt unless |x|^2 is at or beyond bound^2 (which may round or overflow).
+  static bool exceeds(const Eigen::Vector3d& x, double bound) noexcept {
+    return !(x.squaredNorm() < bound * bound) && x.norm() > bound;
   }
 
   /// The history restarted at `sample` (first sample, gap reset); the pose is kept.
@@ -273,60 +274,91 @@ class BodyIntegrator {
     return n == 1 ? 1.0 : std::tan(kPi / (2.0 * n));
   }
 
-  /// Integrates `m` over the window's newest interval; false if a step failed (non-finite).
-  bool integrate_interval(Motion& m, const Window& w, Hold hold) const noexcept {
-    const std::int64_t t_i = w.stamp_ns[w.count - 2];
-    double tau[BodyState::kHistory] = {};
-    double max_rate2 = 0.0;
-    for (int j = 0; j < w.count; ++j) {
-      // Wrapping unsigned subtraction gives the exact signed difference for any two int64 stamps
-      // less than 2^63 ns apart (the gap limit keeps them far closer).
-      const auto diff = static_cast<std::int64_t>(static_cast<std::uint64_t>(w.stamp_ns[j]) - static_cast<std::uint64_t>(t_i));
-      tau[j] = static_cast<double>(diff) * 1e-9;
-      max_rate2 = std::max(max_rate2, w.twist[j].primal.squaredNorm());
-    }
-    const HeldTwist twist = hold_twist(hold, tau, w.twist, w.count);
-    const double span = tau[w.count - 1];
+  /// Integrates the held twist over [0, span] (seconds) into the state's pose (and, for
+  /// rodrigues-rk4, its chart); `max_rate2` is the largest |w|^2 of the hold's samples. Computes
+  /// into locals and writes the state only on success; false if a step failed (non-finite).
+  bool integrate_interval(const HeldTwist& twist, double span, double max_rate2) noexcept {
     // One substep (the usual case) without the sqrt and the two divisions: span <= max_step_s
     // gives span / max_step_s <= 1 exactly, and the 1e-12 margin covers the rounding of the
     // squared angle test, so this takes the same count as the formula below, never another.
     const double angle = config_->max_step_angle;
     std::int64_t count = 1;
     if (!(span <= config_->max_step_s && span * span * max_rate2 <= (1.0 - 1e-12) * (angle * angle))) {
-      const double substeps = std::ceil(std::max(span / config_->max_step_s, span * std::sqrt(max_rate2) / angle));
-      count = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(substeps, 1e12)));
+      const double needed = std::ceil(std::max(span / config_->max_step_s, span * std::sqrt(max_rate2) / angle));
+      count = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(needed, 1e12)));
     }
-    const double h = span / static_cast<double>(count);
-    for (std::int64_t k = 0; k < count; ++k) {
-      if (!substep(m, twist, static_cast<double>(k) * h, h)) return false;
-    }
-    return m.pose.allFinite();
-  }
-
-  bool substep(Motion& s, const HeldTwist& twist, double tau0, double h) const noexcept {
-    const Frame frame = state_.frame;
+    const Substeps substeps = count == 1 ? Substeps{1, span, 1.0}
+                                         : Substeps{count, span / static_cast<double>(count), 1.0 / static_cast<double>(count)};
     switch (config_->method) {
-      case Method::CayleyExact:
-        s.pose = apply_chart_step(s.pose, exact_chart_step(twist.at(tau0 + 0.5 * h), h, *order_), *order_, frame);
-        return true;
-      case Method::CayleyRk4: {
-        const auto dv = rk4_local_chart_step(twist, tau0, h, *order_, frame);
-        if (!dv) return false;
-        s.pose = apply_chart_step(s.pose, *dv, *order_, frame);
-        return true;
-      }
-      case Method::RodriguesRk4: {
-        const auto v = rk4_chart_step(s.rodrigues, twist, tau0, h, *order_, frame);
-        if (!v || !v->allFinite()) return false;
-        s.rodrigues = *v;
-        switch_branch_if_needed(s, frame);
-        const Pose chart = cayley(s.rodrigues, *order_);
-        s.pose = frame == Frame::Space ? chart * s.chart_origin : s.chart_origin * chart;
-        s.pose.normalize();
-        return true;
-      }
+      case Method::CayleyExact: return integrate_cayley_exact(twist, substeps);
+      case Method::CayleyRk4: return integrate_cayley_rk4(twist, substeps);
+      case Method::RodriguesRk4: return integrate_rodrigues_rk4(twist, substeps);
     }
     return false;
+  }
+
+  /// An interval split into `count` equal substeps of h seconds, each `fraction` of the interval.
+  struct Substeps {
+    std::int64_t count;
+    double h;
+    double fraction;
+    /// The held twist at substep k's start, middle and end.
+    StepTwists twists(const HeldTwist& twist, std::int64_t k) const noexcept {
+      const double sigma0 = static_cast<double>(k) * fraction;
+      return {twist.at_fraction(sigma0), twist.at_fraction(sigma0 + 0.5 * fraction), twist.at_fraction(sigma0 + fraction)};
+    }
+  };
+
+  // The three methods; each steps a copy of the state and writes it back only on success.
+
+  bool integrate_cayley_exact(const HeldTwist& twist, const Substeps& steps) noexcept {
+    Pose pose = state_.pose;
+    for (std::int64_t k = 0; k < steps.count; ++k) {
+      // The held twist at mid-step, taken as constant over the step (CONTRACT section 3).
+      const DualVector mid = twist.at_fraction((static_cast<double>(k) + 0.5) * steps.fraction);
+      pose = apply_chart_step(pose, exact_chart_step(mid, steps.h, *order_), *order_, state_.frame);
+    }
+    return commit_pose(pose);
+  }
+
+  bool integrate_cayley_rk4(const HeldTwist& twist, const Substeps& steps) noexcept {
+    Pose pose = state_.pose;
+    for (std::int64_t k = 0; k < steps.count; ++k) {
+      const auto dv = rk4_local_chart_step(steps.twists(twist, k), steps.h, *order_, state_.frame);
+      if (!dv) return false;
+      pose = apply_chart_step(pose, *dv, *order_, state_.frame);
+    }
+    return commit_pose(pose);
+  }
+
+  bool integrate_rodrigues_rk4(const HeldTwist& twist, const Substeps& steps) noexcept {
+    const Frame frame = state_.frame;
+    Pose pose = state_.pose, origin = state_.chart_origin;
+    DualVector v = state_.rodrigues;
+    for (std::int64_t k = 0; k < steps.count; ++k) {
+      const auto next = rk4_chart_step(v, steps.twists(twist, k), steps.h, *order_, frame);
+      if (!next || !next->allFinite()) return false;
+      v = *next;
+      switch_branch_if_needed(v, origin, frame);
+      pose = on_chart(cayley(v, *order_), origin, frame);
+      pose.normalize();
+    }
+    if (!pose.allFinite()) return false;
+    state_.pose = pose;
+    state_.chart_origin = origin;
+    state_.rodrigues = v;
+    return true;
+  }
+
+  bool commit_pose(const Pose& pose) noexcept {
+    if (!pose.allFinite()) return false;
+    state_.pose = pose;
+    return true;
+  }
+
+  /// The pose of chart point `chart` about `origin`: chart origin (space), origin chart (body).
+  static Pose on_chart(const Pose& chart, const Pose& origin, Frame frame) noexcept {
+    return frame == Frame::Space ? chart * origin : origin * chart;
   }
 
   /// Keeps the Rodrigues vector away from the chart's singularity (|v| -> infinity at
@@ -334,19 +366,18 @@ class BodyIntegrator {
   /// |v| <= tan(pi/(2n))) of the same pose as soon as |v| exceeds that bound: for n = 2 this is the
   /// MRP shadow-set switch at |v| = 1. For n = 1 there is no other branch (the Gibbs vector is
   /// infinite at every half turn), so the chart is re-centred on the current pose at |v| > 1.
-  void switch_branch_if_needed(Motion& s, Frame frame) const noexcept {
-    if (s.rodrigues.primal.norm() <= switch_bound()) return;
+  void switch_branch_if_needed(DualVector& v, Pose& origin, Frame frame) const noexcept {
+    if (v.primal.norm() <= switch_bound()) return;
     if (order_->n() >= 2) {
-      const RodriguesVector principal = rodrigues(cayley(s.rodrigues, *order_), *order_, 0);
+      const RodriguesVector principal = rodrigues(cayley(v, *order_), *order_, 0);
       if (principal.vector) {
-        s.rodrigues = *principal.vector;
+        v = *principal.vector;
         return;
       }
     }
-    const Pose chart = cayley(s.rodrigues, *order_);
-    s.chart_origin = frame == Frame::Space ? chart * s.chart_origin : s.chart_origin * chart;
-    s.chart_origin.normalize();
-    s.rodrigues = DualVector::zero();
+    origin = on_chart(cayley(v, *order_), origin, frame);
+    origin.normalize();
+    v = DualVector::zero();
   }
 
   const IntegratorConfig* config_;

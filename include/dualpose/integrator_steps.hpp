@@ -11,7 +11,9 @@
 #include <cmath>
 #include <optional>
 
+#include "dualpose/detail/inline.hpp"
 #include "dualpose/cayley.hpp"
+#include "dualpose/detail/tan_series.hpp"
 #include "dualpose/tangent.hpp"
 #include "dualpose/twist_hold.hpp"
 
@@ -21,7 +23,7 @@ enum class Frame : std::uint8_t { Space = 0, Body = 1 };
 
 namespace detail {
 /// dv_dot = S(dv) w (space) or S(dv)^T w (body); empty at the chart singularity.
-inline std::optional<DualVector> chart_rate(const DualVector& dv, const DualVector& w, const CayleyOrder& order,
+DUALPOSE_HOT_INLINE std::optional<DualVector> chart_rate(const DualVector& dv, const DualVector& w, const CayleyOrder& order,
                                             Frame frame) noexcept {
   const auto k = tangent_s_coefficients(dv, order);
   if (!k) return std::nullopt;
@@ -29,57 +31,63 @@ inline std::optional<DualVector> chart_rate(const DualVector& dv, const DualVect
 }
 }  // namespace detail
 
+/// The held twist where an RK4 step of length h samples it: at its start, middle and end.
+struct StepTwists {
+  DualVector start, mid, end;
+};
+
 namespace detail {
-/// Classical RK4 for dv_dot = S(dv) w(tau) from `v0` over [tau0, tau0 + h], given the first stage
-/// k1 = S(v0) w(tau0). Empty if a later stage lands on a chart singularity.
-inline std::optional<DualVector> rk4_after_first_stage(const DualVector& v0, const DualVector& k1,
-                                                       const HeldTwist& twist, double tau0, double h,
-                                                       const CayleyOrder& order, Frame frame) noexcept {
-  const DualVector w_mid = twist.at(tau0 + 0.5 * h), w1 = twist.at(tau0 + h);
-  const auto k2 = chart_rate(v0 + (0.5 * h) * k1, w_mid, order, frame);
+/// Classical RK4 for dv_dot = S(dv) w(tau) from `v0` over one step of length h, given the first
+/// stage k1 = S(v0) w(start). Empty if a later stage lands on a chart singularity.
+inline std::optional<DualVector> rk4_after_first_stage(const DualVector& v0, const DualVector& k1, const StepTwists& w,
+                                                       double h, const CayleyOrder& order, Frame frame) noexcept {
+  const auto k2 = chart_rate(v0 + (0.5 * h) * k1, w.mid, order, frame);
   if (!k2) return std::nullopt;
-  const auto k3 = chart_rate(v0 + (0.5 * h) * *k2, w_mid, order, frame);
+  const auto k3 = chart_rate(v0 + (0.5 * h) * *k2, w.mid, order, frame);
   if (!k3) return std::nullopt;
-  const auto k4 = chart_rate(v0 + h * *k3, w1, order, frame);
+  const auto k4 = chart_rate(v0 + h * *k3, w.end, order, frame);
   if (!k4) return std::nullopt;
   return v0 + (h / 6.0) * (k1 + 2.0 * (*k2 + *k3) + *k4);
 }
 }  // namespace detail
 
-/// Classical RK4 for dv_dot = S(dv) w(tau) from `v0` over [tau0, tau0 + h]: the global Rodrigues
-/// vector (rodrigues-rk4). Empty if a stage lands on a chart singularity.
-inline std::optional<DualVector> rk4_chart_step(const DualVector& v0, const HeldTwist& twist, double tau0, double h,
+/// Classical RK4 for dv_dot = S(dv) w(tau) from `v0` over one step of length h: the global
+/// Rodrigues vector (rodrigues-rk4). Empty if a stage lands on a chart singularity.
+inline std::optional<DualVector> rk4_chart_step(const DualVector& v0, const StepTwists& w, double h,
                                                 const CayleyOrder& order, Frame frame) noexcept {
-  const auto k1 = detail::chart_rate(v0, twist.at(tau0), order, frame);
+  const auto k1 = detail::chart_rate(v0, w.start, order, frame);
   if (!k1) return std::nullopt;
-  return detail::rk4_after_first_stage(v0, *k1, twist, tau0, h, order, frame);
+  return detail::rk4_after_first_stage(v0, *k1, w, h, order, frame);
 }
 
 /// The same RK4 step on the local chart, from dv = 0 (cayley-rk4). There S(0) = p_n(0)/(2 q_n(0)) I
 /// = I/(2n) (p_n(0) = 1, q_n(0) = n; the V and v (x) v terms vanish), in either frame, so the
-/// first stage is k1 = w(tau0)/(2n) exactly, without evaluating the coefficients.
-inline std::optional<DualVector> rk4_local_chart_step(const HeldTwist& twist, double tau0, double h,
-                                                      const CayleyOrder& order, Frame frame) noexcept {
-  const DualVector k1 = (1.0 / (2.0 * order.n())) * twist.at(tau0);
-  return detail::rk4_after_first_stage(DualVector::zero(), k1, twist, tau0, h, order, frame);
+/// first stage is k1 = w(start)/(2n) exactly, without evaluating the coefficients.
+inline std::optional<DualVector> rk4_local_chart_step(const StepTwists& w, double h, const CayleyOrder& order,
+                                                      Frame frame) noexcept {
+  const DualVector k1 = (1.0 / (2.0 * order.n())) * w.start;
+  return detail::rk4_after_first_stage(DualVector::zero(), k1, w, h, order, frame);
 }
 
 /// The exact local step for a twist w_hat held constant over h (cayley-exact):
 ///   dv = tan(h |w_hat| / (2n)) w_hat / |w_hat| = g(s) h w_hat,  s = h^2 w_hat . w_hat,
-///   g(s) = tan(sqrt(s)/(2n)) / sqrt(s),  g'(s) = [z sec^2 z - tan z] / (2 y^3), y = sqrt(s), z = y/(2n),
+///   g(s) = tan(z)/y = T(z^2)/(2n),  y = sqrt(s), z = y/(2n),  T(u) = tan(z)/z,
+///   g'(s) = T'(z^2)/(8 n^3)  (= [z sec^2 z - tan z] / (2 y^3) in closed form),
 /// evaluated as a dual function of s (never through |w_hat|), so a pure translation is exact.
-/// cay_n(dv) is then exactly exp(h w_hat) (seed 001 eq. 2, 4).
-inline DualVector exact_chart_step(const DualVector& w, double h, const CayleyOrder& order) noexcept {
+/// cay_n(dv) is then exactly exp(h w_hat) (seed 001 eq. 2, 4). Steps of up to 1/4 rad per order
+/// (z <= 1/8, every step of the default configuration) use the series of T, the rest tan.
+DUALPOSE_HOT_INLINE DualVector exact_chart_step(const DualVector& w, double h, const CayleyOrder& order) noexcept {
   const DualVector hw = h * w;
   const DualNumber s = dot(hw, hw);
-  const double two_n = 2.0 * order.n();
-  const double y = std::sqrt(s.re), z = y / two_n;
+  const double c = 0.5 * order.inverse_n();  // 1/(2n)
+  const double u = s.re * (c * c);           // z^2
   double g, dg;
-  if (z < 1e-4) {  // tan z / y = (1 + z^2/3 + ...)/(2n); the next terms are O(z^4) ~ 1e-16
-    g = (1.0 + z * z / 3.0) / two_n;
-    dg = (1.0 / 3.0 + 4.0 / 15.0 * z * z) / (two_n * two_n * two_n);
+  if (u <= detail::kTanSeriesMaxU) {
+    const detail::TanOverZ t = detail::tan_over_z_series(u);
+    g = c * t.value;
+    dg = c * c * c * t.derivative;
   } else {
-    const double t = std::tan(z);
+    const double y = std::sqrt(s.re), z = y * c, t = std::tan(z);
     g = t / y;
     dg = (z * (1.0 + t * t) - t) / (2.0 * y * s.re);
   }
@@ -96,16 +104,18 @@ inline constexpr double kReprojectTolerance = 1e-14;
 /// and over 10^5 cayley-exact steps of a constant twist that added up to 2.3e-12 rad of attitude
 /// error (n = 5; CONTRACT 3 allows 1e-12). With the threshold the worst case is 9e-14 rad, the pose
 /// stays within ~4e-14 of SE(3), and about one step in 70 re-projects.
-inline void reproject_if_needed(Pose& pose) noexcept {
+DUALPOSE_HOT_INLINE void reproject_if_needed(Pose& pose) noexcept {
+  // The dual test squared (no sqrt: the pose's own chain of steps runs through this test).
   const DualNumber sq = pose.raw().squared_norm();
+  constexpr double tol2 = kReprojectTolerance * kReprojectTolerance;
   if (std::abs(sq.re - 1.0) > kReprojectTolerance ||
-      std::abs(sq.du) > kReprojectTolerance * std::max(1.0, pose.raw().dual.norm()))
+      sq.du * sq.du > tol2 * std::max(1.0, pose.raw().dual.coeffs().squaredNorm()))
     pose.normalize();
 }
 
 /// Applies a chart increment: cay_n(dv) Rh (space) or Rh cay_n(dv) (body), then re-projects onto
 /// the unit dual quaternions when needed so that rounding does not drift off SE(3).
-inline Pose apply_chart_step(const Pose& pose, const DualVector& dv, const CayleyOrder& order, Frame frame) noexcept {
+DUALPOSE_HOT_INLINE Pose apply_chart_step(const Pose& pose, const DualVector& dv, const CayleyOrder& order, Frame frame) noexcept {
   const Pose step = cayley(dv, order);
   Pose next = frame == Frame::Space ? step * pose : pose * step;
   reproject_if_needed(next);

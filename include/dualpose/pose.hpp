@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "dualpose/detail/inline.hpp"
 #include "dualpose/dual_quaternion.hpp"
 #include "dualpose/dual_tensor.hpp"
 #include "dualpose/dual_vector.hpp"
@@ -76,7 +77,7 @@ class Pose {
   }
 
   /// Composition `this * other`: first other, then this (as Rh_this Rh_other).
-  Pose operator*(const Pose& other) const noexcept { return Pose(dq_ * other.dq_); }
+  DUALPOSE_HOT_INLINE Pose operator*(const Pose& other) const noexcept { return Pose(dq_ * other.dq_); }
   /// The inverse pose (the conjugate of a unit dual quaternion).
   Pose inverse() const noexcept { return Pose(dq_.conjugate()); }
 
@@ -94,7 +95,7 @@ class Pose {
     dq_.dual.coeffs() -= dq_.real.coeffs().dot(dq_.dual.coeffs()) * dq_.real.coeffs();
   }
 
-  bool allFinite() const noexcept { return dq_.allFinite(); }
+  DUALPOSE_HOT_INLINE bool allFinite() const noexcept { return dq_.allFinite(); }
 
  private:
   explicit Pose(const DualQuaternion& dq) noexcept : dq_(dq) {}

@@ -15,6 +15,7 @@
 
 #include <optional>
 
+#include "dualpose/detail/inline.hpp"
 #include "dualpose/cayley_order.hpp"
 #include "dualpose/dual_tensor.hpp"
 
@@ -28,13 +29,13 @@ struct TangentCoefficients {
 };
 
 /// S's coefficients at v; empty where q_n(s) = 0 (the chart's only singularity).
-inline std::optional<TangentCoefficients> tangent_s_coefficients(const DualVector& v, const CayleyOrder& order) noexcept {
+DUALPOSE_HOT_INLINE std::optional<TangentCoefficients> tangent_s_coefficients(const DualVector& v, const CayleyOrder& order) noexcept {
   const DualNumber s = dot(v, v);
   const DualNumber q = order.q(s);
   if (q.re == 0.0) return std::nullopt;
   const DualNumber inv_2q = DualNumber(1.0) / (DualNumber(2.0) * q);
   return TangentCoefficients{order.p(s) * inv_2q, DualNumber(-0.5),
-                             order.s_numerator_over_s(s) * inv_2q / DualNumber(order.n())};
+                             order.s_numerator_over_s(s) * inv_2q * order.inverse_n()};
 }
 
 /// S (seed 001 eq. 10), space frame; empty where q_n(s) = 0.
@@ -48,7 +49,7 @@ inline std::optional<DualTensor> tangent_s(const DualVector& v, const CayleyOrde
 
 /// v_dot = S w_hat (space frame) or S^T wB_hat (body frame, `transposed`), eq. 8, without forming
 /// the tensor: S w = a w + b v x w + c v (v . w); the transpose flips the sign of the skew term.
-inline DualVector apply_tangent_s(const TangentCoefficients& k, const DualVector& v, const DualVector& w,
+DUALPOSE_HOT_INLINE DualVector apply_tangent_s(const TangentCoefficients& k, const DualVector& v, const DualVector& w,
                                   bool transposed) noexcept {
   const DualNumber b = transposed ? -k.skew : k.skew;
   return k.identity * w + b * cross(v, w) + (k.outer * dot(v, w)) * v;

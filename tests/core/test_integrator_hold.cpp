@@ -59,11 +59,13 @@ TEST(IntegratorHold, CubicInterpolatesAnExactCubicExactly) {
         const double t = tau[3] * i / 10.0;
         EXPECT_TRUE(near(held.at(t), p.at(t), Tol{1e-13, 1e-13}, 1.0)) << where << " at tau " << t;
       }
-      // The coefficients themselves, each scaled by span^k to make them comparable.
+      // The coefficients themselves: the hold's are in powers of sigma = tau / h (h = tau[3]), so
+      // c_sigma[k] = h^k c_tau[k]; both scaled by (span / h)^k = span^k / h^k to be O(1).
       for (int k = 0; k < 4; ++k) {
         const double s = std::pow(span, k);
         const double tol = tau[1] - tau[0] < 0.01 * span ? 1e-9 : 1e-12;  // the uneven stencil is ill-conditioned
-        EXPECT_TRUE(near(s * held.c[static_cast<std::size_t>(k)], s * p.c[static_cast<std::size_t>(k)], Tol{tol, tol}, 1.0))
+        EXPECT_TRUE(near(std::pow(span / tau[3], k) * held.c[static_cast<std::size_t>(k)], s * p.c[static_cast<std::size_t>(k)],
+                         Tol{tol, tol}, 1.0))
             << where << " coefficient " << k;
       }
     }
