@@ -116,6 +116,33 @@ void bm_push(benchmark::State& state, IntegratorConfig config, Frame frame) {
   }
 }
 
+/// One integration step alone, the work the baseline does (hold the twist, step, compose,
+/// re-project), without push()'s validation and history: the linear hold of two consecutive
+/// samples, then one substep of the method, from the core functions push() itself runs.
+void bm_step(benchmark::State& state, Method method, int n, Frame frame) {
+  const std::vector<DualVector>& ring = twist_ring();
+  const CayleyOrder& order = cayley_order(n);
+  const double tau[2] = {0.0, kPeriodS};
+  Pose pose;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const DualVector* samples[2] = {&ring[k & kMask], &ring[(k + 1) & kMask]};
+    const HeldTwist held = hold_twist(Hold::Linear, tau, samples, 2);
+    if (method == Method::CayleyExact) {
+      pose = cayley_exact_substep(pose, held, 0.0, 1.0, kPeriodS, order, frame);
+    } else {
+      const auto next = cayley_rk4_substep(pose, held, 0.0, 1.0, kPeriodS, order, frame);
+      if (!next) {
+        state.SkipWithError("chart singularity");
+        break;
+      }
+      pose = *next;
+    }
+    ++k;
+    benchmark::DoNotOptimize(pose);
+  }
+}
+
 void bm_baseline(benchmark::State& state, Frame frame) {
   const std::vector<DualVector>& ring = twist_ring();
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
@@ -164,6 +191,10 @@ void register_all() {
         if (hold == Hold::Linear && n == 2)
           benchmark::RegisterBenchmark(("push_body/" + suffix).c_str(), bm_push, config, Frame::Body);
       }
+  for (Method method : {Method::CayleyExact, Method::CayleyRk4})
+    for (int n = 1; n <= 6; ++n)
+      benchmark::RegisterBenchmark(("step/" + std::string(to_string(method)) + "/linear/n:" + std::to_string(n)).c_str(),
+                                   bm_step, method, n, Frame::Space);
   benchmark::RegisterBenchmark("baseline/se3_exp_matrix4d", bm_baseline, Frame::Space);
   benchmark::RegisterBenchmark("baseline/se3_exp_matrix4d_body", bm_baseline, Frame::Body);
 }

@@ -134,6 +134,9 @@ def add_run_arguments(ap, binary, min_time):
     ap.add_argument("--repetitions", type=int, default=5)
     ap.add_argument("--min-time", default=min_time, help="seconds per repetition (--benchmark_min_time)")
     ap.add_argument("--filter", default=None, help="--benchmark_filter regex")
+    ap.add_argument("--interleave", action="store_true",
+                    help="interleave the repetitions of all benchmarks in random order, so that the host's speed "
+                         "drifting during the run (a shared VM: +-20%% here) moves core and baseline alike")
     ap.add_argument("--save-json", default=None, help="also write the raw JSON report here")
     ap.add_argument("--from-json", default=None, help="format a saved JSON report instead of running")
 
@@ -147,6 +150,8 @@ def load_report(args):
            f"--benchmark_min_time={args.min_time}"]
     if args.filter:
         cmd.append(f"--benchmark_filter={args.filter}")
+    if args.interleave:
+        cmd.append("--benchmark_enable_random_interleaving=true")
     print("running: " + " ".join(cmd), file=sys.stderr)
     out = subprocess.run(cmd, check=True, stdout=subprocess.PIPE, text=True).stdout
     if args.save_json:

@@ -3,8 +3,9 @@
 
 One row per method and hold, one column per order n = 1..6 (space frame), each the median over
 the repetitions of the CPU time per push; then the ratio to the SE(3)-exponential baseline of
-the same run at n = 2, the body-frame figures and the issue-3 targets (a cayley-exact step under
-40 ns, a cayley-rk4 step under 150 ns, read at the default hold `linear`, n = 2).
+the same run at n = 2, the body-frame figures; then one integration step alone (step/..., the work
+the baseline does) and the issue-3 targets (a cayley-exact step under 40 ns, a cayley-rk4 step
+under 150 ns, read at the default hold `linear`, n = 2), with the whole push beside them.
 
     python3 tools/integrator_bench_table.py [--binary build/bin/dualpose_integrator_bench] [--repetitions 5]
     python3 tools/integrator_bench_table.py --from-json run.json     # format a saved run
@@ -47,11 +48,22 @@ def table(report):
             base_for = med.get(BASELINE + ("_body" if "body" in name else ""))
             ratio = f"{med[name] / base_for:.2f}" if base_for else "—"
             lines.append(f"| `{name}` | {fmt(med[name])} | {ratio} |")
+    lines += ["", "One integration step alone (linear hold of two samples, one substep, compose, re-project: the",
+              "work the baseline does), without push()'s validation and history:", "",
+              f"| method | {head} | n=2 / baseline | push n=2 / baseline |", "|---|" + "---:|" * (len(ORDERS) + 2)]
+    for m in TARGETS:
+        cells = [med.get(f"step/{m}/linear/n:{n}") for n in ORDERS]
+        push = med.get(f"push/{m}/linear/n:2")
+        ratio = f"{cells[1] / base:.2f}" if (cells[1] and base) else "—"
+        push_ratio = f"{push / base:.2f}" if (push and base) else "—"
+        lines.append(f"| `{m}` | " + " | ".join(fmt(c) for c in cells) + f" | {ratio} | {push_ratio} |")
     lines.append("")
     for m, target in TARGETS.items():
-        got = med.get(f"push/{m}/linear/n:2")
+        got = med.get(f"step/{m}/linear/n:2")
+        push = med.get(f"push/{m}/linear/n:2")
         verdict = "—" if got is None else ("met" if got < target else "**missed**")
-        lines.append(f"- `{m}` (linear, n = 2): {fmt(got)} ns against a target of {target:.0f} ns: {verdict}.")
+        lines.append(f"- `{m}` step (linear, n = 2): {fmt(got)} ns against a target of {target:.0f} ns: {verdict}; "
+                     f"the whole push: {fmt(push)} ns.")
     return "\n".join(lines)
 
 

@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "dualpose/detail/inline.hpp"
+
 namespace dualpose {
 
 inline constexpr double kPi = 3.14159265358979323846;
@@ -87,7 +89,7 @@ constexpr double integer_power(double x, int k) noexcept {
 /// x^(-n/2) for n >= 0 and a positive primal part: (1/x)^(n/2), times sqrt(x) (1/x) for odd n.
 /// The one division and the square root both start from x, so they run side by side, and the
 /// derivative -(n/2) x^(-n/2) / x reuses the same reciprocal: no second division.
-inline DualNumber inverse_half_power(DualNumber x, int n) noexcept {
+DUALPOSE_HOT_INLINE DualNumber inverse_half_power(DualNumber x, int n) noexcept {
   const double inv = 1.0 / x.re;
   double value = integer_power(inv, n / 2);
   if (n % 2) value *= std::sqrt(x.re) * inv;

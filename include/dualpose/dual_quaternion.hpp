@@ -57,6 +57,14 @@ struct DualQuaternion {
   DUALPOSE_HOT_INLINE bool allFinite() const noexcept { return real.coeffs().allFinite() && dual.coeffs().allFinite(); }
 };
 
+/// Dual scalar times dual quaternion: (s + eps t)(r + eps d) = s r + eps (s d + t r).
+DUALPOSE_HOT_INLINE DualQuaternion operator*(DualNumber a, const DualQuaternion& q) noexcept {
+  return {Eigen::Quaterniond(a.re * q.real.coeffs()), Eigen::Quaterniond(a.re * q.dual.coeffs() + a.du * q.real.coeffs())};
+}
+DUALPOSE_HOT_INLINE DualQuaternion operator+(const DualQuaternion& a, const DualQuaternion& b) noexcept {
+  return {detail::add(a.real, b.real), detail::add(a.dual, b.dual)};
+}
+
 /// (a + eps b)(c + eps d) = ac + eps (ad + bc); composes poses left to right as Rh_a Rh_b.
 DUALPOSE_HOT_INLINE DualQuaternion operator*(const DualQuaternion& a, const DualQuaternion& b) noexcept {
   return {a.real * b.real, detail::add(a.real * b.dual, a.dual * b.real)};

@@ -302,31 +302,24 @@ class BodyIntegrator {
     std::int64_t count;
     double h;
     double fraction;
-    /// The held twist at substep k's start, middle and end.
-    StepTwists twists(const HeldTwist& twist, std::int64_t k) const noexcept {
-      const double sigma0 = static_cast<double>(k) * fraction;
-      return {twist.at_fraction(sigma0), twist.at_fraction(sigma0 + 0.5 * fraction), twist.at_fraction(sigma0 + fraction)};
-    }
+    double start(std::int64_t k) const noexcept { return static_cast<double>(k) * fraction; }
   };
 
   // The three methods; each steps a copy of the state and writes it back only on success.
 
   bool integrate_cayley_exact(const HeldTwist& twist, const Substeps& steps) noexcept {
     Pose pose = state_.pose;
-    for (std::int64_t k = 0; k < steps.count; ++k) {
-      // The held twist at mid-step, taken as constant over the step (CONTRACT section 3).
-      const DualVector mid = twist.at_fraction((static_cast<double>(k) + 0.5) * steps.fraction);
-      pose = apply_chart_step(pose, exact_chart_step(mid, steps.h, *order_), *order_, state_.frame);
-    }
+    for (std::int64_t k = 0; k < steps.count; ++k)
+      pose = cayley_exact_substep(pose, twist, steps.start(k), steps.fraction, steps.h, *order_, state_.frame);
     return commit_pose(pose);
   }
 
   bool integrate_cayley_rk4(const HeldTwist& twist, const Substeps& steps) noexcept {
     Pose pose = state_.pose;
     for (std::int64_t k = 0; k < steps.count; ++k) {
-      const auto dv = rk4_local_chart_step(steps.twists(twist, k), steps.h, *order_, state_.frame);
-      if (!dv) return false;
-      pose = apply_chart_step(pose, *dv, *order_, state_.frame);
+      const auto next = cayley_rk4_substep(pose, twist, steps.start(k), steps.fraction, steps.h, *order_, state_.frame);
+      if (!next) return false;
+      pose = *next;
     }
     return commit_pose(pose);
   }
@@ -336,7 +329,7 @@ class BodyIntegrator {
     Pose pose = state_.pose, origin = state_.chart_origin;
     DualVector v = state_.rodrigues;
     for (std::int64_t k = 0; k < steps.count; ++k) {
-      const auto next = rk4_chart_step(v, steps.twists(twist, k), steps.h, *order_, frame);
+      const auto next = rk4_chart_step(v, step_twists(twist, steps.start(k), steps.fraction), steps.h, *order_, frame);
       if (!next || !next->allFinite()) return false;
       v = *next;
       switch_branch_if_needed(v, origin, frame);

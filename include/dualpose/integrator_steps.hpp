@@ -36,6 +36,12 @@ struct StepTwists {
   DualVector start, mid, end;
 };
 
+/// The held twist at a substep's start, middle and end; the substep starts at fraction `sigma0` of
+/// the interval and is `fraction` of it long.
+DUALPOSE_HOT_INLINE StepTwists step_twists(const HeldTwist& twist, double sigma0, double fraction) noexcept {
+  return {twist.at_fraction(sigma0), twist.at_fraction(sigma0 + 0.5 * fraction), twist.at_fraction(sigma0 + fraction)};
+}
+
 namespace detail {
 /// Classical RK4 for dv_dot = S(dv) w(tau) from `v0` over one step of length h, given the first
 /// stage k1 = S(v0) w(start). Empty if a later stage lands on a chart singularity.
@@ -120,6 +126,40 @@ DUALPOSE_HOT_INLINE Pose apply_chart_step(const Pose& pose, const DualVector& dv
   Pose next = frame == Frame::Space ? step * pose : pose * step;
   reproject_if_needed(next);
   return next;
+}
+
+/// The same composition split as cay_n(dv) = W + C dv (dual scalars W, C of cayley_coefficients,
+/// dv a pure dual quaternion): W Rh + C (dv Rh) (space) or W Rh + C (Rh dv) (body). It takes more
+/// operations, but the product with dv no longer waits for W and C, so their division overlaps
+/// with it. That pays where the step is one short dependency chain (cayley-exact: 0.50 against
+/// 0.55 of the baseline), not after RK4's stages (1.79 against 1.53), which keep the plain form.
+DUALPOSE_HOT_INLINE Pose apply_chart_step_split(const Pose& pose, const DualVector& dv, const CayleyOrder& order,
+                                                Frame frame) noexcept {
+  const DualQuaternion increment = DualQuaternion::from_scalar_vector(DualNumber(0.0), dv);
+  const DualQuaternion moved = frame == Frame::Space ? increment * pose.raw() : pose.raw() * increment;
+  const CayleyCoefficients k = cayley_coefficients(dot(dv, dv), order);
+  Pose next = Pose::from_dual_quaternion(k.scalar * pose.raw() + k.vector * moved);
+  reproject_if_needed(next);
+  return next;
+}
+
+/// One cayley-exact substep of h seconds starting at fraction sigma0 of the interval (`fraction`
+/// of it long): the held twist at mid-substep, taken as constant over it (CONTRACT section 3),
+/// stepped exactly on the local chart.
+DUALPOSE_HOT_INLINE Pose cayley_exact_substep(const Pose& pose, const HeldTwist& twist, double sigma0, double fraction,
+                                              double h, const CayleyOrder& order, Frame frame) noexcept {
+  const DualVector mid = twist.at_fraction(sigma0 + 0.5 * fraction);
+  return apply_chart_step_split(pose, exact_chart_step(mid, h, order), order, frame);
+}
+
+/// One cayley-rk4 substep (the same arguments): RK4 on the local chart. Empty if a stage lands on
+/// a chart singularity.
+DUALPOSE_HOT_INLINE std::optional<Pose> cayley_rk4_substep(const Pose& pose, const HeldTwist& twist, double sigma0,
+                                                           double fraction, double h, const CayleyOrder& order,
+                                                           Frame frame) noexcept {
+  const auto dv = rk4_local_chart_step(step_twists(twist, sigma0, fraction), h, order, frame);
+  if (!dv) return std::nullopt;
+  return apply_chart_step(pose, *dv, order, frame);
 }
 
 }  // namespace dualpose
