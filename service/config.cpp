@@ -160,6 +160,7 @@ void parse_into(const toml::table& root, ServiceConfig& c) {
     std::vector<std::string> topics;
     if (s.get_array("topics", topics)) c.topics = parse_topics(topics);
     s.get_array("rodrigues_orders", c.rodrigues_orders);
+    s.get("coalesce_us", c.coalesce_us);
     s.finish();
   }
   {
@@ -244,6 +245,7 @@ void validate(const ServiceConfig& c) {
   if (c.instance.size() > dds::kMaxBodyLength) throw ConfigError("dds.instance: at most 63 bytes");
   if (c.twist_depth < 1) throw ConfigError("dds.twist_depth: must be >= 1, got " + std::to_string(c.twist_depth));
   if (c.topics.empty()) throw ConfigError("dds.topics: at least one pose topic is needed");
+  if (!(c.coalesce_us >= 0 && c.coalesce_us <= 100000)) throw ConfigError("dds.coalesce_us: must be in [0, 100000]");
   const bool rodrigues = std::find(c.topics.begin(), c.topics.end(), dds::PoseKind::Rodrigues) != c.topics.end();
   if (rodrigues && c.rodrigues_orders.empty()) throw ConfigError("dds.rodrigues_orders: at least one order when the rodrigues topic is on");
   for (int n : c.rodrigues_orders)
@@ -270,7 +272,8 @@ std::string to_toml(const ServiceConfig& c) {
   for (dds::PoseKind k : c.topics) topics.push_back(dds::to_string(k));
   for (int n : c.rodrigues_orders) orders.push_back(n);
   toml::table d{{"prefix", c.prefix}, {"instance", c.instance}, {"twist_depth", c.twist_depth},
-                {"twist_durability", dds::to_string(c.twist_durability)}, {"topics", topics}, {"rodrigues_orders", orders}};
+                {"twist_durability", dds::to_string(c.twist_durability)}, {"topics", topics}, {"rodrigues_orders", orders},
+                {"coalesce_us", c.coalesce_us}};
   if (c.domain) d.insert("domain", static_cast<std::int64_t>(*c.domain));
   const IntegratorConfig& ic = c.integrator;
   const Eigen::Vector3d p = ic.initial.position();
@@ -306,6 +309,7 @@ CommandLine parse_command_line(int argc, const char* const* argv) {
   std::uint32_t domain = 0, max_bodies = 0;
   int order = 0;
   std::int32_t depth = 0;
+  double coalesce_us = 0;
   bool print_config = false;
   app.add_option("--config", config_file, "TOML configuration file (keys: deploy/dualposed.toml)");
   auto* o_domain = app.add_option("--domain", domain, "dds.domain: DDS domain id (default: CYCLONEDDS_URI's, else 0)");
@@ -315,6 +319,7 @@ CommandLine parse_command_line(int argc, const char* const* argv) {
   auto* o_dur = app.add_option("--twist-durability", durability, "dds.twist_durability: volatile | transient-local");
   auto* o_topics = app.add_option("--topics", topics_text, "dds.topics: comma-separated pose topics to publish");
   auto* o_orders = app.add_option("--rodrigues-orders", orders_text, "dds.rodrigues_orders: comma-separated orders, e.g. 1,2");
+  auto* o_coalesce = app.add_option("--coalesce-us", coalesce_us, "dds.coalesce_us: pose-write coalescing window, us (0: off)");
   auto* o_method = app.add_option("--method", method, "integrator.method: cayley-rk4 | cayley-exact | rodrigues-rk4");
   auto* o_hold = app.add_option("--hold", hold, "integrator.hold: forward | backward | linear | cubic");
   auto* o_order = app.add_option("--order", order, "integrator.order: Cayley order n (1..16)");
@@ -362,6 +367,7 @@ CommandLine parse_command_line(int argc, const char* const* argv) {
     c.twist_durability = *d;
   }
   if (o_topics->count()) c.topics = parse_topics(split(topics_text));
+  if (o_coalesce->count()) c.coalesce_us = coalesce_us;
   if (o_orders->count()) {
     c.rodrigues_orders.clear();
     for (const std::string& s : split(orders_text)) {

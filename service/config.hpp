@@ -31,6 +31,7 @@ struct ServiceConfig {
   dds::Durability twist_durability = dds::Durability::Volatile;
   std::vector<dds::PoseKind> topics{dds::kAllPoseKinds.begin(), dds::kAllPoseKinds.end()};
   std::vector<int> rodrigues_orders{1, 2};
+  double coalesce_us = 100.0;  // pose-write coalescing window (service/write_coalescer.hpp); 0: off
   // [integrator]
   IntegratorConfig integrator{};
   // [service]

@@ -30,8 +30,11 @@ void DdsPoseSink::create(const dds::Participant& participant, const dds::TopicNa
 
 DdsPoseSink::DdsPoseSink(const dds::Participant& participant, const dds::TopicNames& names,
                          const std::vector<dds::PoseKind>& kinds, const std::vector<int>& rodrigues_orders,
-                         std::function<void(dds::PoseKind)> on_new_reader)
-    : on_new_reader_(std::move(on_new_reader)) {
+                         std::chrono::nanoseconds coalesce_window, std::function<void(dds::PoseKind)> on_new_reader)
+    : on_new_reader_(std::move(on_new_reader)), coalescer_(coalesce_window, [this] { flush(); }) {
+  // Writers take the batching setting when created (and dds_write_set_batch also pushes it down
+  // to existing ones): set it first.
+  dds_write_set_batch(coalescer_.coalescing());
   for (int n : rodrigues_orders) orders_.push_back(&cayley_order(n));
   auto offered = [&](dds::PoseKind k) { return std::find(kinds.begin(), kinds.end(), k) != kinds.end(); };
   if (offered(dds::PoseKind::DualQuaternion)) create<dds::PoseKind::DualQuaternion>(participant, names, dual_quaternion_);
@@ -74,6 +77,12 @@ PublishCount DdsPoseSink::publish(const PoseUpdate& u, KindMask kinds) noexcept 
       write(*rodrigues_, u, [&](auto& m) { dds::fill(m, rodrigues(pose, *order)); }, count);
   if (screw_ && wants(dds::PoseKind::Screw)) write(*screw_, u, [&](auto& m) { dds::fill(m, screw(pose)); }, count);
   return count;
+}
+
+void DdsPoseSink::flush() noexcept {
+  for_each_writer(*this, [](dds::PoseKind, auto& w) {
+    if (w) dds_write_flush(w->handle());
+  });
 }
 
 void DdsPoseSink::wait_for_acks(std::chrono::nanoseconds timeout) noexcept {

@@ -1,6 +1,7 @@
 #pragma once
 // The DDS pose writers, one sink: only parameterizations with a matched reader are computed.
 #include "pose_sink.hpp"
+#include "write_coalescer.hpp"
 
 #include "dds/pubsub.hpp"
 
@@ -23,13 +24,21 @@ class DdsPoseSink final : public PoseSink {
   /// Creates a writer for each of `kinds` (CONTRACT QoS: reliable, keep-last 1,
   /// transient-local). `on_new_reader(kind)` is called on Cyclone's thread when a reader
   /// matches a writer; it must be quick and must not throw (the service wakes its main loop).
+  /// `coalesce_window` > 0 turns on Cyclone's write batching (process-wide: every writer created
+  /// after this batches, so other writers must flush their own writes) and coalesces the pose
+  /// writes as WriteCoalescer says; 0 writes each pose at once.
   DdsPoseSink(const dds::Participant& participant, const dds::TopicNames& names, const std::vector<dds::PoseKind>& kinds,
-              const std::vector<int>& rodrigues_orders, std::function<void(dds::PoseKind)> on_new_reader);
+              const std::vector<int>& rodrigues_orders, std::chrono::nanoseconds coalesce_window,
+              std::function<void(dds::PoseKind)> on_new_reader);
 
   /// Every offered kind that has a matched reader.
   PublishCount publish(const PoseUpdate& update) noexcept override { return publish(update, matched_kinds()); }
   /// The offered kinds among `kinds` (matched or not).
   PublishCount publish(const PoseUpdate& update, KindMask kinds) noexcept;
+  void end_of_writes(std::int64_t now_ns) noexcept override { coalescer_.end_of_writes(now_ns); }
+  /// Sends every batched write now (writes outside a listener: catch-up, shutdown).
+  void flush() noexcept;
+  const WriteCoalescer& coalescer() const noexcept { return coalescer_; }
   KindMask matched_kinds() const noexcept;
   /// Blocks until every matched reader acknowledged every pose written, or `timeout` passes.
   void wait_for_acks(std::chrono::nanoseconds timeout) noexcept;
@@ -49,6 +58,7 @@ class DdsPoseSink final : public PoseSink {
   WriterOf<dds::PoseKind::PositionQuaternion> position_quaternion_;
   WriterOf<dds::PoseKind::Rodrigues> rodrigues_;
   WriterOf<dds::PoseKind::Screw> screw_;
+  WriteCoalescer coalescer_;  // after the writers: stopped (and a last flush) before they go
 };
 
 }  // namespace dualpose::service

@@ -111,6 +111,7 @@ void LcmBridge::start(Pipeline& pipeline) {
       [this](const twist_t& m, std::int64_t) {
         // Arrival is the handler's entry: the twist's latency covers decode, step and the LCM sends.
         pipeline_->on_twist(m.body, lcm::to_core(m), steady_ns());
+        pipeline_->end_of_writes(steady_ns());
       },
       [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable({}, 0, reject_of(why)); },
       options_.twist_queue);

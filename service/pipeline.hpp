@@ -34,6 +34,11 @@ class Pipeline {
   /// One twist sample that arrived at `arrival_ns` (steady_ns()). Never throws, never blocks on
   /// logging; allocates only for a body seen for the first time.
   void on_twist(std::string_view body, const TwistSample& sample, std::int64_t arrival_ns) noexcept;
+  /// The end of a burst of on_twist() calls (one listener call), not under the lock: every sink's
+  /// end_of_writes().
+  void end_of_writes(std::int64_t now_ns) noexcept {
+    for (PoseSink* sink : sinks_) sink->end_of_writes(now_ns);
+  }
   /// A sample the transport could not even decode (e.g. a bad frame enumerator).
   void on_undecodable(std::string_view body, std::uint64_t seq, Reject why) noexcept;
 

@@ -35,6 +35,9 @@ class PoseSink {
   /// Called on the receive thread, under the pipeline's lock: must not block, throw or allocate.
   /// A sink computes only the parameterizations it will actually send.
   virtual PublishCount publish(const PoseUpdate& update) noexcept = 0;
+  /// The end of a burst of publish() calls (one listener call) at `now_ns` (steady clock), outside
+  /// the pipeline's lock: a sink that batches its writes decides here when they go out.
+  virtual void end_of_writes(std::int64_t now_ns) noexcept { (void)now_ns; }
 };
 
 }  // namespace dualpose::service

@@ -18,6 +18,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <stdexcept>
@@ -113,6 +114,7 @@ class StatusReporter {
     msg_.latency_p99_us = LatencyHistogram::quantile(now_, before_, 0.99) * 1e-3;
     before_ = now_;
     if (writer_.write(msg_) < 0) log_->warn("writing the status failed");
+    dds_write_flush(writer_.handle());  // writers batch when pose writes are coalesced (DdsPoseSink)
     if (lcm_) lcm_->publish_status(msg_);  // the same numbers on DUALPOSE_STATUS
     log_->debug("status: bodies={} received={} rejected={} published={} publish_errors={} gap_resets={} p50={:.1f}us p99={:.1f}us",
                 msg_.bodies, msg_.twists_received, msg_.twists_rejected, msg_.poses_published,
@@ -162,7 +164,8 @@ int run(const ServiceConfig& config) {
   // body on them, so that a late subscriber gets it at once even when no reader was there to
   // make the receive path compute it.
   std::atomic<KindMask> catch_up{0};
-  DdsPoseSink dds_sink(participant, names, config.topics, config.rodrigues_orders, [&](dds::PoseKind k) {
+  const auto coalesce = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(config.coalesce_us * 1e3)));
+  DdsPoseSink dds_sink(participant, names, config.topics, config.rodrigues_orders, coalesce, [&](dds::PoseKind k) {
     catch_up.fetch_or(bit(k), std::memory_order_relaxed);
     waker.wake();
   });
@@ -195,6 +198,7 @@ int run(const ServiceConfig& config) {
         total.written += c.written;
         total.failed += c.failed;
       });
+      dds_sink.flush();
       pipeline.stats().poses_published.fetch_add(total.written, std::memory_order_relaxed);
       log->debug("new reader: republished {} poses", total.written);
     }
@@ -211,10 +215,13 @@ int run(const ServiceConfig& config) {
   log->info("stopping");
   source.stop();  // no more samples; the last poses are written
   if (lcm) lcm->stop();  // LCM input too; the poses left in its ring are sent
+  dds_sink.flush();
   status.report();
   dds_sink.wait_for_acks(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(config.shutdown_ack_timeout_s)));
   log->info("stopped: {} twists received, {} rejected, {} poses published", pipeline.stats().twists_received.load(),
             pipeline.stats().twists_rejected.load(), pipeline.stats().poses_published.load());
+  log->info("pose writes: {} bursts flushed at once, {} coalesced flushes (window {} us)",
+            dds_sink.coalescer().immediate_flushes(), dds_sink.coalescer().deferred_flushes(), config.coalesce_us);
   spdlog::shutdown();
   g_waker = nullptr;
   return 0;

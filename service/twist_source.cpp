@@ -24,7 +24,7 @@ void DdsTwistSource::on_data(dds_entity_t reader, void* arg) {
   for (std::size_t i = 0; i < kBatch; ++i) ptrs[i] = &samples[i];
   for (;;) {
     const dds_return_t n = dds_take(reader, ptrs.data(), infos.data(), kBatch, kBatch);
-    if (n <= 0) return;
+    if (n <= 0) break;
     for (dds_return_t i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;  // instance state change, not a sample
       const dualpose_msg_Twist& msg = samples[i];
@@ -33,8 +33,9 @@ void DdsTwistSource::on_data(dds_entity_t reader, void* arg) {
       if (dds::to_core(msg, sample)) self.pipeline_.on_twist(body, sample, arrival);
       else self.pipeline_.on_undecodable(body, msg.seq, Reject::BadFrame);
     }
-    if (static_cast<std::size_t>(n) < kBatch) return;
+    if (static_cast<std::size_t>(n) < kBatch) break;
   }
+  self.pipeline_.end_of_writes(steady_ns());
 }
 
 }  // namespace dualpose::service

@@ -103,6 +103,30 @@ TEST_F(Service, ManyBodiesInterleaved) {
   EXPECT_EQ(service.stop(10s), 0);
 }
 
+// Twists closer together than the coalescing window (20 kHz in all, 50 us apart; the default
+// window is 100 us): the poses go out packed by the flusher thread, and still every one of them
+// arrives, each body's equal to its offline integration to the last bit.
+TEST_F(Service, CoalescedPoseWritesLoseNothing) {
+  const std::string input = scratch_.path("twists.jsonl");
+  const std::vector<std::string> bodies = names("fast", 8);
+  write_json_lines(input, twist_stream(bodies, 1000, "space"));
+  const auto expected = by_body(integrate_offline(input, {"--to", "dual_quaternion"}));
+  ChildProcess service = start_service();
+  ChildProcess echo = start_echo("dual_quaternion", 8 * 1000, "echo");
+  send_file(input, 20000.0);
+  ASSERT_EQ(wait_exit(echo, 30s, "echo"), 0) << read_text(scratch_.path("echo.err"));
+  const auto received = by_body(read_json_lines(scratch_.path("echo.out")));
+  ASSERT_EQ(received.size(), bodies.size());
+  for (const auto& [body, lines] : expected) expect_same_lines(received.at(body), lines, body);
+  EXPECT_EQ(service.stop(10s), 0);
+  // The service says how its pose writes went out: some must have been coalesced.
+  const std::string log = read_text(scratch_.path("dualposed.log"));
+  const auto at = log.find(" coalesced flushes");
+  ASSERT_NE(at, std::string::npos) << log;
+  const auto start = log.rfind(' ', at - 1) + 1;
+  EXPECT_GT(std::stoull(log.substr(start, at - start)), 0u) << log;
+}
+
 // Transient-local poses: a subscriber that starts after the stream ended gets every body's latest
 // pose at once.
 TEST_F(Service, LateSubscriberGetsLatestPoseAtOnce) {
