@@ -41,6 +41,7 @@ TEST(Config, DefaultsAreTheContract) {
   EXPECT_FALSE(c.lcm_enabled);
   EXPECT_EQ(c.lcm_url, "udpm://239.255.76.67:7667?ttl=0");
   EXPECT_EQ(c.instance.rfind("dualposed", 0), 0u);
+  EXPECT_EQ(c.coalesce_us, 100.0);
 }
 
 TEST(Config, DeployFileDocumentsTheDefaults) {
@@ -60,6 +61,7 @@ TEST(Config, RoundTripsThroughToml) {
   c.twist_durability = dds::Durability::TransientLocal;
   c.topics = {dds::PoseKind::Screw, dds::PoseKind::DualQuaternion};
   c.rodrigues_orders = {3};
+  c.coalesce_us = 0.0;
   c.integrator.method = Method::RodriguesRk4;
   c.integrator.hold = Hold::Cubic;
   c.integrator.order = 4;
@@ -83,6 +85,8 @@ TEST(Config, ErrorsNameTheKeyAndPlace) {
   EXPECT_NE(error_of("[dds]\nrodrigues_orders = [0]\n").find("rodrigues_orders"), std::string::npos);
   EXPECT_NE(error_of("[dds]\ntopics = [\"euler\"]\n").find("topics"), std::string::npos);
   EXPECT_NE(error_of("[dds]\ndomain = 300\n").find("dds.domain"), std::string::npos);
+  EXPECT_NE(error_of("[dds]\ncoalesce_us = -1.0\n").find("dds.coalesce_us"), std::string::npos);
+  EXPECT_NE(error_of("[dds]\ncoalesce_us = 2e5\n").find("dds.coalesce_us"), std::string::npos);
   EXPECT_NE(error_of("[log]\nlevel = \"loud\"\n").find("log.level"), std::string::npos);
   EXPECT_NE(error_of("[integrator.initial]\norientation = [2.0, 0.0, 0.0, 0.0]\n").find("unit quaternion"), std::string::npos);
   // Every message is one line.
@@ -93,7 +97,7 @@ TEST(Config, FlagsOverrideTheFile) {
   const std::string path = ::testing::TempDir() + "/dualposed_flags.toml";
   std::ofstream(path) << "[integrator]\norder = 3\nhold = \"forward\"\n[dds]\nprefix = \"a/\"\n";
   const ServiceConfig c = parse({"--config", path, "--order", "5", "--rodrigues-orders", "1,3,4", "--domain", "12",
-                                 "--method", "cayley-exact", "--twist-depth", "8", "--log-level", "warn"})
+                                 "--method", "cayley-exact", "--twist-depth", "8", "--log-level", "warn", "--coalesce-us", "0"})
                               .config;
   EXPECT_EQ(c.integrator.order, 5);               // flag wins
   EXPECT_EQ(c.integrator.hold, Hold::Forward);   // file kept
@@ -103,6 +107,7 @@ TEST(Config, FlagsOverrideTheFile) {
   EXPECT_EQ(c.integrator.method, Method::CayleyExact);
   EXPECT_EQ(c.twist_depth, 8);
   EXPECT_EQ(c.log_level, "warn");
+  EXPECT_EQ(c.coalesce_us, 0.0);
 }
 
 TEST(Config, LcmFlagWithAndWithoutUrl) {
@@ -118,6 +123,7 @@ TEST(Config, BadFlagsAreConfigErrors) {
   EXPECT_THROW(parse({"--order", "0"}), ConfigError);
   EXPECT_THROW(parse({"--rodrigues-orders", "1,x"}), ConfigError);
   EXPECT_THROW(parse({"--nope"}), ConfigError);
+  EXPECT_THROW(parse({"--coalesce-us", "-5"}), ConfigError);
   EXPECT_THROW(parse({"--config", "/nonexistent/dualposed.toml"}), ConfigError);
   EXPECT_THROW(parse({"--instance", std::string(64, 'x')}), ConfigError);
 }
