@@ -43,7 +43,24 @@ TEST(DomainIds, AreDistinctAndValid) {
   }
 }
 
-using Service = ProcessTest;
+class Service : public ProcessTest {
+ protected:
+  /// `bodies` interleaved sample by sample, `count` samples each, sent at `rate_hz` in all through a
+  /// running service and read on `topic`: each body's poses equal its offline integration, bitwise.
+  void expect_interleaved_bodies_exact(ChildProcess& service, const std::vector<std::string>& bodies, int count,
+                                       double rate_hz, const std::string& topic) {
+    const std::string input = scratch_.path("twists.jsonl");
+    write_json_lines(input, twist_stream(bodies, count, "space"));
+    const auto expected = by_body(integrate_offline(input, {"--to", topic}));
+    ChildProcess echo = start_echo(topic, bodies.size() * static_cast<std::uint64_t>(count), "echo");
+    send_file(input, rate_hz);
+    ASSERT_EQ(wait_exit(echo, 30s, "echo"), 0) << read_text(scratch_.path("echo.err"));
+    const auto received = by_body(read_json_lines(scratch_.path("echo.out")));
+    ASSERT_EQ(received.size(), bodies.size());
+    for (const auto& [body, lines] : expected) expect_same_lines(received.at(body), lines, body);
+    EXPECT_EQ(service.stop(10s), 0);
+  }
+};
 
 // The pose published for every sample equals, to the last bit, what `dualpose integrate` prints
 // offline for the same input (the same integrator code), over a long body-frame stream.
@@ -89,36 +106,16 @@ TEST_F(Service, EveryParameterizationTopic) {
 
 // 64 bodies interleaved sample by sample: each body's poses are its own offline integration.
 TEST_F(Service, ManyBodiesInterleaved) {
-  const std::string input = scratch_.path("twists.jsonl");
-  const std::vector<std::string> bodies = names("body", 64);
-  write_json_lines(input, twist_stream(bodies, 20, "space"));
-  const auto expected = by_body(integrate_offline(input, {"--to", "position_quaternion"}));
   ChildProcess service = start_service();
-  ChildProcess echo = start_echo("position_quaternion", 64 * 20, "echo");
-  send_file(input, 5000.0);
-  ASSERT_EQ(wait_exit(echo, 30s, "echo"), 0) << read_text(scratch_.path("echo.err"));
-  const auto received = by_body(read_json_lines(scratch_.path("echo.out")));
-  ASSERT_EQ(received.size(), bodies.size());
-  for (const auto& [body, lines] : expected) expect_same_lines(received.at(body), lines, body);
-  EXPECT_EQ(service.stop(10s), 0);
+  expect_interleaved_bodies_exact(service, names("body", 64), 20, 5000.0, "position_quaternion");
 }
 
 // Twists closer together than the coalescing window (20 kHz in all, 50 us apart; the default
 // window is 100 us): the poses go out packed by the flusher thread, and still every one of them
 // arrives, each body's equal to its offline integration to the last bit.
 TEST_F(Service, CoalescedPoseWritesLoseNothing) {
-  const std::string input = scratch_.path("twists.jsonl");
-  const std::vector<std::string> bodies = names("fast", 8);
-  write_json_lines(input, twist_stream(bodies, 1000, "space"));
-  const auto expected = by_body(integrate_offline(input, {"--to", "dual_quaternion"}));
   ChildProcess service = start_service();
-  ChildProcess echo = start_echo("dual_quaternion", 8 * 1000, "echo");
-  send_file(input, 20000.0);
-  ASSERT_EQ(wait_exit(echo, 30s, "echo"), 0) << read_text(scratch_.path("echo.err"));
-  const auto received = by_body(read_json_lines(scratch_.path("echo.out")));
-  ASSERT_EQ(received.size(), bodies.size());
-  for (const auto& [body, lines] : expected) expect_same_lines(received.at(body), lines, body);
-  EXPECT_EQ(service.stop(10s), 0);
+  expect_interleaved_bodies_exact(service, names("fast", 8), 1000, 20000.0, "dual_quaternion");
   // The service says how its pose writes went out: some must have been coalesced.
   const std::string log = read_text(scratch_.path("dualposed.log"));
   const auto at = log.find(" coalesced flushes");
