@@ -91,20 +91,14 @@ void study(const char* name, const Motion& motion, const std::vector<std::int64_
   for (std::int64_t rate : rates) {
     const std::vector<TwistSample> samples = sample(motion, rate);
     const int repeats = static_cast<int>(std::max<std::size_t>(5, min_samples / samples.size()));
-    for (Method method : {Method::CayleyRk4, Method::CayleyExact, Method::RodriguesRk4})
-      for (Hold hold : {Hold::Forward, Hold::Backward, Hold::Linear, Hold::Cubic})
-        for (int n = 1; n <= 6; ++n) {
-          IntegratorConfig config;
-          config.method = method;
-          config.hold = hold;
-          config.order = n;
-          config.max_step_s = 1.0;  // one step per sample
-          config.initial = motion.pose(0.0);
-          const Run run = integrate(config, samples, repeats);
-          const bench::PoseError e = bench::pose_error(run.final_pose, exact);
-          std::printf("%s,%s,%s,%d,%lld,%zu,%.6e,%.6e,%.2f\n", name, to_string(method), to_string(hold), n,
-                      static_cast<long long>(rate), samples.size(), e.attitude, e.position, run.ns_per_sample);
-        }
+    bench::for_each_method_hold_order([&](IntegratorConfig config) {
+      config.max_step_s = 1.0;  // one step per sample
+      config.initial = motion.pose(0.0);
+      const Run run = integrate(config, samples, repeats);
+      const bench::PoseError e = bench::pose_error(run.final_pose, exact);
+      std::printf("%s,%s,%s,%d,%lld,%zu,%.6e,%.6e,%.2f\n", name, to_string(config.method), to_string(config.hold),
+                  config.order, static_cast<long long>(rate), samples.size(), e.attitude, e.position, run.ns_per_sample);
+    });
   }
 }
 

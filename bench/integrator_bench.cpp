@@ -179,18 +179,13 @@ bool baseline_agrees() {
 }
 
 void register_all() {
-  for (Method method : {Method::CayleyExact, Method::CayleyRk4, Method::RodriguesRk4})
-    for (Hold hold : {Hold::Forward, Hold::Backward, Hold::Linear, Hold::Cubic})
-      for (int n = 1; n <= 6; ++n) {
-        IntegratorConfig config;
-        config.method = method;
-        config.hold = hold;
-        config.order = n;
-        const std::string suffix = std::string(to_string(method)) + "/" + to_string(hold) + "/n:" + std::to_string(n);
-        benchmark::RegisterBenchmark(("push/" + suffix).c_str(), bm_push, config, Frame::Space);
-        if (hold == Hold::Linear && n == 2)
-          benchmark::RegisterBenchmark(("push_body/" + suffix).c_str(), bm_push, config, Frame::Body);
-      }
+  bench::for_each_method_hold_order([](const IntegratorConfig& config) {
+    const std::string suffix =
+        std::string(to_string(config.method)) + "/" + to_string(config.hold) + "/n:" + std::to_string(config.order);
+    benchmark::RegisterBenchmark(("push/" + suffix).c_str(), bm_push, config, Frame::Space);
+    if (config.hold == Hold::Linear && config.order == 2)
+      benchmark::RegisterBenchmark(("push_body/" + suffix).c_str(), bm_push, config, Frame::Body);
+  });
   for (Method method : {Method::CayleyExact, Method::CayleyRk4})
     for (int n = 1; n <= 6; ++n)
       benchmark::RegisterBenchmark(("step/" + std::string(to_string(method)) + "/linear/n:" + std::to_string(n)).c_str(),

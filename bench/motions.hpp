@@ -1,7 +1,8 @@
 #pragma once
 /// @file bench/motions.hpp
 /// Reference motions with closed-form body twists and exact poses, shared by the integrator
-/// benchmark (as a realistic twist stream) and the accuracy-versus-cost study (as ground truth).
+/// benchmark (as a realistic twist stream) and the accuracy-versus-cost study (as ground truth),
+/// and the configuration sweep both run.
 ///
 /// Both are body-frame motions: wB_hat(t) = Rh(t)^T w_hat(t) = omega_B + eps R^T rho_dot.
 
@@ -11,9 +12,25 @@
 #include <Eigen/Geometry>
 
 #include "dualpose/exponential.hpp"
+#include "dualpose/integrator.hpp"
 #include "dualpose/pose.hpp"
 
 namespace dualpose::bench {
+
+/// The benchmarks' sweep: f(config) for every method x hold x order n = 1..6, the rest of the
+/// configuration at its defaults.
+template <class F>
+void for_each_method_hold_order(F&& f) {
+  for (Method method : {Method::CayleyRk4, Method::CayleyExact, Method::RodriguesRk4})
+    for (Hold hold : {Hold::Forward, Hold::Backward, Hold::Linear, Hold::Cubic})
+      for (int n = 1; n <= 6; ++n) {
+        IntegratorConfig config;
+        config.method = method;
+        config.hold = hold;
+        config.order = n;
+        f(config);
+      }
+}
 
 /// The classic coning motion: the body rotates by the half-angle `alpha` about an axis in the
 /// body y-z plane that itself turns at `omega` rad/s, q(t) = (cos a/2, 0, sin a/2 cos wt,
