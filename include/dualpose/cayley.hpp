@@ -14,9 +14,9 @@
 #include <cmath>
 #include <optional>
 
-#include "dualpose/detail/inline.hpp"
 #include "dualpose/cayley_order.hpp"
 #include "dualpose/detail/half_angle_vector.hpp"
+#include "dualpose/detail/inline.hpp"
 #include "dualpose/dual_tensor.hpp"
 #include "dualpose/pose.hpp"
 

@@ -63,29 +63,21 @@ inline DualNumber atan2(DualNumber y, DualNumber x) noexcept {
   const double r2 = x.re * x.re + y.re * y.re;
   return {std::atan2(y.re, x.re), (x.re * y.du - y.re * x.du) / r2};
 }
-/// Integer power (x^k for k >= 0), by repeated squaring in dual arithmetic; starts from the
-/// lowest set bit of k, so x^1 is x itself, not 1 * x.
-constexpr DualNumber pow(DualNumber x, int k) noexcept {
-  if (k <= 0) return {1.0, 0.0};
+/// x^k for k >= 0, a double or a dual number, by repeated squaring from the lowest set bit of k
+/// (so x^1 is x itself, not 1 * x).
+template <class T>
+constexpr T integer_power(T x, int k) noexcept {
+  if (k <= 0) return T(1.0);
   for (; !(k & 1); k >>= 1) x *= x;
-  DualNumber result = x;
+  T result = x;
   while (k >>= 1) {
     x *= x;
     if (k & 1) result *= x;
   }
   return result;
 }
-/// x^k for k >= 0 of a real, by repeated squaring from the lowest set bit of k (x^1 is x).
-constexpr double integer_power(double x, int k) noexcept {
-  if (k <= 0) return 1.0;
-  for (; !(k & 1); k >>= 1) x *= x;
-  double result = x;
-  while (k >>= 1) {
-    x *= x;
-    if (k & 1) result *= x;
-  }
-  return result;
-}
+/// Integer power (x^k for k >= 0) in dual arithmetic.
+constexpr DualNumber pow(DualNumber x, int k) noexcept { return integer_power(x, k); }
 /// x^(-n/2) for n >= 0 and a positive primal part: (1/x)^(n/2), times sqrt(x) (1/x) for odd n.
 /// The one division and the square root both start from x, so they run side by side, and the
 /// derivative -(n/2) x^(-n/2) / x reuses the same reciprocal: no second division.

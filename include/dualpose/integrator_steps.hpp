@@ -11,8 +11,8 @@
 #include <cmath>
 #include <optional>
 
-#include "dualpose/detail/inline.hpp"
 #include "dualpose/cayley.hpp"
+#include "dualpose/detail/inline.hpp"
 #include "dualpose/detail/tan_series.hpp"
 #include "dualpose/tangent.hpp"
 #include "dualpose/twist_hold.hpp"
@@ -24,7 +24,7 @@ enum class Frame : std::uint8_t { Space = 0, Body = 1 };
 namespace detail {
 /// dv_dot = S(dv) w (space) or S(dv)^T w (body); empty at the chart singularity.
 DUALPOSE_HOT_INLINE std::optional<DualVector> chart_rate(const DualVector& dv, const DualVector& w, const CayleyOrder& order,
-                                            Frame frame) noexcept {
+                                                         Frame frame) noexcept {
   const auto k = tangent_s_coefficients(dv, order);
   if (!k) return std::nullopt;
   return apply_tangent_s(*k, dv, w, frame == Frame::Body);
@@ -80,8 +80,9 @@ inline std::optional<DualVector> rk4_local_chart_step(const StepTwists& w, doubl
 ///   g(s) = tan(z)/y = T(z^2)/(2n),  y = sqrt(s), z = y/(2n),  T(u) = tan(z)/z,
 ///   g'(s) = T'(z^2)/(8 n^3)  (= [z sec^2 z - tan z] / (2 y^3) in closed form),
 /// evaluated as a dual function of s (never through |w_hat|), so a pure translation is exact.
-/// cay_n(dv) is then exactly exp(h w_hat) (seed 001 eq. 2, 4). Steps of up to 1/4 rad per order
-/// (z <= 1/8, every step of the default configuration) use the series of T, the rest tan.
+/// cay_n(dv) is then exactly exp(h w_hat) (seed 001 eq. 2, 4). Steps of at most n/4 rad (z <= 1/8:
+/// every step of the default configuration, whose max_step_angle is 0.25 rad) use the series of T,
+/// longer ones std::tan.
 DUALPOSE_HOT_INLINE DualVector exact_chart_step(const DualVector& w, double h, const CayleyOrder& order) noexcept {
   const DualVector hw = h * w;
   const DualNumber s = dot(hw, hw);

@@ -15,8 +15,8 @@
 
 #include <optional>
 
-#include "dualpose/detail/inline.hpp"
 #include "dualpose/cayley_order.hpp"
+#include "dualpose/detail/inline.hpp"
 #include "dualpose/dual_tensor.hpp"
 
 namespace dualpose {
@@ -50,7 +50,7 @@ inline std::optional<DualTensor> tangent_s(const DualVector& v, const CayleyOrde
 /// v_dot = S w_hat (space frame) or S^T wB_hat (body frame, `transposed`), eq. 8, without forming
 /// the tensor: S w = a w + b v x w + c v (v . w); the transpose flips the sign of the skew term.
 DUALPOSE_HOT_INLINE DualVector apply_tangent_s(const TangentCoefficients& k, const DualVector& v, const DualVector& w,
-                                  bool transposed) noexcept {
+                                               bool transposed) noexcept {
   const DualNumber b = transposed ? -k.skew : k.skew;
   return k.identity * w + b * cross(v, w) + (k.outer * dot(v, w)) * v;
 }
