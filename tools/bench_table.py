@@ -167,11 +167,16 @@ def print_report(report, table):
     print(table(report))
 
 
-def main():
+def run_main(doc, binary_name, min_time, make_table):
+    """The whole command line of a table script: options, run (or saved run), table on stdout."""
     here = os.path.dirname(os.path.abspath(__file__))
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_run_arguments(ap, os.path.join(here, "..", "build", "bin", "dualpose_core_bench"), "0.2")
-    print_report(load_report(ap.parse_args()), table)
+    ap = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_run_arguments(ap, os.path.join(here, "..", "build", "bin", binary_name), min_time)
+    print_report(load_report(ap.parse_args()), make_table)
+
+
+def main():
+    run_main(__doc__, "dualpose_core_bench", "0.2", table)
 
 
 if __name__ == "__main__":

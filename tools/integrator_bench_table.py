@@ -13,13 +13,12 @@ under 150 ns, read at the default hold `linear`, n = 2), with the whole push bes
 Python 3 standard library only; the run and JSON parsing are those of tools/bench_table.py.
 """
 
-import argparse
 import os
 import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_table import add_run_arguments, collect, fmt, load_report, print_report  # noqa: E402  (same JSON report handling as the core table)
+from bench_table import collect, fmt, run_main  # noqa: E402  (same JSON report handling as the core table)
 
 METHODS = ["cayley-exact", "cayley-rk4", "rodrigues-rk4"]
 HOLDS = ["forward", "backward", "linear", "cubic"]
@@ -68,10 +67,7 @@ def table(report):
 
 
 def main():
-    here = os.path.dirname(os.path.abspath(__file__))
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_run_arguments(ap, os.path.join(here, "..", "build", "bin", "dualpose_integrator_bench"), "0.1")
-    print_report(load_report(ap.parse_args()), table)
+    run_main(__doc__, "dualpose_integrator_bench", "0.1", table)
 
 
 if __name__ == "__main__":
