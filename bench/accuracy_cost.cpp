@@ -97,7 +97,8 @@ void study(const char* name, const Motion& motion, const std::vector<std::int64_
       const Run run = integrate(config, samples, repeats);
       const bench::PoseError e = bench::pose_error(run.final_pose, exact);
       std::printf("%s,%s,%s,%d,%lld,%zu,%.6e,%.6e,%.2f\n", name, to_string(config.method), to_string(config.hold),
-                  config.order, static_cast<long long>(rate), samples.size(), e.attitude, e.position, run.ns_per_sample);
+                  config.order, static_cast<long long>(rate), samples.size(), e.attitude, e.position,
+                  run.ns_per_sample);
     });
   }
 }

@@ -75,8 +75,8 @@ const Inputs& inputs() {
       const Pose o = random_pose(rng);
       r.poses.push_back(p);
       r.others.push_back(o);
-      r.rodrigues_like.push_back({Eigen::Vector3d(prim(rng), prim(rng), prim(rng)),
-                                  Eigen::Vector3d(dual(rng), dual(rng), dual(rng))});
+      r.rodrigues_like.push_back(
+          {Eigen::Vector3d(prim(rng), prim(rng), prim(rng)), Eigen::Vector3d(dual(rng), dual(rng), dual(rng))});
       r.twists.push_back(log(p));
       r.dqs.push_back(p.dual_quaternion());
       r.tensors.push_back(p.dual_tensor());
@@ -157,11 +157,14 @@ void BM_tangent_t(benchmark::State& st) {
 BENCHMARK(BM_tangent_t)->Name("core/tangent_t")->ArgName("n")->DenseRange(1, 8);
 
 // ---- conversions from a Pose --------------------------------------------------------------------
-#define DUALPOSE_POSE_BENCH(NAME, EXPR)                               \
-  void BM_##NAME(benchmark::State& st) {                              \
-    const auto& in = inputs();                                        \
-    run(st, [&](std::size_t i) { const Pose& p = in.poses[i]; return EXPR; }); \
-  }                                                                   \
+#define DUALPOSE_POSE_BENCH(NAME, EXPR)  \
+  void BM_##NAME(benchmark::State& st) { \
+    const auto& in = inputs();           \
+    run(st, [&](std::size_t i) {         \
+      const Pose& p = in.poses[i];       \
+      return EXPR;                       \
+    });                                  \
+  }                                      \
   BENCHMARK(BM_##NAME)->Name("core/" #NAME);
 
 DUALPOSE_POSE_BENCH(to_dual_quaternion, p.dual_quaternion())
@@ -202,9 +205,7 @@ BENCHMARK(BM_from_rotation_position)->Name("core/from_rotation_position");
 
 void BM_from_rotation_matrix_position(benchmark::State& st) {
   const auto& in = inputs();
-  run(st, [&](std::size_t i) {
-    return Pose::from_rotation_matrix_position(in.rotation_matrices[i], in.positions[i]);
-  });
+  run(st, [&](std::size_t i) { return Pose::from_rotation_matrix_position(in.rotation_matrices[i], in.positions[i]); });
 }
 BENCHMARK(BM_from_rotation_matrix_position)->Name("core/from_rotation_matrix_position");
 

@@ -23,8 +23,8 @@
 #include <string>
 #include <vector>
 
-#include "motions.hpp"
 #include "dualpose/dualpose.hpp"
+#include "motions.hpp"
 
 namespace {
 
@@ -171,7 +171,8 @@ bool baseline_agrees() {
     }
     const double diff = (body.pose().matrix() - m).cwiseAbs().maxCoeff();
     if (!(diff < 1e-9)) {
-      std::fprintf(stderr, "baseline disagrees with cayley-exact (%s frame): max |diff| = %g\n", to_string(frame), diff);
+      std::fprintf(stderr, "baseline disagrees with cayley-exact (%s frame): max |diff| = %g\n", to_string(frame),
+                   diff);
       return false;
     }
   }
@@ -188,8 +189,9 @@ void register_all() {
   });
   for (Method method : {Method::CayleyExact, Method::CayleyRk4})
     for (int n = 1; n <= 6; ++n)
-      benchmark::RegisterBenchmark(("step/" + std::string(to_string(method)) + "/linear/n:" + std::to_string(n)).c_str(),
-                                   bm_step, method, n, Frame::Space);
+      benchmark::RegisterBenchmark(
+          ("step/" + std::string(to_string(method)) + "/linear/n:" + std::to_string(n)).c_str(), bm_step, method, n,
+          Frame::Space);
   benchmark::RegisterBenchmark("baseline/se3_exp_matrix4d", bm_baseline, Frame::Space);
   benchmark::RegisterBenchmark("baseline/se3_exp_matrix4d_body", bm_baseline, Frame::Body);
 }

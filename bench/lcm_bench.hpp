@@ -26,7 +26,7 @@ inline std::int64_t now_ns() {
 /// The options both LCM benchmarks take.
 struct RunOptions {
   std::string url{dl::kDefaultUrl};
-  int count = 10000;      // timed samples of the latency run (after `warmup`)
+  int count = 10000;  // timed samples of the latency run (after `warmup`)
   int warmup = 500;
   double rate_hz = 1000;  // the service's design rate (DESIGN.md)
   int burst = 50000;      // messages of the throughput run, sent back to back
@@ -40,12 +40,18 @@ void parse_options(int argc, char** argv, RunOptions& o, Extra&& extra) {
     const std::string_view a = argv[i];
     if (i + 1 >= argc) throw std::invalid_argument(std::string(a) + " needs a value");
     const std::string v = argv[++i];
-    if (a == "--url") o.url = v;
-    else if (a == "--count") o.count = std::stoi(v);
-    else if (a == "--warmup") o.warmup = std::stoi(v);
-    else if (a == "--rate") o.rate_hz = std::stod(v);
-    else if (a == "--burst") o.burst = std::stoi(v);
-    else if (!extra(a, v)) throw std::invalid_argument("unknown option " + std::string(a));
+    if (a == "--url")
+      o.url = v;
+    else if (a == "--count")
+      o.count = std::stoi(v);
+    else if (a == "--warmup")
+      o.warmup = std::stoi(v);
+    else if (a == "--rate")
+      o.rate_hz = std::stod(v);
+    else if (a == "--burst")
+      o.burst = std::stoi(v);
+    else if (!extra(a, v))
+      throw std::invalid_argument("unknown option " + std::string(a));
   }
   if (o.count < 1 || o.warmup < 0 || o.rate_hz <= 0 || o.burst < 1) throw std::invalid_argument("bad option value");
 }
@@ -58,15 +64,16 @@ class Receiver {
   Receiver(const std::string& url, const std::string& channel, std::size_t n)
       : lcm_(url),
         latency_ns_(n, -1),
-        sub_(lcm_, channel,
-             [this](const Msg& m, std::int64_t) {
-               const std::int64_t t = now_ns();
-               if (m.seq >= 0 && static_cast<std::size_t>(m.seq) < latency_ns_.size())
-                 latency_ns_[static_cast<std::size_t>(m.seq)] = t - m.stamp_ns;
-               last_ns_.store(t, std::memory_order_relaxed);
-               received_.fetch_add(1, std::memory_order_release);
-             },
-             {}, /*queue_capacity=*/static_cast<int>(n) + 16),  // liblcm's queue must not be the limit
+        sub_(
+            lcm_, channel,
+            [this](const Msg& m, std::int64_t) {
+              const std::int64_t t = now_ns();
+              if (m.seq >= 0 && static_cast<std::size_t>(m.seq) < latency_ns_.size())
+                latency_ns_[static_cast<std::size_t>(m.seq)] = t - m.stamp_ns;
+              last_ns_.store(t, std::memory_order_relaxed);
+              received_.fetch_add(1, std::memory_order_release);
+            },
+            {}, /*queue_capacity=*/static_cast<int>(n) + 16),  // liblcm's queue must not be the limit
         thread_([this] {
           while (!stop_.load(std::memory_order_relaxed)) lcm_.handle(20ms);
         }) {}

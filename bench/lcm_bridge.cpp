@@ -33,9 +33,12 @@ struct Options : RunOptions {
 Options parse(int argc, char** argv) {
   Options o;
   parse_options(argc, argv, o, [&o](std::string_view flag, const std::string& value) {
-    if (flag == "--dualposed") o.dualposed = value;
-    else if (flag == "--domain") o.domain = std::stoi(value);
-    else return false;
+    if (flag == "--dualposed")
+      o.dualposed = value;
+    else if (flag == "--domain")
+      o.domain = std::stoi(value);
+    else
+      return false;
     return true;
   });
   return o;
@@ -45,8 +48,9 @@ void print(const char* bench, const Options& o, const char* extra, const PacedRe
   std::printf(
       "{\"bench\":\"%s\",%s\"url\":\"%s\",\"bytes\":%zu,\"rate_hz\":%.0f,\"sent\":%zu,\"received\":%zu,"
       "\"send_failed\":%llu,\"rejected\":%llu,\"p50_us\":%.1f,\"p90_us\":%.1f,\"p99_us\":%.1f,\"max_us\":%.1f}\n",
-      bench, extra, o.url.c_str(), r.bytes, o.rate_hz, r.sent, r.received, static_cast<unsigned long long>(r.send_failed),
-      static_cast<unsigned long long>(r.rejected), r.p50_us, r.p90_us, r.p99_us, r.max_us);
+      bench, extra, o.url.c_str(), r.bytes, o.rate_hz, r.sent, r.received,
+      static_cast<unsigned long long>(r.send_failed), static_cast<unsigned long long>(r.rejected), r.p50_us, r.p90_us,
+      r.p99_us, r.max_us);
   std::fflush(stdout);
 }
 
@@ -66,12 +70,13 @@ ChildProcess start_service(const Options& o, const std::string& topics) {
   po.stderr_path = "/tmp/dualpose_lcm_bridge_bench.dualposed.log";
   if (!std::getenv("CYCLONEDDS_URI"))
     po.env.emplace_back("CYCLONEDDS_URI", "file://" DUALPOSE_SOURCE_DIR "/deploy/cyclonedds-loopback.xml");
-  ChildProcess p({o.dualposed, "--domain", std::to_string(o.domain), "--lcm", o.url, "--topics", topics,
-                  "--log-level", "warn"},
-                 po);
+  ChildProcess p(
+      {o.dualposed, "--domain", std::to_string(o.domain), "--lcm", o.url, "--topics", topics, "--log-level", "warn"},
+      po);
   dl::Lcm lcm(o.url);
   bool heard = false;
-  dl::Subscriber<dualpose::service_status_t> status(lcm, [&](const dualpose::service_status_t&, std::int64_t) { heard = true; });
+  dl::Subscriber<dualpose::service_status_t> status(
+      lcm, [&](const dualpose::service_status_t&, std::int64_t) { heard = true; });
   const auto deadline = Clock::now() + 20s;
   while (!heard && Clock::now() < deadline) lcm.handle(50ms);
   if (!heard) throw std::runtime_error("dualposed never published its status (see " + po.stderr_path + ")");
@@ -94,9 +99,12 @@ void bridge_runs(const Options& o, const std::string& topics, const char* extra)
 int main(int argc, char** argv) {
   try {
     const Options o = parse(argc, argv);
-    print("lcm_raw_latency", o, "", paced_run<dualpose::twist_t>(o.url, kRawChannel, kRawChannel, "arm", o.warmup, o.count, o.rate_hz));
-    print("lcm_raw_throughput", o, "", burst_run<dualpose::twist_t>(o.url, kRawChannel, kRawChannel, "arm", static_cast<std::size_t>(o.burst)));
-    bridge_runs<dualpose::dual_quaternion_pose_t>(o, "dual_quaternion", "\"topics\":\"dual_quaternion\",\"measured\":\"dual_quaternion\",");
+    print("lcm_raw_latency", o, "",
+          paced_run<dualpose::twist_t>(o.url, kRawChannel, kRawChannel, "arm", o.warmup, o.count, o.rate_hz));
+    print("lcm_raw_throughput", o, "",
+          burst_run<dualpose::twist_t>(o.url, kRawChannel, kRawChannel, "arm", static_cast<std::size_t>(o.burst)));
+    bridge_runs<dualpose::dual_quaternion_pose_t>(o, "dual_quaternion",
+                                                  "\"topics\":\"dual_quaternion\",\"measured\":\"dual_quaternion\",");
     bridge_runs<dualpose::screw_pose_t>(o, "dual_quaternion,dual_tensor,position_quaternion,rodrigues,screw",
                                         "\"topics\":\"all\",\"measured\":\"screw\",");
     return 0;

@@ -50,7 +50,8 @@ void latency_run(const Options& o) {
 }
 
 void throughput_run(const Options& o) {
-  const BurstResult r = burst_run<dualpose::twist_t>(o.url, kChannel, kChannel, "arm", static_cast<std::size_t>(o.burst));
+  const BurstResult r =
+      burst_run<dualpose::twist_t>(o.url, kChannel, kChannel, "arm", static_cast<std::size_t>(o.burst));
   std::printf(
       "{\"bench\":\"lcm_raw_throughput\",\"url\":\"%s\",\"bytes\":%zu,\"sent\":%zu,\"received\":%llu,"
       "\"send_failed\":%llu,\"send_msgs_per_s\":%.0f,\"recv_msgs_per_s\":%.0f,\"loss\":%.4f}\n",

@@ -41,9 +41,9 @@ void for_each_method_hold_order(F&& f) {
 ///   R e_x = cos a e_x + sin a (0, sin wt, -cos wt)
 ///   rho(t) = speed [t cos a, sin a (1 - cos wt)/w, -sin a sin(wt)/w].
 struct ConingMotion {
-  double alpha = 0.1;              ///< rad, cone half-angle
-  double omega = 2.0 * kPi * 10;   ///< rad/s (10 Hz)
-  double speed = 1.0;              ///< m/s along body x
+  double alpha = 0.1;             ///< rad, cone half-angle
+  double omega = 2.0 * kPi * 10;  ///< rad/s (10 Hz)
+  double speed = 1.0;             ///< m/s along body x
 
   DualVector body_twist(double t) const noexcept {
     const double s = std::sin(alpha), h = std::sin(0.5 * alpha);

@@ -59,8 +59,10 @@ int main(int argc, char** argv) {
   const char* prefix = "dualpose/";
   int depth = 64;
   for (int i = 1; i < argc; i++) {
-    if (strcmp(argv[i], "--prefix") == 0 && i + 1 < argc) prefix = argv[++i];
-    else if (strcmp(argv[i], "--depth") == 0 && i + 1 < argc) depth = atoi(argv[++i]);
+    if (strcmp(argv[i], "--prefix") == 0 && i + 1 < argc)
+      prefix = argv[++i];
+    else if (strcmp(argv[i], "--depth") == 0 && i + 1 < argc)
+      depth = atoi(argv[++i]);
     else {
       fprintf(stderr, "usage: relay [--prefix dualpose/] [--depth 64]\n");
       return 2;
@@ -74,11 +76,13 @@ int main(int argc, char** argv) {
   snprintf(twist_name, sizeof twist_name, "%stwist", prefix);
   snprintf(pose_name, sizeof pose_name, "%spose/dual_quaternion", prefix);
 
-  const dds_entity_t participant = check(dds_create_participant(DDS_DOMAIN_DEFAULT, NULL, NULL), "dds_create_participant");
+  const dds_entity_t participant =
+      check(dds_create_participant(DDS_DOMAIN_DEFAULT, NULL, NULL), "dds_create_participant");
   const dds_entity_t twist_topic =
       check(dds_create_topic(participant, &dualpose_msg_Twist_desc, twist_name, NULL, NULL), "dds_create_topic twist");
-  const dds_entity_t pose_topic = check(
-      dds_create_topic(participant, &dualpose_msg_DualQuaternionPose_desc, pose_name, NULL, NULL), "dds_create_topic pose");
+  const dds_entity_t pose_topic =
+      check(dds_create_topic(participant, &dualpose_msg_DualQuaternionPose_desc, pose_name, NULL, NULL),
+            "dds_create_topic pose");
 
   /* The QoS of CONTRACT section 4, as dualposed uses them (client/dds/qos.cpp). */
   dds_qos_t* qos = dds_create_qos();

@@ -14,21 +14,21 @@
 //              [--hold S]                    waits until its status counts them (memory per body)
 //
 // Bounded: every mode has a duration or a count; a trial stops at the first rate that loses.
+#include <unistd.h>
 #include <algorithm>
 #include <array>
-#include <cstring>
-#include <tuple>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <optional>
 #include <string>
 #include <thread>
-#include <unistd.h>
+#include <tuple>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -101,7 +101,8 @@ BodyKey body_name(const std::string& stem, std::size_t i) {
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return NAN;
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size()))) - (p > 0 ? 1 : 0));
+  const std::size_t k =
+      std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size()))) - (p > 0 ? 1 : 0));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }
@@ -118,7 +119,8 @@ int run_latency(const Common& c, double rate_hz, double duration_s, double warmu
       p, c.names().pose(dds::PoseKind::DualQuaternion), dds::pose_reader_qos(1000),
       [&](const dualpose_msg_DualQuaternionPose& m) {
         const std::int64_t now = steady_ns();
-        if (m.seq < received.size() && dds::key_view(m.body) == body_view) received[m.seq].store(now, std::memory_order_relaxed);
+        if (m.seq < received.size() && dds::key_view(m.body) == body_view)
+          received[m.seq].store(now, std::memory_order_relaxed);
       });
   Source source(p, c);
   if (!source.wait_for_readers(1) || !reader.wait_for_writers(1, 20s)) {
@@ -140,8 +142,10 @@ int run_latency(const Common& c, double rate_hz, double duration_s, double warmu
   const std::size_t first = static_cast<std::size_t>(rate_hz * warmup_s) + 1;
   for (std::size_t seq = first; seq <= total; ++seq) {
     const std::int64_t r = received[seq].load();
-    if (r == 0) ++lost;
-    else us.push_back(1e-3 * static_cast<double>(r - sent[seq]));
+    if (r == 0)
+      ++lost;
+    else
+      us.push_back(1e-3 * static_cast<double>(r - sent[seq]));
   }
   std::printf(
       "{\"mode\":\"latency\",\"label\":\"%s\",\"rate_hz\":%.0f,\"samples\":%zu,\"lost\":%zu,\"p50_us\":%.1f,"
@@ -161,11 +165,14 @@ class Counter {
         count_.store(s.twists_received, std::memory_order_relaxed);
       }));
     else
-      poses_.emplace(p, c.names().pose(dds::PoseKind::DualQuaternion), dds::pose_reader_qos(1000),
-                     [this](const dualpose_msg_DualQuaternionPose&) { count_.fetch_add(1, std::memory_order_relaxed); });
+      poses_.emplace(
+          p, c.names().pose(dds::PoseKind::DualQuaternion), dds::pose_reader_qos(1000),
+          [this](const dualpose_msg_DualQuaternionPose&) { count_.fetch_add(1, std::memory_order_relaxed); });
   }
   std::uint64_t get() const { return count_.load(std::memory_order_relaxed); }
-  bool wait_for_writers() const { return status_ ? status_->wait_for_writers(1, 20s) : poses_->wait_for_writers(1, 20s); }
+  bool wait_for_writers() const {
+    return status_ ? status_->wait_for_writers(1, 20s) : poses_->wait_for_writers(1, 20s);
+  }
 
  private:
   std::atomic<std::uint64_t> count_{0};
@@ -211,10 +218,11 @@ int run_throughput(const Common& c, std::size_t bodies, const std::vector<double
     const std::uint64_t got = counter.get() - base;
     const std::uint64_t lost = got >= sent ? 0 : sent - got;
     const double achieved = static_cast<double>(sent) / elapsed;
-    std::printf("{\"mode\":\"throughput\",\"label\":\"%s\",\"bodies\":%zu,\"rate_hz\":%.0f,\"achieved_hz\":%.0f,\"sent\":%llu,"
-                "\"received\":%llu,\"lost\":%llu}\n",
-                c.label.c_str(), bodies, rate, achieved, static_cast<unsigned long long>(sent),
-                static_cast<unsigned long long>(got), static_cast<unsigned long long>(lost));
+    std::printf(
+        "{\"mode\":\"throughput\",\"label\":\"%s\",\"bodies\":%zu,\"rate_hz\":%.0f,\"achieved_hz\":%.0f,\"sent\":%llu,"
+        "\"received\":%llu,\"lost\":%llu}\n",
+        c.label.c_str(), bodies, rate, achieved, static_cast<unsigned long long>(sent),
+        static_cast<unsigned long long>(got), static_cast<unsigned long long>(lost));
     std::fflush(stdout);
     if (lost > 0) break;
     // Held with zero loss at the rate actually sent; once the writer cannot go faster, stop.
@@ -222,7 +230,8 @@ int run_throughput(const Common& c, std::size_t bodies, const std::vector<double
     best = std::max(best, achieved);
     std::this_thread::sleep_for(500ms);
   }
-  std::printf("{\"mode\":\"throughput_max\",\"label\":\"%s\",\"bodies\":%zu,\"max_zero_loss_hz\":%.0f}\n", c.label.c_str(), bodies, best);
+  std::printf("{\"mode\":\"throughput_max\",\"label\":\"%s\",\"bodies\":%zu,\"max_zero_loss_hz\":%.0f}\n",
+              c.label.c_str(), bodies, best);
   return 0;
 }
 
@@ -233,14 +242,16 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 int run_sink(const Common& c, double duration_s) {
   const dds::Participant p = c.participant();
   std::atomic<std::uint64_t> count{0};
-  dds::Reader<dualpose_msg_Twist> reader(p, c.names().twist(), dds::twist_qos(dds::kDefaultTwistDepth, dds::Durability::Volatile),
-                                         [&](const dualpose_msg_Twist&) { count.fetch_add(1, std::memory_order_relaxed); });
+  dds::Reader<dualpose_msg_Twist> reader(
+      p, c.names().twist(), dds::twist_qos(dds::kDefaultTwistDepth, dds::Durability::Volatile),
+      [&](const dualpose_msg_Twist&) { count.fetch_add(1, std::memory_order_relaxed); });
   dds::Writer<dualpose_msg_ServiceStatus> status(p, c.names().status(), dds::status_qos());
   dualpose_msg_ServiceStatus s{};
   (void)dds::set_key(s.instance, "raw-sink");
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(duration_s));
+  const auto end =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(duration_s));
   while (!g_stop.load() && Clock::now() < end) {
     s.twists_received = count.load(std::memory_order_relaxed);
     s.stamp_ns = steady_ns();
@@ -280,9 +291,11 @@ int run_feed(const Common& c, std::size_t bodies, double rate_hz, bool with_read
   const auto deadline = Clock::now() + 60s;
   // Until the reader (dualposed or the raw sink) has counted every sample.
   while (received.load() < sent && Clock::now() < deadline) std::this_thread::sleep_for(50ms);
-  std::printf("{\"mode\":\"feed\",\"label\":\"%s\",\"bodies\":%zu,\"twists_received\":%llu,\"service_bodies\":%u,\"with_reader\":%s,\"poses_received\":%llu}\n",
-              c.label.c_str(), bodies, static_cast<unsigned long long>(received.load()), service_bodies.load(), with_reader ? "true" : "false",
-              static_cast<unsigned long long>(pose_count.load()));
+  std::printf(
+      "{\"mode\":\"feed\",\"label\":\"%s\",\"bodies\":%zu,\"twists_received\":%llu,\"service_bodies\":%u,\"with_"
+      "reader\":%s,\"poses_received\":%llu}\n",
+      c.label.c_str(), bodies, static_cast<unsigned long long>(received.load()), service_bodies.load(),
+      with_reader ? "true" : "false", static_cast<unsigned long long>(pose_count.load()));
   std::fflush(stdout);
   std::this_thread::sleep_for(std::chrono::duration<double>(hold_s));
   return received.load() >= sent ? 0 : 1;

@@ -1,7 +1,7 @@
 #include "config.hpp"
 
-#include <CLI/CLI.hpp>
 #include <toml++/toml.h>
+#include <CLI/CLI.hpp>
 
 #include <unistd.h>
 
@@ -73,7 +73,8 @@ class Section {
   Section sub(std::string_view key) {
     const toml::node* node = find(key);
     if (node != nullptr && !node->is_table()) fail(*node, key, "must be a table");
-    return Section(node ? node->as_table() : nullptr, name_.empty() ? std::string(key) : name_ + "." + std::string(key));
+    return Section(node ? node->as_table() : nullptr,
+                   name_.empty() ? std::string(key) : name_ + "." + std::string(key));
   }
 
   /// An enumerated string key, parsed by `parse` (nullopt = not one of `allowed`).
@@ -94,7 +95,8 @@ class Section {
   void finish() const {
     if (table_ == nullptr) return;
     for (const auto& [key, node] : *table_)
-      if (!used_.count(std::string(key.str()))) throw ConfigError(where(key.source()) + "unknown key " + qualified(key.str()));
+      if (!used_.count(std::string(key.str())))
+        throw ConfigError(where(key.source()) + "unknown key " + qualified(key.str()));
   }
 
  private:
@@ -104,7 +106,9 @@ class Section {
     if (node != nullptr) used_.insert(std::string(key));
     return node;
   }
-  std::string qualified(std::string_view key) const { return name_.empty() ? std::string(key) : name_ + "." + std::string(key); }
+  std::string qualified(std::string_view key) const {
+    return name_.empty() ? std::string(key) : name_ + "." + std::string(key);
+  }
 
   const toml::table* table_;
   std::string name_;
@@ -166,9 +170,12 @@ void parse_into(const toml::table& root, ServiceConfig& c) {
   {
     Section s = top.sub("integrator");
     IntegratorConfig& ic = c.integrator;
-    s.get_enum("method", ic.method, [](std::string_view v) { return parse_method(v); }, kMethods);
-    s.get_enum("hold", ic.hold, [](std::string_view v) { return parse_hold(v); }, kHolds);
-    s.get_enum("gap_policy", ic.gap_policy, [](std::string_view v) { return parse_gap_policy(v); }, "reset, hold");
+    s.get_enum(
+        "method", ic.method, [](std::string_view v) { return parse_method(v); }, kMethods);
+    s.get_enum(
+        "hold", ic.hold, [](std::string_view v) { return parse_hold(v); }, kHolds);
+    s.get_enum(
+        "gap_policy", ic.gap_policy, [](std::string_view v) { return parse_gap_policy(v); }, "reset, hold");
     s.get("order", ic.order);
     s.get("max_step_s", ic.max_step_s);
     s.get("max_step_angle", ic.max_step_angle);
@@ -247,13 +254,17 @@ void validate(const ServiceConfig& c) {
   if (c.topics.empty()) throw ConfigError("dds.topics: at least one pose topic is needed");
   if (!(c.coalesce_us >= 0 && c.coalesce_us <= 100000)) throw ConfigError("dds.coalesce_us: must be in [0, 100000]");
   const bool rodrigues = std::find(c.topics.begin(), c.topics.end(), dds::PoseKind::Rodrigues) != c.topics.end();
-  if (rodrigues && c.rodrigues_orders.empty()) throw ConfigError("dds.rodrigues_orders: at least one order when the rodrigues topic is on");
+  if (rodrigues && c.rodrigues_orders.empty())
+    throw ConfigError("dds.rodrigues_orders: at least one order when the rodrigues topic is on");
   for (int n : c.rodrigues_orders)
     if (n < 1 || n > 16) throw ConfigError("dds.rodrigues_orders: orders are 1..16, got " + std::to_string(n));
   if (c.max_bodies < 1) throw ConfigError("service.max_bodies: must be >= 1");
-  if (!(c.status_period_s >= 0.01 && c.status_period_s <= 3600)) throw ConfigError("service.status_period_s: must be in [0.01, 3600]");
-  if (!(c.shutdown_ack_timeout_s >= 0 && c.shutdown_ack_timeout_s <= 60)) throw ConfigError("service.shutdown_ack_timeout_s: must be in [0, 60]");
-  if (!valid_level(c.log_level)) throw ConfigError("log.level: \"" + c.log_level + "\" is not one of " + std::string(kLevels));
+  if (!(c.status_period_s >= 0.01 && c.status_period_s <= 3600))
+    throw ConfigError("service.status_period_s: must be in [0.01, 3600]");
+  if (!(c.shutdown_ack_timeout_s >= 0 && c.shutdown_ack_timeout_s <= 60))
+    throw ConfigError("service.shutdown_ack_timeout_s: must be in [0, 60]");
+  if (!valid_level(c.log_level))
+    throw ConfigError("log.level: \"" + c.log_level + "\" is not one of " + std::string(kLevels));
   if (c.log_queue_size < 16) throw ConfigError("log.queue_size: must be >= 16");
   if (!(c.reject_log_interval_s >= 0)) throw ConfigError("log.reject_interval_s: must be >= 0");
   if (c.lcm_url.empty()) throw ConfigError("lcm.url: must not be empty");
@@ -271,8 +282,12 @@ std::string to_toml(const ServiceConfig& c) {
   toml::array topics, orders;
   for (dds::PoseKind k : c.topics) topics.push_back(dds::to_string(k));
   for (int n : c.rodrigues_orders) orders.push_back(n);
-  toml::table d{{"prefix", c.prefix}, {"instance", c.instance}, {"twist_depth", c.twist_depth},
-                {"twist_durability", dds::to_string(c.twist_durability)}, {"topics", topics}, {"rodrigues_orders", orders},
+  toml::table d{{"prefix", c.prefix},
+                {"instance", c.instance},
+                {"twist_depth", c.twist_depth},
+                {"twist_durability", dds::to_string(c.twist_durability)},
+                {"topics", topics},
+                {"rodrigues_orders", orders},
                 {"coalesce_us", c.coalesce_us}};
   if (c.domain) d.insert("domain", static_cast<std::int64_t>(*c.domain));
   const IntegratorConfig& ic = c.integrator;
@@ -318,15 +333,19 @@ CommandLine parse_command_line(int argc, const char* const* argv) {
   auto* o_depth = app.add_option("--twist-depth", depth, "dds.twist_depth: keep-last depth of the twist reader");
   auto* o_dur = app.add_option("--twist-durability", durability, "dds.twist_durability: volatile | transient-local");
   auto* o_topics = app.add_option("--topics", topics_text, "dds.topics: comma-separated pose topics to publish");
-  auto* o_orders = app.add_option("--rodrigues-orders", orders_text, "dds.rodrigues_orders: comma-separated orders, e.g. 1,2");
-  auto* o_coalesce = app.add_option("--coalesce-us", coalesce_us, "dds.coalesce_us: pose-write coalescing window, us (0: off)");
+  auto* o_orders =
+      app.add_option("--rodrigues-orders", orders_text, "dds.rodrigues_orders: comma-separated orders, e.g. 1,2");
+  auto* o_coalesce =
+      app.add_option("--coalesce-us", coalesce_us, "dds.coalesce_us: pose-write coalescing window, us (0: off)");
   auto* o_method = app.add_option("--method", method, "integrator.method: cayley-rk4 | cayley-exact | rodrigues-rk4");
   auto* o_hold = app.add_option("--hold", hold, "integrator.hold: forward | backward | linear | cubic");
   auto* o_order = app.add_option("--order", order, "integrator.order: Cayley order n (1..16)");
   auto* o_bodies = app.add_option("--max-bodies", max_bodies, "service.max_bodies");
-  auto* o_level = app.add_option("--log-level", log_level, "log.level: trace | debug | info | warn | error | critical | off");
-  auto* o_lcm = app.add_option("--lcm", lcm_url, "turn the LCM bridge on (lcm.enabled), optionally with its URL (lcm.url)")
-                    ->expected(0, 1);
+  auto* o_level =
+      app.add_option("--log-level", log_level, "log.level: trace | debug | info | warn | error | critical | off");
+  auto* o_lcm =
+      app.add_option("--lcm", lcm_url, "turn the LCM bridge on (lcm.enabled), optionally with its URL (lcm.url)")
+          ->expected(0, 1);
   app.add_flag("--print-config", print_config, "print the effective configuration as TOML and exit");
   app.set_version_flag("--version", "dualposed 0.1.0");
 

@@ -15,8 +15,10 @@ void write(dds::Writer<Msg>& writer, const PoseUpdate& u, Fill&& fill, PublishCo
   Msg msg{};
   dds::set_header(msg, u.body.data, u.stamp_ns, u.seq);
   fill(msg);
-  if (writer.write(msg) < 0) ++count.failed;
-  else ++count.written;
+  if (writer.write(msg) < 0)
+    ++count.failed;
+  else
+    ++count.written;
 }
 
 }  // namespace
@@ -37,7 +39,8 @@ DdsPoseSink::DdsPoseSink(const dds::Participant& participant, const dds::TopicNa
   dds_write_set_batch(coalescer_.coalescing());
   for (int n : rodrigues_orders) orders_.push_back(&cayley_order(n));
   auto offered = [&](dds::PoseKind k) { return std::find(kinds.begin(), kinds.end(), k) != kinds.end(); };
-  if (offered(dds::PoseKind::DualQuaternion)) create<dds::PoseKind::DualQuaternion>(participant, names, dual_quaternion_);
+  if (offered(dds::PoseKind::DualQuaternion))
+    create<dds::PoseKind::DualQuaternion>(participant, names, dual_quaternion_);
   if (offered(dds::PoseKind::DualTensor)) create<dds::PoseKind::DualTensor>(participant, names, dual_tensor_);
   if (offered(dds::PoseKind::PositionQuaternion))
     create<dds::PoseKind::PositionQuaternion>(participant, names, position_quaternion_);
@@ -68,14 +71,21 @@ PublishCount DdsPoseSink::publish(const PoseUpdate& u, KindMask kinds) noexcept 
   const Pose& pose = u.pose;
   const auto wants = [kinds](dds::PoseKind k) { return (kinds & bit(k)) != 0; };
   if (dual_quaternion_ && wants(dds::PoseKind::DualQuaternion))
-    write(*dual_quaternion_, u, [&](auto& m) { dds::fill(m, pose); }, count);
-  if (dual_tensor_ && wants(dds::PoseKind::DualTensor)) write(*dual_tensor_, u, [&](auto& m) { dds::fill(m, pose); }, count);
+    write(
+        *dual_quaternion_, u, [&](auto& m) { dds::fill(m, pose); }, count);
+  if (dual_tensor_ && wants(dds::PoseKind::DualTensor))
+    write(
+        *dual_tensor_, u, [&](auto& m) { dds::fill(m, pose); }, count);
   if (position_quaternion_ && wants(dds::PoseKind::PositionQuaternion))
-    write(*position_quaternion_, u, [&](auto& m) { dds::fill(m, pose); }, count);
+    write(
+        *position_quaternion_, u, [&](auto& m) { dds::fill(m, pose); }, count);
   if (rodrigues_ && wants(dds::PoseKind::Rodrigues))
     for (const CayleyOrder* order : orders_)  // one instance (body, order) per configured order
-      write(*rodrigues_, u, [&](auto& m) { dds::fill(m, rodrigues(pose, *order)); }, count);
-  if (screw_ && wants(dds::PoseKind::Screw)) write(*screw_, u, [&](auto& m) { dds::fill(m, screw(pose)); }, count);
+      write(
+          *rodrigues_, u, [&](auto& m) { dds::fill(m, rodrigues(pose, *order)); }, count);
+  if (screw_ && wants(dds::PoseKind::Screw))
+    write(
+        *screw_, u, [&](auto& m) { dds::fill(m, screw(pose)); }, count);
   return count;
 }
 
@@ -89,7 +99,8 @@ void DdsPoseSink::wait_for_acks(std::chrono::nanoseconds timeout) noexcept {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for_each_writer(*this, [&](dds::PoseKind, auto& w) {
     if (!w) return;
-    const auto left = std::max(deadline - std::chrono::steady_clock::now(), std::chrono::steady_clock::duration::zero());
+    const auto left =
+        std::max(deadline - std::chrono::steady_clock::now(), std::chrono::steady_clock::duration::zero());
     (void)dds_wait_for_acks(w->handle(), std::chrono::duration_cast<std::chrono::nanoseconds>(left).count());
   });
 }

@@ -27,9 +27,9 @@ class DdsPoseSink final : public PoseSink {
   /// `coalesce_window` > 0 turns on Cyclone's write batching (process-wide: every writer created
   /// after this batches, so other writers must flush their own writes) and coalesces the pose
   /// writes as WriteCoalescer says; 0 writes each pose at once.
-  DdsPoseSink(const dds::Participant& participant, const dds::TopicNames& names, const std::vector<dds::PoseKind>& kinds,
-              const std::vector<int>& rodrigues_orders, std::chrono::nanoseconds coalesce_window,
-              std::function<void(dds::PoseKind)> on_new_reader);
+  DdsPoseSink(const dds::Participant& participant, const dds::TopicNames& names,
+              const std::vector<dds::PoseKind>& kinds, const std::vector<int>& rodrigues_orders,
+              std::chrono::nanoseconds coalesce_window, std::function<void(dds::PoseKind)> on_new_reader);
 
   /// Every offered kind that has a matched reader.
   PublishCount publish(const PoseUpdate& update) noexcept override { return publish(update, matched_kinds()); }

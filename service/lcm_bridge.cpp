@@ -19,7 +19,8 @@ namespace dualpose::service {
 
 // ---- PoseRing -----------------------------------------------------------------------------------
 
-PoseRing::PoseRing(std::size_t capacity) : slots_(std::bit_ceil(std::max<std::size_t>(capacity, 2))), mask_(slots_.size() - 1) {}
+PoseRing::PoseRing(std::size_t capacity)
+    : slots_(std::bit_ceil(std::max<std::size_t>(capacity, 2))), mask_(slots_.size() - 1) {}
 
 bool PoseRing::push(const PoseUpdate& u) noexcept {
   const std::uint64_t head = head_.load(std::memory_order_relaxed);
@@ -126,10 +127,11 @@ void LcmBridge::stop() noexcept {
   wake();
   thread_.join();
   input_.reset();  // its thread is gone: unsubscribing here is the dispatcher's own business
-  log_->info("lcm: bridge stopped: {} twists decoded, {} refused, {} messages published, {} publish failures, "
-             "{} pose updates dropped (ring full)",
-             twists_decoded(), twists_refused(), counters_.messages_published.load(), counters_.publish_failed.load(),
-             poses_dropped());
+  log_->info(
+      "lcm: bridge stopped: {} twists decoded, {} refused, {} messages published, {} publish failures, "
+      "{} pose updates dropped (ring full)",
+      twists_decoded(), twists_refused(), counters_.messages_published.load(), counters_.publish_failed.load(),
+      poses_dropped());
 }
 
 PublishCount LcmBridge::Sink::publish(const PoseUpdate& update) noexcept {
@@ -167,7 +169,8 @@ void LcmBridge::send(const PoseRing::Entry& e) noexcept {
   try {  // the names' capacity is reserved: nothing below allocates, but run() must not throw
     if (want_dual_quaternion_) lcm::to_wire(h, e.pose, dual_quaternion_msg_), send_message(dual_quaternion_msg_);
     if (want_dual_tensor_) lcm::to_wire(h, e.pose, dual_tensor_msg_), send_message(dual_tensor_msg_);
-    if (want_position_quaternion_) lcm::to_wire(h, e.pose, position_quaternion_msg_), send_message(position_quaternion_msg_);
+    if (want_position_quaternion_)
+      lcm::to_wire(h, e.pose, position_quaternion_msg_), send_message(position_quaternion_msg_);
     if (want_rodrigues_)
       for (const CayleyOrder& order : orders_)  // one message per configured order, as on DDS
         lcm::to_wire(h, e.pose, order, rodrigues_msg_), send_message(rodrigues_msg_);

@@ -17,15 +17,16 @@ void Pipeline::reject(std::size_t s, std::string_view body, std::uint64_t seq, s
   RateLimit& limit = limits_[s];
   std::int64_t next = limit.next_ns.load(std::memory_order_relaxed);
   // One thread wins the right to log for this interval; the others only count.
-  if (now_ns < next || !limit.next_ns.compare_exchange_strong(next, now_ns + reject_interval_ns_, std::memory_order_relaxed)) {
+  if (now_ns < next ||
+      !limit.next_ns.compare_exchange_strong(next, now_ns + reject_interval_ns_, std::memory_order_relaxed)) {
     limit.suppressed.fetch_add(1, std::memory_order_relaxed);
     return;
   }
   const std::uint64_t more = limit.suppressed.exchange(0, std::memory_order_relaxed);
   try {
     // Async logger with overrun_oldest: formats here into a stack buffer, enqueues, never waits.
-    log_->warn("rejected twist: body=\"{}\" seq={} reason={} (+{} more of this reason since the last report)", body, seq,
-               slot_name(s), more);
+    log_->warn("rejected twist: body=\"{}\" seq={} reason={} (+{} more of this reason since the last report)", body,
+               seq, slot_name(s), more);
   } catch (...) {
   }
 }

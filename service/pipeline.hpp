@@ -21,7 +21,8 @@ namespace dualpose::service {
 
 /// Nanoseconds on the steady clock: arrival and latency times (never the wire's stamp clock).
 inline std::int64_t steady_ns() noexcept {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
 }
 
 class Pipeline {
@@ -48,7 +49,8 @@ class Pipeline {
   void for_each_pose(F&& f) {
     std::lock_guard lock(mutex_);
     registry_.for_each([&](const BodyEntry& b) {
-      if (b.integrator.started()) f(PoseUpdate{b.name, b.integrator.stamp_ns(), b.integrator.seq(), b.integrator.pose()});
+      if (b.integrator.started())
+        f(PoseUpdate{b.name, b.integrator.stamp_ns(), b.integrator.seq(), b.integrator.pose()});
     });
   }
 

@@ -68,7 +68,8 @@ void install_signal_handlers(const Waker& waker) {
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = SA_RESTART;
   for (int sig : {SIGINT, SIGTERM})
-    if (::sigaction(sig, &sa, nullptr) != 0) throw std::runtime_error(std::string("sigaction: ") + std::strerror(errno));
+    if (::sigaction(sig, &sa, nullptr) != 0)
+      throw std::runtime_error(std::string("sigaction: ") + std::strerror(errno));
 }
 
 std::shared_ptr<spdlog::logger> make_logger(const ServiceConfig& c) {
@@ -93,7 +94,8 @@ class StatusReporter {
       : writer_(participant, dds::TopicNames{config.prefix}.status(), dds::status_qos()),
         pipeline_(pipeline),
         log_(std::move(log)) {
-    if (!dds::set_key(msg_.instance, config.instance)) throw std::invalid_argument("instance name longer than 63 bytes");
+    if (!dds::set_key(msg_.instance, config.instance))
+      throw std::invalid_argument("instance name longer than 63 bytes");
     pipeline_.stats().latency.snapshot(before_);
   }
 
@@ -104,7 +106,9 @@ class StatusReporter {
   const dualpose_msg_ServiceStatus& report() {
     Stats& s = pipeline_.stats();
     s.latency.snapshot(now_);
-    msg_.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+    msg_.stamp_ns =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+            .count();
     msg_.bodies = static_cast<std::uint32_t>(pipeline_.bodies());
     msg_.twists_received = s.twists_received.load(std::memory_order_relaxed);
     msg_.twists_rejected = s.twists_rejected.load(std::memory_order_relaxed);
@@ -114,12 +118,14 @@ class StatusReporter {
     msg_.latency_p99_us = LatencyHistogram::quantile(now_, before_, 0.99) * 1e-3;
     before_ = now_;
     if (writer_.write(msg_) < 0) log_->warn("writing the status failed");
-    dds_write_flush(writer_.handle());  // writers batch when pose writes are coalesced (DdsPoseSink)
+    dds_write_flush(writer_.handle());     // writers batch when pose writes are coalesced (DdsPoseSink)
     if (lcm_) lcm_->publish_status(msg_);  // the same numbers on DUALPOSE_STATUS
-    log_->debug("status: bodies={} received={} rejected={} published={} publish_errors={} gap_resets={} p50={:.1f}us p99={:.1f}us",
-                msg_.bodies, msg_.twists_received, msg_.twists_rejected, msg_.poses_published,
-                s.publish_errors.load(std::memory_order_relaxed), s.gap_resets.load(std::memory_order_relaxed),
-                msg_.latency_p50_us, msg_.latency_p99_us);
+    log_->debug(
+        "status: bodies={} received={} rejected={} published={} publish_errors={} gap_resets={} p50={:.1f}us "
+        "p99={:.1f}us",
+        msg_.bodies, msg_.twists_received, msg_.twists_rejected, msg_.poses_published,
+        s.publish_errors.load(std::memory_order_relaxed), s.gap_resets.load(std::memory_order_relaxed),
+        msg_.latency_p50_us, msg_.latency_p99_us);
     if (msg_.twists_rejected != last_rejected_) {
       last_rejected_ = msg_.twists_rejected;
       std::string by_reason;
@@ -181,14 +187,18 @@ int run(const ServiceConfig& config) {
     status.mirror_to(&*lcm);
   }
   // The bridge thread stops before the pipeline goes, also when an exception unwinds.
-  const std::unique_ptr<LcmBridge, void (*)(LcmBridge*)> lcm_running(lcm ? &*lcm : nullptr, [](LcmBridge* b) { b->stop(); });
+  const std::unique_ptr<LcmBridge, void (*)(LcmBridge*)> lcm_running(lcm ? &*lcm : nullptr,
+                                                                     [](LcmBridge* b) { b->stop(); });
 
-  log->info("running: domain {} topics {}twist -> {}pose/{{{}}} rodrigues orders {} method {} hold {} order {} instance \"{}\"",
-            config.domain ? std::to_string(*config.domain) : std::string("default"), config.prefix, config.prefix,
-            join_kinds(config.topics), fmt::join(config.rodrigues_orders, ","), to_string(config.integrator.method),
-            to_string(config.integrator.hold), config.integrator.order, config.instance);
+  log->info(
+      "running: domain {} topics {}twist -> {}pose/{{{}}} rodrigues orders {} method {} hold {} order {} instance "
+      "\"{}\"",
+      config.domain ? std::to_string(*config.domain) : std::string("default"), config.prefix, config.prefix,
+      join_kinds(config.topics), fmt::join(config.rodrigues_orders, ","), to_string(config.integrator.method),
+      to_string(config.integrator.hold), config.integrator.order, config.instance);
 
-  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(config.status_period_s));
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(config.status_period_s));
   auto next_status = std::chrono::steady_clock::now();
   while (!g_stop) {
     if (const KindMask kinds = catch_up.exchange(0, std::memory_order_relaxed)) {
@@ -208,16 +218,18 @@ int run(const ServiceConfig& config) {
       next_status += period;
       if (next_status < now) next_status = now + period;  // after a stall, do not burst
     }
-    const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_status - std::chrono::steady_clock::now());
+    const auto wait =
+        std::chrono::duration_cast<std::chrono::milliseconds>(next_status - std::chrono::steady_clock::now());
     waker.wait(static_cast<int>(std::max<std::int64_t>(wait.count() + 1, 0)));
   }
 
   log->info("stopping");
-  source.stop();  // no more samples; the last poses are written
+  source.stop();         // no more samples; the last poses are written
   if (lcm) lcm->stop();  // LCM input too; the poses left in its ring are sent
   dds_sink.flush();
   status.report();
-  dds_sink.wait_for_acks(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(config.shutdown_ack_timeout_s)));
+  dds_sink.wait_for_acks(std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(config.shutdown_ack_timeout_s)));
   log->info("stopped: {} twists received, {} rejected, {} poses published", pipeline.stats().twists_received.load(),
             pipeline.stats().twists_rejected.load(), pipeline.stats().poses_published.load());
   log->info("pose writes: {} bursts flushed at once, {} coalesced flushes (window {} us)",

@@ -15,11 +15,11 @@ namespace dualpose::service {
 /// value as index; the service's checks before the integrator come after them.
 enum class Reject : std::uint8_t {
   // 0..kIntegratorSlots-1: SampleStatus values (only the rejecting ones are ever counted)
-  BadFrame = 16,    // frame enum neither SPACE nor BODY
-  EmptyBody,        // empty body key
-  TooManyBodies,    // service.max_bodies reached: a new body is refused
-  Internal,         // an exception escaped (out of memory adding a body): counted, never thrown
-  Malformed,        // a transport message that did not decode (LCM: foreign fingerprint, truncated, bad name)
+  BadFrame = 16,  // frame enum neither SPACE nor BODY
+  EmptyBody,      // empty body key
+  TooManyBodies,  // service.max_bodies reached: a new body is refused
+  Internal,       // an exception escaped (out of memory adding a body): counted, never thrown
+  Malformed,      // a transport message that did not decode (LCM: foreign fingerprint, truncated, bad name)
   Count
 };
 inline constexpr std::size_t kIntegratorSlots = 16;

@@ -30,8 +30,10 @@ void DdsTwistSource::on_data(dds_entity_t reader, void* arg) {
       const dualpose_msg_Twist& msg = samples[i];
       const std::string_view body = dds::key_view(msg.body);
       TwistSample sample;
-      if (dds::to_core(msg, sample)) self.pipeline_.on_twist(body, sample, arrival);
-      else self.pipeline_.on_undecodable(body, msg.seq, Reject::BadFrame);
+      if (dds::to_core(msg, sample))
+        self.pipeline_.on_twist(body, sample, arrival);
+      else
+        self.pipeline_.on_undecodable(body, msg.seq, Reject::BadFrame);
     }
     if (static_cast<std::size_t>(n) < kBatch) break;
   }

@@ -11,7 +11,8 @@ namespace dualpose::service {
 class DdsTwistSource {
  public:
   /// Starts delivering at once; `pipeline` must outlive this object (or stop()).
-  DdsTwistSource(const dds::Participant& participant, const dds::TopicNames& names, const dds::Qos& qos, Pipeline& pipeline);
+  DdsTwistSource(const dds::Participant& participant, const dds::TopicNames& names, const dds::Qos& qos,
+                 Pipeline& pipeline);
   /// Deletes the reader; Cyclone waits for a listener call in progress, so after stop() the
   /// pipeline receives nothing more.
   void stop() noexcept { reader_.reset(); }

@@ -42,16 +42,16 @@ void register_convert(CLI::App& app) {
   auto options = std::make_shared<ConvertOptions>();
   CLI::App* sub = app.add_subcommand(
       "convert", "Convert poses (one JSON object a line, e.g. {\"matrix\":[...]}) into other parameterizations");
-  CLI::Option* to = sub->add_option("--to", options->to, "Output parameterizations, comma-separated: " + json::form_names())
-                        ->delimiter(',')
-                        ->check(CLI::Validator(check_form_name, "NAME[,NAME...]", "parameterization name"));
+  CLI::Option* to =
+      sub->add_option("--to", options->to, "Output parameterizations, comma-separated: " + json::form_names())
+          ->delimiter(',')
+          ->check(CLI::Validator(check_form_name, "NAME[,NAME...]", "parameterization name"));
   sub->add_option("--order", options->order, "Order n of the rodrigues output")
       ->check(CLI::Range(1, CayleyOrder::kMaxOrder));
   CLI::Option* all =
       sub->add_flag("--all-branches", options->all_branches, "Add \"rodrigues_branches\": the n branches k = 0..n-1");
   sub->callback([options, to, all] {
-    if (to->count() == 0 && all->count() == 0)
-      throw CLI::RequiredError("--to (or --all-branches)");
+    if (to->count() == 0 && all->count() == 0) throw CLI::RequiredError("--to (or --all-branches)");
     run_convert(*options);
   });
 }

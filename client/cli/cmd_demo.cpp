@@ -35,7 +35,8 @@ struct DemoOptions {
 /// The loopback-only configuration: the repository's deploy/ seen from build/bin, or the
 /// installed share/dualpose/.
 std::string find_loopback_config(const fs::path& exe_dir) {
-  for (const fs::path& p : {exe_dir / "../../deploy/cyclonedds-loopback.xml", exe_dir / "../share/dualpose/cyclonedds-loopback.xml"})
+  for (const fs::path& p :
+       {exe_dir / "../../deploy/cyclonedds-loopback.xml", exe_dir / "../share/dualpose/cyclonedds-loopback.xml"})
     if (fs::exists(p)) return fs::canonical(p).string();
   throw std::runtime_error("cannot find deploy/cyclonedds-loopback.xml next to " + exe_dir.string() +
                            " (set CYCLONEDDS_URI to a Cyclone DDS configuration to run the demo elsewhere)");
@@ -66,8 +67,17 @@ int run_demo(const DemoOptions& options) {
 
   ChildProcess::Options source_child;
   source_child.stdin_path = source_child.stdout_path = source_child.stderr_path = "/dev/null";
-  std::vector<std::string> source_argv{self, "send", "--motion", "coning", "--bodies", std::to_string(options.bodies),
-                                       "--rate", std::to_string(options.rate_hz), "--wait-readers", "1", "--quiet"};
+  std::vector<std::string> source_argv{self,
+                                       "send",
+                                       "--motion",
+                                       "coning",
+                                       "--bodies",
+                                       std::to_string(options.bodies),
+                                       "--rate",
+                                       std::to_string(options.rate_hz),
+                                       "--wait-readers",
+                                       "1",
+                                       "--quiet"};
   source_argv.insert(source_argv.end(), domain_args.begin(), domain_args.end());
   ChildProcess source(source_argv, source_child);
 
@@ -95,9 +105,14 @@ void register_demo(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "demo", "Run dualposed, a coning twist source and a live pose view on loopback-only DDS (Ctrl-C stops)");
   sub->add_option("--duration", options->duration_s, "Seconds to run (0: until Ctrl-C)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--bodies", options->bodies, "Bodies of the coning source")->check(CLI::Range(1, 1000))->capture_default_str();
-  sub->add_option("--rate", options->rate_hz, "Samples per second per body")->check(CLI::PositiveNumber)->capture_default_str();
-  sub->add_option("--domain", options->domain, "DDS domain id (default: CYCLONEDDS_URI's domain, else 0)")->check(CLI::Range(0u, 232u));
+  sub->add_option("--bodies", options->bodies, "Bodies of the coning source")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  sub->add_option("--rate", options->rate_hz, "Samples per second per body")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--domain", options->domain, "DDS domain id (default: CYCLONEDDS_URI's domain, else 0)")
+      ->check(CLI::Range(0u, 232u));
   sub->add_option("--log", options->log, "dualposed's log file")->capture_default_str();
   sub->callback([options] {
     if (const int status = run_demo(*options)) throw CLI::RuntimeError(status);

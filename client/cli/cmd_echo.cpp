@@ -6,6 +6,7 @@
 // bodies with their rates, refreshed in place on a terminal.
 #include "cli/cmd_echo.hpp"
 
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -16,7 +17,6 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <unistd.h>
 
 #include "cli/commands.hpp"
 #include "cli/process.hpp"
@@ -54,7 +54,8 @@ class LiveTable {
     std::snprintf(line, sizeof line, "dualpose echo --live: %s, %zu bodies, %llu poses, %d writer(s)  (Ctrl-C stops)\n",
                   topic_.c_str(), rows_.size(), static_cast<unsigned long long>(total_), writers);
     out += line;
-    std::snprintf(line, sizeof line, "%-24s %10s %9s %8s  %-26s %8s\n", "body", "seq", "rate Hz", "count", "position (m)", "angle deg");
+    std::snprintf(line, sizeof line, "%-24s %10s %9s %8s  %-26s %8s\n", "body", "seq", "rate Hz", "count",
+                  "position (m)", "angle deg");
     out += line;
     std::size_t shown = 0;
     for (auto& [name, row] : rows_) {
@@ -70,8 +71,9 @@ class LiveTable {
       } else {
         detail = row.value.substr(0, 60);
       }
-      std::snprintf(line, sizeof line, "%-24.24s %10llu %9zu %8llu  %s\n", name.c_str(), static_cast<unsigned long long>(row.seq),
-                    row.recent.size(), static_cast<unsigned long long>(row.count), detail.c_str());
+      std::snprintf(line, sizeof line, "%-24.24s %10llu %9zu %8llu  %s\n", name.c_str(),
+                    static_cast<unsigned long long>(row.seq), row.recent.size(),
+                    static_cast<unsigned long long>(row.count), detail.c_str());
       out += line;
     }
     if (shown > kMaxRows) out += "... and " + std::to_string(shown - kMaxRows) + " more\n";
@@ -115,7 +117,9 @@ int run_echo(const EchoOptions& options) {
     if (now >= timeout_at || now >= duration_at) break;
     if (!matched && in->matched_writers() > 0) {
       matched = true;
-      if (!options.quiet && !options.live) std::fprintf(stderr, "dualpose echo: matched %d writer(s) on %s\n", in->matched_writers(), options.topic.c_str());
+      if (!options.quiet && !options.live)
+        std::fprintf(stderr, "dualpose echo: matched %d writer(s) on %s\n", in->matched_writers(),
+                     options.topic.c_str());
     }
     if (options.live && now >= next_draw) {
       table.draw(now, in->matched_writers());
@@ -132,8 +136,8 @@ int run_echo(const EchoOptions& options) {
     if (options.count != 0 && ++printed >= options.count) return 0;
   }
   if (options.count != 0 && !stop_requested()) {
-    std::fprintf(stderr, "dualpose echo: %llu of %llu poses before the timeout\n", static_cast<unsigned long long>(printed),
-                 static_cast<unsigned long long>(options.count));
+    std::fprintf(stderr, "dualpose echo: %llu of %llu poses before the timeout\n",
+                 static_cast<unsigned long long>(printed), static_cast<unsigned long long>(options.count));
     return 1;
   }
   return 0;
@@ -141,7 +145,8 @@ int run_echo(const EchoOptions& options) {
 
 void register_echo(CLI::App& app) {
   auto options = std::make_shared<EchoOptions>();
-  CLI::App* sub = app.add_subcommand("echo", "Print received poses as JSON lines (CONTRACT forms), or a live table (--live)");
+  CLI::App* sub =
+      app.add_subcommand("echo", "Print received poses as JSON lines (CONTRACT forms), or a live table (--live)");
   add_transport_options(*sub, options->transport);
   sub->add_option("--topic", options->topic, "Pose parameterization topic")
       ->check(CLI::IsMember(pose_topic_names()))

@@ -86,7 +86,8 @@ void run_integrate(const IntegrateOptions& options) {
     const SampleStatus status = body.push(in.sample);
     if (!accepted(status)) throw json::InputError(in.body + ": " + to_string(status));
     json::Json out{{"body", in.body}, {"stamp_ns", body.stamp_ns()}, {"seq", body.seq()}};
-    for (json::Form form : forms) out[std::string(json::form_name(form))] = json::pose_to_json(body.pose(), form, order);
+    for (json::Form form : forms)
+      out[std::string(json::form_name(form))] = json::pose_to_json(body.pose(), form, order);
     return out;
   });
 }
@@ -110,8 +111,9 @@ void register_integrate(CLI::App& app) {
       ->delimiter(',')
       ->check(CLI::IsMember(form_names_list()))
       ->capture_default_str();
-  sub->add_option("--initial", options->initial,
-                  "Initial pose of every body, a pose object in any form, e.g. '{\"matrix\":[...]}' (default identity)");
+  sub->add_option(
+      "--initial", options->initial,
+      "Initial pose of every body, a pose object in any form, e.g. '{\"matrix\":[...]}' (default identity)");
   sub->add_option("--max-step", options->max_step_s, "Longest integration step, s (longer intervals are split)")
       ->capture_default_str();
   sub->add_option("--gap-policy", options->gap_policy,

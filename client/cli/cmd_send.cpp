@@ -4,6 +4,7 @@
 // Publishes twist samples on <prefix>twist: either the JSON lines of stdin (CONTRACT section 3
 // form, through the client/json twist codec; a bad line prints {"error":..} and is skipped), or
 // a built-in motion sampled in real time. A progress line goes to stderr once a second.
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,7 +16,6 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
-#include <unistd.h>
 #include <vector>
 
 #include "../../bench/motions.hpp"  // the reference motions (closed-form body twists), shared with bench/
@@ -34,8 +34,8 @@ using Clock = std::chrono::steady_clock;
 
 struct SendOptions {
   TransportOptions transport;
-  std::string motion;       // empty: stdin
-  double rate_hz = 100.0;   // per body (motion); stdin: 0 = as fast as possible
+  std::string motion;      // empty: stdin
+  double rate_hz = 100.0;  // per body (motion); stdin: 0 = as fast as possible
   bool rate_given = false;
   int bodies = 1;
   double duration_s = 0.0;  // 0: until Ctrl-C
@@ -79,7 +79,8 @@ std::unique_ptr<Motion> make_motion(const std::string& name) {
 }
 
 std::int64_t wall_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 /// The once-a-second progress line on stderr (rewritten in place on a terminal).
@@ -91,9 +92,8 @@ class Progress {
     if (quiet_ || (!force && now < next_)) return;
     const double dt = std::chrono::duration<double>(now - last_).count();
     const double rate = dt > 0 ? static_cast<double>(sent - last_sent_) / dt : 0.0;
-    std::fprintf(stderr, "%sdualpose send: %llu samples, %zu bodies, %.1f samples/s, %d reader(s)%s",
-                 tty_ ? "\r" : "", static_cast<unsigned long long>(sent), bodies, rate, out_.matched_readers(),
-                 tty_ ? "   " : "\n");
+    std::fprintf(stderr, "%sdualpose send: %llu samples, %zu bodies, %.1f samples/s, %d reader(s)%s", tty_ ? "\r" : "",
+                 static_cast<unsigned long long>(sent), bodies, rate, out_.matched_readers(), tty_ ? "   " : "\n");
     std::fflush(stderr);
     last_ = now, last_sent_ = sent, next_ = now + std::chrono::seconds(1);
   }
@@ -111,7 +111,8 @@ class Progress {
 
 void wait_for_readers(const SendOptions& options, const TwistOutput& out) {
   if (options.wait_readers <= 0) return;
-  const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(options.wait_timeout_s));
+  const auto timeout =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(options.wait_timeout_s));
   if (!out.wait_for_readers(options.wait_readers, timeout))
     throw std::runtime_error("no " + std::to_string(options.wait_readers) + " matched reader(s) after " +
                              std::to_string(options.wait_timeout_s) + " s (is dualposed running on this domain?)");
@@ -122,20 +123,24 @@ void send_stdin(const SendOptions& options, TwistOutput& out) {
   Progress progress(options.quiet, out);
   std::uint64_t sent = 0;
   std::vector<std::string> bodies_seen;  // for the progress line only (small inputs)
-  const auto period = options.rate_hz > 0 ? std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options.rate_hz))
-                                          : Clock::duration::zero();
+  const auto period =
+      options.rate_hz > 0
+          ? std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options.rate_hz))
+          : Clock::duration::zero();
   auto next = Clock::now();
-  const int status = run_json_lines(std::cin, std::cout, std::cerr, "send", [&](const json::Json& input) -> std::optional<json::Json> {
-    if (stop_requested()) throw std::runtime_error("interrupted");
-    const json::BodyTwistSample in = json::twist_sample_from_json(input);
-    if (period > Clock::duration::zero()) std::this_thread::sleep_until(next), next += period;
-    out.publish(in.body, in.sample);
-    ++sent;
-    if (bodies_seen.size() < 10000 && std::find(bodies_seen.begin(), bodies_seen.end(), in.body) == bodies_seen.end())
-      bodies_seen.push_back(in.body);
-    progress.tick(sent, bodies_seen.size());
-    return std::nullopt;
-  });
+  const int status =
+      run_json_lines(std::cin, std::cout, std::cerr, "send", [&](const json::Json& input) -> std::optional<json::Json> {
+        if (stop_requested()) throw std::runtime_error("interrupted");
+        const json::BodyTwistSample in = json::twist_sample_from_json(input);
+        if (period > Clock::duration::zero()) std::this_thread::sleep_until(next), next += period;
+        out.publish(in.body, in.sample);
+        ++sent;
+        if (bodies_seen.size() < 10000 &&
+            std::find(bodies_seen.begin(), bodies_seen.end(), in.body) == bodies_seen.end())
+          bodies_seen.push_back(in.body);
+        progress.tick(sent, bodies_seen.size());
+        return std::nullopt;
+      });
   progress.done(sent, bodies_seen.size());
   if (status != 0) throw CLI::RuntimeError(status);
 }
@@ -149,9 +154,10 @@ void send_motion(const SendOptions& options, TwistOutput& out) {
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options.rate_hz));
   const auto start = Clock::now();
   const std::int64_t start_ns = wall_ns();
-  const auto end = options.duration_s > 0
-                       ? start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.duration_s))
-                       : Clock::time_point::max();
+  const auto end =
+      options.duration_s > 0
+          ? start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.duration_s))
+          : Clock::time_point::max();
   Progress progress(options.quiet, out);
   std::uint64_t sent = 0;
   auto next = start;
@@ -174,7 +180,8 @@ void send_motion(const SendOptions& options, TwistOutput& out) {
 void run_send(SendOptions options) {
   install_stop_handlers();
   if (options.motion.empty() && !options.rate_given) options.rate_hz = 0.0;
-  if (!options.motion.empty() && !(options.rate_hz > 0)) throw CLI::ValidationError("--rate", "must be positive with --motion");
+  if (!options.motion.empty() && !(options.rate_hz > 0))
+    throw CLI::ValidationError("--rate", "must be positive with --motion");
   const std::unique_ptr<TwistOutput> out = open_twist_output(options.transport, options.depth);
   wait_for_readers(options, *out);
   if (options.motion.empty())
@@ -192,19 +199,26 @@ void register_send(CLI::App& app) {
   add_transport_options(*sub, options->transport);
   sub->add_option("--motion", options->motion, "Built-in motion instead of stdin (body-frame twists)")
       ->check(CLI::IsMember({"screw", "coning", "two-screw"}));
-  CLI::Option* rate = sub->add_option("--rate", options->rate_hz, "Samples per second per body (stdin: pace the lines; default as fast as possible)")
-                          ->check(CLI::NonNegativeNumber)
-                          ->capture_default_str();
+  CLI::Option* rate =
+      sub->add_option("--rate", options->rate_hz,
+                      "Samples per second per body (stdin: pace the lines; default as fast as possible)")
+          ->check(CLI::NonNegativeNumber)
+          ->capture_default_str();
   sub->add_option("--bodies", options->bodies, "Number of bodies (--motion); named NAME-0 .. NAME-(N-1) when N > 1")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
-  sub->add_option("--duration", options->duration_s, "Seconds to run (--motion; 0: until Ctrl-C)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--duration", options->duration_s, "Seconds to run (--motion; 0: until Ctrl-C)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--count", options->count, "Samples per body, then stop (--motion; 0: no limit)");
   sub->add_option("--name", options->name, "Body name (--motion; default the motion's name)");
-  sub->add_option("--wait-readers", options->wait_readers, "Wait for N matched twist readers (e.g. dualposed) before sending")
+  sub->add_option("--wait-readers", options->wait_readers,
+                  "Wait for N matched twist readers (e.g. dualposed) before sending")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--wait-timeout", options->wait_timeout_s, "Seconds --wait-readers waits before failing")->capture_default_str();
-  sub->add_option("--depth", options->depth, "Writer keep-last depth per body")->check(CLI::Range(1, 1 << 20))->capture_default_str();
+  sub->add_option("--wait-timeout", options->wait_timeout_s, "Seconds --wait-readers waits before failing")
+      ->capture_default_str();
+  sub->add_option("--depth", options->depth, "Writer keep-last depth per body")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
   sub->add_flag("--quiet,-q", options->quiet, "No progress line");
   sub->callback([options, rate] {
     SendOptions o = *options;

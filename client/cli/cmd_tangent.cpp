@@ -32,9 +32,8 @@ void register_tangent(CLI::App& app) {
       ->check(CLI::Range(1, CayleyOrder::kMaxOrder));
   sub->callback([order] {
     const CayleyOrder n(*order);
-    run_json_lines_or_fail("tangent", [&n](const json::Json& input) -> std::optional<json::Json> {
-      return tangent_line(input, n);
-    });
+    run_json_lines_or_fail(
+        "tangent", [&n](const json::Json& input) -> std::optional<json::Json> { return tangent_line(input, n); });
   });
 }
 

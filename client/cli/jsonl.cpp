@@ -10,7 +10,9 @@ namespace dualpose::cli {
 
 namespace {
 /// One line of output; invalid UTF-8 (possible in a parse error's excerpt of the input) is replaced.
-std::string line_of(const json::Json& value) { return value.dump(-1, ' ', false, json::Json::error_handler_t::replace); }
+std::string line_of(const json::Json& value) {
+  return value.dump(-1, ' ', false, json::Json::error_handler_t::replace);
+}
 bool blank(const std::string& line) { return line.find_first_not_of(" \t\r") == std::string::npos; }
 }  // namespace
 
@@ -29,8 +31,7 @@ int run_json_lines(std::istream& in, std::ostream& out, std::ostream& err, std::
     }
     if (message.empty()) {
       try {
-        if (!input.is_object())
-          throw json::InputError(std::string("expected a JSON object, got ") + input.type_name());
+        if (!input.is_object()) throw json::InputError(std::string("expected a JSON object, got ") + input.type_name());
         if (const std::optional<json::Json> result = handler(input)) out << line_of(*result) << '\n' << std::flush;
         continue;
       } catch (const std::exception& e) {

@@ -103,8 +103,9 @@ class LcmPoseInput final : public PoseInput {
   explicit LcmPoseInput(const TransportOptions& options)
       : lcm_(std::make_unique<lcm::Lcm>(options.lcm_url)),
         watch_(*lcm_),
-        sub_(*lcm_, std::string(lcm::default_channel<Msg>()),
-             [this](const Msg& m, std::int64_t) { queue_.push_back(received(m)); }, {}, kPoseQueue) {}
+        sub_(
+            *lcm_, std::string(lcm::default_channel<Msg>()),
+            [this](const Msg& m, std::int64_t) { queue_.push_back(received(m)); }, {}, kPoseQueue) {}
 
   std::optional<ReceivedPose> wait(std::chrono::nanoseconds timeout) override {
     dispatch_until(*lcm_, timeout, [&] { return !queue_.empty(); });

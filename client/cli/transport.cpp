@@ -103,7 +103,9 @@ class DdsPoseInput final : public PoseInput {
 }  // namespace
 
 void add_transport_options(CLI::App& sub, TransportOptions& options) {
-  sub.add_option("--transport", options.transport, "Transport")->check(CLI::IsMember({"dds", "lcm"}))->capture_default_str();
+  sub.add_option("--transport", options.transport, "Transport")
+      ->check(CLI::IsMember({"dds", "lcm"}))
+      ->capture_default_str();
   sub.add_option("--domain", options.domain, "DDS domain id (default: CYCLONEDDS_URI's domain, else 0)")
       ->check(CLI::Range(0u, 232u));
   sub.add_option("--prefix", options.prefix, "Topic prefix")->capture_default_str();

@@ -47,8 +47,8 @@ struct ReceivedPose {
   std::string body;
   std::int64_t stamp_ns = 0;
   std::uint64_t seq = 0;
-  int order = 0;              ///< rodrigues: the order n (a key); 0 for the other kinds
-  std::optional<Pose> pose;   ///< the pose itself, where the parameterization determines it
+  int order = 0;             ///< rodrigues: the order n (a key); 0 for the other kinds
+  std::optional<Pose> pose;  ///< the pose itself, where the parameterization determines it
   json::Json value;
 };
 

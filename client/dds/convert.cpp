@@ -65,7 +65,9 @@ bool to_core(const dualpose_msg_Twist& msg, TwistSample& out) noexcept {
   return true;
 }
 
-void fill(dualpose_msg_DualQuaternionPose& msg, const Pose& pose) noexcept { msg.pose = to_wire(pose.dual_quaternion()); }
+void fill(dualpose_msg_DualQuaternionPose& msg, const Pose& pose) noexcept {
+  msg.pose = to_wire(pose.dual_quaternion());
+}
 
 void fill(dualpose_msg_DualTensorPose& msg, const Pose& pose) noexcept {
   const DualTensor t = pose.dual_tensor();
@@ -95,7 +97,9 @@ void fill(dualpose_msg_ScrewPose& msg, const Screw& s) noexcept {
   msg.identity = s.identity;
 }
 
-Pose to_pose(const dualpose_msg_DualQuaternionPose& msg) noexcept { return Pose::from_dual_quaternion(to_core(msg.pose)); }
+Pose to_pose(const dualpose_msg_DualQuaternionPose& msg) noexcept {
+  return Pose::from_dual_quaternion(to_core(msg.pose));
+}
 
 Pose to_pose(const dualpose_msg_DualTensorPose& msg) noexcept {
   return Pose::from_dual_tensor(DualTensor{rows(msg.primal), rows(msg.dual)});

@@ -51,7 +51,7 @@ void to_wire(const TwistSample&, dualpose_msg_Twist&) noexcept;
 
 // ---- pose payloads (header set separately with set_header) --------------------------------------
 void fill(dualpose_msg_DualQuaternionPose&, const Pose&) noexcept;
-void fill(dualpose_msg_DualTensorPose&, const Pose&) noexcept;        // primal(r,c) at 3r+c
+void fill(dualpose_msg_DualTensorPose&, const Pose&) noexcept;  // primal(r,c) at 3r+c
 void fill(dualpose_msg_PositionQuaternionPose&, const Pose&) noexcept;
 /// order, branch, singular and vector (NaN where singular).
 void fill(dualpose_msg_RodriguesPose&, const RodriguesVector&) noexcept;

@@ -79,7 +79,7 @@ bool PoseSubscriber::wait_for_writers(std::int32_t n, std::chrono::nanoseconds t
 }
 
 Reader<dualpose_msg_ServiceStatus> make_status_reader(const Participant& participant, const TopicNames& names,
-                                                       Reader<dualpose_msg_ServiceStatus>::Callback callback) {
+                                                      Reader<dualpose_msg_ServiceStatus>::Callback callback) {
   return Reader<dualpose_msg_ServiceStatus>(participant, names.status(), pose_reader_qos(16), std::move(callback));
 }
 

@@ -13,9 +13,9 @@
 namespace dualpose::dds {
 
 /// One received pose; the alternative index is the PoseKind.
-using PoseMessage = std::variant<dualpose_msg_DualQuaternionPose, dualpose_msg_DualTensorPose,
-                                 dualpose_msg_PositionQuaternionPose, dualpose_msg_RodriguesPose,
-                                 dualpose_msg_ScrewPose>;
+using PoseMessage =
+    std::variant<dualpose_msg_DualQuaternionPose, dualpose_msg_DualTensorPose, dualpose_msg_PositionQuaternionPose,
+                 dualpose_msg_RodriguesPose, dualpose_msg_ScrewPose>;
 static_assert(std::variant_size_v<PoseMessage> == kAllPoseKinds.size());
 
 PoseKind kind_of(const PoseMessage&) noexcept;
@@ -61,6 +61,6 @@ Qos pose_reader_qos(std::int32_t depth);
 
 /// `<prefix>status` (ServiceStatus), polled or with a callback.
 Reader<dualpose_msg_ServiceStatus> make_status_reader(const Participant&, const TopicNames& names = {},
-                                                       Reader<dualpose_msg_ServiceStatus>::Callback callback = {});
+                                                      Reader<dualpose_msg_ServiceStatus>::Callback callback = {});
 
 }  // namespace dualpose::dds

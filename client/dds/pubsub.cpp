@@ -24,8 +24,10 @@ Entity create_writer(const Participant& participant, const Entity& topic, const 
   return Entity(dds_create_writer(participant.get(), topic.get(), qos.get(), listener.get()), "dds_create_writer");
 }
 
-Entity create_reader(const Participant& participant, const Entity& topic, const Qos& qos, dds_on_data_available_fn on_data, void* arg) {
-  if (on_data == nullptr) return Entity(dds_create_reader(participant.get(), topic.get(), qos.get(), nullptr), "dds_create_reader");
+Entity create_reader(const Participant& participant, const Entity& topic, const Qos& qos,
+                     dds_on_data_available_fn on_data, void* arg) {
+  if (on_data == nullptr)
+    return Entity(dds_create_reader(participant.get(), topic.get(), qos.get(), nullptr), "dds_create_reader");
   Listener listener(arg);
   dds_lset_data_available(listener.get(), on_data);
   return Entity(dds_create_reader(participant.get(), topic.get(), qos.get(), listener.get()), "dds_create_reader");

@@ -53,7 +53,8 @@ class Writer {
   Writer(const Participant& participant, const std::string& topic, const Qos& qos, MatchCallback on_match = {})
       : state_(std::make_unique<detail::MatchState>()),
         topic_(detail::create_topic(participant, Wire<Msg>::descriptor(), topic)),
-        writer_((state_->on_change = std::move(on_match), detail::create_writer(participant, topic_, qos, state_.get()))) {}
+        writer_(
+            (state_->on_change = std::move(on_match), detail::create_writer(participant, topic_, qos, state_.get()))) {}
 
   /// The raw return code, for callers that must not throw (the service's listener).
   dds_return_t write(const Msg& msg) noexcept { return dds_write(writer_.get(), &msg); }
@@ -86,7 +87,8 @@ class Reader {
       : state_(std::make_unique<State>()),
         topic_(detail::create_topic(participant, Wire<Msg>::descriptor(), topic)),
         reader_((state_->callback = std::move(callback),
-                 detail::create_reader(participant, topic_, qos, state_->callback ? &Reader::on_data : nullptr, state_.get()))),
+                 detail::create_reader(participant, topic_, qos, state_->callback ? &Reader::on_data : nullptr,
+                                       state_.get()))),
         waitset_(participant, reader_) {}
 
   /// Takes every available sample (appended to `out`); returns how many.
@@ -136,7 +138,8 @@ class Reader {
   static std::size_t take_batch(dds_entity_t reader, Batch& b) {
     std::array<void*, 16> ptrs;
     for (std::size_t i = 0; i < ptrs.size(); ++i) ptrs[i] = &b.samples[i];
-    const dds_return_t n = dds_take(reader, ptrs.data(), b.info.data(), ptrs.size(), static_cast<std::uint32_t>(ptrs.size()));
+    const dds_return_t n =
+        dds_take(reader, ptrs.data(), b.info.data(), ptrs.size(), static_cast<std::uint32_t>(ptrs.size()));
     return n > 0 ? static_cast<std::size_t>(n) : 0;
   }
   static void on_data(dds_entity_t reader, void* arg) {

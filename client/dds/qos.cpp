@@ -11,9 +11,7 @@ std::optional<Durability> parse_durability(std::string_view s) noexcept {
   return std::nullopt;
 }
 
-const char* to_string(Durability d) noexcept {
-  return d == Durability::Volatile ? "volatile" : "transient-local";
-}
+const char* to_string(Durability d) noexcept { return d == Durability::Volatile ? "volatile" : "transient-local"; }
 
 Qos::Qos() : qos_(dds_create_qos()) {
   if (qos_ == nullptr) throw std::runtime_error("dds_create_qos: out of memory");

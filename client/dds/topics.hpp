@@ -14,9 +14,8 @@ namespace dualpose::dds {
 
 /// The pose parameterizations published on `<prefix>pose/<name>`.
 enum class PoseKind : std::uint8_t { DualQuaternion, DualTensor, PositionQuaternion, Rodrigues, Screw };
-inline constexpr std::array<PoseKind, 5> kAllPoseKinds{PoseKind::DualQuaternion, PoseKind::DualTensor,
-                                                      PoseKind::PositionQuaternion, PoseKind::Rodrigues,
-                                                      PoseKind::Screw};
+inline constexpr std::array<PoseKind, 5> kAllPoseKinds{
+    PoseKind::DualQuaternion, PoseKind::DualTensor, PoseKind::PositionQuaternion, PoseKind::Rodrigues, PoseKind::Screw};
 /// "dual_quaternion", "dual_tensor", "position_quaternion", "rodrigues", "screw" (CONTRACT section 1).
 const char* to_string(PoseKind) noexcept;
 std::optional<PoseKind> parse_pose_kind(std::string_view) noexcept;
@@ -35,9 +34,11 @@ struct TopicNames {
 };
 
 /// Wire type -> its idlc descriptor.
-template <class Msg> struct Wire;
-#define DUALPOSE_WIRE(T)                                                          \
-  template <> struct Wire<dualpose_msg_##T> {                                     \
+template <class Msg>
+struct Wire;
+#define DUALPOSE_WIRE(T)                                                                   \
+  template <>                                                                              \
+  struct Wire<dualpose_msg_##T> {                                                          \
     static const dds_topic_descriptor_t* descriptor() { return &dualpose_msg_##T##_desc; } \
   }
 DUALPOSE_WIRE(Twist);
@@ -50,11 +51,27 @@ DUALPOSE_WIRE(ServiceStatus);
 #undef DUALPOSE_WIRE
 
 /// Pose kind -> wire type.
-template <PoseKind K> struct PoseWire;
-template <> struct PoseWire<PoseKind::DualQuaternion> { using type = dualpose_msg_DualQuaternionPose; };
-template <> struct PoseWire<PoseKind::DualTensor> { using type = dualpose_msg_DualTensorPose; };
-template <> struct PoseWire<PoseKind::PositionQuaternion> { using type = dualpose_msg_PositionQuaternionPose; };
-template <> struct PoseWire<PoseKind::Rodrigues> { using type = dualpose_msg_RodriguesPose; };
-template <> struct PoseWire<PoseKind::Screw> { using type = dualpose_msg_ScrewPose; };
+template <PoseKind K>
+struct PoseWire;
+template <>
+struct PoseWire<PoseKind::DualQuaternion> {
+  using type = dualpose_msg_DualQuaternionPose;
+};
+template <>
+struct PoseWire<PoseKind::DualTensor> {
+  using type = dualpose_msg_DualTensorPose;
+};
+template <>
+struct PoseWire<PoseKind::PositionQuaternion> {
+  using type = dualpose_msg_PositionQuaternionPose;
+};
+template <>
+struct PoseWire<PoseKind::Rodrigues> {
+  using type = dualpose_msg_RodriguesPose;
+};
+template <>
+struct PoseWire<PoseKind::Screw> {
+  using type = dualpose_msg_ScrewPose;
+};
 
 }  // namespace dualpose::dds

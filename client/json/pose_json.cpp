@@ -27,8 +27,7 @@ Eigen::Quaterniond unit_quaternion(const Eigen::Quaterniond& q, std::string_view
 /// The unit quaternion of a matrix that must be a rotation: R^T R = I and det R = +1.
 Eigen::Quaterniond rotation_of(const Eigen::Matrix3d& r, std::string_view where) {
   const double off = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (!(off <= kInputTolerance))
-    fail(where, "not a rotation: max |R^T R - I| = " + number(off) + tolerance_note());
+  if (!(off <= kInputTolerance)) fail(where, "not a rotation: max |R^T R - I| = " + number(off) + tolerance_note());
   const double det = r.determinant();
   if (!(det > 0.0)) fail(where, "not a rotation: det R = " + number(det) + " (a reflection)");
   return Eigen::Quaterniond(r).normalized();
@@ -124,8 +123,8 @@ Pose pose_from_dual_quaternion_json(const Json& value, std::string_view where) {
   unit_quaternion(real, real_path);
   const double dot = real.coeffs().dot(dual.coeffs());
   if (!(std::abs(dot) <= kInputTolerance * scale(dual.norm())))
-    fail(where, "real and dual parts are not orthogonal: real . dual = " + number(dot) +
-                    " (tolerance " + number(kInputTolerance) + " * max(1, |dual|))");
+    fail(where, "real and dual parts are not orthogonal: real . dual = " + number(dot) + " (tolerance " +
+                    number(kInputTolerance) + " * max(1, |dual|))");
   Pose pose = Pose::from_dual_quaternion({real, dual});
   pose.normalize();  // |real| = 1 and real . dual = 0, exactly
   return pose;
@@ -137,8 +136,8 @@ Pose pose_from_dual_tensor_json(const Json& value, std::string_view where) {
   const Eigen::Matrix3d x = t.dual * t.primal.transpose();  // skew(rho)
   const double asym = (x + x.transpose()).cwiseAbs().maxCoeff();
   if (!(asym <= kInputTolerance * scale(t.dual.cwiseAbs().maxCoeff())))
-    fail(field_path(where, "dual"), "not skew(rho) R: max |D R^T + (D R^T)^T| = " + number(asym) +
-                                        " (tolerance " + number(kInputTolerance) + " * max(1, max |D|))");
+    fail(field_path(where, "dual"), "not skew(rho) R: max |D R^T + (D R^T)^T| = " + number(asym) + " (tolerance " +
+                                        number(kInputTolerance) + " * max(1, max |D|))");
   return Pose::from_rotation_position(rotation, vect(x));
 }
 
@@ -173,8 +172,7 @@ RodriguesVector rodrigues_from_json(const Json& value, std::string_view where) {
   if (!vector.is_null()) out.vector = read_dual_vector(vector, field_path(where, "vector"));
   if (const Json* singular = optional_member(value, "singular")) {
     if (read_bool(*singular, field_path(where, "singular")) != out.singular())
-      fail(where, out.singular() ? "vector is null but singular is false"
-                                 : "singular is true but vector is not null");
+      fail(where, out.singular() ? "vector is null but singular is false" : "singular is true but vector is not null");
   }
   return out;
 }

@@ -42,8 +42,8 @@ enum class Form : std::uint8_t {
   Screw,
   Exponential,
 };
-inline constexpr std::array<Form, 7> kAllForms{Form::DualQuaternion, Form::DualTensor,  Form::Matrix,
-                                               Form::PositionQuaternion, Form::Rodrigues, Form::Screw,
+inline constexpr std::array<Form, 7> kAllForms{Form::DualQuaternion,     Form::DualTensor, Form::Matrix,
+                                               Form::PositionQuaternion, Form::Rodrigues,  Form::Screw,
                                                Form::Exponential};
 
 /// The contract's name of a form ("dual_quaternion", ...).

@@ -75,7 +75,8 @@ long long read_integer(const Json& value, long long lo, long long hi, std::strin
   const double x = read_number(value, where);
   if (x != std::floor(x) || x < static_cast<double>(lo) || x > static_cast<double>(hi))
     fail(where, range + ", got " + value.dump());
-  if (std::abs(x) > kMaxExactInteger) fail(where, "an integer this large must be written without a fraction or exponent");
+  if (std::abs(x) > kMaxExactInteger)
+    fail(where, "an integer this large must be written without a fraction or exponent");
   return static_cast<long long>(x);
 }
 
@@ -98,8 +99,9 @@ bool read_bool(const Json& value, std::string_view where) {
 template <std::size_t N>
 std::array<double, N> read_array(const Json& value, std::string_view where) {
   if (!value.is_array() || value.size() != N)
-    fail(where, "expected an array of " + std::to_string(N) + " numbers, got " +
-                    (value.is_array() ? "an array of " + std::to_string(value.size()) : std::string(value.type_name())));
+    fail(where,
+         "expected an array of " + std::to_string(N) + " numbers, got " +
+             (value.is_array() ? "an array of " + std::to_string(value.size()) : std::string(value.type_name())));
   std::array<double, N> out{};
   for (std::size_t i = 0; i < N; ++i) out[i] = read_number(value[i], index_path(where, i));
   return out;

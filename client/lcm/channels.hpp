@@ -33,13 +33,20 @@ inline constexpr std::size_t kMaxNameBytes = 63;
 /// The messages that travel on a channel of their own (the nested structs never do).
 template <class Msg>
 inline constexpr bool kIsTopLevel = false;
-template <> inline constexpr bool kIsTopLevel<twist_t> = true;
-template <> inline constexpr bool kIsTopLevel<dual_quaternion_pose_t> = true;
-template <> inline constexpr bool kIsTopLevel<dual_tensor_pose_t> = true;
-template <> inline constexpr bool kIsTopLevel<position_quaternion_pose_t> = true;
-template <> inline constexpr bool kIsTopLevel<rodrigues_pose_t> = true;
-template <> inline constexpr bool kIsTopLevel<screw_pose_t> = true;
-template <> inline constexpr bool kIsTopLevel<service_status_t> = true;
+template <>
+inline constexpr bool kIsTopLevel<twist_t> = true;
+template <>
+inline constexpr bool kIsTopLevel<dual_quaternion_pose_t> = true;
+template <>
+inline constexpr bool kIsTopLevel<dual_tensor_pose_t> = true;
+template <>
+inline constexpr bool kIsTopLevel<position_quaternion_pose_t> = true;
+template <>
+inline constexpr bool kIsTopLevel<rodrigues_pose_t> = true;
+template <>
+inline constexpr bool kIsTopLevel<screw_pose_t> = true;
+template <>
+inline constexpr bool kIsTopLevel<service_status_t> = true;
 
 template <class Msg>
 concept TopLevelMessage = kIsTopLevel<Msg>;
@@ -47,13 +54,20 @@ concept TopLevelMessage = kIsTopLevel<Msg>;
 /// The contract's channel for a message type.
 template <TopLevelMessage Msg>
 constexpr std::string_view default_channel() noexcept {
-  if constexpr (std::is_same_v<Msg, twist_t>) return kTwistChannel;
-  else if constexpr (std::is_same_v<Msg, dual_quaternion_pose_t>) return kDualQuaternionChannel;
-  else if constexpr (std::is_same_v<Msg, dual_tensor_pose_t>) return kDualTensorChannel;
-  else if constexpr (std::is_same_v<Msg, position_quaternion_pose_t>) return kPositionQuaternionChannel;
-  else if constexpr (std::is_same_v<Msg, rodrigues_pose_t>) return kRodriguesChannel;
-  else if constexpr (std::is_same_v<Msg, screw_pose_t>) return kScrewChannel;
-  else return kStatusChannel;
+  if constexpr (std::is_same_v<Msg, twist_t>)
+    return kTwistChannel;
+  else if constexpr (std::is_same_v<Msg, dual_quaternion_pose_t>)
+    return kDualQuaternionChannel;
+  else if constexpr (std::is_same_v<Msg, dual_tensor_pose_t>)
+    return kDualTensorChannel;
+  else if constexpr (std::is_same_v<Msg, position_quaternion_pose_t>)
+    return kPositionQuaternionChannel;
+  else if constexpr (std::is_same_v<Msg, rodrigues_pose_t>)
+    return kRodriguesChannel;
+  else if constexpr (std::is_same_v<Msg, screw_pose_t>)
+    return kScrewChannel;
+  else
+    return kStatusChannel;
 }
 
 }  // namespace dualpose::lcm

@@ -74,8 +74,10 @@ bool nan(const dual_vector3_t& v) noexcept { return nan(v.primal) && nan(v.dual)
 // A field the contract lets be null: NaN exactly when its flag says so, finite otherwise.
 template <class T>
 bool nullable_ok(const T& v, bool is_null) noexcept {
-  if constexpr (std::is_same_v<T, double>) return is_null ? std::isnan(v) : std::isfinite(v);
-  else return is_null ? nan(v) : finite(v);
+  if constexpr (std::is_same_v<T, double>)
+    return is_null ? std::isnan(v) : std::isfinite(v);
+  else
+    return is_null ? nan(v) : finite(v);
 }
 
 // Names are checked by check_envelope on receive; this covers messages built locally.
@@ -121,8 +123,8 @@ WireError validate(const screw_pose_t& m) noexcept {
   if (identity && translation) return WireError::kBadField;
   if (!finite(m.angle) || !finite(m.displacement)) return WireError::kNonFinite;
   // CONTRACT section 1: identity -> axis, point, pitch null; pure translation -> pitch null.
-  const bool ok = nullable_ok(m.axis, identity) && nullable_ok(m.point, identity) &&
-                  nullable_ok(m.pitch, identity || translation);
+  const bool ok =
+      nullable_ok(m.axis, identity) && nullable_ok(m.point, identity) && nullable_ok(m.pitch, identity || translation);
   return ok ? WireError::kNone : WireError::kNonFinite;
 }
 

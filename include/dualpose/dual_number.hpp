@@ -19,12 +19,25 @@ struct DualNumber {
   double du = 0.0;  ///< dual part (coefficient of eps)
 
   constexpr DualNumber() noexcept = default;
-  constexpr DualNumber(double primal, double dual = 0.0) noexcept : re(primal), du(dual) {}  // NOLINT: a real is a dual number
+  constexpr DualNumber(double primal, double dual = 0.0) noexcept
+      : re(primal), du(dual) {}  // NOLINT: a real is a dual number
 
-  constexpr DualNumber& operator+=(DualNumber o) noexcept { re += o.re; du += o.du; return *this; }
-  constexpr DualNumber& operator-=(DualNumber o) noexcept { re -= o.re; du -= o.du; return *this; }
+  constexpr DualNumber& operator+=(DualNumber o) noexcept {
+    re += o.re;
+    du += o.du;
+    return *this;
+  }
+  constexpr DualNumber& operator-=(DualNumber o) noexcept {
+    re -= o.re;
+    du -= o.du;
+    return *this;
+  }
   /// (a + eps b)(c + eps d) = ac + eps (ad + bc)   (seed 002 eq. 1.2)
-  constexpr DualNumber& operator*=(DualNumber o) noexcept { du = re * o.du + du * o.re; re *= o.re; return *this; }
+  constexpr DualNumber& operator*=(DualNumber o) noexcept {
+    du = re * o.du + du * o.re;
+    re *= o.re;
+    return *this;
+  }
   /// Division needs a non-zero primal part of the divisor (seed 002 eq. 1.2d).
   constexpr DualNumber& operator/=(DualNumber o) noexcept {
     const double inv = 1.0 / o.re;
@@ -41,9 +54,7 @@ constexpr DualNumber operator/(DualNumber a, DualNumber b) noexcept { return a /
 constexpr DualNumber operator-(DualNumber a) noexcept { return {-a.re, -a.du}; }
 
 /// The dual extension of an analytic f: value f(a) and derivative f'(a) give f(a + eps b).
-constexpr DualNumber lift(DualNumber x, double value, double derivative) noexcept {
-  return {value, x.du * derivative};
-}
+constexpr DualNumber lift(DualNumber x, double value, double derivative) noexcept { return {value, x.du * derivative}; }
 
 inline DualNumber sin(DualNumber x) noexcept { return lift(x, std::sin(x.re), std::cos(x.re)); }
 inline DualNumber cos(DualNumber x) noexcept { return lift(x, std::cos(x.re), -std::sin(x.re)); }

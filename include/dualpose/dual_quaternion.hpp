@@ -59,7 +59,8 @@ struct DualQuaternion {
 
 /// Dual scalar times dual quaternion: (s + eps t)(r + eps d) = s r + eps (s d + t r).
 DUALPOSE_HOT_INLINE DualQuaternion operator*(DualNumber a, const DualQuaternion& q) noexcept {
-  return {Eigen::Quaterniond(a.re * q.real.coeffs()), Eigen::Quaterniond(a.re * q.dual.coeffs() + a.du * q.real.coeffs())};
+  return {Eigen::Quaterniond(a.re * q.real.coeffs()),
+          Eigen::Quaterniond(a.re * q.dual.coeffs() + a.du * q.real.coeffs())};
 }
 DUALPOSE_HOT_INLINE DualQuaternion operator+(const DualQuaternion& a, const DualQuaternion& b) noexcept {
   return {detail::add(a.real, b.real), detail::add(a.dual, b.dual)};

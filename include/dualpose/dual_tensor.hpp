@@ -71,8 +71,16 @@ struct DualTensor {
 
   bool allFinite() const noexcept { return primal.allFinite() && dual.allFinite(); }
 
-  DualTensor& operator+=(const DualTensor& o) noexcept { primal += o.primal; dual += o.dual; return *this; }
-  DualTensor& operator-=(const DualTensor& o) noexcept { primal -= o.primal; dual -= o.dual; return *this; }
+  DualTensor& operator+=(const DualTensor& o) noexcept {
+    primal += o.primal;
+    dual += o.dual;
+    return *this;
+  }
+  DualTensor& operator-=(const DualTensor& o) noexcept {
+    primal -= o.primal;
+    dual -= o.dual;
+    return *this;
+  }
 };
 
 inline DualTensor operator+(DualTensor a, const DualTensor& b) noexcept { return a += b; }

@@ -18,8 +18,16 @@ struct DualVector {
 
   static DualVector zero() noexcept { return {}; }
 
-  DUALPOSE_HOT_INLINE DualVector& operator+=(const DualVector& o) noexcept { primal += o.primal; dual += o.dual; return *this; }
-  DUALPOSE_HOT_INLINE DualVector& operator-=(const DualVector& o) noexcept { primal -= o.primal; dual -= o.dual; return *this; }
+  DUALPOSE_HOT_INLINE DualVector& operator+=(const DualVector& o) noexcept {
+    primal += o.primal;
+    dual += o.dual;
+    return *this;
+  }
+  DUALPOSE_HOT_INLINE DualVector& operator-=(const DualVector& o) noexcept {
+    primal -= o.primal;
+    dual -= o.dual;
+    return *this;
+  }
 
   /// True when every component is a finite number.
   DUALPOSE_HOT_INLINE bool allFinite() const noexcept { return primal.allFinite() && dual.allFinite(); }

@@ -106,20 +106,21 @@ struct TwistSample {
 struct IntegratorConfig {
   Method method = Method::CayleyRk4;
   Hold hold = Hold::Linear;
-  int order = 2;                              ///< n of the Cayley map, 1..16
-  double max_step_s = 1e-3;                   ///< longer intervals are split into substeps
-  double max_step_angle = 0.25;               ///< rad; substeps also keep h |w| below this
-  std::int64_t max_gap_ns = 1'000'000'000;    ///< a longer gap triggers gap_policy
+  int order = 2;                            ///< n of the Cayley map, 1..16
+  double max_step_s = 1e-3;                 ///< longer intervals are split into substeps
+  double max_step_angle = 0.25;             ///< rad; substeps also keep h |w| below this
+  std::int64_t max_gap_ns = 1'000'000'000;  ///< a longer gap triggers gap_policy
   GapPolicy gap_policy = GapPolicy::Reset;
-  double max_angular_rate = 1e4;              ///< rad/s; |w| above is rejected
-  double max_linear_rate = 1e9;               ///< m/s; |v| above is rejected (v0 grows with |w| |rho|)
+  double max_angular_rate = 1e4;  ///< rad/s; |w| above is rejected
+  double max_linear_rate = 1e9;   ///< m/s; |v| above is rejected (v0 grows with |w| |rho|)
   Pose initial = Pose::identity();
 
   /// @throws std::invalid_argument with a message naming the bad field.
   void validate() const {
     CayleyOrder::check(order);
     auto positive = [](double x, const char* name) {
-      if (!(x > 0.0) || !std::isfinite(x)) throw std::invalid_argument(std::string(name) + " must be positive and finite");
+      if (!(x > 0.0) || !std::isfinite(x))
+        throw std::invalid_argument(std::string(name) + " must be positive and finite");
     };
     positive(max_step_s, "max_step_s");
     positive(max_step_angle, "max_step_angle");
@@ -183,9 +184,7 @@ class BodyIntegrator {
     // The samples the hold of the new interval reads, oldest first: for the cubic the history
     // (the oldest dropped when full), else the last one; then the new sample. Read in place;
     // nothing is written before success.
-    const int first = config_->hold != Hold::Cubic            ? state_.history - 1
-                      : state_.history == BodyState::kHistory ? 1
-                                                              : 0;
+    const int first = config_->hold != Hold::Cubic ? state_.history - 1 : state_.history == BodyState::kHistory ? 1 : 0;
     const int count = state_.history - first + 1;
     double tau[BodyState::kHistory];
     const DualVector* twist[BodyState::kHistory];
@@ -193,7 +192,8 @@ class BodyIntegrator {
     for (int j = 0; j + 1 < count; ++j) {
       // Wrapping unsigned subtraction gives the exact signed difference for any two int64 stamps
       // less than 2^63 ns apart (the gap limit keeps them far closer).
-      const std::uint64_t diff = static_cast<std::uint64_t>(state_.stamp_ns[first + j]) - static_cast<std::uint64_t>(last);
+      const std::uint64_t diff =
+          static_cast<std::uint64_t>(state_.stamp_ns[first + j]) - static_cast<std::uint64_t>(last);
       tau[j] = static_cast<double>(static_cast<std::int64_t>(diff)) * 1e-9;
       twist[j] = &state_.twist[first + j];
       max_rate2 = std::max(max_rate2, twist[j]->primal.squaredNorm());
@@ -287,8 +287,9 @@ class BodyIntegrator {
       const double needed = std::ceil(std::max(span / config_->max_step_s, span * std::sqrt(max_rate2) / angle));
       count = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(needed, 1e12)));
     }
-    const Substeps substeps = count == 1 ? Substeps{1, span, 1.0}
-                                         : Substeps{count, span / static_cast<double>(count), 1.0 / static_cast<double>(count)};
+    const Substeps substeps =
+        count == 1 ? Substeps{1, span, 1.0}
+                   : Substeps{count, span / static_cast<double>(count), 1.0 / static_cast<double>(count)};
     switch (config_->method) {
       case Method::CayleyExact: return integrate_cayley_exact(twist, substeps);
       case Method::CayleyRk4: return integrate_cayley_rk4(twist, substeps);

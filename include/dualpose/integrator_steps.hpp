@@ -23,8 +23,8 @@ enum class Frame : std::uint8_t { Space = 0, Body = 1 };
 
 namespace detail {
 /// dv_dot = S(dv) w (space) or S(dv)^T w (body); empty at the chart singularity.
-DUALPOSE_HOT_INLINE std::optional<DualVector> chart_rate(const DualVector& dv, const DualVector& w, const CayleyOrder& order,
-                                                         Frame frame) noexcept {
+DUALPOSE_HOT_INLINE std::optional<DualVector> chart_rate(const DualVector& dv, const DualVector& w,
+                                                         const CayleyOrder& order, Frame frame) noexcept {
   const auto k = tangent_s_coefficients(dv, order);
   if (!k) return std::nullopt;
   return apply_tangent_s(*k, dv, w, frame == Frame::Body);
@@ -122,7 +122,8 @@ DUALPOSE_HOT_INLINE void reproject_if_needed(Pose& pose) noexcept {
 
 /// Applies a chart increment: cay_n(dv) Rh (space) or Rh cay_n(dv) (body), then re-projects onto
 /// the unit dual quaternions when needed so that rounding does not drift off SE(3).
-DUALPOSE_HOT_INLINE Pose apply_chart_step(const Pose& pose, const DualVector& dv, const CayleyOrder& order, Frame frame) noexcept {
+DUALPOSE_HOT_INLINE Pose apply_chart_step(const Pose& pose, const DualVector& dv, const CayleyOrder& order,
+                                          Frame frame) noexcept {
   const Pose step = cayley(dv, order);
   Pose next = frame == Frame::Space ? step * pose : pose * step;
   reproject_if_needed(next);

@@ -29,7 +29,8 @@ struct TangentCoefficients {
 };
 
 /// S's coefficients at v; empty where q_n(s) = 0 (the chart's only singularity).
-DUALPOSE_HOT_INLINE std::optional<TangentCoefficients> tangent_s_coefficients(const DualVector& v, const CayleyOrder& order) noexcept {
+DUALPOSE_HOT_INLINE std::optional<TangentCoefficients> tangent_s_coefficients(const DualVector& v,
+                                                                              const CayleyOrder& order) noexcept {
   const DualNumber s = dot(v, v);
   const DualNumber q = order.q(s);
   if (q.re == 0.0) return std::nullopt;

@@ -85,7 +85,8 @@ inline HeldTwist cubic_through(const double* tau, const DualVector* const* twist
 /// The hold over [t_i, t_i + h] from the newest `count` samples (1 <= count <= 4), oldest first:
 /// `tau[j]` is sample j's time relative to t_i (so tau[count-2] = 0 and tau[count-1] = h), and
 /// `*twist[j]` its twist. With count == 1 (a lone sample) the hold is that sample's twist.
-DUALPOSE_HOT_INLINE HeldTwist hold_twist(Hold hold, const double* tau, const DualVector* const* twist, int count) noexcept {
+DUALPOSE_HOT_INLINE HeldTwist hold_twist(Hold hold, const double* tau, const DualVector* const* twist,
+                                         int count) noexcept {
   HeldTwist out;
   if (count == 1) {
     out.c[0] = *twist[0];

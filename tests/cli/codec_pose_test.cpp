@@ -19,15 +19,15 @@ namespace {
 using test::json_mismatch;
 
 /// The forms whose JSON value does not depend on an order.
-const std::vector<Form> kPlainForms{Form::DualQuaternion, Form::DualTensor, Form::Matrix,
-                                    Form::PositionQuaternion, Form::Screw, Form::Exponential};
+const std::vector<Form> kPlainForms{Form::DualQuaternion,     Form::DualTensor, Form::Matrix,
+                                    Form::PositionQuaternion, Form::Screw,      Form::Exponential};
 
 /// Max deviation of two poses: rotation entries absolute, position relative to max(1, |rho|).
 double pose_distance(const Pose& a, const Pose& b) {
   const Eigen::Matrix4d ma = a.matrix(), mb = b.matrix();
   const double rot = (ma.topLeftCorner<3, 3>() - mb.topLeftCorner<3, 3>()).cwiseAbs().maxCoeff();
-  const double pos = (ma.topRightCorner<3, 1>() - mb.topRightCorner<3, 1>()).norm() /
-                     std::max(1.0, mb.topRightCorner<3, 1>().norm());
+  const double pos =
+      (ma.topRightCorner<3, 1>() - mb.topRightCorner<3, 1>()).norm() / std::max(1.0, mb.topRightCorner<3, 1>().norm());
   return std::max(rot, pos);
 }
 
@@ -107,8 +107,8 @@ TEST(PoseCodecRoundTrip, EveryFormOfRandomAndEdgeCasePoses) {
         // near zero rotation carries the axis moment (~ |rho| / alpha), which cay_n cancels back down
         // to rho. Neither is the codec's doing: scale the bound by both.
         const DualVector v = read_dual_vector(branch["vector"], "v");
-        const double condition = std::max(1.0, v.primal.norm()) *
-                                 std::max(1.0, v.dual.norm() / std::max(1.0, pose.position().norm()));
+        const double condition =
+            std::max(1.0, v.primal.norm()) * std::max(1.0, v.dual.norm() / std::max(1.0, pose.position().norm()));
         EXPECT_LE(pose_distance(through_text(branch, Form::Rodrigues), pose), 1e-12 * condition) << branch.dump();
       }
     }
@@ -139,9 +139,11 @@ TEST(PoseCodecRoundTrip, NearlyValidInputIsProjectedExactlyOntoSE3) {
 }
 
 TEST(PoseCodecRoundTrip, RodriguesInputMayOmitBranchAndSingular) {
-  const Pose pose = pose_from_json(Json::parse(R"({"rodrigues":{"order":3,"vector":{"primal":[0.1,0.2,0.3],"dual":[1,2,3]}}})"));
+  const Pose pose =
+      pose_from_json(Json::parse(R"({"rodrigues":{"order":3,"vector":{"primal":[0.1,0.2,0.3],"dual":[1,2,3]}}})"));
   EXPECT_LE(pose_distance(pose, cayley(DualVector{{0.1, 0.2, 0.3}, {1.0, 2.0, 3.0}}, CayleyOrder(3))), 0.0);
-  EXPECT_NO_THROW(pose_from_json(Json::parse(R"({"rodrigues":{"order":3.0,"branch":2,"vector":{"primal":[0,0,0],"dual":[0,0,0]},"singular":false}})")));
+  EXPECT_NO_THROW(pose_from_json(Json::parse(
+      R"({"rodrigues":{"order":3.0,"branch":2,"vector":{"primal":[0,0,0],"dual":[0,0,0]},"singular":false}})")));
 }
 
 TEST(PoseCodecRoundTrip, ScrewInputMayOmitPointAndPitch) {
@@ -157,8 +159,9 @@ TEST(PoseCodecOutput, NullsOfTheContract) {
   EXPECT_EQ(identity.dump(), R"({"angle":0.0,"displacement":0.0,"axis":null,"point":null,"pitch":null})");
   const Json translation = pose_to_json(Pose::from_rotation_position(Eigen::Quaterniond::Identity(), {0.0, 3.0, 4.0}),
                                         Form::Screw, CayleyOrder(2));
-  EXPECT_EQ(translation.dump(),
-            R"({"angle":0.0,"displacement":5.0,"axis":{"primal":[0.0,0.6,0.8],"dual":[0.0,0.0,0.0]},"point":[0.0,0.0,0.0],"pitch":null})");
+  EXPECT_EQ(
+      translation.dump(),
+      R"({"angle":0.0,"displacement":5.0,"axis":{"primal":[0.0,0.6,0.8],"dual":[0.0,0.0,0.0]},"point":[0.0,0.0,0.0],"pitch":null})");
   const Pose half_turn = Pose::from_rotation_position(Eigen::Quaterniond(0.0, 1.0, 0.0, 0.0), {1.0, 0.0, 0.0});
   EXPECT_EQ(pose_to_json(half_turn, Form::Rodrigues, CayleyOrder(1)).dump(),
             R"({"order":1,"branch":0,"vector":null,"singular":true})");
@@ -203,7 +206,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "got 2: matrix, exponential"},
         BadInput{R"({"quaternion":[1,0,0,0]})", "unknown parameterization \"quaternion\""},
         BadInput{R"({"position_quaternion":[1,2]})", "position_quaternion: expected an object, got array"},
-        BadInput{R"({"position_quaternion":{"orientation":[1,0,0,0]}})", "position_quaternion: missing field \"position\""},
+        BadInput{R"({"position_quaternion":{"orientation":[1,0,0,0]}})",
+                 "position_quaternion: missing field \"position\""},
         BadInput{R"({"position_quaternion":{"position":[0,0,0],"orientation":[1,0,0,0],"velocity":[0,0,0]}})",
                  "position_quaternion: unknown field \"velocity\""},
         BadInput{R"({"position_quaternion":{"position":[0,0],"orientation":[1,0,0,0]}})",
@@ -220,30 +224,40 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadInput{R"({"position_quaternion":{"position":[0,0,0],"orientation":[1.00001,0,0,0]}})",
                  "position_quaternion.orientation: quaternion norm 1.00001 is not 1"},
-        BadInput{R"({"position_quaternion":{"position":[0,0,0],"orientation":[0,0,0,0]}})", "quaternion norm 0.0 is not 1"},
-        BadInput{R"({"dual_quaternion":{"real":[2,0,0,0],"dual":[0,0,0,0]}})", "dual_quaternion.real: quaternion norm 2.0"},
+        BadInput{R"({"position_quaternion":{"position":[0,0,0],"orientation":[0,0,0,0]}})",
+                 "quaternion norm 0.0 is not 1"},
+        BadInput{R"({"dual_quaternion":{"real":[2,0,0,0],"dual":[0,0,0,0]}})",
+                 "dual_quaternion.real: quaternion norm 2.0"},
         BadInput{R"({"dual_quaternion":{"real":[1,0,0,0],"dual":[0.1,0,0,0]}})",
                  "dual_quaternion: real and dual parts are not orthogonal: real . dual = 0.1"},
-        BadInput{R"({"matrix":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0]})", "matrix: expected an array of 16 numbers, got an array of 15"},
-        BadInput{R"({"matrix":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0.1,1]})", "matrix: not a rigid transform: the last row is not 0 0 0 1"},
+        BadInput{R"({"matrix":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0]})",
+                 "matrix: expected an array of 16 numbers, got an array of 15"},
+        BadInput{R"({"matrix":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0.1,1]})",
+                 "matrix: not a rigid transform: the last row is not 0 0 0 1"},
         BadInput{R"({"matrix":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,2]})", "the last row is not 0 0 0 1"},
         BadInput{R"({"matrix":[2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]})", "matrix: not a rotation: max |R^T R - I| = 3.0"},
         BadInput{R"({"matrix":[1,0.001,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]})", "matrix: not a rotation"},
-        BadInput{R"({"matrix":[-1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]})", "matrix: not a rotation: det R = -1.0 (a reflection)"},
-        BadInput{R"({"dual_tensor":{"primal":[0,1,0, 1,0,0, 0,0,1],"dual":)" Z9 "}}", "dual_tensor.primal: not a rotation: det R"},
+        BadInput{R"({"matrix":[-1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]})",
+                 "matrix: not a rotation: det R = -1.0 (a reflection)"},
+        BadInput{R"({"dual_tensor":{"primal":[0,1,0, 1,0,0, 0,0,1],"dual":)" Z9 "}}",
+                 "dual_tensor.primal: not a rotation: det R"},
         BadInput{R"({"dual_tensor":{"primal":)" ID9 R"(,"dual":)" ID9 "}}",
                  "dual_tensor.dual: not skew(rho) R: max |D R^T + (D R^T)^T| = 2.0"},
-        BadInput{R"({"dual_tensor":{"primal":)" ID9 R"(,"dual":[0,0,0]}})", "dual_tensor.dual: expected an array of 9 numbers"},
+        BadInput{R"({"dual_tensor":{"primal":)" ID9 R"(,"dual":[0,0,0]}})",
+                 "dual_tensor.dual: expected an array of 9 numbers"},
         BadInput{R"({"rodrigues":{"vector":{"primal":[0,0,0],"dual":[0,0,0]}}})", "rodrigues: missing field \"order\""},
         BadInput{R"({"rodrigues":{"order":0,"vector":{"primal":[0,0,0],"dual":[0,0,0]}}})",
                  "rodrigues.order: expected an integer in 1..16, got 0"},
         BadInput{R"({"rodrigues":{"order":2.5,"vector":{"primal":[0,0,0],"dual":[0,0,0]}}})",
                  "rodrigues.order: expected an integer in 1..16, got 2.5"},
-        BadInput{R"({"rodrigues":{"order":"2","vector":{"primal":[0,0,0],"dual":[0,0,0]}}})", "rodrigues.order: expected a number"},
+        BadInput{R"({"rodrigues":{"order":"2","vector":{"primal":[0,0,0],"dual":[0,0,0]}}})",
+                 "rodrigues.order: expected a number"},
         BadInput{R"({"rodrigues":{"order":2,"branch":2,"vector":{"primal":[0,0,0],"dual":[0,0,0]}}})",
                  "rodrigues.branch: expected an integer in 0..1, got 2"},
-        BadInput{R"({"rodrigues":{"order":2,"branch":-1,"vector":{"primal":[0,0,0],"dual":[0,0,0]}}})", "rodrigues.branch"},
-        BadInput{R"({"rodrigues":{"order":1,"vector":null,"singular":true}})", "rodrigues: a singular Rodrigues vector"},
+        BadInput{R"({"rodrigues":{"order":2,"branch":-1,"vector":{"primal":[0,0,0],"dual":[0,0,0]}}})",
+                 "rodrigues.branch"},
+        BadInput{R"({"rodrigues":{"order":1,"vector":null,"singular":true}})",
+                 "rodrigues: a singular Rodrigues vector"},
         BadInput{R"({"rodrigues":{"order":1,"vector":null}})", "rodrigues: a singular Rodrigues vector"},
         BadInput{R"({"rodrigues":{"order":1,"vector":null,"singular":false}})", "vector is null but singular is false"},
         BadInput{R"({"rodrigues":{"order":1,"vector":{"primal":[0,0,0],"dual":[0,0,0]},"singular":true}})",
@@ -262,8 +276,10 @@ INSTANTIATE_TEST_SUITE_P(
                  "screw.pitch: null, but the angle is not 0"},
         BadInput{R"({"screw":{"angle":0,"displacement":2,"axis":{"primal":[1,0,0],"dual":[0,0,0]},"pitch":0}})",
                  "screw.pitch: must be null for a pure translation"},
-        BadInput{R"({"screw":{"angle":1,"displacement":0,"axis":null}})", "screw.axis: null (the identity) but angle or displacement is not 0"},
-        BadInput{R"({"screw":{"angle":0,"displacement":0,"axis":null,"point":[0,0,0]}})", "point and pitch must be null too"},
+        BadInput{R"({"screw":{"angle":1,"displacement":0,"axis":null}})",
+                 "screw.axis: null (the identity) but angle or displacement is not 0"},
+        BadInput{R"({"screw":{"angle":0,"displacement":0,"axis":null,"point":[0,0,0]}})",
+                 "point and pitch must be null too"},
         BadInput{R"({"screw":{"angle":1,"displacement":0,"axis":{"primal":[1,0,0],"dual":[0,0,0]},"point":null}})",
                  "screw.point: null, but the axis is not"}));
 

@@ -33,10 +33,11 @@ std::string slurp(const std::string& path) {
 /// Runs `dualpose <args>` with `input` on stdin.
 CliRun run_cli(const std::string& args, const std::string& input) {
   static int counter = 0;
-  const std::string base = ::testing::TempDir() + "dualpose_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  const std::string base =
+      ::testing::TempDir() + "dualpose_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
   std::ofstream(base + ".in") << input;
-  const std::string command = std::string("'") + DUALPOSE_CLI + "' " + args + " < '" + base + ".in' > '" + base +
-                              ".out' 2> '" + base + ".err'";
+  const std::string command =
+      std::string("'") + DUALPOSE_CLI + "' " + args + " < '" + base + ".in' > '" + base + ".out' 2> '" + base + ".err'";
   const int raw = std::system(command.c_str());
   CliRun run;
   run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -53,8 +54,8 @@ std::string lines_of(const std::vector<Json>& objects) {
   return text;
 }
 
-const std::vector<std::string> kPlainForms{"dual_quaternion", "dual_tensor", "matrix",
-                                           "position_quaternion", "screw", "exponential"};
+const std::vector<std::string> kPlainForms{"dual_quaternion",     "dual_tensor", "matrix",
+                                           "position_quaternion", "screw",       "exponential"};
 
 TEST(CliConvert, RodriguesOrder3AllBranchesReproducesTheVectors) {
   const auto poses = read_json_lines(vectors_file("poses.jsonl"));
@@ -66,7 +67,8 @@ TEST(CliConvert, RodriguesOrder3AllBranchesReproducesTheVectors) {
   for (std::size_t i = 0; i < poses.size(); ++i) {
     const Json out = Json::parse(run.lines[i]);
     const Json& branches = poses[i]["rodrigues_branches"]["3"];
-    EXPECT_EQ(json_mismatch(out, Json{{"rodrigues", branches[0]}, {"rodrigues_branches", branches}}), "") << "line " << i;
+    EXPECT_EQ(json_mismatch(out, Json{{"rodrigues", branches[0]}, {"rodrigues_branches", branches}}), "")
+        << "line " << i;
   }
 }
 
@@ -76,11 +78,14 @@ TEST(CliConvert, EveryOrderAndBranchFromEveryForm) {
     std::vector<Json> input;
     for (const Json& p : poses) input.push_back(Json{{from, p[from]}});
     for (int n = 1; n <= 6; ++n) {
-      const CliRun run = run_cli("convert --to rodrigues --order " + std::to_string(n) + " --all-branches", lines_of(input));
+      const CliRun run =
+          run_cli("convert --to rodrigues --order " + std::to_string(n) + " --all-branches", lines_of(input));
       EXPECT_EQ(run.status, 0) << run.err;
       ASSERT_EQ(run.lines.size(), poses.size());
       for (std::size_t i = 0; i < poses.size(); ++i)
-        EXPECT_EQ(json_mismatch(Json::parse(run.lines[i])["rodrigues_branches"], poses[i]["rodrigues_branches"][std::to_string(n)]), "")
+        EXPECT_EQ(json_mismatch(Json::parse(run.lines[i])["rodrigues_branches"],
+                                poses[i]["rodrigues_branches"][std::to_string(n)]),
+                  "")
             << from << " line " << i << " order " << n;
     }
   }
@@ -93,7 +98,8 @@ TEST(CliConvert, EachFormToAllOthers) {
     for (const std::string& from : kPlainForms) inputs[from].push_back(Json{{from, p[from]}});
     for (const auto& [n, branches] : p["rodrigues_branches"].items())
       for (const Json& b : branches)
-        if (!b["singular"].get<bool>()) inputs["rodrigues " + n + "/" + b["branch"].dump()].push_back(Json{{"rodrigues", b}});
+        if (!b["singular"].get<bool>())
+          inputs["rodrigues " + n + "/" + b["branch"].dump()].push_back(Json{{"rodrigues", b}});
   }
   std::string to;
   for (const std::string& name : kPlainForms) to += (to.empty() ? "" : ",") + name;
@@ -129,8 +135,9 @@ TEST(CliTangent, ReproducesTheVectors) {
 
 TEST(CliJsonLines, ABadLineYieldsAnErrorObjectAndTheToolGoesOn) {
   const std::string good = R"({"exponential":{"primal":[0,0,1],"dual":[1,0,0]}})";
-  const CliRun run = run_cli("convert --to matrix", good + "\n" + R"({"matrix":[2,0,0,0]})" + "\nnot json\n\n" + good + "\n" +
-                                     R"({"exponential":{"primal":[1e999,0,0],"dual":[0,0,0]}})" + "\n");
+  const CliRun run =
+      run_cli("convert --to matrix", good + "\n" + R"({"matrix":[2,0,0,0]})" + "\nnot json\n\n" + good + "\n" +
+                                         R"({"exponential":{"primal":[1e999,0,0],"dual":[0,0,0]}})" + "\n");
   EXPECT_NE(run.status, 0);
   ASSERT_EQ(run.lines.size(), 5u);
   EXPECT_TRUE(Json::parse(run.lines[0]).contains("matrix"));
@@ -147,11 +154,13 @@ TEST(CliJsonLines, ABadLineYieldsAnErrorObjectAndTheToolGoesOn) {
 }
 
 TEST(CliJsonLines, TangentBadLine) {
-  const CliRun run = run_cli("tangent --order 2", "{\"vector\":{\"primal\":[0,0,0],\"dual\":[0,0,0]}}\n{\"vector\":[1,2,3]}\n[]\n");
+  const CliRun run =
+      run_cli("tangent --order 2", "{\"vector\":{\"primal\":[0,0,0],\"dual\":[0,0,0]}}\n{\"vector\":[1,2,3]}\n[]\n");
   EXPECT_NE(run.status, 0);
   ASSERT_EQ(run.lines.size(), 3u);
   EXPECT_TRUE(Json::parse(run.lines[0]).contains("S"));
-  EXPECT_NE(Json::parse(run.lines[1])["error"].get<std::string>().find("vector: expected an object"), std::string::npos);
+  EXPECT_NE(Json::parse(run.lines[1])["error"].get<std::string>().find("vector: expected an object"),
+            std::string::npos);
   EXPECT_NE(Json::parse(run.lines[2])["error"].get<std::string>().find("expected a JSON object"), std::string::npos);
 }
 
@@ -177,14 +186,16 @@ TEST(CliArguments, UnknownNamesAndBadOrdersAreClearErrors) {
 }
 
 TEST(CliConvert, OutputKeysFollowTheRequestedOrder) {
-  const CliRun run = run_cli("convert --to screw,dual_quaternion --order 2 --all-branches", R"({"matrix":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]})");
+  const CliRun run = run_cli("convert --to screw,dual_quaternion --order 2 --all-branches",
+                             R"({"matrix":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]})");
   EXPECT_EQ(run.status, 0) << run.err;
   ASSERT_EQ(run.lines.size(), 1u);
-  EXPECT_EQ(run.lines[0],
-            R"({"screw":{"angle":0.0,"displacement":0.0,"axis":null,"point":null,"pitch":null},)"
-            R"("dual_quaternion":{"real":[1.0,0.0,0.0,0.0],"dual":[0.0,0.0,0.0,0.0]},)"
-            R"("rodrigues_branches":[{"order":2,"branch":0,"vector":{"primal":[0.0,0.0,0.0],"dual":[0.0,0.0,0.0]},"singular":false},)"
-            R"({"order":2,"branch":1,"vector":null,"singular":true}]})");
+  EXPECT_EQ(
+      run.lines[0],
+      R"({"screw":{"angle":0.0,"displacement":0.0,"axis":null,"point":null,"pitch":null},)"
+      R"("dual_quaternion":{"real":[1.0,0.0,0.0,0.0],"dual":[0.0,0.0,0.0,0.0]},)"
+      R"("rodrigues_branches":[{"order":2,"branch":0,"vector":{"primal":[0.0,0.0,0.0],"dual":[0.0,0.0,0.0]},"singular":false},)"
+      R"({"order":2,"branch":1,"vector":null,"singular":true}]})");
 }
 
 }  // namespace

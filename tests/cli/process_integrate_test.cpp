@@ -100,15 +100,16 @@ TEST_P(ScrewMotion, ReproducesEveryCaseWithin1e9) {
   for (std::size_t i = 0; i < cases.size(); ++i) {
     SCOPED_TRACE("screw_motion.jsonl case " + std::to_string(i) + " (" + cases[i]["frame"].get<std::string>() + ")");
     const std::vector<std::string> input = constant_twist_samples("case", cases[i]);
-    const Result r = integrate(input, std::string("--method ") + GetParam() + " --to matrix --initial '" +
-                                          cases[i]["initial"].dump() + "'");
+    const Result r = integrate(
+        input, std::string("--method ") + GetParam() + " --to matrix --initial '" + cases[i]["initial"].dump() + "'");
     ASSERT_EQ(r.status, 0) << r.err;
     ASSERT_EQ(r.lines.size(), input.size());
     const Json last = Json::parse(r.lines.back());
     const Json& expected = cases[i]["final"]["matrix"];
     ASSERT_EQ(last["matrix"].size(), 16u);
     double worst = 0.0;
-    for (int k = 0; k < 16; ++k) worst = std::max(worst, std::abs(last["matrix"][k].get<double>() - expected[k].get<double>()));
+    for (int k = 0; k < 16; ++k)
+      worst = std::max(worst, std::abs(last["matrix"][k].get<double>() - expected[k].get<double>()));
     EXPECT_LE(worst, 1e-9);
     EXPECT_EQ(last["body"], "case");
     EXPECT_EQ(last["seq"], input.size());
@@ -157,7 +158,8 @@ TEST(Integrate, InterleavedBodiesGiveWhatEachGivesAlone) {
     EXPECT_EQ(mixed_by_body[name], alone.lines) << name;
   }
   const Json first = Json::parse(mixed.lines.front());
-  for (const char* key : {"body", "stamp_ns", "seq", "dual_quaternion", "screw", "rodrigues"}) EXPECT_TRUE(first.contains(key)) << key;
+  for (const char* key : {"body", "stamp_ns", "seq", "dual_quaternion", "screw", "rodrigues"})
+    EXPECT_TRUE(first.contains(key)) << key;
   EXPECT_EQ(first["rodrigues"]["order"], 3);
   EXPECT_EQ(first["dual_quaternion"], (Json{{"real", {1.0, 0.0, 0.0, 0.0}}, {"dual", {0.0, 0.0, 0.0, 0.0}}}));
 }
@@ -201,8 +203,8 @@ TEST(Integrate, BadLinesGiveErrorsAndTheToolGoesOn) {
 }
 
 TEST(Integrate, BadOptionsFailBeforeReading) {
-  for (const char* args : {"--method euler", "--hold zero", "--order 0", "--to quaternion", "--initial '{\"matrix\":[1]}'",
-                           "--gap-policy skip", "--max-step -1", "--max-gap-ns 0"}) {
+  for (const char* args : {"--method euler", "--hold zero", "--order 0", "--to quaternion",
+                           "--initial '{\"matrix\":[1]}'", "--gap-policy skip", "--max-step -1", "--max-gap-ns 0"}) {
     const Result r = integrate({}, args);
     EXPECT_NE(r.status, 0) << args;
     EXPECT_FALSE(r.err.empty()) << args;
@@ -211,14 +213,15 @@ TEST(Integrate, BadOptionsFailBeforeReading) {
 
 TEST(Integrate, GapPolicyAndMaxStepMapToTheIntegrator) {
   const Json twist{{"primal", {0.0, 0.0, 1.0}}, {"dual", {1.0, 0.0, 0.0}}};
-  const std::vector<std::string> input{sample_line("g", 0, 1, "space", twist), sample_line("g", 2'000'000'000, 2, "space", twist)};
+  const std::vector<std::string> input{sample_line("g", 0, 1, "space", twist),
+                                       sample_line("g", 2'000'000'000, 2, "space", twist)};
   // Reset: nothing integrated across the 2 s gap (limit 1 s): the pose stays the identity.
   const Result reset = integrate(input, "--to exponential --max-gap-ns 1000000000 --gap-policy reset");
   ASSERT_EQ(reset.status, 0) << reset.err;
   EXPECT_EQ(Json::parse(reset.lines[1])["exponential"], (Json{{"primal", {0.0, 0.0, 0.0}}, {"dual", {0.0, 0.0, 0.0}}}));
   // Hold: the last twist integrated over 2 s: exp(2 twist), log = 2 twist.
-  const Result hold =
-      integrate(input, "--method cayley-exact --to exponential --max-gap-ns 1000000000 --gap-policy hold --max-step 0.01");
+  const Result hold = integrate(
+      input, "--method cayley-exact --to exponential --max-gap-ns 1000000000 --gap-policy hold --max-step 0.01");
   ASSERT_EQ(hold.status, 0) << hold.err;
   const Json log = Json::parse(hold.lines[1])["exponential"];
   EXPECT_NEAR(log["primal"][2].get<double>(), 2.0, 1e-12);

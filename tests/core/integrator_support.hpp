@@ -64,15 +64,16 @@ inline ::testing::AssertionResult pose_near(const Pose& got, const Pose& expecte
   const double err = pose_error(got, expected);
   if (std::isfinite(err) && err <= tol) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure() << "pose error " << fmt(err) << " > " << fmt(tol) << "\n  got      "
-                                       << fmt(got.dual_quaternion()) << "\n  expected " << fmt(expected.dual_quaternion());
+                                       << fmt(got.dual_quaternion()) << "\n  expected "
+                                       << fmt(expected.dual_quaternion());
 }
 
 /// How far a pose is off SE(3).
 struct Se3Defect {
-  double orthogonality = 0.0;  ///< max |(Rh^T Rh - I).primal|
+  double orthogonality = 0.0;       ///< max |(Rh^T Rh - I).primal|
   double orthogonality_dual = 0.0;  ///< max |(Rh^T Rh).dual| / max(1, |rho|)
-  double unit = 0.0;           ///< | |q_r| - 1 |
-  double real_dot_dual = 0.0;  ///< |q_r . q_d| / max(1, |q_d|)
+  double unit = 0.0;                ///< | |q_r| - 1 |
+  double real_dot_dual = 0.0;       ///< |q_r . q_d| / max(1, |q_d|)
   double max() const { return std::max({orthogonality, orthogonality_dual, unit, real_dot_dual}); }
 };
 

@@ -53,8 +53,9 @@ TEST(CayleyOrder, ExactlyDividedNumeratorsAndDualDerivatives) {
       // [(1+s) q - n p] / s and [n (1+s)^(n-1) - q p] / s, multiplied back by s.
       const double scale = std::pow(1.0 + s, n);
       EXPECT_TRUE(near(order.s_numerator_over_s(sd).re * s, ((1.0 + s) * q.re - n * p.re), {1e-13, 1e-13}, scale)) << n;
-      EXPECT_TRUE(near(order.t_numerator_over_s(sd).re * s, n * std::pow(1.0 + s, n - 1) - q.re * p.re, {1e-13, 1e-13},
-                       scale)) << n;
+      EXPECT_TRUE(
+          near(order.t_numerator_over_s(sd).re * s, n * std::pow(1.0 + s, n - 1) - q.re * p.re, {1e-13, 1e-13}, scale))
+          << n;
       // The dual parts are derivatives: f(s + eps) = f(s) + eps f'(s).
       const DualNumber ds{s, 1.0};
       const auto fd_p = derivative4([&](double h) { return order.p(s + h).re; }, 1e-4);
@@ -146,8 +147,8 @@ TEST(Cayley, EveryBranchOfEveryOrderMapsBackToThePose) {
         // cay_n(v_k) = pose: to 1e-12 for the principal branch (a parameterization: round trip);
         // the other branches are as well conditioned as |v_k| allows (near zero rotation their dual
         // part grows like |rho|/alpha, and rounding in it shows up in the position).
-        const double cond = k == 0 ? 1.0
-                                   : std::max({1.0, v.primal.norm(), v.dual.norm() / std::max(1.0, pose.position().norm())});
+        const double cond =
+            k == 0 ? 1.0 : std::max({1.0, v.primal.norm(), v.dual.norm() / std::max(1.0, pose.position().norm())});
         ASSERT_TRUE(same_pose(cayley(v, order), pose, {1e-12 * cond, 1e-12 * cond}))
             << "n=" << n << " k=" << k << " dq=" << fmt(dq);
         // eq. 4 against the long-double reference
@@ -157,8 +158,10 @@ TEST(Cayley, EveryBranchOfEveryOrderMapsBackToThePose) {
         const double mag = std::max(1.0, v.primal.norm());
         ASSERT_TRUE(near(v, *expected, {1e-12 * mag, 1e-12}, 1.0)) << "n=" << n << " k=" << k << " dq=" << fmt(dq);
         // Branch 0 has the smallest norm (alpha in [0, pi]).
-        if (k == 0) norm0 = v.primal.norm();
-        else ASSERT_LE(norm0, v.primal.norm() * (1.0 + 1e-14)) << "n=" << n << " k=" << k;
+        if (k == 0)
+          norm0 = v.primal.norm();
+        else
+          ASSERT_LE(norm0, v.primal.norm() * (1.0 + 1e-14)) << "n=" << n << " k=" << k;
         ++checked;
       }
     }
@@ -223,11 +226,13 @@ TEST(Cayley, SingularBranchesAreReported) {
       ASSERT_FALSE(r0.singular());
       EXPECT_TRUE(near(*r0.vector, DualVector{Eigen::Vector3d::Zero(), rho / (2.0 * n)}, {1e-15, 1e-16}));
       EXPECT_TRUE(same_pose(cayley(*r0.vector, order), shift));
-      for (int k = 1; k < n; ++k) EXPECT_TRUE(rodrigues(shift, order, k).singular()) << "zero rotation n=" << n << " k=" << k;
+      for (int k = 1; k < n; ++k)
+        EXPECT_TRUE(rodrigues(shift, order, k).singular()) << "zero rotation n=" << n << " k=" << k;
     }
   }
   // n = 1 at a half turn built the usual way (w = 6e-17, not 0): still reported singular.
-  const Pose half = Pose::from_rotation_position(quaternion_angle_axis(kPi, Eigen::Vector3d(1, 2, 3)), Eigen::Vector3d(1, 0, 0));
+  const Pose half =
+      Pose::from_rotation_position(quaternion_angle_axis(kPi, Eigen::Vector3d(1, 2, 3)), Eigen::Vector3d(1, 0, 0));
   EXPECT_TRUE(rodrigues(half, CayleyOrder(1)).singular());
 }
 

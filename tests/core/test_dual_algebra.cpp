@@ -28,7 +28,7 @@ TEST(DualNumber, ArithmeticFollowsEq1_2) {
     EXPECT_EQ((x + y).du, a0 + b0);
     EXPECT_EQ((x - y).re, a - b);
     EXPECT_EQ((x - y).du, a0 - b0);
-    EXPECT_TRUE(near(x * y, DualNumber{a * b, a * b0 + a0 * b}, {1e-15, 1e-15}));            // eq. 1.2c
+    EXPECT_TRUE(near(x * y, DualNumber{a * b, a * b0 + a0 * b}, {1e-15, 1e-15}));               // eq. 1.2c
     EXPECT_TRUE(near(x / y, DualNumber{a / b, -(a * b0 - a0 * b) / (b * b)}, {1e-13, 1e-13}));  // eq. 1.2d
     EXPECT_TRUE(near((x / y) * y, x, {1e-13, 1e-13}));
     EXPECT_EQ((-x).re, -a);
@@ -214,8 +214,8 @@ TEST(DualTensor, InverseFollowsEq1_13) {
     EXPECT_TRUE(near(a * inv, DualTensor::identity(), {1e-12, 1e-11}));
     EXPECT_TRUE(near(inv * a, DualTensor::identity(), {1e-12, 1e-11}));
     // The dual part is the derivative of the inverse along the dual part: d/dt (A + t A0)^-1.
-    const Eigen::Matrix3d fd = derivative4(
-        [&](double t) -> Eigen::Matrix3d { return (a.primal + t * a.dual).inverse(); }, 1e-4);
+    const Eigen::Matrix3d fd =
+        derivative4([&](double t) -> Eigen::Matrix3d { return (a.primal + t * a.dual).inverse(); }, 1e-4);
     EXPECT_TRUE(near(inv.dual, fd, {1e-7, 1e-8}));
   }
   EXPECT_GT(tested, 100);
@@ -252,15 +252,15 @@ TEST(DualTensor, SkewOuterTraceVector) {
                      x = random_dual_vector(rng, 2, 2);
     EXPECT_TRUE(near(DualTensor::skew(u) * w, cross(u, w), {1e-14, 1e-14}));  // eq. 1.25
     EXPECT_TRUE(near(DualTensor::outer(u, w) * x, dot(w, x) * u, {1e-13, 1e-13}));
-    EXPECT_TRUE(near(DualTensor::skew(u).vector(), u, {0, 0}));             // vect(skew(a)) = a
+    EXPECT_TRUE(near(DualTensor::skew(u).vector(), u, {0, 0}));  // vect(skew(a)) = a
     EXPECT_TRUE(near(DualTensor::skew(u).trace(), DualNumber{0.0, 0.0}, {0, 0}));
     EXPECT_TRUE(near(DualTensor::outer(u, w).trace(), dot(u, w), {1e-14, 1e-14}));
     EXPECT_TRUE(near(DualTensor::skew(u).transpose(), DualTensor::skew(-u), {0, 0}));
     const DualNumber a{uniform(rng, -2, 2), uniform(rng, -2, 2)}, b{uniform(rng, -2, 2), uniform(rng, -2, 2)},
         c{uniform(rng, -2, 2), uniform(rng, -2, 2)};
     // a I + b skew(u) + c u (x) u applied to x, term by term.
-    EXPECT_TRUE(near(isotropic_skew_outer(a, b, c, u) * x, a * x + b * cross(u, x) + (c * dot(u, x)) * u,
-                     {1e-13, 1e-13}));
+    EXPECT_TRUE(
+        near(isotropic_skew_outer(a, b, c, u) * x, a * x + b * cross(u, x) + (c * dot(u, x)) * u, {1e-13, 1e-13}));
     EXPECT_TRUE(near(DualTensor::scalar(a) * x, a * x, {1e-15, 1e-15}));
   }
   EXPECT_TRUE(near(skew(Eigen::Vector3d(1, 2, 3)) * Eigen::Vector3d(-4, 5, 0.5),

@@ -74,8 +74,8 @@ DualQuaternion reference_exp(const DualVector& w) {
   const L c = std::cos(theta / 2), s = std::sin(theta / 2);
   const Vec3L real_vec = s * u;
   const Vec3L dual_vec = (d / 2) * c * u + s * moment;
-  return {Eigen::Quaterniond(static_cast<double>(c), static_cast<double>(real_vec.x()), static_cast<double>(real_vec.y()),
-                             static_cast<double>(real_vec.z())),
+  return {Eigen::Quaterniond(static_cast<double>(c), static_cast<double>(real_vec.x()),
+                             static_cast<double>(real_vec.y()), static_cast<double>(real_vec.z())),
           Eigen::Quaterniond(static_cast<double>(-(d / 2) * s), static_cast<double>(dual_vec.x()),
                              static_cast<double>(dual_vec.y()), static_cast<double>(dual_vec.z()))};
 }
@@ -90,9 +90,15 @@ void expect_all_finite(const Pose& pose) {
   const Screw s = screw(pose);
   EXPECT_TRUE(std::isfinite(s.angle));
   EXPECT_TRUE(std::isfinite(s.displacement));
-  if (s.axis) { EXPECT_TRUE(s.axis->allFinite()); }
-  if (s.point) { EXPECT_TRUE(s.point->allFinite()); }
-  if (s.pitch) { EXPECT_TRUE(std::isfinite(*s.pitch)); }
+  if (s.axis) {
+    EXPECT_TRUE(s.axis->allFinite());
+  }
+  if (s.point) {
+    EXPECT_TRUE(s.point->allFinite());
+  }
+  if (s.pitch) {
+    EXPECT_TRUE(std::isfinite(*s.pitch));
+  }
   EXPECT_TRUE(log(pose).allFinite());
   EXPECT_TRUE(pose_from_screw(s).allFinite());
   for (int n = 1; n <= kMaxTestedOrder; ++n) {
@@ -103,7 +109,9 @@ void expect_all_finite(const Pose& pose) {
       EXPECT_TRUE(r.vector->allFinite()) << "n=" << n << " k=" << k;
       EXPECT_TRUE(cayley(*r.vector, order).allFinite()) << "n=" << n << " k=" << k;
       const auto S = tangent_s(*r.vector, order);
-      if (S) { EXPECT_TRUE(S->allFinite()); }
+      if (S) {
+        EXPECT_TRUE(S->allFinite());
+      }
       EXPECT_TRUE(tangent_t(*r.vector, order).allFinite()) << "n=" << n << " k=" << k;
     }
   }
@@ -124,7 +132,9 @@ void expect_branches(const Pose& pose, Tol tol, const std::string& what) {
       }
       const double vmag = expected->primal.norm();
       if (vmag > 1e14) {  // within rounding of a pole: either answer is acceptable
-        if (!r.singular()) { EXPECT_TRUE(r.vector->allFinite()); }
+        if (!r.singular()) {
+          EXPECT_TRUE(r.vector->allFinite());
+        }
         continue;
       }
       ASSERT_FALSE(r.singular()) << fmt(*expected);
@@ -161,7 +171,9 @@ TEST(EdgeIdentity, EveryParameterization) {
     ASSERT_FALSE(r0.singular());
     EXPECT_TRUE(near(*r0.vector, DualVector::zero(), {0, 0}));
     EXPECT_TRUE(same_pose(cayley(DualVector::zero(), order), id, {0, 0}));
-    for (int k = 1; k < n; ++k) { EXPECT_TRUE(rodrigues(id, order, k).singular()) << n << " " << k; }
+    for (int k = 1; k < n; ++k) {
+      EXPECT_TRUE(rodrigues(id, order, k).singular()) << n << " " << k;
+    }
   }
   // The identity from every input form.
   EXPECT_TRUE(same_pose(Pose::from_matrix(Eigen::Matrix4d::Identity()), id, {0, 0}));
@@ -179,9 +191,10 @@ TEST(EdgePureTranslation, UpToAMillionMetres) {
       SCOPED_TRACE("rho=" + fmt(rho));
       const Pose pose = Pose::from_rotation_position(Eigen::Quaterniond::Identity(), rho);
       EXPECT_TRUE(near(pose.position(), rho, {1e-15, 0}));
-      EXPECT_TRUE(near(pose.dual_quaternion(),
-                       DualQuaternion{Eigen::Quaterniond::Identity(), Eigen::Quaterniond(0, rho.x() / 2, rho.y() / 2, rho.z() / 2)},
-                       {1e-16, 0}));
+      EXPECT_TRUE(near(
+          pose.dual_quaternion(),
+          DualQuaternion{Eigen::Quaterniond::Identity(), Eigen::Quaterniond(0, rho.x() / 2, rho.y() / 2, rho.z() / 2)},
+          {1e-16, 0}));
       EXPECT_TRUE(near(pose.dual_tensor(), dual_tensor_by_hand(Eigen::Matrix3d::Identity(), rho), {1e-15, 0}));
       // screw: angle 0, axis = direction of travel, moment 0, point = origin, pitch empty
       const Screw s = screw(pose);
@@ -197,7 +210,8 @@ TEST(EdgePureTranslation, UpToAMillionMetres) {
       // exponential: eps rho, exactly
       EXPECT_TRUE(near(log(pose), DualVector{Eigen::Vector3d::Zero(), rho}, {1e-15, 0}));
       EXPECT_TRUE(near(exp(DualVector{Eigen::Vector3d::Zero(), rho}).position(), rho, {1e-15, 0}));
-      EXPECT_TRUE(near(exp(DualVector{Eigen::Vector3d::Zero(), rho}).rotation_matrix(), Eigen::Matrix3d::Identity().eval(), {0, 0}));
+      EXPECT_TRUE(near(exp(DualVector{Eigen::Vector3d::Zero(), rho}).rotation_matrix(),
+                       Eigen::Matrix3d::Identity().eval(), {0, 0}));
       // Rodrigues: v_0 = eps rho/(2n), the other branches undefined
       for (int n = 1; n <= kMaxTestedOrder; ++n) {
         const CayleyOrder order(n);
@@ -205,7 +219,9 @@ TEST(EdgePureTranslation, UpToAMillionMetres) {
         ASSERT_FALSE(r.singular());
         EXPECT_TRUE(near(*r.vector, DualVector{Eigen::Vector3d::Zero(), rho / (2.0 * n)}, {1e-15, 0}));
         EXPECT_TRUE(same_pose(cayley(*r.vector, order), pose, {1e-15, 0}));
-        for (int k = 1; k < n; ++k) { EXPECT_TRUE(rodrigues(pose, order, k).singular()); }
+        for (int k = 1; k < n; ++k) {
+          EXPECT_TRUE(rodrigues(pose, order, k).singular());
+        }
         const auto S = tangent_s(*r.vector, order);
         ASSERT_TRUE(S.has_value());
         EXPECT_TRUE(near(*S * tangent_t(*r.vector, order), DualTensor::identity(), {1e-15, 1e-15 * magnitude}));
@@ -377,7 +393,8 @@ TEST(EdgeBranchSingularities, ApproachingEveryPole) {
         const L t = (n % 2 ? 1.0L : -1.0L) / std::tan(delta / (2 * n));
         const auto v = rodrigues(p, order, k).vector;
         ASSERT_TRUE(v.has_value()) << "n=" << n << " delta=" << fmt(static_cast<double>(delta));
-        EXPECT_TRUE(near(v->primal, to_d(t * to_l(u)), {1e-13, 0})) << "n=" << n << " delta=" << fmt(static_cast<double>(delta));
+        EXPECT_TRUE(near(v->primal, to_d(t * to_l(u)), {1e-13, 0}))
+            << "n=" << n << " delta=" << fmt(static_cast<double>(delta));
       }
     }
   }
@@ -419,7 +436,8 @@ TEST(EdgeNoSilentNaN, CayleyOfHugeVectorsIsExact) {
       const DualQuaternion got = cayley(v, order).dual_quaternion();
       // The dual part scales like |v_dual|/|v|; compare up to the overall sign at w ~ 0.
       const double sign = got.real.coeffs().dot(expected.real.coeffs()) < 0 ? -1.0 : 1.0;
-      const DualQuaternion signed_got{Eigen::Quaterniond(sign * got.real.coeffs()), Eigen::Quaterniond(sign * got.dual.coeffs())};
+      const DualQuaternion signed_got{Eigen::Quaterniond(sign * got.real.coeffs()),
+                                      Eigen::Quaterniond(sign * got.dual.coeffs())};
       EXPECT_TRUE(near(signed_got, expected, {1e-12, 1e-300}, 1.0));
       const DualTensor T = tangent_t(v, order);
       EXPECT_TRUE(T.allFinite());
@@ -442,9 +460,13 @@ TEST(EdgeNoSilentNaN, HugeAndTinyDualVectors) {
       EXPECT_TRUE(cayley_tensor(v, order).allFinite());
       EXPECT_TRUE(tangent_t(v, order).allFinite());
       const auto S = tangent_s(v, order);
-      if (S) { EXPECT_TRUE(S->allFinite()); }
+      if (S) {
+        EXPECT_TRUE(S->allFinite());
+      }
       // (|v| = 1 is a singular point of S for n = 4 and 8: q_n(1) = 0.)
-      if (r <= 1e15 && r != 1.0) { EXPECT_TRUE(S.has_value()); }
+      if (r <= 1e15 && r != 1.0) {
+        EXPECT_TRUE(S.has_value());
+      }
     }
   }
   // The exponential of huge and tiny twists.

@@ -67,7 +67,8 @@ TEST(IntegratorAccuracy, ConstantTwistMatchesClosedForm) {
             const double err = pose_error(body.pose(), expected);
             worst = std::max(worst, err);
             // cayley-exact is exact; the RK4 methods are 4th order with h = 1 ms, |w| <= 2.6 rad/s.
-            ASSERT_TRUE(pose_near(body.pose(), expected, method == Method::CayleyExact ? 1e-13 : 1e-12)) << "t = " << k * 1e-2;
+            ASSERT_TRUE(pose_near(body.pose(), expected, method == Method::CayleyExact ? 1e-13 : 1e-12))
+                << "t = " << k * 1e-2;
           }
         }
       }
@@ -135,7 +136,8 @@ TEST(IntegratorAccuracy, ScrewMotionVectors) {
       const auto end_ns = static_cast<std::int64_t>(std::llround(duration * 1e9));
       BodyIntegrator body(cfg);
       std::uint64_t seq = 0;
-      for (std::int64_t t = 0; t < end_ns; t += kMs) ASSERT_TRUE(push_accepted(body, make_sample(t, seq++, twist, frame)));
+      for (std::int64_t t = 0; t < end_ns; t += kMs)
+        ASSERT_TRUE(push_accepted(body, make_sample(t, seq++, twist, frame)));
       ASSERT_TRUE(push_accepted(body, make_sample(end_ns, seq++, twist, frame)));
       const double residual = static_cast<double>(end_ns) * 1e-9 - duration;
       ASSERT_LE(std::abs(residual), 1e-9);
@@ -223,9 +225,10 @@ TEST(IntegratorAccuracy, LinearTwistAboutFixedAxisConvergesAtFourthOrder) {
         std::vector<double> errors;
         for (int level = 0; level <= kHalvings; ++level)
           errors.push_back(pose_error(
-              integrate_linear_twist(method, n, frame, initial, w, kCoarsestSteps << level, kLinearDurationNs), expected));
-        expect_fourth_order(errors, std::string("fixed_axis.") + to_string(method) + ".n" + std::to_string(n) + "." +
-                                        to_string(frame));
+              integrate_linear_twist(method, n, frame, initial, w, kCoarsestSteps << level, kLinearDurationNs),
+              expected));
+        expect_fourth_order(
+            errors, std::string("fixed_axis.") + to_string(method) + ".n" + std::to_string(n) + "." + to_string(frame));
       }
     }
   }
@@ -249,10 +252,11 @@ TEST(IntegratorAccuracy, GeneralLinearTwistConvergesAtFourthOrder) {
         std::vector<double> errors;
         for (int level = 0; level <= kHalvings; ++level)
           errors.push_back(pose_error(
-              integrate_linear_twist(method, n, frame, initial, w, kCoarsestSteps << level, kLinearDurationNs), reference));
+              integrate_linear_twist(method, n, frame, initial, w, kCoarsestSteps << level, kLinearDurationNs),
+              reference));
         ASSERT_GT(errors.back(), 100.0 * reference_error) << "reference not accurate enough to show the order";
-        expect_fourth_order(errors, std::string("general.") + to_string(method) + ".n" + std::to_string(n) + "." +
-                                        to_string(frame));
+        expect_fourth_order(
+            errors, std::string("general.") + to_string(method) + ".n" + std::to_string(n) + "." + to_string(frame));
       }
     }
   }
@@ -362,7 +366,8 @@ TEST(IntegratorAccuracy, StaysOnSe3Over1e7Steps) {
         ASSERT_LE(d.real_dot_dual, 1e-12) << "after " << k * kSubsteps << " steps";
       }
     }
-    const Pose expected = constant_twist_pose(cfg.initial, twist, Frame::Space, static_cast<double>(steps / kSubsteps) * 1e-3);
+    const Pose expected =
+        constant_twist_pose(cfg.initial, twist, Frame::Space, static_cast<double>(steps / kSubsteps) * 1e-3);
     const std::string suffix = std::string(".") + to_string(method) + ".steps" + fmt(static_cast<double>(steps));
     report("se3_defect_max" + suffix, worst);
     report("drift_pose_error" + suffix, pose_error(body.pose(), expected));
@@ -390,12 +395,14 @@ TEST(IntegratorAccuracy, LongPureTranslationsAreExact) {
           BodyIntegrator body(cfg);
           for (int k = 0; k <= 10'000; ++k) {
             const double t = k * 1e-2;
-            ASSERT_TRUE(push_accepted(body, make_sample(k * 10 * kMs, k, {Eigen::Vector3d::Zero(), v0 + t * v1}, frame)));
+            ASSERT_TRUE(
+                push_accepted(body, make_sample(k * 10 * kMs, k, {Eigen::Vector3d::Zero(), v0 + t * v1}, frame)));
           }
           const double T = 100.0;
           const Eigen::Vector3d travel = T * v0 + 0.5 * T * T * v1;
-          const Eigen::Vector3d rho = cfg.initial.position() +
-                                      (frame == Frame::Space ? travel : Eigen::Vector3d(cfg.initial.rotation_matrix() * travel));
+          const Eigen::Vector3d rho =
+              cfg.initial.position() +
+              (frame == Frame::Space ? travel : Eigen::Vector3d(cfg.initial.rotation_matrix() * travel));
           EXPECT_GE(travel.norm(), 0.999e6);
           const double pos_err = (body.pose().position() - rho).norm() / rho.norm();
           const double rot_err = (body.pose().rotation_matrix() - cfg.initial.rotation_matrix()).cwiseAbs().maxCoeff();
@@ -479,12 +486,14 @@ TEST(IntegratorAccuracy, StartsAtAndNearAHalfTurn) {
           SCOPED_TRACE(describe(method, Hold::Linear, n, frame) + " pi - " + fmt(short_of));
           IntegratorConfig cfg = config_with(method, Hold::Linear, n);
           cfg.initial = Pose::from_rotation_position(
-              Eigen::Quaterniond(Eigen::AngleAxisd(kPi - short_of, Eigen::Vector3d(0.6, 0.0, 0.8))), Eigen::Vector3d(1, 2, 3));
+              Eigen::Quaterniond(Eigen::AngleAxisd(kPi - short_of, Eigen::Vector3d(0.6, 0.0, 0.8))),
+              Eigen::Vector3d(1, 2, 3));
           const double bound = n == 1 ? 1.0 : std::tan(kPi / (2.0 * n));
           BodyIntegrator body(cfg);
           for (int k = 0; k <= 100; ++k) {
             ASSERT_TRUE(push_accepted(body, make_sample(k * 10 * kMs, k, twist, frame)));
-            ASSERT_TRUE(pose_near(body.pose(), constant_twist_pose(cfg.initial, twist, frame, k * 1e-2), 1e-12)) << "t = " << k * 1e-2;
+            ASSERT_TRUE(pose_near(body.pose(), constant_twist_pose(cfg.initial, twist, frame, k * 1e-2), 1e-12))
+                << "t = " << k * 1e-2;
             if (method == Method::RodriguesRk4) {
               ASSERT_LE(body.state().rodrigues.primal.norm(), bound * (1.0 + 1e-9)) << "t = " << k * 1e-2;
             }

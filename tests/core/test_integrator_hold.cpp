@@ -46,14 +46,16 @@ TEST(IntegratorHold, CubicInterpolatesAnExactCubicExactly) {
     for (int trial = 0; trial < 20; ++trial) {
       const double span = tau[3] - tau[0];
       PolyTwist p;  // scaled so that every term is O(1) over the stencil
-      for (int k = 0; k < 4; ++k) p.c[static_cast<std::size_t>(k)] = (1.0 / std::pow(span, k)) * random_dual_vector(rng, 2.0, 3.0);
+      for (int k = 0; k < 4; ++k)
+        p.c[static_cast<std::size_t>(k)] = (1.0 / std::pow(span, k)) * random_dual_vector(rng, 2.0, 3.0);
       std::array<DualVector, 4> samples;
       for (int j = 0; j < 4; ++j) samples[static_cast<std::size_t>(j)] = p.at(tau[static_cast<std::size_t>(j)]);
       const HeldTwist held = hold_twist(Hold::Cubic, tau.data(), samples.data(), 4);
       ASSERT_EQ(held.degree, 3);
       const std::string where = "stencil " + fmt(Eigen::Vector4d(tau[0], tau[1], tau[2], tau[3]));
       for (int j = 0; j < 4; ++j)
-        EXPECT_TRUE(near(held.at(tau[static_cast<std::size_t>(j)]), samples[static_cast<std::size_t>(j)], Tol{1e-13, 1e-13}, 1.0))
+        EXPECT_TRUE(near(held.at(tau[static_cast<std::size_t>(j)]), samples[static_cast<std::size_t>(j)],
+                         Tol{1e-13, 1e-13}, 1.0))
             << where << " at sample " << j;
       for (int i = 0; i <= 10; ++i) {
         const double t = tau[3] * i / 10.0;
@@ -64,8 +66,8 @@ TEST(IntegratorHold, CubicInterpolatesAnExactCubicExactly) {
       for (int k = 0; k < 4; ++k) {
         const double s = std::pow(span, k);
         const double tol = tau[1] - tau[0] < 0.01 * span ? 1e-9 : 1e-12;  // the uneven stencil is ill-conditioned
-        EXPECT_TRUE(near(std::pow(span / tau[3], k) * held.c[static_cast<std::size_t>(k)], s * p.c[static_cast<std::size_t>(k)],
-                         Tol{tol, tol}, 1.0))
+        EXPECT_TRUE(near(std::pow(span / tau[3], k) * held.c[static_cast<std::size_t>(k)],
+                         s * p.c[static_cast<std::size_t>(k)], Tol{tol, tol}, 1.0))
             << where << " coefficient " << k;
       }
     }
@@ -89,8 +91,10 @@ TEST(IntegratorHold, StepAndLinearHoldsReproduceTheirPolynomials) {
       EXPECT_EQ(linear.degree, 1);
       for (int i = 0; i <= 10; ++i) {
         const double x = tau[3] * i / 10.0;
-        EXPECT_TRUE(same_bits(forward.at(x).primal, samples[2].primal) && same_bits(forward.at(x).dual, samples[2].dual));
-        EXPECT_TRUE(same_bits(backward.at(x).primal, samples[3].primal) && same_bits(backward.at(x).dual, samples[3].dual));
+        EXPECT_TRUE(same_bits(forward.at(x).primal, samples[2].primal) &&
+                    same_bits(forward.at(x).dual, samples[2].dual));
+        EXPECT_TRUE(same_bits(backward.at(x).primal, samples[3].primal) &&
+                    same_bits(backward.at(x).dual, samples[3].dual));
         EXPECT_TRUE(near(linear.at(x), a + x * b, Tol{1e-14, 1e-14}, 1.0)) << "tau " << x;
         // Cubic through four samples of a line is that line.
         if (count == 4) {
@@ -181,7 +185,8 @@ TEST(IntegratorHold, CubicTwistIntegratesToMethodAccuracy) {
     return DualVector{u, Eigen::Vector3d(1.0, -0.5, 0.3).cross(u)};
   }();
   // Dual rate lambda(t) = sum r_k t^k; its integral Lambda(t) = sum r_k t^(k+1)/(k+1).
-  const std::array<DualNumber, 4> r{DualNumber(0.5, 0.2), DualNumber(2.0, -1.0), DualNumber(-3.0, 0.5), DualNumber(1.5, 0.8)};
+  const std::array<DualNumber, 4> r{DualNumber(0.5, 0.2), DualNumber(2.0, -1.0), DualNumber(-3.0, 0.5),
+                                    DualNumber(1.5, 0.8)};
   auto rate = [&](double t) { return r[0] + t * (r[1] + t * (r[2] + t * r[3])); };
   auto integral = [&](double t) {
     return t * (r[0] + t * (DualNumber(0.5) * r[1] + t * (DualNumber(1.0 / 3.0) * r[2] + t * DualNumber(0.25) * r[3])));
@@ -208,7 +213,8 @@ TEST(IntegratorHold, CubicTwistIntegratesToMethodAccuracy) {
         } else if (k > 3) {
           const Pose step = exp((integral(t) - integral(t_origin)) * axis);
           const Pose expected = frame == Frame::Space ? step * origin : origin * step;
-          error[hold == Hold::Cubic ? 0 : 1] = std::max(error[hold == Hold::Cubic ? 0 : 1], pose_error(body.pose(), expected));
+          error[hold == Hold::Cubic ? 0 : 1] =
+              std::max(error[hold == Hold::Cubic ? 0 : 1], pose_error(body.pose(), expected));
         }
         stamp += 10 * kMs + (k % 3 - 1) * 700'000;  // 9.3, 10 and 10.7 ms
       }

@@ -14,11 +14,8 @@ namespace {
 /// u from 0 up to the series' limit: a log sweep (tiny steps) and a uniform one (large steps),
 /// plus both sides of each tier boundary.
 std::vector<double> series_arguments() {
-  std::vector<double> u{0.0,
-                        detail::kTanShortSeriesMaxU,
-                        std::nextafter(detail::kTanShortSeriesMaxU, 0.0),
-                        detail::kTanSeriesMaxU,
-                        std::nextafter(detail::kTanSeriesMaxU, 0.0)};
+  std::vector<double> u{0.0, detail::kTanShortSeriesMaxU, std::nextafter(detail::kTanShortSeriesMaxU, 0.0),
+                        detail::kTanSeriesMaxU, std::nextafter(detail::kTanSeriesMaxU, 0.0)};
   for (int k = 0; k <= 400; ++k) u.push_back(std::pow(10.0, -20.0 + 18.2 * k / 400.0) * detail::kTanSeriesMaxU);
   Rng rng(7);
   for (int k = 0; k < kRandomCases; ++k) u.push_back(uniform(rng, 0.0, detail::kTanSeriesMaxU));
@@ -31,7 +28,8 @@ TEST(TanSeries, MatchesTanOverZToAnUlpOnBothTiers) {
     const double expected = z == 0.0 ? 1.0 : std::tan(z) / z;
     const detail::TanOverZ t = detail::tan_over_z_series(u);
     // tan and the division round twice, the series' sum once or twice: 3 ulp of T ~ 1 covers both.
-    EXPECT_LE(std::abs(t.value - expected), 3.0 * std::numeric_limits<double>::epsilon() * expected) << "u = " << fmt(u);
+    EXPECT_LE(std::abs(t.value - expected), 3.0 * std::numeric_limits<double>::epsilon() * expected)
+        << "u = " << fmt(u);
   }
 }
 
@@ -88,7 +86,8 @@ TEST(DualPower, IntegerPowerByRepeatedSquaring) {
     EXPECT_EQ(integer_power(2.0, k), std::ldexp(1.0, k));
     EXPECT_TRUE(near(integer_power(1.1, k), std::pow(1.1, k), Tol{1e-15, 0.0}));
     const DualNumber p = pow(DualNumber{1.1, 1.0}, k);
-    EXPECT_TRUE(near(p, DualNumber{std::pow(1.1, k), k * std::pow(1.1, k - 1)}, Tol{1e-14, 0.0}, std::pow(1.1, k) * (k + 1)));
+    EXPECT_TRUE(
+        near(p, DualNumber{std::pow(1.1, k), k * std::pow(1.1, k - 1)}, Tol{1e-14, 0.0}, std::pow(1.1, k) * (k + 1)));
   }
 }
 

@@ -159,7 +159,8 @@ TEST(IntegratorValidation, FrameChangeIsRejected) {
     ASSERT_TRUE(push_accepted(body, make_sample(0, 1, wavy_twist(0), frame)));
     EXPECT_TRUE(rejected_without_effect(body, make_sample(kMs, 2, wavy_twist(1), other), SampleStatus::FrameChanged));
     ASSERT_TRUE(push_accepted(body, make_sample(kMs, 2, wavy_twist(1), frame)));
-    EXPECT_TRUE(rejected_without_effect(body, make_sample(2 * kMs, 3, wavy_twist(2), other), SampleStatus::FrameChanged));
+    EXPECT_TRUE(
+        rejected_without_effect(body, make_sample(2 * kMs, 3, wavy_twist(2), other), SampleStatus::FrameChanged));
     EXPECT_EQ(body.state().frame, frame);
   }
 }
@@ -193,7 +194,8 @@ TEST(IntegratorValidation, GapResetKeepsPoseAndRestartsHold) {
         cfg.initial = random_pose(rng);
         BodyIntegrator body(cfg);
         std::uint64_t seq = 1;
-        for (int k = 0; k < 6; ++k) ASSERT_TRUE(push_accepted(body, make_sample(k * 10 * kMs, seq++, wavy_twist(k), frame)));
+        for (int k = 0; k < 6; ++k)
+          ASSERT_TRUE(push_accepted(body, make_sample(k * 10 * kMs, seq++, wavy_twist(k), frame)));
         const Pose before = body.pose();
         const std::int64_t restart = body.stamp_ns() + cfg.max_gap_ns + 1;
         ASSERT_EQ(body.push(make_sample(restart, seq++, wavy_twist(20), frame)), SampleStatus::AcceptedGapReset);
@@ -230,13 +232,15 @@ TEST(IntegratorValidation, GapHoldIntegratesLastTwistAcrossGap) {
       cfg.initial = random_pose(rng);
       BodyIntegrator body(cfg);
       std::uint64_t seq = 1;
-      for (int k = 0; k < 5; ++k) ASSERT_TRUE(push_accepted(body, make_sample(k * 10 * kMs, seq++, wavy_twist(k), frame)));
+      for (int k = 0; k < 5; ++k)
+        ASSERT_TRUE(push_accepted(body, make_sample(k * 10 * kMs, seq++, wavy_twist(k), frame)));
       const Pose before = body.pose();
       const DualVector last = wavy_twist(4);
       const std::int64_t gap = 750 * kMs + 3;
       const std::int64_t after_gap = body.stamp_ns() + gap;
       ASSERT_EQ(body.push(make_sample(after_gap, seq++, wavy_twist(30), frame)), SampleStatus::AcceptedGapHeld);
-      EXPECT_TRUE(pose_near(body.pose(), constant_twist_pose(before, last, frame, static_cast<double>(gap) * 1e-9), 1e-13));
+      EXPECT_TRUE(
+          pose_near(body.pose(), constant_twist_pose(before, last, frame, static_cast<double>(gap) * 1e-9), 1e-13));
       EXPECT_EQ(body.stamp_ns(), after_gap);
 
       IntegratorConfig twin_cfg = cfg;
@@ -281,7 +285,7 @@ TEST(IntegratorValidation, RejectedSamplesLoseNoAcceptedData) {
             DualVector fast = w;
             fast.primal.x() += 60.0;  // |w| >= 58 > 50
             DualVector quick = w;
-            quick.dual.z() += 25.0;   // |v| >= 23 > 20
+            quick.dual.z() += 25.0;  // |v| >= 23 > 20
             const std::array<std::pair<TwistSample, SampleStatus>, 8> bad{{
                 {make_sample(next_t, seq + 1, nan_w, frame), SampleStatus::NonFinite},
                 {make_sample(t, seq + 1, w, frame), SampleStatus::StampNotAfterLast},
@@ -333,10 +337,12 @@ TEST(IntegratorValidation, BadConfigurationThrowsNamingTheField) {
       {"max_linear_rate", [](IntegratorConfig& c) { c.max_linear_rate = kNaN; }},
       {"max_gap_ns", [](IntegratorConfig& c) { c.max_gap_ns = 0; }},
       {"max_gap_ns", [](IntegratorConfig& c) { c.max_gap_ns = -1; }},
-      {"initial", [](IntegratorConfig& c) {
+      {"initial",
+       [](IntegratorConfig& c) {
          c.initial = Pose::from_dual_quaternion({Eigen::Quaterniond(1, 0, 0, 0), Eigen::Quaterniond(0, kNaN, 0, 0)});
        }},
-      {"initial", [](IntegratorConfig& c) {
+      {"initial",
+       [](IntegratorConfig& c) {
          c.initial = Pose::from_dual_quaternion({Eigen::Quaterniond(kInf, 0, 0, 0), Eigen::Quaterniond(0, 0, 0, 0)});
        }},
   };

@@ -16,7 +16,8 @@ namespace {
 /// Unit dual quaternions are compared up to the sign of the whole (q and -q are the same pose).
 ::testing::AssertionResult near_up_to_sign(const DualQuaternion& got, const DualQuaternion& expected, Tol tol) {
   const double sign = got.real.coeffs().dot(expected.real.coeffs()) < 0.0 ? -1.0 : 1.0;
-  const DualQuaternion flipped{Eigen::Quaterniond(sign * got.real.coeffs()), Eigen::Quaterniond(sign * got.dual.coeffs())};
+  const DualQuaternion flipped{Eigen::Quaterniond(sign * got.real.coeffs()),
+                               Eigen::Quaterniond(sign * got.dual.coeffs())};
   return near(flipped, expected, tol, 1.0);
 }
 
@@ -48,7 +49,8 @@ TEST_F(PoseConversions, PositionQuaternionBothWays) {
     ASSERT_TRUE(near(pose.position(), rho, kRoundTripTol, 1.0)) << i;
     ASSERT_TRUE(near(pose.rotation_matrix(), q.toRotationMatrix(), kRoundTripTol, 1.0));
     // The dual quaternion by hand: q_d = 0.5 (0, rho) (x) q_r (CONTRACT section 1), w >= 0.
-    const Eigen::Quaterniond qd = Eigen::Quaterniond(0.5 * (Eigen::Quaterniond(0, rho.x(), rho.y(), rho.z()) * canonical).coeffs());
+    const Eigen::Quaterniond qd =
+        Eigen::Quaterniond(0.5 * (Eigen::Quaterniond(0, rho.x(), rho.y(), rho.z()) * canonical).coeffs());
     ASSERT_TRUE(near(pose.dual_quaternion(), DualQuaternion{canonical, qd}, kRoundTripTol, 1.0)) << i;
     ASSERT_TRUE(near(pose.dual_quaternion().squared_norm(), DualNumber{1.0, 0.0}, kRoundTripTol, 1.0));
   }
@@ -191,7 +193,8 @@ TEST(PoseAction, PointsAndLinesAgreeWithTheDualTensor) {
     const Eigen::Vector3d x = random_vector(rng, 5.0);
     const Eigen::Vector4d hx = pose.matrix() * Eigen::Vector4d(x.x(), x.y(), x.z(), 1.0);
     ASSERT_TRUE(near(pose.transform_point(x), hx.head<3>().eval(), {1e-12, 1e-12}, 10.0));
-    ASSERT_TRUE(near(pose.transform_point(x), (pose.rotation_matrix() * x + pose.position()).eval(), {1e-12, 1e-12}, 10.0));
+    ASSERT_TRUE(
+        near(pose.transform_point(x), (pose.rotation_matrix() * x + pose.position()).eval(), {1e-12, 1e-12}, 10.0));
     // A line through body point p along f: its image is the line through the image of p along R f.
     const Eigen::Vector3d p = random_vector(rng, 5.0), f = random_unit_vector(rng);
     const DualVector line{f, p.cross(f)};

@@ -48,11 +48,13 @@ TEST(SeedExample1, CubeClosedFormValues) {
   const Tol tight{1e-14, 1e-15};
   EXPECT_TRUE(near(s.angle, 2.0 * kPi / 3.0, tight));
   EXPECT_TRUE(near(s.displacement, 2.0 / r3, tight));
-  EXPECT_TRUE(near(*s.axis, DualVector{r3 / 3.0 * Eigen::Vector3d(1, -1, -1), r3 / 9.0 * Eigen::Vector3d(-1, 4, -5)}, tight));
+  EXPECT_TRUE(
+      near(*s.axis, DualVector{r3 / 3.0 * Eigen::Vector3d(1, -1, -1), r3 / 9.0 * Eigen::Vector3d(-1, 4, -5)}, tight));
   EXPECT_TRUE(near(*s.point, Eigen::Vector3d(1.0, 2.0 / 3.0, 1.0 / 3.0), tight));
   EXPECT_TRUE(near(pose.position(), Eigen::Vector3d(2, 1, -1), tight));
   EXPECT_TRUE(near(pose.dual_quaternion(),
-                   DualQuaternion{Eigen::Quaterniond(0.5, 0.5, -0.5, -0.5), Eigen::Quaterniond(-0.5, 0, 0.5, -1)}, tight));
+                   DualQuaternion{Eigen::Quaterniond(0.5, 0.5, -0.5, -0.5), Eigen::Quaterniond(-0.5, 0, 0.5, -1)},
+                   tight));
   // The axis point lies on the axis and the screw rebuilds the given tensor.
   EXPECT_TRUE(near(s.point->cross(s.axis->primal), s.axis->dual, tight));
   EXPECT_TRUE(near(pose_from_screw(s).dual_tensor(), qh, {1e-14, 1e-14}, 1.0));
@@ -61,7 +63,8 @@ TEST(SeedExample1, CubeClosedFormValues) {
 TEST(SeedExample1, CubeLinearInvariants) {
   const DualTensor qh = json_dual_tensor(seed_example(0).at("dual_tensor"));
   // vect(Qh) = 1/2 [1,-1,-1] + eps 1/2 [-1,2,-1], tr(Qh) = 0 - 2 eps
-  EXPECT_TRUE(near(qh.vector(), DualVector{0.5 * Eigen::Vector3d(1, -1, -1), 0.5 * Eigen::Vector3d(-1, 2, -1)}, {0, 0}));
+  EXPECT_TRUE(
+      near(qh.vector(), DualVector{0.5 * Eigen::Vector3d(1, -1, -1), 0.5 * Eigen::Vector3d(-1, 2, -1)}, {0, 0}));
   EXPECT_TRUE(near(qh.trace(), DualNumber{0.0, -2.0}, {0, 0}));
   // |vect(Qh)| = sqrt(3)/2 - eps sqrt(3)/3 (= sin(a_hat) for a unit axis)
   const double r3 = std::sqrt(3.0);
@@ -91,9 +94,9 @@ TEST(Screw, PropertiesOnRandomPoses) {
     ASSERT_GE(s.angle, 0.0);
     ASSERT_LE(s.angle, kPi);
     ASSERT_TRUE(near(u.norm(), 1.0, {1e-15, 1e-15}));
-    ASSERT_TRUE(near(u.dot(m), 0.0, {1e-12, 1e-12}, scale));       // a Pluecker line
-    ASSERT_TRUE(near(p.dot(u), 0.0, {1e-12, 1e-12}, scale));       // p* is the closest point
-    ASSERT_TRUE(near(p.cross(u), m, {1e-12, 1e-12}, scale));       // on the axis
+    ASSERT_TRUE(near(u.dot(m), 0.0, {1e-12, 1e-12}, scale));  // a Pluecker line
+    ASSERT_TRUE(near(p.dot(u), 0.0, {1e-12, 1e-12}, scale));  // p* is the closest point
+    ASSERT_TRUE(near(p.cross(u), m, {1e-12, 1e-12}, scale));  // on the axis
     ASSERT_TRUE(near(s.displacement, u.dot(rho), {1e-13, 1e-13}, scale));
     ASSERT_TRUE(near(*s.pitch, s.displacement / s.angle, {1e-15, 0}));
     // Rotation about u by alpha (sin alpha >= 0 convention): R u = u and R = AngleAxis(alpha, u).
@@ -148,10 +151,12 @@ TEST(SeedExample2, PlateTwistFromThreePointVelocities) {
   EXPECT_TRUE(near(*twist, json_dual_vector(j.at("expect").at("twist")), kVectorTol));
   // MATH_NOTES: w = 1/2 [-1, sqrt(2), 0], v0 = (12 - sqrt(3))/12 [0, 0, 1]
   const double r2 = std::sqrt(2.0), r3 = std::sqrt(3.0);
-  EXPECT_TRUE(near(*twist, DualVector{0.5 * Eigen::Vector3d(-1, r2, 0), (12 - r3) / 12 * Eigen::Vector3d(0, 0, 1)}, {1e-14, 1e-14}));
+  EXPECT_TRUE(near(*twist, DualVector{0.5 * Eigen::Vector3d(-1, r2, 0), (12 - r3) / 12 * Eigen::Vector3d(0, 0, 1)},
+                   {1e-14, 1e-14}));
   // Every point velocity is reproduced: p_dot = v0 + w x p.
   for (int i = 0; i < 3; ++i)
-    EXPECT_TRUE(near((twist->dual + twist->primal.cross(points.col(i))).eval(), velocities.col(i).eval(), {1e-14, 1e-14}));
+    EXPECT_TRUE(
+        near((twist->dual + twist->primal.cross(points.col(i))).eval(), velocities.col(i).eval(), {1e-14, 1e-14}));
 
   const auto isa = instant_screw_axis(*twist);
   ASSERT_TRUE(isa.has_value());

@@ -110,7 +110,8 @@ template <class Part>
   if (!d) return ::testing::AssertionFailure() << "dual: " << d.message();
   return ::testing::AssertionSuccess();
 }
-inline ::testing::AssertionResult near(const DualNumber& got, const DualNumber& expected, Tol tol = {}, double scale = 0.0) {
+inline ::testing::AssertionResult near(const DualNumber& got, const DualNumber& expected, Tol tol = {},
+                                       double scale = 0.0) {
   return near_parts(got.re, expected.re, got.du, expected.du, tol, scale);
 }
 inline ::testing::AssertionResult near(const DualVector& got, const DualVector& expected, Tol tol = {},
@@ -201,7 +202,9 @@ inline std::vector<JsonLine> read_jsonl(const std::string& path) {
   return lines;
 }
 
-inline Eigen::Vector3d json_vec3(const nlohmann::json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+inline Eigen::Vector3d json_vec3(const nlohmann::json& j) {
+  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
+}
 /// A quaternion [w, x, y, z].
 inline Eigen::Quaterniond json_quat(const nlohmann::json& j) {
   return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>(), j.at(3).get<double>()};
@@ -222,9 +225,15 @@ inline Eigen::Matrix4d json_mat4(const nlohmann::json& j) {
     for (int c = 0; c < 4; ++c) m(r, c) = j.at(4 * r + c).get<double>();
   return m;
 }
-inline DualVector json_dual_vector(const nlohmann::json& j) { return {json_vec3(j.at("primal")), json_vec3(j.at("dual"))}; }
-inline DualTensor json_dual_tensor(const nlohmann::json& j) { return {json_mat3(j.at("primal")), json_mat3(j.at("dual"))}; }
-inline DualQuaternion json_dual_quaternion(const nlohmann::json& j) { return {json_quat(j.at("real")), json_quat(j.at("dual"))}; }
+inline DualVector json_dual_vector(const nlohmann::json& j) {
+  return {json_vec3(j.at("primal")), json_vec3(j.at("dual"))};
+}
+inline DualTensor json_dual_tensor(const nlohmann::json& j) {
+  return {json_mat3(j.at("primal")), json_mat3(j.at("dual"))};
+}
+inline DualQuaternion json_dual_quaternion(const nlohmann::json& j) {
+  return {json_quat(j.at("real")), json_quat(j.at("dual"))};
+}
 
 // ---- small independent references ------------------------------------------------------------
 

@@ -19,9 +19,10 @@ DualTensor assemble(LDual a, double b, LDual c, const DualVector& v) {
   const Eigen::Matrix3d vv = v.primal * v.primal.transpose();
   const Eigen::Matrix3d vv_dual = v.primal * v.dual.transpose() + v.dual * v.primal.transpose();
   DualTensor t;
-  t.primal = static_cast<double>(a.re) * Eigen::Matrix3d::Identity() + b * skew(v.primal) + static_cast<double>(c.re) * vv;
-  t.dual = static_cast<double>(a.du) * Eigen::Matrix3d::Identity() + b * skew(v.dual) + static_cast<double>(c.re) * vv_dual +
-           static_cast<double>(c.du) * vv;
+  t.primal =
+      static_cast<double>(a.re) * Eigen::Matrix3d::Identity() + b * skew(v.primal) + static_cast<double>(c.re) * vv;
+  t.dual = static_cast<double>(a.du) * Eigen::Matrix3d::Identity() + b * skew(v.dual) +
+           static_cast<double>(c.re) * vv_dual + static_cast<double>(c.du) * vv;
   return t;
 }
 
@@ -96,8 +97,10 @@ TEST(Tangent, STIsTheIdentityForRandomVectors) {
       const DualTensor T = tangent_t(v, order);
       // Conditioning: S is large next to q_n(s) = 0; scale the tolerance by |S||T| (1 + |v_dual|).
       const double cond = std::max(1.0, S->primal.norm() * T.primal.norm() * (1.0 + v.dual.norm()));
-      ASSERT_TRUE(near(*S * T, DualTensor::identity(), {1e-13 * cond, 1e-13 * cond}, 1.0)) << "n=" << n << " v=" << fmt(v);
-      ASSERT_TRUE(near(T * *S, DualTensor::identity(), {1e-13 * cond, 1e-13 * cond}, 1.0)) << "n=" << n << " v=" << fmt(v);
+      ASSERT_TRUE(near(*S * T, DualTensor::identity(), {1e-13 * cond, 1e-13 * cond}, 1.0))
+          << "n=" << n << " v=" << fmt(v);
+      ASSERT_TRUE(near(T * *S, DualTensor::identity(), {1e-13 * cond, 1e-13 * cond}, 1.0))
+          << "n=" << n << " v=" << fmt(v);
     }
   }
 }
@@ -133,7 +136,8 @@ TEST(Tangent, AgreesWithEq10EvaluatedAsPrintedInLongDouble) {
       ASSERT_TRUE(S.has_value());
       const double kappa = q_condition(n, v.primal.squaredNorm());
       const double scale = std::max(1.0, S_ref.primal.norm());
-      ASSERT_TRUE(near(*S, S_ref, {1e-13 * kappa, 1e-13 * kappa}, scale)) << "n=" << n << " v=" << fmt(v) << " kappa=" << kappa;
+      ASSERT_TRUE(near(*S, S_ref, {1e-13 * kappa, 1e-13 * kappa}, scale))
+          << "n=" << n << " v=" << fmt(v) << " kappa=" << kappa;
       ASSERT_TRUE(near(tangent_t(v, order), T_ref, {1e-12, 1e-12}, std::max(1.0, T_ref.primal.norm())))
           << "n=" << n << " v=" << fmt(v);
     }
@@ -208,7 +212,8 @@ TEST(Tangent, Eq11ForOrderOne) {
   for (int i = 0; i < 2000; ++i) {
     const DualVector v = random_dual_vector(rng, 3.0, 3.0);
     const DualNumber s = dot(v, v);
-    const DualTensor S = DualTensor::scalar(0.5) + DualNumber(-0.5) * DualTensor::skew(v) + DualNumber(0.5) * DualTensor::outer(v, v);
+    const DualTensor S =
+        DualTensor::scalar(0.5) + DualNumber(-0.5) * DualTensor::skew(v) + DualNumber(0.5) * DualTensor::outer(v, v);
     const DualTensor T = (DualNumber(2.0) / (DualNumber(1.0) + s)) * (DualTensor::identity() + DualTensor::skew(v));
     ASSERT_TRUE(near(*tangent_s(v, one), S, {1e-14, 1e-14}, 1.0));
     ASSERT_TRUE(near(tangent_t(v, one), T, {1e-14, 1e-14}, 1.0));

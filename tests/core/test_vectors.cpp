@@ -38,7 +38,8 @@ Screw json_screw(const nlohmann::json& j) {
 /// Every parameterization of `pose` against the line's expectations.
 void expect_all_parameterizations(const Pose& pose, const nlohmann::json& line) {
   // dual_quaternion (w >= 0)
-  EXPECT_TRUE(near(pose.dual_quaternion(), json_dual_quaternion(line.at("dual_quaternion")), kTol)) << "dual_quaternion";
+  EXPECT_TRUE(near(pose.dual_quaternion(), json_dual_quaternion(line.at("dual_quaternion")), kTol))
+      << "dual_quaternion";
   // dual_tensor
   EXPECT_TRUE(near(pose.dual_tensor(), json_dual_tensor(line.at("dual_tensor")), kTol)) << "dual_tensor";
   // matrix
@@ -95,7 +96,8 @@ TEST(Vectors, PosesFromEveryParameterization) {
     SCOPED_TRACE("poses.jsonl:" + std::to_string(number));
     const auto& pq = line.at("position_quaternion");
     const std::vector<std::pair<std::string, Pose>> from{
-        {"position_quaternion", Pose::from_rotation_position(json_quat(pq.at("orientation")), json_vec3(pq.at("position")))},
+        {"position_quaternion",
+         Pose::from_rotation_position(json_quat(pq.at("orientation")), json_vec3(pq.at("position")))},
         {"dual_quaternion", Pose::from_dual_quaternion(json_dual_quaternion(line.at("dual_quaternion")))},
         {"dual_tensor", Pose::from_dual_tensor(json_dual_tensor(line.at("dual_tensor")))},
         {"matrix", Pose::from_matrix(json_mat4(line.at("matrix")))},

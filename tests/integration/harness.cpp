@@ -144,7 +144,8 @@ ChildProcess ProcessTest::start_service(const std::vector<std::string>& args, co
   return ChildProcess(argv, o);
 }
 
-ChildProcess ProcessTest::start_cli(const std::vector<std::string>& args, const std::string& name, const std::string& in) {
+ChildProcess ProcessTest::start_cli(const std::vector<std::string>& args, const std::string& name,
+                                    const std::string& in) {
   std::vector<std::string> argv{DUALPOSE_CLI_PATH};
   argv.insert(argv.end(), args.begin(), args.end());
   if (!args.empty() && (args[0] == "send" || args[0] == "echo" || args[0] == "demo")) {
@@ -177,7 +178,8 @@ std::vector<Json> ProcessTest::integrate_offline(const std::string& input, const
 }
 
 void ProcessTest::send_file(const std::string& input, double rate_hz, const std::string& name) {
-  ChildProcess send = start_cli({"send", "--wait-readers", "1", "--rate", std::to_string(rate_hz), "--quiet"}, name, input);
+  ChildProcess send =
+      start_cli({"send", "--wait-readers", "1", "--rate", std::to_string(rate_hz), "--quiet"}, name, input);
   EXPECT_EQ(wait_exit(send, 60s, "dualpose send"), 0) << read_text(scratch_.path(name + ".err"));
 }
 

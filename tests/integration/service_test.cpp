@@ -1,7 +1,7 @@
 // Integration tests of issue 4: the real dualposed and dualpose processes over real Cyclone DDS.
 #include <csignal>
-#include <ostream>
 #include <map>
+#include <ostream>
 #include <set>
 #include <string>
 #include <thread>
@@ -25,7 +25,8 @@ std::map<std::string, std::vector<Json>> by_body(const std::vector<Json>& lines)
 /// Every line of `received` bitwise equal to the line of `expected` at the same position.
 void expect_same_lines(const std::vector<Json>& received, const std::vector<Json>& expected, const std::string& what) {
   ASSERT_EQ(received.size(), expected.size()) << what;
-  for (std::size_t i = 0; i < received.size(); ++i) expect_bitwise_equal(received[i], expected[i], what + " line " + std::to_string(i));
+  for (std::size_t i = 0; i < received.size(); ++i)
+    expect_bitwise_equal(received[i], expected[i], what + " line " + std::to_string(i));
 }
 
 std::vector<std::string> names(const std::string& base, int n) {
@@ -86,7 +87,9 @@ TEST_F(Service, EveryParameterizationTopic) {
   const std::vector<std::string> topics{"dual_quaternion", "dual_tensor", "position_quaternion", "rodrigues", "screw"};
   std::vector<ChildProcess> echoes;
   for (const std::string& topic : topics)
-    echoes.push_back(start_echo(topic, 100, "echo_" + topic, topic == "rodrigues" ? std::vector<std::string>{"--order", "2"} : std::vector<std::string>{}));
+    echoes.push_back(
+        start_echo(topic, 100, "echo_" + topic,
+                   topic == "rodrigues" ? std::vector<std::string>{"--order", "2"} : std::vector<std::string>{}));
   ChildProcess order1 = start_echo("rodrigues", 100, "echo_rodrigues1", {"--order", "1"});
   send_file(input);
   for (std::size_t i = 0; i < topics.size(); ++i) {
@@ -151,7 +154,8 @@ TEST_F(Service, LateSubscriberGetsLatestPoseAtOnce) {
 // continues the stream; the service carries the bodies across, the new echo gets the latest pose
 // at once and then the continuation, all equal to one offline integration of the whole stream.
 TEST_F(Service, ClientRestart) {
-  const std::string first = scratch_.path("first.jsonl"), second = scratch_.path("second.jsonl"), all = scratch_.path("all.jsonl");
+  const std::string first = scratch_.path("first.jsonl"), second = scratch_.path("second.jsonl"),
+                    all = scratch_.path("all.jsonl");
   const std::vector<Json> a = twist_stream({"x", "y"}, 50, "space", 1), b = twist_stream({"x", "y"}, 50, "space", 51);
   std::vector<Json> whole = a;
   whole.insert(whole.end(), b.begin(), b.end());
@@ -250,13 +254,16 @@ TEST_P(Shutdown, CleanExitZero) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Service, Shutdown, ::testing::Values(SIGINT, SIGTERM),
-                         [](const ::testing::TestParamInfo<int>& p) { return p.param == SIGINT ? "SIGINT" : "SIGTERM"; });
+                         [](const ::testing::TestParamInfo<int>& p) {
+                           return p.param == SIGINT ? "SIGINT" : "SIGTERM";
+                         });
 
 // The demo runs the service, a coning source and the live view, and stops cleanly by itself.
 TEST_F(Service, DemoRunsAndStops) {
   ChildProcess demo = start_cli({"demo", "--duration", "3", "--log", scratch_.path("demo-dualposed.log")}, "demo");
   EXPECT_EQ(wait_exit(demo, 30s, "demo"), 0) << read_text(scratch_.path("demo.err"));
-  EXPECT_NE(read_text(scratch_.path("demo.out")).find("coning-0"), std::string::npos) << read_text(scratch_.path("demo.out"));
+  EXPECT_NE(read_text(scratch_.path("demo.out")).find("coning-0"), std::string::npos)
+      << read_text(scratch_.path("demo.out"));
 }
 
 }  // namespace

@@ -78,7 +78,8 @@ TEST(Config, ErrorsNameTheKeyAndPlace) {
   EXPECT_NE(error_of("[dds]\ntwist_dept = 3\n").find("t.toml:2:1: unknown key dds.twist_dept"), std::string::npos);
   EXPECT_NE(error_of("[dds]\ntwist_depth = \"3\"\n").find("dds.twist_depth must be an integer"), std::string::npos);
   EXPECT_NE(error_of("[dds]\ntwist_depth = 0\n").find("dds.twist_depth"), std::string::npos);
-  EXPECT_NE(error_of("[integrator]\nmethod = \"euler\"\n").find("integrator.method must be one of cayley-rk4"), std::string::npos);
+  EXPECT_NE(error_of("[integrator]\nmethod = \"euler\"\n").find("integrator.method must be one of cayley-rk4"),
+            std::string::npos);
   EXPECT_NE(error_of("[integrator]\norder = 17\n").find("integrator:"), std::string::npos);
   EXPECT_NE(error_of("[bogus]\n").find("unknown key bogus"), std::string::npos);
   EXPECT_NE(error_of("[dds\n").find("t.toml:1:"), std::string::npos);  // TOML syntax error
@@ -88,7 +89,8 @@ TEST(Config, ErrorsNameTheKeyAndPlace) {
   EXPECT_NE(error_of("[dds]\ncoalesce_us = -1.0\n").find("dds.coalesce_us"), std::string::npos);
   EXPECT_NE(error_of("[dds]\ncoalesce_us = 2e5\n").find("dds.coalesce_us"), std::string::npos);
   EXPECT_NE(error_of("[log]\nlevel = \"loud\"\n").find("log.level"), std::string::npos);
-  EXPECT_NE(error_of("[integrator.initial]\norientation = [2.0, 0.0, 0.0, 0.0]\n").find("unit quaternion"), std::string::npos);
+  EXPECT_NE(error_of("[integrator.initial]\norientation = [2.0, 0.0, 0.0, 0.0]\n").find("unit quaternion"),
+            std::string::npos);
   // Every message is one line.
   EXPECT_EQ(error_of("[dds]\ntwist_dept = 3\n").find('\n'), std::string::npos);
 }
@@ -96,11 +98,12 @@ TEST(Config, ErrorsNameTheKeyAndPlace) {
 TEST(Config, FlagsOverrideTheFile) {
   const std::string path = ::testing::TempDir() + "/dualposed_flags.toml";
   std::ofstream(path) << "[integrator]\norder = 3\nhold = \"forward\"\n[dds]\nprefix = \"a/\"\n";
-  const ServiceConfig c = parse({"--config", path, "--order", "5", "--rodrigues-orders", "1,3,4", "--domain", "12",
-                                 "--method", "cayley-exact", "--twist-depth", "8", "--log-level", "warn", "--coalesce-us", "0"})
-                              .config;
-  EXPECT_EQ(c.integrator.order, 5);               // flag wins
-  EXPECT_EQ(c.integrator.hold, Hold::Forward);   // file kept
+  const ServiceConfig c =
+      parse({"--config", path, "--order", "5", "--rodrigues-orders", "1,3,4", "--domain", "12", "--method",
+             "cayley-exact", "--twist-depth", "8", "--log-level", "warn", "--coalesce-us", "0"})
+          .config;
+  EXPECT_EQ(c.integrator.order, 5);             // flag wins
+  EXPECT_EQ(c.integrator.hold, Hold::Forward);  // file kept
   EXPECT_EQ(c.prefix, "a/");
   EXPECT_EQ(c.rodrigues_orders, (std::vector<int>{1, 3, 4}));
   EXPECT_EQ(c.domain, 12u);

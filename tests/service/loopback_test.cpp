@@ -65,7 +65,8 @@ TwistSample sample(std::int64_t k) {
   s.stamp_ns = 1'000'000 * k;
   s.seq = static_cast<std::uint64_t>(k);
   s.frame = Frame::Space;
-  s.twist = DualVector{Eigen::Vector3d(0.3, -0.2, 0.5 + 0.01 * static_cast<double>(k)), Eigen::Vector3d(1.0, 0.5, -0.25)};
+  s.twist =
+      DualVector{Eigen::Vector3d(0.3, -0.2, 0.5 + 0.01 * static_cast<double>(k)), Eigen::Vector3d(1.0, 0.5, -0.25)};
   return s;
 }
 

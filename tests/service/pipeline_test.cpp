@@ -54,7 +54,11 @@ TwistSample sample(std::int64_t k) {
 struct PipelineTest : ::testing::Test {
   IntegratorConfig config;
   FakeSink sink;
-  Pipeline pipeline{config, 2, {&sink}, std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()), 1.0};
+  Pipeline pipeline{config,
+                    2,
+                    {&sink},
+                    std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()),
+                    1.0};
   std::uint64_t rejected(std::size_t s) { return pipeline.stats().rejected[s].load(); }
 };
 

@@ -36,8 +36,10 @@ struct FakeWriters {
 bool all_sent_within(const FakeWriters& w, std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (w.sent.load() != w.written.load())
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    else std::this_thread::sleep_for(50us);
+    if (std::chrono::steady_clock::now() > deadline)
+      return false;
+    else
+      std::this_thread::sleep_for(50us);
   return true;
 }
 
@@ -118,7 +120,8 @@ TEST(WriteCoalescer, TwoWritingThreadsNeverStrandAWrite) {
       w.write();
       c.end_of_writes(steady_ns());
       x = x * 6364136223846793005ULL + 1442695040888963407ULL;
-      if ((x >> 60) == 0) std::this_thread::sleep_for(std::chrono::microseconds(x >> 54 & 255));  // an idle gap now and then
+      if ((x >> 60) == 0)
+        std::this_thread::sleep_for(std::chrono::microseconds(x >> 54 & 255));  // an idle gap now and then
     }
   };
   std::thread a(writer, 1u), b(writer, 2u);

@@ -133,7 +133,8 @@ class BridgeOverUdpm : public ::testing::Test {
     url_ = "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
     o.url = url_;
     bridge_ = std::make_unique<ds::LcmBridge>(o, log_);
-    pipeline_ = std::make_unique<ds::Pipeline>(config_, 100, std::vector<ds::PoseSink*>{&bridge_->sink(), &recorder_}, log_, 1.0);
+    pipeline_ = std::make_unique<ds::Pipeline>(config_, 100, std::vector<ds::PoseSink*>{&bridge_->sink(), &recorder_},
+                                               log_, 1.0);
     client_ = std::make_unique<dl::Lcm>(url_);
   }
   void TearDown() override {
@@ -172,9 +173,13 @@ TEST_F(BridgeOverUdpm, TwistsInPosesOutOnEveryChannelAsTheCoreComputesThem) {
   if (IsSkipped()) return;
   std::map<std::string, std::vector<std::vector<std::uint8_t>>> got;  // channel -> messages
   dl::PoseHandlers h;
-  h.dual_quaternion = [&](const dualpose::dual_quaternion_pose_t& m, std::int64_t) { got["dq"].push_back(bytes_of(m)); };
+  h.dual_quaternion = [&](const dualpose::dual_quaternion_pose_t& m, std::int64_t) {
+    got["dq"].push_back(bytes_of(m));
+  };
   h.dual_tensor = [&](const dualpose::dual_tensor_pose_t& m, std::int64_t) { got["dt"].push_back(bytes_of(m)); };
-  h.position_quaternion = [&](const dualpose::position_quaternion_pose_t& m, std::int64_t) { got["pq"].push_back(bytes_of(m)); };
+  h.position_quaternion = [&](const dualpose::position_quaternion_pose_t& m, std::int64_t) {
+    got["pq"].push_back(bytes_of(m));
+  };
   h.rodrigues = [&](const dualpose::rodrigues_pose_t& m, std::int64_t) { got["rod"].push_back(bytes_of(m)); };
   h.screw = [&](const dualpose::screw_pose_t& m, std::int64_t) { got["screw"].push_back(bytes_of(m)); };
   dl::PoseSubscriber sub(*client_, h);
@@ -185,9 +190,11 @@ TEST_F(BridgeOverUdpm, TwistsInPosesOutOnEveryChannelAsTheCoreComputesThem) {
     ASSERT_EQ(pub.publish("arm", twist(i)), dl::WireError::kNone);
     spin([] { return false; }, 2ms);  // keeps liblcm's per-subscription queues (30) from overflowing
   }
-  ASSERT_TRUE(spin([&] { return got["screw"].size() == kN && got["rod"].size() == 2 * kN && got["dq"].size() == kN &&
-                                got["dt"].size() == kN && got["pq"].size() == kN; }))
-      << "screw " << got["screw"].size() << " rodrigues " << got["rod"].size();
+  ASSERT_TRUE(spin([&] {
+    return got["screw"].size() == kN && got["rod"].size() == 2 * kN && got["dq"].size() == kN &&
+           got["dt"].size() == kN && got["pq"].size() == kN;
+  })) << "screw "
+      << got["screw"].size() << " rodrigues " << got["rod"].size();
   ASSERT_EQ(recorder_.records.size(), kN);
 
   // Each message is exactly the one client/lcm makes from the pose the pipeline handed out.
@@ -255,7 +262,7 @@ TEST_F(BridgeOverUdpm, RefusedMessagesAreCountedByReasonAndTheBridgeGoesOn) {
   dualpose::twist_t t;
   dl::to_wire("arm", twist(1), t);
   std::vector<std::uint8_t> b = bytes_of(t);
-  ASSERT_TRUE(client_->publish(channel, std::span(b.data(), b.size() - 5)));  // truncated
+  ASSERT_TRUE(client_->publish(channel, std::span(b.data(), b.size() - 5)));      // truncated
   ASSERT_TRUE(client_->publish(channel, std::vector<std::uint8_t>{0xde, 0xad}));  // garbage
   std::vector<std::uint8_t> bad_frame = b;
   bad_frame[8 + 4 + 4 + 8 + 8] = 7;  // hash, length, "arm\0", stamp, seq, then the frame byte
@@ -302,7 +309,8 @@ TEST_F(BridgeOverUdpm, StatusGoesOutOnItsChannel) {
   open(7305);
   if (IsSkipped()) return;
   std::vector<dualpose::service_status_t> got;
-  dl::Subscriber<dualpose::service_status_t> sub(*client_, [&](const dualpose::service_status_t& m, std::int64_t) { got.push_back(m); });
+  dl::Subscriber<dualpose::service_status_t> sub(
+      *client_, [&](const dualpose::service_status_t& m, std::int64_t) { got.push_back(m); });
   bridge_->start(*pipeline_);
   dl::StatusSample s;
   s.instance = "dualposed@test";

@@ -28,10 +28,13 @@ namespace dl = dualpose::lcm;
 
 /// Every test of this file, in order: test i gets LCM port 7320+i and DDS domain 220+i (above
 /// tests/integration's 20..219 and below any Cyclone port; tests/lcm/bridge uses 7301..7319).
-constexpr std::array<const char*, 7> kTests{
-    "LoggedPosesMatchOfflineIntegration", "ReplayedTwistLogGivesTheSamePoses", "DdsBodyOnLcmAndLcmBodyOnDds",
-    "CorruptAndForeignTwistsAreRejectedAndCounted", "EchoOverLcmPrintsWhatIntegratePrints", "ABadLcmUrlIsAConfigurationError",
-    "StatusMirrorsTheDdsStatus"};
+constexpr std::array<const char*, 7> kTests{"LoggedPosesMatchOfflineIntegration",
+                                            "ReplayedTwistLogGivesTheSamePoses",
+                                            "DdsBodyOnLcmAndLcmBodyOnDds",
+                                            "CorruptAndForeignTwistsAreRejectedAndCounted",
+                                            "EchoOverLcmPrintsWhatIntegratePrints",
+                                            "ABadLcmUrlIsAConfigurationError",
+                                            "StatusMirrorsTheDdsStatus"};
 
 /// Not a contract channel: only the logger-readiness probe uses it.
 constexpr const char* kProbeChannel = "DUALPOSE_TEST_PROBE";
@@ -101,7 +104,10 @@ class LcmProcessTest : public ProcessTest {
     // recv_buf_size: the default kernel buffer drops bursts (BENCHMARKS.md, LCM bridge).
     url_ = "udpm://239.255.76.67:" + std::to_string(7320 + index) + "?ttl=0&recv_buf_size=4194304";
     lcm_ = std::make_unique<dl::Lcm>(url_);
-    status_.emplace(*lcm_, [this](const service_status_t& m, std::int64_t) { last_status_ = m; ++statuses_; });
+    status_.emplace(*lcm_, [this](const service_status_t& m, std::int64_t) {
+      last_status_ = m;
+      ++statuses_;
+    });
   }
 
   /// dualposed --lcm URL (fast status), returned once its first LCM status was heard.
@@ -149,7 +155,8 @@ class LcmProcessTest : public ProcessTest {
     return true;
   }
   bool wait_received(std::uint64_t n) {
-    return dispatch_until([&] { return statuses_ > 0 && static_cast<std::uint64_t>(last_status_.twists_received) >= n; }, 30s);
+    return dispatch_until(
+        [&] { return statuses_ > 0 && static_cast<std::uint64_t>(last_status_.twists_received) >= n; }, 30s);
   }
   /// `dualpose send --transport lcm` over a file (waits for a service's status unless `wait` is false).
   /// 250 twists/s: lcm-logger dispatches through liblcm's default per-subscription queue (30
@@ -168,7 +175,8 @@ class LcmProcessTest : public ProcessTest {
       const std::vector<Json> got = lines_for(events, topic);
       ASSERT_EQ(expected.size(), n) << topic;
       ASSERT_EQ(got.size(), n) << topic << ": poses logged";
-      for (std::size_t i = 0; i < n; ++i) expect_bitwise_equal(got[i], expected[i], topic + "[" + std::to_string(i) + "]");
+      for (std::size_t i = 0; i < n; ++i)
+        expect_bitwise_equal(got[i], expected[i], topic + "[" + std::to_string(i) + "]");
     }
   }
 
@@ -213,18 +221,18 @@ TEST_F(LcmProcessTest, ReplayedTwistLogGivesTheSamePoses) {
     logged.push_back(json::twist_sample_to_json(m.body, dl::to_core(m)));
   }
   ASSERT_EQ(logged.size(), stream.size());
-  for (std::size_t i = 0; i < logged.size(); ++i) expect_bitwise_equal(logged[i], stream[i], "twist " + std::to_string(i));
+  for (std::size_t i = 0; i < logged.size(); ++i)
+    expect_bitwise_equal(logged[i], stream[i], "twist " + std::to_string(i));
 
   // Replay it into a fresh service, recording the poses.
   ChildProcess service = start_lcm_service();
   ChildProcess logger = start_logger(scratch_.path("poses.lcmlog"));
-  ChildProcess player({LCM_LOGPLAYER_PATH, "--lcm-url=" + url_, scratch_.path("twists.lcmlog")},
-                      [&] {
-                        ChildProcess::Options o = child_env_;
-                        o.stdout_path = scratch_.path("player.out");
-                        o.stderr_path = scratch_.path("player.err");
-                        return o;
-                      }());
+  ChildProcess player({LCM_LOGPLAYER_PATH, "--lcm-url=" + url_, scratch_.path("twists.lcmlog")}, [&] {
+    ChildProcess::Options o = child_env_;
+    o.stdout_path = scratch_.path("player.out");
+    o.stderr_path = scratch_.path("player.err");
+    return o;
+  }());
   EXPECT_EQ(wait_exit(player, 60s, "lcm-logplayer"), 0) << read_text(scratch_.path("player.err"));
   ASSERT_TRUE(wait_received(200));
   stop(service, "dualposed");
@@ -307,9 +315,9 @@ TEST_F(LcmProcessTest, EchoOverLcmPrintsWhatIntegratePrints) {
   const std::string input = scratch_.path("twists.jsonl");
   write_json_lines(input, twist_stream({"arm"}, 80));
   ChildProcess service = start_lcm_service();
-  ChildProcess echo = start_cli({"echo", "--transport", "lcm", "--lcm-url", url_, "--topic", "screw", "--count", "80",
-                                 "--timeout", "60"},
-                                "echo_lcm");
+  ChildProcess echo = start_cli(
+      {"echo", "--transport", "lcm", "--lcm-url", url_, "--topic", "screw", "--count", "80", "--timeout", "60"},
+      "echo_lcm");
   ASSERT_TRUE(wait_for_text(scratch_.path("echo_lcm.err"), "matched", 20s)) << "echo never heard the service";
   send_lcm(input);
   ASSERT_EQ(wait_exit(echo, 30s, "dualpose echo --transport lcm"), 0) << read_text(scratch_.path("echo_lcm.err"));
