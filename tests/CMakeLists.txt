@@ -1,7 +1,10 @@
 find_package(GTest REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 include(GoogleTest)
-set(DUALPOSE_VECTORS_DIR "${PROJECT_SOURCE_DIR}/../shared/vectors" CACHE PATH "Reference vectors (shared/vectors)")
+# Reference vectors of an independent implementation (tests/data/vectors/README.md). A plain
+# variable, not a cache entry, so that a build tree configured before they moved into the
+# repository does not keep pointing at the old place.
+set(DUALPOSE_VECTORS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data/vectors")
 
 # Unit and property tests of the header-only core (also run under ASan/UBSan in CI).
 file(GLOB DUALPOSE_CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
@@ -11,6 +14,7 @@ target_compile_definitions(dualpose_core_tests PRIVATE DUALPOSE_VECTORS_DIR="${D
 dualpose_set_warnings(dualpose_core_tests)
 gtest_discover_tests(dualpose_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
 
+add_subdirectory(repo)  # the repository stands alone; every vector file is used
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
   add_subdirectory(cli)
 endif()

@@ -1,5 +1,5 @@
 # Tests of the JSON codecs (client/json) and, when the CLI is built, of `dualpose convert` and
-# `dualpose tangent` run as processes over ../shared/vectors. Label: cli.
+# `dualpose tangent` run as processes over the reference vectors (tests/data/vectors). Label: cli.
 file(GLOB DUALPOSE_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/codec_*.cpp)
 if(TARGET dualpose)  # only with DUALPOSE_BUILD_SERVICE
   file(GLOB DUALPOSE_CLI_PROCESS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/process_*.cpp)

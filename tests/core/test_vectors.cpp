@@ -1,12 +1,11 @@
-/// Every line of every file in ../shared/vectors as fixed expectations (1e-9 relative, 1e-12
-/// absolute near zero, vectors/README.md): poses.jsonl in every parameterization from every input
-/// form (the Rodrigues branches of orders 1..6 included), tangent.jsonl's S and T, the exact final
-/// poses of screw_motion.jsonl, and the two worked examples of seed_examples.jsonl.
+/// Every line of every file in tests/data/vectors as fixed expectations (1e-9 relative, 1e-12
+/// absolute near zero, tests/data/vectors/README.md): poses.jsonl in every parameterization from
+/// every input form (the Rodrigues branches of orders 1..6 included), tangent.jsonl's S and T, the
+/// exact final poses of screw_motion.jsonl, and the two worked examples of seed_examples.jsonl.
+/// That every file there is read by some test is checked by tests/repo/check_vectors_used.sh.
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <set>
 #include <string>
 
 #include "test_support.hpp"
@@ -15,15 +14,6 @@ namespace dualpose::test {
 namespace {
 
 constexpr Tol kTol = kVectorTol;
-
-TEST(Vectors, EveryFileIsCovered) {
-  // A file added to vectors/ must get its test here: fail rather than ignore it.
-  const std::set<std::string> covered{"poses.jsonl", "tangent.jsonl", "screw_motion.jsonl", "seed_examples.jsonl"};
-  std::set<std::string> present;
-  for (const auto& entry : std::filesystem::directory_iterator(DUALPOSE_VECTORS_DIR))
-    if (entry.path().extension() == ".jsonl") present.insert(entry.path().filename().string());
-  EXPECT_EQ(present, covered);
-}
 
 Screw json_screw(const nlohmann::json& j) {
   Screw s;
