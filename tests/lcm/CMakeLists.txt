@@ -1,6 +1,6 @@
-# LCM types and adapters: fingerprints against the contract (C++ and Java), checked decoding,
-# wire <-> core conversions, and publish/subscribe over real liblcm (memq://, and udpm:// when run
-# inside tools/netns.sh, as tools/test.sh runs ctest).
+# LCM types and adapters: fingerprints against the contract (docs/protocol.md §LCM; C++ and
+# Java), checked decoding, wire <-> core conversions, and publish/subscribe over real liblcm
+# (memq://, and udpm:// when run inside tools/netns.sh, as tools/test.sh runs ctest).
 if(NOT TARGET dualpose_lcm)
   return()
 endif()
@@ -11,7 +11,7 @@ target_compile_definitions(dualpose_lcm_tests PRIVATE
   DUALPOSE_JAVA="${Java_JAVA_EXECUTABLE}"
   DUALPOSE_LCM_SPY_CLASSPATH="${DUALPOSE_LCM_SPY_CLASSPATH}"
   DUALPOSE_FINGERPRINT_JAVA="${CMAKE_CURRENT_SOURCE_DIR}/PrintFingerprints.java"
-  DUALPOSE_CONTRACT_FILE="${PROJECT_SOURCE_DIR}/../shared/CONTRACT.md")
+  DUALPOSE_PROTOCOL_DOC="${PROJECT_SOURCE_DIR}/docs/protocol.md")
 add_dependencies(dualpose_lcm_tests dualpose_lcm_jar)  # the Java fingerprint test loads the jar
 dualpose_set_warnings(dualpose_lcm_tests)
 gtest_discover_tests(dualpose_lcm_tests PROPERTIES LABELS lcm DISCOVERY_TIMEOUT 60)

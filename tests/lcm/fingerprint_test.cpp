@@ -1,6 +1,10 @@
-// The .lcm matches the contract: the fingerprints lcm-gen put into the C++ classes equal the ones
-// computed here, independently, from the text of CONTRACT section 5 by LCM's fingerprint algorithm,
-// and equal the ones the Java classes (the jar lcm-spy loads) carry.
+// The .lcm matches the contract. The contract's LCM types are the code block of docs/protocol.md
+// §LCM; this test reads that block, computes each type's fingerprint from it independently by
+// LCM's fingerprint algorithm, and checks that
+//   - the fingerprints lcm-gen put into the C++ classes (generated from idl/dualpose.lcm) equal them,
+//   - the Java classes (the jar lcm-spy loads) carry the same ones,
+//   - they are the values recorded below when the contract was fixed: the wire types cannot
+//     change, not even with the doc and the .lcm changed together, without this test changing too.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -12,6 +16,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -19,20 +24,22 @@
 
 namespace {
 
-// CONTRACT.md section 5, verbatim (ContractTextIsVerbatim checks it against the file when present).
-constexpr const char* kContractLcm = R"(package dualpose;
-struct vector3_t { double x; double y; double z; }
-struct dual_vector3_t { vector3_t primal; vector3_t dual; }
-struct quaternion_t { double w; double x; double y; double z; }
-struct dual_quaternion_t { quaternion_t real; quaternion_t dual; }
-struct twist_t { string body; int64_t stamp_ns; int64_t seq; int8_t frame; dual_vector3_t velocity; }
-struct dual_quaternion_pose_t { string body; int64_t stamp_ns; int64_t seq; dual_quaternion_t pose; }
-struct dual_tensor_pose_t { string body; int64_t stamp_ns; int64_t seq; double primal[9]; double dual[9]; }
-struct position_quaternion_pose_t { string body; int64_t stamp_ns; int64_t seq; vector3_t position; quaternion_t orientation; }
-struct rodrigues_pose_t { string body; int8_t order; int64_t stamp_ns; int64_t seq; int8_t branch; boolean singular; dual_vector3_t vector; }
-struct screw_pose_t { string body; int64_t stamp_ns; int64_t seq; double angle; double displacement; dual_vector3_t axis; vector3_t point; double pitch; boolean pure_translation; boolean identity; }
-struct service_status_t { string instance; int64_t stamp_ns; int32_t bodies; int64_t twists_received; int64_t twists_rejected; int64_t poses_published; double latency_p50_us; double latency_p99_us; }
-)";
+/// The code block after "<!-- BEGIN lcm" in docs/protocol.md.
+std::string contract_lcm_text() {
+  std::ifstream f(DUALPOSE_PROTOCOL_DOC);
+  if (!f) throw std::runtime_error("cannot read " DUALPOSE_PROTOCOL_DOC);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string doc = ss.str();
+  const std::size_t marker = doc.find("<!-- BEGIN lcm");
+  if (marker == std::string::npos) throw std::runtime_error(DUALPOSE_PROTOCOL_DOC ": no '<!-- BEGIN lcm' marker");
+  const std::size_t open = doc.find("```", marker);
+  const std::size_t body = doc.find('\n', open);
+  const std::size_t close = doc.find("\n```", body);
+  if (open == std::string::npos || body == std::string::npos || close == std::string::npos)
+    throw std::runtime_error(DUALPOSE_PROTOCOL_DOC ": no code block after the lcm marker");
+  return doc.substr(body + 1, close - body);
+}
 
 struct Member {
   std::string type, name;
@@ -122,7 +129,7 @@ const std::map<std::string, std::uint64_t>& generated_fingerprints() {
 }
 
 TEST(LcmFingerprint, GeneratedCppMatchesContract) {
-  const Structs contract = parse(kContractLcm);
+  const Structs contract = parse(contract_lcm_text());
   ASSERT_EQ(contract.size(), 11u);
   for (const auto& [name, members] : contract) {
     ASSERT_TRUE(generated_fingerprints().count(name)) << name << " is in the contract but not generated";
@@ -137,12 +144,25 @@ TEST(LcmFingerprint, AlgorithmReproducesKnownBaseHash) {
   EXPECT_EQ(fingerprint(parse("struct v { double x; double y; double z; }"), "v"), (h << 1) + (h >> 63));
 }
 
-TEST(LcmFingerprint, ContractTextIsVerbatim) {
-  std::ifstream f(DUALPOSE_CONTRACT_FILE);
-  if (!f) GTEST_SKIP() << "no " << DUALPOSE_CONTRACT_FILE;
-  std::stringstream ss;
-  ss << f.rdbuf();
-  EXPECT_NE(ss.str().find(kContractLcm), std::string::npos) << "CONTRACT section 5 changed; update this test";
+// The fingerprints of the contract's types as fixed (lcm-gen 1.3.1, and the computation above, agreed
+// on every one when they were recorded).
+TEST(LcmFingerprint, ContractFingerprintsAreTheRecordedOnes) {
+  const std::map<std::string, std::uint64_t> recorded{
+      {"vector3_t", 0xae7e5fba5eeca11eULL},
+      {"dual_vector3_t", 0x88195c5ec749a34eULL},
+      {"quaternion_t", 0x365bdd4bf9100a1fULL},
+      {"dual_quaternion_t", 0xfa40d7d8e0cc9603ULL},
+      {"twist_t", 0xe5672839aa1d0005ULL},
+      {"dual_quaternion_pose_t", 0x1a019f3bc6a76ad8ULL},
+      {"dual_tensor_pose_t", 0xb94f731b459494bfULL},
+      {"position_quaternion_pose_t", 0x34c50d3b8e039d99ULL},
+      {"rodrigues_pose_t", 0x9a52019084ab32faULL},
+      {"screw_pose_t", 0x3e206f23b33b9a53ULL},
+      {"service_status_t", 0x8f4e86c86af7f1ccULL},};
+  const Structs contract = parse(contract_lcm_text());
+  std::map<std::string, std::uint64_t> computed;
+  for (const auto& [name, members] : contract) computed[name] = fingerprint(contract, name);
+  EXPECT_EQ(computed, recorded) << "docs/protocol.md §LCM changed a wire type: give it a new type name instead";
 }
 
 TEST(LcmFingerprint, JavaClassesMatchCppAndLcmSpyResolvesThem) {
