@@ -28,7 +28,7 @@ struct RunOptions {
   std::string url{dl::kDefaultUrl};
   int count = 10000;  // timed samples of the latency run (after `warmup`)
   int warmup = 500;
-  double rate_hz = 1000;  // the service's design rate (DESIGN.md)
+  double rate_hz = 1000;  // the stream rate the service is designed for (docs/design.md)
   int burst = 50000;      // messages of the throughput run, sent back to back
 };
 

@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
       check(dds_create_topic(participant, &dualpose_msg_DualQuaternionPose_desc, pose_name, NULL, NULL),
             "dds_create_topic pose");
 
-  /* The QoS of CONTRACT section 4, as dualposed uses them (client/dds/qos.cpp). */
+  /* The QoS of docs/protocol.md §QoS, as dualposed uses them (client/dds/qos.cpp). */
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);

@@ -3,7 +3,7 @@
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 
-# JSON forms of CONTRACT section 1 and 3 (poses, twists), with input validation.
+# JSON forms of docs/protocol.md §JSON forms and §Twist samples (poses, twists), with input validation.
 file(GLOB DUALPOSE_JSON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/json/*.cpp)
 add_library(dualpose_json STATIC ${DUALPOSE_JSON_SOURCES})
 add_library(dualpose::json ALIAS dualpose_json)

@@ -1,4 +1,4 @@
-# LCM wire types (CONTRACT section 5): idl/dualpose.lcm -> lcm-gen at build time.
+# LCM wire types (docs/protocol.md §LCM): idl/dualpose.lcm -> lcm-gen at build time.
 #   C++:  header-only classes in ${DUALPOSE_LCM_GEN_DIR}/cpp/dualpose/*.hpp, INTERFACE target
 #         dualpose::idl_lcm (include path + liblcm).
 #   Java: classes compiled against lcm.jar into ${PROJECT_BINARY_DIR}/share/java/dualpose_lcm.jar

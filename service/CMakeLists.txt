@@ -1,4 +1,4 @@
-# dualposed, the service: configuration, transports, body registry, status (CONTRACT section 6).
+# dualposed, the service: configuration, transports, body registry, status (docs/protocol.md §Service).
 find_package(spdlog REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -1,5 +1,5 @@
 #pragma once
-// dualposed configuration: defaults (CONTRACT section 3, 4, 6), the TOML file (every key is
+// dualposed configuration: defaults (docs/protocol.md §Integration, §DDS, §Service), the TOML file (every key is
 // documented in deploy/dualposed.toml) and command-line overrides of single keys.
 #include "dds/qos.hpp"
 #include "dds/topics.hpp"

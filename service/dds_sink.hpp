@@ -21,7 +21,7 @@ inline constexpr KindMask kAllKinds = 0x1f;
 
 class DdsPoseSink final : public PoseSink {
  public:
-  /// Creates a writer for each of `kinds` (CONTRACT QoS: reliable, keep-last 1,
+  /// Creates a writer for each of `kinds` (docs/protocol.md §QoS: reliable, keep-last 1,
   /// transient-local). `on_new_reader(kind)` is called on Cyclone's thread when a reader
   /// matches a writer; it must be quick and must not throw (the service wakes its main loop).
   /// `coalesce_window` > 0 turns on Cyclone's write batching (process-wide: every writer created

@@ -1,5 +1,5 @@
 #pragma once
-// The LCM bridge (CONTRACT section 5, issue 5). Its own thread and its own lcm_t:
+// The LCM bridge (docs/protocol.md §LCM, issue 5). Its own thread and its own lcm_t:
 //   DUALPOSE_TWIST --decode (client/lcm)--> Pipeline::on_twist (the same integrators as DDS)
 //   every pose update --LcmPoseSink: copy into a ring--> bridge thread --> DUALPOSE_POSE_* channels
 //   the service's status, once a period --> DUALPOSE_STATUS

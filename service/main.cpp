@@ -1,4 +1,4 @@
-// dualposed: CONTRACT section 6. A bad configuration is one line on stderr and exit status 2;
+// dualposed: docs/protocol.md §Service. A bad configuration is one line on stderr and exit status 2;
 // a failure after start (DDS setup) is one line and status 1.
 #include "config.hpp"
 #include "service.hpp"

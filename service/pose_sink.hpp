@@ -15,7 +15,7 @@ struct BodyName {
   std::string_view view() const noexcept { return {data, ::strnlen(data, sizeof(data))}; }
 };
 
-/// A pose at a sample's stamp, with that sample's seq (CONTRACT section 3). Valid only during
+/// A pose at a sample's stamp, with that sample's seq (docs/protocol.md §Integration). Valid only during
 /// the publish() call.
 struct PoseUpdate {
   const BodyName& body;

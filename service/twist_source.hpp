@@ -1,6 +1,6 @@
 #pragma once
 // `<prefix>twist` -> Pipeline, inside a data-available listener on Cyclone's receive thread
-// (DESIGN.md: the lowest-latency handoff; the whole path is well under a microsecond plus the
+// (docs/design.md §Threads: the lowest-latency handoff; the whole path is well under a microsecond plus the
 // writes).
 #include "pipeline.hpp"
 

@@ -1,4 +1,4 @@
-// dualpose convert --to NAME[,NAME...] [--order n] [--all-branches]   (CONTRACT section 2)
+// dualpose convert --to NAME[,NAME...] [--order n] [--all-branches]   (docs/protocol.md §CLI)
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,7 +17,7 @@ struct ConvertOptions {
   bool all_branches = false;
 };
 
-/// CLI11 check: a parameterization name of CONTRACT section 1.
+/// CLI11 check: a parameterization name of docs/protocol.md §JSON forms.
 std::string check_form_name(const std::string& name) {
   if (json::form_from_name(name)) return {};
   return "unknown parameterization \"" + name + "\" (expected one of " + json::form_names() + ")";

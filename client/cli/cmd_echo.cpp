@@ -2,7 +2,7 @@
 //               [--transport dds] [--domain D] [--prefix P]
 //
 // Prints received poses as JSON lines {"body":..,"stamp_ns":..,"seq":..,NAME:{...}}, the shape
-// `dualpose integrate --to NAME` prints (CONTRACT section 2), or, with --live, a table of the
+// `dualpose integrate --to NAME` prints (docs/protocol.md §CLI), or, with --live, a table of the
 // bodies with their rates, refreshed in place on a terminal.
 #include "cli/cmd_echo.hpp"
 
@@ -146,7 +146,7 @@ int run_echo(const EchoOptions& options) {
 void register_echo(CLI::App& app) {
   auto options = std::make_shared<EchoOptions>();
   CLI::App* sub =
-      app.add_subcommand("echo", "Print received poses as JSON lines (CONTRACT forms), or a live table (--live)");
+      app.add_subcommand("echo", "Print received poses as JSON lines (docs/protocol.md forms), or a live table (--live)");
   add_transport_options(*sub, options->transport);
   sub->add_option("--topic", options->topic, "Pose parameterization topic")
       ->check(CLI::IsMember(pose_topic_names()))

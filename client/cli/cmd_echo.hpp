@@ -11,7 +11,7 @@ namespace dualpose::cli {
 
 struct EchoOptions {
   TransportOptions transport;
-  std::string topic = "dual_quaternion";  ///< a pose topic name (CONTRACT section 4)
+  std::string topic = "dual_quaternion";  ///< a pose topic name (docs/protocol.md §DDS)
   std::string body;                       ///< only this body; empty: every body
   int order = 0;                          ///< rodrigues: only this order; 0: every order
   std::uint64_t count = 0;                ///< stop after this many poses; 0: no limit

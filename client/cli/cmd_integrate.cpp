@@ -1,7 +1,7 @@
 // dualpose integrate [--method M] [--hold H] [--order n] [--to NAME,...] [--initial POSE_JSON]
-//                    [--max-step S] [--gap-policy reset|hold] [--max-gap-ns N]   (CONTRACT section 2)
+//                    [--max-step S] [--gap-policy reset|hold] [--max-gap-ns N]   (docs/protocol.md §CLI)
 //
-// Twist samples in (CONTRACT section 3, JSON form), one pose out after each accepted sample:
+// Twist samples in (docs/protocol.md §Twist samples), one pose out after each accepted sample:
 // {"body":..,"stamp_ns":..,"seq":..,NAME:..}. Each body has its own BodyIntegrator, the very code
 // the service runs on a live stream; bodies are independent and may be interleaved. A sample the
 // integrator rejects fails its line ({"error":"<body>: <reason>"}) and changes nothing.
@@ -97,7 +97,7 @@ void run_integrate(const IntegrateOptions& options) {
 void register_integrate(CLI::App& app) {
   auto options = std::make_shared<IntegrateOptions>();
   CLI::App* sub = app.add_subcommand(
-      "integrate", "Integrate twist samples (one JSON object a line, CONTRACT section 3) into poses, per body");
+      "integrate", "Integrate twist samples (one JSON object a line, docs/protocol.md §Twist samples) into poses, per body");
   sub->add_option("--method", options->method, "Integration method")
       ->check(CLI::IsMember(names_of({Method::CayleyRk4, Method::CayleyExact, Method::RodriguesRk4})))
       ->capture_default_str();

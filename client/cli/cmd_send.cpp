@@ -1,8 +1,8 @@
 // dualpose send [--motion screw|coning|two-screw --rate HZ --bodies N --duration S | < twists.jsonl]
 //               [--wait-readers N] [--transport dds] [--domain D] [--prefix P]
 //
-// Publishes twist samples on <prefix>twist: either the JSON lines of stdin (CONTRACT section 3
-// form, through the client/json twist codec; a bad line prints {"error":..} and is skipped), or
+// Publishes twist samples on <prefix>twist: either the JSON lines of stdin (docs/protocol.md
+// §Twist samples, through the client/json twist codec; a bad line prints {"error":..} and is skipped), or
 // a built-in motion sampled in real time. A progress line goes to stderr once a second.
 #include <unistd.h>
 #include <algorithm>
@@ -195,7 +195,7 @@ void run_send(SendOptions options) {
 void register_send(CLI::App& app) {
   auto options = std::make_shared<SendOptions>();
   CLI::App* sub = app.add_subcommand(
-      "send", "Publish twist samples: JSON lines from stdin (CONTRACT section 3), or a built-in motion (--motion)");
+      "send", "Publish twist samples: JSON lines from stdin (docs/protocol.md §Twist samples), or a built-in motion (--motion)");
   add_transport_options(*sub, options->transport);
   sub->add_option("--motion", options->motion, "Built-in motion instead of stdin (body-frame twists)")
       ->check(CLI::IsMember({"screw", "coning", "two-screw"}));

@@ -1,4 +1,4 @@
-// dualpose tangent --order n   (CONTRACT section 2)
+// dualpose tangent --order n   (docs/protocol.md §CLI)
 #include <memory>
 
 #include "cli/commands.hpp"
@@ -11,7 +11,7 @@ namespace dualpose::cli {
 
 namespace {
 
-/// {"vector":{"primal":[3],"dual":[3]}} -> {"S":{..},"T":{..}} (seed 001 eq. 8-10, space frame).
+/// {"vector":{"primal":[3],"dual":[3]}} -> {"S":{..},"T":{..}} (docs/math.md §Tangent, Condurache eq. 8-10, space frame).
 /// S is null where it is singular (q_n(s) = 0, a full turn of the chart); T is always defined.
 json::Json tangent_line(const json::Json& input, const CayleyOrder& order) {
   json::expect_keys(input, {"vector"}, "");

@@ -1,6 +1,6 @@
 #pragma once
 /// @file cli/jsonl.hpp
-/// The JSON-lines loop shared by the subcommands (CONTRACT section 2): read one JSON object a
+/// The JSON-lines loop shared by the subcommands (docs/protocol.md §CLI): read one JSON object a
 /// line, hand it to a handler, print the handler's result as one line; a line that fails (bad
 /// JSON, not an object, or the handler throws) prints {"error":"..."} on stdout and
 /// "dualpose <tool>: line N: ..." on stderr, and the loop goes on. Blank lines are skipped.

@@ -17,13 +17,13 @@
 
 namespace dualpose::cli {
 
-/// The LCM URL of TransportOptions::lcm_url (CONTRACT section 5 default), as an option.
+/// The LCM URL of TransportOptions::lcm_url (the default of docs/protocol.md §LCM), as an option.
 void add_lcm_transport_options(CLI::App& sub, TransportOptions& options);
 
 std::unique_ptr<TwistOutput> open_lcm_twist_output(const TransportOptions& options);
 std::unique_ptr<PoseInput> open_lcm_pose_input(const TransportOptions& options, dds::PoseKind kind);
 
-/// An LCM pose message as `echo` prints it: the header and the CONTRACT section 1 JSON value, made
+/// An LCM pose message as `echo` prints it: the header and the JSON value of docs/protocol.md §JSON forms, made
 /// by the client/json codec from the core value rebuilt from the message (the published numbers,
 /// bit for bit). Also used by the tests that decode lcm-logger logs.
 ReceivedPose received(const dual_quaternion_pose_t& m);

@@ -5,7 +5,7 @@
 #include "cli/commands.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"dualpose: rigid-body poses and twists as JSON lines (see CONTRACT section 2)"};
+  CLI::App app{"dualpose: rigid-body poses and twists as JSON lines (see docs/protocol.md §CLI)"};
   app.require_subcommand(1);
 #define DUALPOSE_CLI_REGISTER(name) dualpose::cli::register_##name(app);
   DUALPOSE_CLI_COMMANDS(DUALPOSE_CLI_REGISTER)

@@ -41,7 +41,7 @@ class TwistOutput {
 /// `depth`: the writer's keep-last depth per body.
 std::unique_ptr<TwistOutput> open_twist_output(const TransportOptions& options, std::int32_t depth);
 
-/// One received pose, transport-neutral: the header and the value in its CONTRACT section 1
+/// One received pose, transport-neutral: the header and the value in its docs/protocol.md §JSON forms
 /// JSON form, made by the client/json codec from the core value rebuilt from the wire message.
 struct ReceivedPose {
   std::string body;

@@ -24,7 +24,7 @@ std::string_view key_view(const char (&key)[64]) noexcept;
 /// Copies `key` with its NUL; false (and `dst` untouched) if it is longer than 63 bytes.
 [[nodiscard]] bool set_key(char (&dst)[64], std::string_view key) noexcept;
 
-/// Sets the header every pose message carries (CONTRACT section 4): body, stamp_ns, seq.
+/// Sets the header every pose message carries (docs/protocol.md §DDS): body, stamp_ns, seq.
 template <class Msg>
 void set_header(Msg& msg, const char (&body)[64], std::int64_t stamp_ns, std::uint64_t seq) noexcept {
   static_assert(sizeof(msg.body) == sizeof(body));

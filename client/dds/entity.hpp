@@ -43,7 +43,7 @@ class Entity {
 };
 
 /// A domain participant. DDS_DOMAIN_DEFAULT (the default) means "the domain of CYCLONEDDS_URI's
-/// configuration, else 0", which is what CONTRACT section 6 asks of `dualposed` with no arguments.
+/// configuration, else 0", which is what docs/protocol.md §Service asks of `dualposed` with no arguments.
 class Participant {
  public:
   explicit Participant(dds_domainid_t domain = DDS_DOMAIN_DEFAULT);

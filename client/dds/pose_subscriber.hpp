@@ -1,5 +1,5 @@
 #pragma once
-// Client API: subscribe to any pose parameterization `<prefix>pose/<kind>` (CONTRACT section 4),
+// Client API: subscribe to any pose parameterization `<prefix>pose/<kind>` (docs/protocol.md §DDS),
 // chosen at run time, with a callback or a blocking wait.
 #include "dds/pubsub.hpp"
 

@@ -1,5 +1,5 @@
 #pragma once
-// QoS objects and the QoS of each dualpose topic (CONTRACT section 4). Created, set and handed to
+// QoS objects and the QoS of each dualpose topic (docs/protocol.md §QoS). Created, set and handed to
 // dds_create_* at once, like Cyclone's examples; the owner deletes them.
 #include <dds/dds.h>
 

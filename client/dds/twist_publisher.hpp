@@ -1,5 +1,5 @@
 #pragma once
-// Client API: publish twist samples on `<prefix>twist` (CONTRACT section 3, 4).
+// Client API: publish twist samples on `<prefix>twist` (docs/protocol.md §Twist samples, §DDS).
 #include "dds/pubsub.hpp"
 
 #include <dualpose/integrator.hpp>

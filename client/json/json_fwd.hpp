@@ -10,7 +10,7 @@
 namespace dualpose::json {
 
 /// The JSON value type of every codec: insertion-ordered, so that output objects keep the field
-/// order of CONTRACT section 1 (e.g. "real" before "dual").
+/// order of docs/protocol.md §JSON forms (e.g. "real" before "dual").
 using Json = nlohmann::ordered_json;
 
 /// Thrown by every decoder for input that is not a valid value of its form. what() names the

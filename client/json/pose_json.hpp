@@ -1,6 +1,6 @@
 #pragma once
 /// @file json/pose_json.hpp
-/// The JSON forms of a pose (CONTRACT section 1), both directions, one encoder and one
+/// The JSON forms of a pose (docs/protocol.md §JSON forms), both directions, one encoder and one
 /// validating decoder per parameterization. Used by `dualpose convert`, `integrate`, `echo` and
 /// the tests; nothing else in the project formats or parses a pose.
 ///
@@ -32,7 +32,7 @@ namespace dualpose::json {
 /// input may be from a valid pose before it is rejected. See README, "Input tolerances".
 inline constexpr double kInputTolerance = 1e-6;
 
-/// The parameterizations of CONTRACT section 1.
+/// The parameterizations of docs/protocol.md §JSON forms.
 enum class Form : std::uint8_t {
   DualQuaternion,
   DualTensor,

@@ -1,6 +1,6 @@
 #pragma once
 /// @file channels.hpp
-/// LCM channel names and the default URL (CONTRACT section 5), and which wire type each carries.
+/// LCM channel names and the default URL (docs/protocol.md §LCM), and which wire type each carries.
 
 #include <cstddef>
 #include <string_view>
@@ -27,7 +27,7 @@ inline constexpr std::string_view kRodriguesChannel = "DUALPOSE_POSE_RODRIGUES";
 inline constexpr std::string_view kScrewChannel = "DUALPOSE_POSE_SCREW";
 inline constexpr std::string_view kStatusChannel = "DUALPOSE_STATUS";
 
-/// The longest body (or instance) name in bytes, CONTRACT section 3 (DDS `string<63>`).
+/// The longest body (or instance) name in bytes, docs/protocol.md §Twist samples (DDS `string<63>`).
 inline constexpr std::size_t kMaxNameBytes = 63;
 
 /// The messages that travel on a channel of their own (the nested structs never do).

@@ -122,7 +122,7 @@ WireError validate(const screw_pose_t& m) noexcept {
   const bool translation = m.pure_translation != 0;
   if (identity && translation) return WireError::kBadField;
   if (!finite(m.angle) || !finite(m.displacement)) return WireError::kNonFinite;
-  // CONTRACT section 1: identity -> axis, point, pitch null; pure translation -> pitch null.
+  // docs/protocol.md §JSON forms: identity -> axis, point, pitch null; pure translation -> pitch null.
   const bool ok =
       nullable_ok(m.axis, identity) && nullable_ok(m.point, identity) && nullable_ok(m.pitch, identity || translation);
   return ok ? WireError::kNone : WireError::kNonFinite;

@@ -5,7 +5,7 @@
 ///
 /// Unsigned DDS fields (seq, counters) travel in LCM's signed integers bit for bit (two's
 /// complement), so a round trip is exact; a seq >= 2^63 reads as negative in other LCM languages.
-/// A null of the JSON form (CONTRACT section 1) is NaN on the wire, with the flag that says why.
+/// A null of the JSON form (docs/protocol.md §JSON forms) is NaN on the wire, with the flag that says why.
 ///
 /// The to_wire() overloads fill an existing message so that its name string's capacity is reused
 /// (no allocation per message on the hot path).
@@ -31,7 +31,7 @@ struct PoseHeader {
   std::uint64_t seq = 0;  ///< of the last twist sample integrated
 };
 
-/// The service's counters (CONTRACT section 4, ServiceStatus).
+/// The service's counters (docs/protocol.md §DDS, ServiceStatus).
 struct StatusSample {
   std::string_view instance;
   std::int64_t stamp_ns = 0;
@@ -50,7 +50,7 @@ TwistSample to_core(const twist_t& m) noexcept;
 
 // ---- poses, from the core ----
 void to_wire(const PoseHeader& h, const Pose& p, dual_quaternion_pose_t& out);
-/// primal(r,c) at index 3r+c (row-major, CONTRACT section 1).
+/// primal(r,c) at index 3r+c (row-major, docs/protocol.md §JSON forms).
 void to_wire(const PoseHeader& h, const Pose& p, dual_tensor_pose_t& out);
 void to_wire(const PoseHeader& h, const Pose& p, position_quaternion_pose_t& out);
 void to_wire(const PoseHeader& h, const RodriguesVector& v, rodrigues_pose_t& out);

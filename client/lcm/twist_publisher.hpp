@@ -1,6 +1,6 @@
 #pragma once
 /// @file twist_publisher.hpp
-/// Publishes twist samples (CONTRACT section 3) as twist_t on DUALPOSE_TWIST (or another channel).
+/// Publishes twist samples (docs/protocol.md §Twist samples) as twist_t on DUALPOSE_TWIST (or another channel).
 
 #include <atomic>
 #include <cstdint>

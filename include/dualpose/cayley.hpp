@@ -1,6 +1,6 @@
 #pragma once
 /// @file cayley.hpp
-/// The n-th order Cayley transform on dual vectors and its n-branch inverse (seed 001 eq. 3-5):
+/// The n-th order Cayley transform on dual vectors and its n-branch inverse (Condurache eq. 3-5):
 /// higher-order Rodrigues dual vectors.
 ///
 /// `cay_n(v) = (I + V)^n (I - V)^-n` (eq. 3), evaluated by the polynomial form (eq. 5)
@@ -54,14 +54,14 @@ DUALPOSE_HOT_INLINE CayleyCoefficients cayley_coefficients(DualNumber s, const C
   return {order.p(s) * inv, order.q(s) * inv};
 }
 
-/// cay_n(v) as a pose (seed 001 eq. 5 in quaternion form).
+/// cay_n(v) as a pose (Condurache eq. 5 in quaternion form).
 DUALPOSE_HOT_INLINE Pose cayley(const DualVector& v, const CayleyOrder& order) noexcept {
   const CayleyCoefficients k = cayley_coefficients(dot(v, v), order);
   return Pose::from_dual_quaternion(DualQuaternion::from_scalar_vector(k.scalar, k.vector * v));
 }
 
 /// cay_n(v) as an orthogonal dual tensor, exactly as printed:
-/// Rh = I + 2 p q / (1+s)^n V + 2 q^2 / (1+s)^n V^2   (seed 001 eq. 5).
+/// Rh = I + 2 p q / (1+s)^n V + 2 q^2 / (1+s)^n V^2   (Condurache eq. 5).
 inline DualTensor cayley_tensor(const DualVector& v, const CayleyOrder& order) noexcept {
   const CayleyCoefficients k = cayley_coefficients(dot(v, v), order);
   const DualTensor V = DualTensor::skew(v);
@@ -69,7 +69,7 @@ inline DualTensor cayley_tensor(const DualVector& v, const CayleyOrder& order) n
          DualNumber(2.0) * k.vector * k.vector * (V * V);
 }
 
-/// cay_n(v) by the product form (I + V)^n (I - V)^-n (seed 001 eq. 3). Loses accuracy as |v|
+/// cay_n(v) by the product form (I + V)^n (I - V)^-n (Condurache eq. 3). Loses accuracy as |v|
 /// grows (MATH_NOTES); kept as an independent cross-check of eq. 5 at moderate |v|.
 inline DualTensor cayley_product_form(const DualVector& v, const CayleyOrder& order) noexcept {
   const DualTensor V = DualTensor::skew(v);
@@ -113,7 +113,7 @@ inline bool branch_is_singular(double y) noexcept {
 }
 }  // namespace detail
 
-/// The Rodrigues dual vector v_k of order n of a pose (seed 001 eq. 4), branch 0 <= k < n.
+/// The Rodrigues dual vector v_k of order n of a pose (Condurache eq. 4), branch 0 <= k < n.
 /// Branch 0 goes through the dual quaternion, never the screw axis, so it is exact down to and
 /// including zero rotation (v_0 = eps rho / (2n) for a pure translation).
 inline RodriguesVector rodrigues(const Pose& pose, const CayleyOrder& order, int branch = 0) noexcept {

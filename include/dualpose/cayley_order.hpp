@@ -1,9 +1,9 @@
 #pragma once
 /// @file cayley_order.hpp
-/// The polynomials of the n-th order Cayley transform (seed 001 eq. 6, 7 and eq. 10), all as
+/// The polynomials of the n-th order Cayley transform (Condurache eq. 6, 7 and eq. 10), all as
 /// polynomials in the dual number s = v.v.
 ///
-/// Seed 001 prints the binomials of eq. 6-7 upside down; the correct ones are
+/// Condurache prints the binomials of eq. 6-7 upside down; the correct ones are
 ///   p_n(s) = sum_k (-1)^k C(n, 2k)   s^k          (eq. 6, corrected)
 ///   q_n(s) = sum_k (-1)^k C(n, 2k+1) s^k          (eq. 7, corrected)
 /// i.e. (1 + iX)^n = p_n(X^2) + i X q_n(X^2). Only even powers of |v| occur, so no square root of
@@ -70,9 +70,9 @@ class CayleyOrder {
     return n;
   }
 
-  /// p_n(s) (seed 001 eq. 6, corrected).
+  /// p_n(s) (Condurache eq. 6, corrected).
   DualNumber p(DualNumber s) const noexcept { return horner(p_, s); }
-  /// q_n(s) (seed 001 eq. 7, corrected).
+  /// q_n(s) (Condurache eq. 7, corrected).
   DualNumber q(DualNumber s) const noexcept { return horner(q_, s); }
   /// [(1 + s) q_n(s) - n p_n(s)] / s, divided exactly (numerator of S's v (x) v term, eq. 10).
   DualNumber s_numerator_over_s(DualNumber s) const noexcept { return horner(s_over_s_, s); }

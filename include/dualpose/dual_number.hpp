@@ -1,9 +1,9 @@
 #pragma once
 /// @file dual_number.hpp
-/// Dual numbers a + eps*b with eps^2 = 0 (seed 002, section 1.2).
+/// Dual numbers a + eps*b with eps^2 = 0 (Angeles section 1.2).
 ///
 /// An analytic function extends to dual arguments by f(a + eps*b) = f(a) + eps*b*f'(a)
-/// (seed 002 eq. 1.3). Everything here is constexpr-friendly, allocation-free and noexcept.
+/// (Angeles eq. 1.3). Everything here is constexpr-friendly, allocation-free and noexcept.
 
 #include <cmath>
 
@@ -32,13 +32,13 @@ struct DualNumber {
     du -= o.du;
     return *this;
   }
-  /// (a + eps b)(c + eps d) = ac + eps (ad + bc)   (seed 002 eq. 1.2)
+  /// (a + eps b)(c + eps d) = ac + eps (ad + bc)   (Angeles eq. 1.2)
   constexpr DualNumber& operator*=(DualNumber o) noexcept {
     du = re * o.du + du * o.re;
     re *= o.re;
     return *this;
   }
-  /// Division needs a non-zero primal part of the divisor (seed 002 eq. 1.2d).
+  /// Division needs a non-zero primal part of the divisor (Angeles eq. 1.2d).
   constexpr DualNumber& operator/=(DualNumber o) noexcept {
     const double inv = 1.0 / o.re;
     du = (du * o.re - re * o.du) * inv * inv;

@@ -3,7 +3,7 @@
 /// Dual quaternions `real + eps*dual` (components w, x, y, z). A unit dual quaternion
 /// `q_r + eps*q_d` with `q_d = 0.5 (0, rho) (x) q_r` is a pose; it equals Angeles' dual
 /// Euler-Rodrigues parameters `(r0_hat, r_hat) = (cos(a_hat/2), sin(a_hat/2) u_hat)`
-/// (seed 002 eq. 1.84-1.86, read as MATH_NOTES says).
+/// (Angeles eq. 1.84-1.86, read as MATH_NOTES says).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

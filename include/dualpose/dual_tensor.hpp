@@ -1,6 +1,6 @@
 #pragma once
 /// @file dual_tensor.hpp
-/// Dual 3x3 tensors `primal + eps*dual` (seed 002 section 1.2.2): products, transpose, inverse,
+/// Dual 3x3 tensors `primal + eps*dual` (Angeles section 1.2.2): products, transpose, inverse,
 /// determinant, the cross-product tensor of a dual vector, and the linear invariants.
 
 #include <Eigen/Core>
@@ -20,7 +20,7 @@ inline Eigen::Matrix3d skew(const Eigen::Vector3d& a) noexcept {
   return m;
 }
 
-/// The vector of a matrix: vect(A) = 1/2 [a32 - a23, a13 - a31, a21 - a12] (seed 002 eq. 1.26);
+/// The vector of a matrix: vect(A) = 1/2 [a32 - a23, a13 - a31, a21 - a12] (Angeles eq. 1.26);
 /// vect(skew(a)) = a.
 inline Eigen::Vector3d vect(const Eigen::Matrix3d& m) noexcept {
   return 0.5 * Eigen::Vector3d(m(2, 1) - m(1, 2), m(0, 2) - m(2, 0), m(1, 0) - m(0, 1));
@@ -37,7 +37,7 @@ struct DualTensor {
   static DualTensor scalar(DualNumber c) noexcept {
     return {c.re * Eigen::Matrix3d::Identity(), c.du * Eigen::Matrix3d::Identity()};
   }
-  /// The cross-product tensor of a dual vector: skew(v) w = v x w for dual w (seed 002 eq. 1.25).
+  /// The cross-product tensor of a dual vector: skew(v) w = v x w for dual w (Angeles eq. 1.25).
   static DualTensor skew(const DualVector& v) noexcept { return {dualpose::skew(v.primal), dualpose::skew(v.dual)}; }
   /// The dual tensor product u (x) w = u w^T.
   static DualTensor outer(const DualVector& u, const DualVector& w) noexcept {
@@ -46,13 +46,13 @@ struct DualTensor {
 
   DualTensor transpose() const noexcept { return {primal.transpose(), dual.transpose()}; }
 
-  /// (A + eps B)^-1 = A^-1 - eps A^-1 B A^-1, defined when det A != 0 (seed 002 eq. 1.13).
+  /// (A + eps B)^-1 = A^-1 - eps A^-1 B A^-1, defined when det A != 0 (Angeles eq. 1.13).
   DualTensor inverse() const noexcept {
     const Eigen::Matrix3d a_inv = primal.inverse();
     return {a_inv, -a_inv * dual * a_inv};
   }
 
-  /// det(A + eps B) = det A + eps tr(adj(A) B) (seed 002 eq. 1.15 in adjugate form; adj(A) = det(A) A^-1 when
+  /// det(A + eps B) = det A + eps tr(adj(A) B) (Angeles eq. 1.15 in adjugate form; adj(A) = det(A) A^-1 when
   /// A is invertible, and the adjugate form holds for singular A too).
   DualNumber determinant() const noexcept {
     Eigen::Matrix3d adj;
@@ -64,7 +64,7 @@ struct DualTensor {
     return {primal.determinant(), (adj * dual).trace()};
   }
 
-  /// Linear invariants (seed 002 section 1.3.3): the dual trace ...
+  /// Linear invariants (Angeles section 1.3.3): the dual trace ...
   DualNumber trace() const noexcept { return {primal.trace(), dual.trace()}; }
   /// ... and the dual vector vect(Q) (for an orthogonal dual tensor: sin(a_hat) u_hat).
   DualVector vector() const noexcept { return {vect(primal), vect(dual)}; }
@@ -85,7 +85,7 @@ struct DualTensor {
 
 inline DualTensor operator+(DualTensor a, const DualTensor& b) noexcept { return a += b; }
 inline DualTensor operator-(DualTensor a, const DualTensor& b) noexcept { return a -= b; }
-/// (A + eps B)(C + eps D) = AC + eps (AD + BC)   (seed 002 eq. 1.12)
+/// (A + eps B)(C + eps D) = AC + eps (AD + BC)   (Angeles eq. 1.12)
 inline DualTensor operator*(const DualTensor& a, const DualTensor& b) noexcept {
   return {a.primal * b.primal, a.primal * b.dual + a.dual * b.primal};
 }
@@ -97,7 +97,7 @@ inline DualVector operator*(const DualTensor& a, const DualVector& v) noexcept {
 }
 
 /// The tensor `a I + b skew(v) + c v (x) v` built in one pass: the shape of every tensor of
-/// seed 001 (eq. 5 and eq. 10).
+/// Condurache (eq. 5 and eq. 10).
 inline DualTensor isotropic_skew_outer(DualNumber a, DualNumber b, DualNumber c, const DualVector& v) noexcept {
   return DualTensor::scalar(a) + b * DualTensor::skew(v) + c * DualTensor::outer(v, v);
 }

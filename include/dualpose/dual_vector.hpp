@@ -1,6 +1,6 @@
 #pragma once
 /// @file dual_vector.hpp
-/// Dual vectors `primal + eps*dual` in R^3 (seed 002 section 1.2.1): lines as Plücker vectors
+/// Dual vectors `primal + eps*dual` in R^3 (Angeles section 1.2.1): lines as Plücker vectors
 /// `f + eps*(p x f)`, twists `w + eps*v0`, Rodrigues dual vectors.
 
 #include <Eigen/Core>
@@ -43,12 +43,12 @@ DUALPOSE_HOT_INLINE DualVector operator*(DualNumber a, const DualVector& v) noex
 }
 DUALPOSE_HOT_INLINE DualVector operator*(double a, const DualVector& v) noexcept { return {a * v.primal, a * v.dual}; }
 
-/// Dual dot product u.w (seed 002 eq. 1.9c), a dual number.
+/// Dual dot product u.w (Angeles eq. 1.9c), a dual number.
 DUALPOSE_HOT_INLINE DualNumber dot(const DualVector& u, const DualVector& w) noexcept {
   return {u.primal.dot(w.primal), u.primal.dot(w.dual) + u.dual.dot(w.primal)};
 }
 
-/// Dual cross product u x w (seed 002 eq. 1.9d).
+/// Dual cross product u x w (Angeles eq. 1.9d).
 DUALPOSE_HOT_INLINE DualVector cross(const DualVector& u, const DualVector& w) noexcept {
   return {u.primal.cross(w.primal), u.primal.cross(w.dual) + u.dual.cross(w.primal)};
 }

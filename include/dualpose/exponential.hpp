@@ -1,7 +1,7 @@
 #pragma once
 /// @file exponential.hpp
 /// The exponential map of SE(3) on dual vectors: a pose is `exp(a_hat skew(u_hat))`
-/// (seed 001 eq. 2, seed 002 eq. 1.43) and its log is the dual rotation vector `a_hat u_hat`
+/// (Condurache eq. 2, Angeles eq. 1.43) and its log is the dual rotation vector `a_hat u_hat`
 /// (twist coordinates: primal alpha u in rad, dual d u + alpha (p* x u) in m).
 ///
 /// Both are written as functions of s = w_hat . w_hat (never |w_hat|), so that zero rotation

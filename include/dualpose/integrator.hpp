@@ -227,7 +227,7 @@ class BodyIntegrator {
 
  private:
   /// GapPolicy::Hold: the last twist held constant across the gap is an exact screw motion,
-  /// exp(gap w_hat) (seed 001 eq. 2), applied in one step: a day-long gap costs what a millisecond
+  /// exp(gap w_hat) (Condurache eq. 2), applied in one step: a day-long gap costs what a millisecond
   /// costs, and a gap of any length up to 2^64 - 1 ns is integrated forwards. The hold then restarts
   /// at the new sample.
   SampleStatus hold_across_gap(const TwistSample& sample, std::uint64_t gap_ns) noexcept {

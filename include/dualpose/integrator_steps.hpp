@@ -4,7 +4,7 @@
 /// section 3, all on the Cayley map of order n. Pure functions: no state, no allocation, no throw.
 ///
 /// Local chart (RKMK): Rh(t) = cay_n(dv(t)) Rh_0 (space) or Rh_0 cay_n(dv(t)) (body), dv(0) = 0,
-/// and dv obeys the kinematic equation of seed 001 eq. 8: dv_dot = S(dv) w_hat (space),
+/// and dv obeys the kinematic equation of Condurache eq. 8: dv_dot = S(dv) w_hat (space),
 /// S(dv)^T wB_hat (body). The step returns dv at the end of the step.
 
 #include <algorithm>
@@ -80,7 +80,7 @@ inline std::optional<DualVector> rk4_local_chart_step(const StepTwists& w, doubl
 ///   g(s) = tan(z)/y = T(z^2)/(2n),  y = sqrt(s), z = y/(2n),  T(u) = tan(z)/z,
 ///   g'(s) = T'(z^2)/(8 n^3)  (= [z sec^2 z - tan z] / (2 y^3) in closed form),
 /// evaluated as a dual function of s (never through |w_hat|), so a pure translation is exact.
-/// cay_n(dv) is then exactly exp(h w_hat) (seed 001 eq. 2, 4). Steps of at most n/4 rad (z <= 1/8:
+/// cay_n(dv) is then exactly exp(h w_hat) (Condurache eq. 2, 4). Steps of at most n/4 rad (z <= 1/8:
 /// every step of the default configuration, whose max_step_angle is 0.25 rad) use the series of T,
 /// longer ones std::tan.
 DUALPOSE_HOT_INLINE DualVector exact_chart_step(const DualVector& w, double h, const CayleyOrder& order) noexcept {

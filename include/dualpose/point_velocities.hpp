@@ -1,9 +1,9 @@
 #pragma once
 /// @file point_velocities.hpp
 /// The twist of a rigid body from the velocities of three or more of its points, and its
-/// instant screw axis (seed 002 section 1.4, Example 2).
+/// instant screw axis (Angeles section 1.4, Example 2).
 ///
-/// Every point P of a rigid body moves as p_dot = v0 + w x p (seed 002 eq. 1.49-1.51): v0 is the
+/// Every point P of a rigid body moves as p_dot = v0 + w x p (Angeles eq. 1.49-1.51): v0 is the
 /// velocity of the body point at the world origin. Given N >= 3 non-collinear points this is
 /// solved for the dual twist w_hat = w + eps v0 (rad/s, m/s, space frame) by least squares.
 

@@ -3,7 +3,7 @@
 /// The pose of a rigid body: an element of SE(3), held as a unit dual quaternion.
 ///
 /// Frames: the pose maps body coordinates to world coordinates. Its orthogonal dual tensor is
-/// `Rh = (I + eps skew(rho)) R` (seed 001 eq. 1, seed 002 eq. 1.37 with D = skew(d)): `R` rotates
+/// `Rh = (I + eps skew(rho)) R` (Condurache eq. 1, Angeles eq. 1.37 with D = skew(d)): `R` rotates
 /// body axes into world axes, `rho` (metres) is the world position of the body origin, a body
 /// point `x` sits at `R x + rho`, and a line with Plücker dual unit vector `f + eps (p x f)` maps
 /// as `Rh * line`. The unit dual quaternion is `q_r + eps q_d`, `q_d = 0.5 (0, rho) (x) q_r`.
@@ -41,7 +41,7 @@ class Pose {
     return from_rotation_position(Eigen::Quaterniond(rotation), rho);
   }
 
-  /// From the orthogonal dual tensor `R + eps skew(rho) R`: skew(rho) = D R^T (seed 001 eq. 1).
+  /// From the orthogonal dual tensor `R + eps skew(rho) R`: skew(rho) = D R^T (Condurache eq. 1).
   static Pose from_dual_tensor(const DualTensor& rh) noexcept {
     return from_rotation_matrix_position(rh.primal, vect(rh.dual * rh.primal.transpose()));
   }
@@ -62,7 +62,7 @@ class Pose {
   /// The world position of the body origin: rho = 2 vec(q_d (x) q_r^*).
   Eigen::Vector3d position() const noexcept { return 2.0 * (dq_.dual * dq_.real.conjugate()).vec(); }
 
-  /// The orthogonal dual tensor `R + eps skew(rho) R` (seed 001 eq. 1).
+  /// The orthogonal dual tensor `R + eps skew(rho) R` (Condurache eq. 1).
   DualTensor dual_tensor() const noexcept {
     const Eigen::Matrix3d r = rotation_matrix();
     return {r, skew(position()) * r};

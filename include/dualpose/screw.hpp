@@ -1,10 +1,10 @@
 #pragma once
 /// @file screw.hpp
-/// Screw parameters of a pose (Mozzi-Chasles, seed 002 section 1.3): dual angle a_hat = alpha +
+/// Screw parameters of a pose (Mozzi-Chasles, Angeles section 1.3): dual angle a_hat = alpha +
 /// eps d (alpha in [0, pi] rad, Angeles' sign convention sin(alpha) >= 0; d = u . rho in m),
 /// Plücker dual unit axis u_hat = u + eps (p* x u), p* the axis point closest to the origin
-/// (seed 002 eq. 1.34), pitch d / alpha (m/rad). Rh = exp(a_hat U) = I + sin(a_hat) U +
-/// (1 - cos(a_hat)) U^2 (seed 001 eq. 2).
+/// (Angeles eq. 1.34), pitch d / alpha (m/rad). Rh = exp(a_hat U) = I + sin(a_hat) U +
+/// (1 - cos(a_hat)) U^2 (Condurache eq. 2).
 
 #include <cmath>
 #include <optional>
@@ -59,7 +59,7 @@ inline Screw screw(const Pose& pose) noexcept {
 }
 
 /// The pose of a screw: the unit dual quaternion (cos(a_hat/2), sin(a_hat/2) u_hat)
-/// (seed 002 eq. 1.84-1.86). A screw without an axis is the identity.
+/// (Angeles eq. 1.84-1.86). A screw without an axis is the identity.
 inline Pose pose_from_screw(const Screw& s) noexcept {
   if (!s.axis) return Pose::identity();
   const DualNumber half{0.5 * s.angle, 0.5 * s.displacement};

@@ -1,7 +1,7 @@
 #pragma once
 /// @file tangent.hpp
 /// The tensors S and T of the kinematic equations of higher-order Rodrigues dual vectors
-/// (seed 001 eq. 8-10):
+/// (Condurache eq. 8-10):
 ///   space frame:  v_dot = S w_hat,      w_hat  = T v_dot      (eq. 8, 9)
 ///   body frame:   v_dot = S^T wB_hat,   wB_hat = T^T v_dot
 /// with w_hat = w + eps v0 the space twist (rad/s, m/s) and wB_hat = Rh^T w_hat the body twist.
@@ -21,7 +21,7 @@
 
 namespace dualpose {
 
-/// The coefficients of S = a I + b V + c v (x) v (seed 001 eq. 10, corrected as MATH_NOTES says).
+/// The coefficients of S = a I + b V + c v (x) v (Condurache eq. 10, corrected as MATH_NOTES says).
 struct TangentCoefficients {
   DualNumber identity;  ///< a = p_n / (2 q_n)
   DualNumber skew;      ///< b = -1/2
@@ -39,7 +39,7 @@ DUALPOSE_HOT_INLINE std::optional<TangentCoefficients> tangent_s_coefficients(co
                              order.s_numerator_over_s(s) * inv_2q * order.inverse_n()};
 }
 
-/// S (seed 001 eq. 10), space frame; empty where q_n(s) = 0.
+/// S (Condurache eq. 10), space frame; empty where q_n(s) = 0.
 inline std::optional<DualTensor> tangent_s(const DualVector& v, const CayleyOrder& order) noexcept {
   const auto k = tangent_s_coefficients(v, order);
   if (!k) return std::nullopt;
@@ -56,7 +56,7 @@ DUALPOSE_HOT_INLINE DualVector apply_tangent_s(const TangentCoefficients& k, con
   return k.identity * w + b * cross(v, w) + (k.outer * dot(v, w)) * v;
 }
 
-/// T (seed 001 eq. 10), space frame; the inverse of S, defined everywhere.
+/// T (Condurache eq. 10), space frame; the inverse of S, defined everywhere.
 inline DualTensor tangent_t(const DualVector& v, const CayleyOrder& order) noexcept {
   const DualNumber s = dot(v, v);
   if (s.re > CayleyOrder::kLargeS) {  // |v| > 1e8: scaled so that nothing overflows (T -> 0 as |v| grows)

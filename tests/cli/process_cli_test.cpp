@@ -1,4 +1,4 @@
-// `dualpose convert` and `dualpose tangent` run as processes (CONTRACT section 2) over the
+// `dualpose convert` and `dualpose tangent` run as processes (docs/protocol.md §CLI) over the
 // reference vectors, and the JSON-lines error behaviour.
 #include <sys/wait.h>
 #include <unistd.h>

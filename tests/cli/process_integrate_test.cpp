@@ -1,7 +1,7 @@
-// `dualpose integrate` run as a process (CONTRACT section 2 and 3): the binary is run on JSON-lines
+// `dualpose integrate` run as a process (docs/protocol.md §CLI and §Integration): the binary is run on JSON-lines
 // input files and its stdout, stderr and exit status are checked.
 //
-//   * every case of shared/vectors/screw_motion.jsonl, fed as 1 kHz samples of its constant twist,
+//   * every case of tests/data/vectors/screw_motion.jsonl, fed as 1 kHz samples of its constant twist,
 //     ends on `final` within 1e-9, for each method;
 //   * bodies interleaved in one stream give, line for line, what each body gives alone;
 //   * bad lines (bad JSON, bad fields, samples the integrator rejects) each give {"error":..} and

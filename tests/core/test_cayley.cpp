@@ -1,4 +1,4 @@
-/// The n-th order Cayley transform and its n-branch inverse (seed 001 eq. 3-7): the polynomials,
+/// The n-th order Cayley transform and its n-branch inverse (Condurache eq. 3-7): the polynomials,
 /// the three evaluations of cay_n (quaternion form, tensor form of eq. 5, product form of eq. 3),
 /// cay_n(v_k) = pose for every branch of every order 1..8, the branch formula of eq. 4, the
 /// principal branch being the smallest, and the singular branches.
@@ -17,7 +17,7 @@ namespace {
 // ---- the polynomials p_n, q_n (eq. 6, 7 corrected) -------------------------------------------
 
 TEST(CayleyOrder, PolynomialsAreTheRealAndImaginaryPartsOfOnePlusIXToTheN) {
-  // (1 + iX)^n = p_n(X^2) + i X q_n(X^2): the corrected eq. 6-7 (MATH_NOTES).
+  // (1 + iX)^n = p_n(X^2) + i X q_n(X^2): the corrected eq. 6-7 (docs/math.md §Errata).
   for (int n = 1; n <= CayleyOrder::kMaxOrder; ++n) {
     const CayleyOrder order(n);
     EXPECT_EQ(order.n(), n);
@@ -93,7 +93,7 @@ TEST(Cayley, QuaternionFormTensorFormAndProductFormAgree) {
     const CayleyOrder order(n);
     const CayleyOrder one(1);
     for (int i = 0; i < kRandomCases; ++i) {
-      // moderate |v|: the product form loses accuracy as |v| grows (MATH_NOTES)
+      // moderate |v|: the product form loses accuracy as |v| grows (docs/math.md §Errata)
       const DualVector v{uniform(rng, 0.0, 2.0) * random_unit_vector(rng), random_vector(rng, 2.0)};
       const Pose pose = cayley(v, order);
       ASSERT_TRUE(near(pose.raw().squared_norm(), DualNumber{1.0, 0.0}, {1e-13, 1e-13})) << n << fmt(v);

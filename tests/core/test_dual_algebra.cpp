@@ -1,4 +1,4 @@
-/// Dual numbers, dual vectors and dual tensors (seed 002 eq. 1.2-1.15): the arithmetic against
+/// Dual numbers, dual vectors and dual tensors (Angeles eq. 1.2-1.15): the arithmetic against
 /// its definition, the analytic functions against central finite differences of the real
 /// function (eq. 1.3), the tensor inverse and determinant against independent evaluations.
 
@@ -87,7 +87,7 @@ TEST(DualNumber, Atan2IsTheDualAngleOfAPoint) {
 }
 
 TEST(DualNumber, TrigonometricIdentitiesHoldForDualAngles) {
-  // seed 002 eq. 1.6 and "all identities for ordinary trigonometry hold for dual angles".
+  // Angeles eq. 1.6 and "all identities for ordinary trigonometry hold for dual angles".
   Rng rng(1004);
   for (int i = 0; i < 500; ++i) {
     const DualNumber t{uniform(rng, -1.5, 1.5), uniform(rng, -3, 3)};

@@ -1,7 +1,7 @@
 /// @file test_integrator_accuracy.cpp
-/// Accuracy of BodyIntegrator against closed forms (issue 3 item 5, CONTRACT section 3):
+/// Accuracy of BodyIntegrator against closed forms (issue 3 item 5, docs/protocol.md §Integration):
 /// constant twists in both frames for every method and order, cayley-exact over 10^5 steps,
-/// ../shared/vectors/screw_motion.jsonl, 4th-order convergence on twists linear in time, the
+/// tests/data/vectors/screw_motion.jsonl, 4th-order convergence on twists linear in time, the
 /// coning motion for every hold, staying on SE(3) over 10^7 steps, long pure translations and
 /// rotations through many full turns (rodrigues-rk4 branch switching).
 ///

@@ -62,7 +62,7 @@ TEST(ExactChartStep, ContinuousWhereTheSeriesHandsOverToTan) {
       const DualVector above = exact_chart_step(w, h_switch * (1.0 + 1e-12), order);
       // dv is smooth in h: the two sides differ by ~1e-12 relative (the step), never by a jump.
       EXPECT_TRUE(near(below, above, Tol{1e-11, 1e-14})) << "n = " << n;
-      // And cay_n of either is exp(h w) (seed 001 eq. 2, 4).
+      // And cay_n of either is exp(h w) (Condurache eq. 2, 4).
       EXPECT_TRUE(same_pose(cayley(above, order), exp((h_switch * (1.0 + 1e-12)) * w))) << "n = " << n;
     }
   }

@@ -48,7 +48,7 @@ TEST_F(PoseConversions, PositionQuaternionBothWays) {
     ASSERT_GE(pose.rotation().w(), 0.0);
     ASSERT_TRUE(near(pose.position(), rho, kRoundTripTol, 1.0)) << i;
     ASSERT_TRUE(near(pose.rotation_matrix(), q.toRotationMatrix(), kRoundTripTol, 1.0));
-    // The dual quaternion by hand: q_d = 0.5 (0, rho) (x) q_r (CONTRACT section 1), w >= 0.
+    // The dual quaternion by hand: q_d = 0.5 (0, rho) (x) q_r (docs/math.md §Conventions), w >= 0.
     const Eigen::Quaterniond qd =
         Eigen::Quaterniond(0.5 * (Eigen::Quaterniond(0, rho.x(), rho.y(), rho.z()) * canonical).coeffs());
     ASSERT_TRUE(near(pose.dual_quaternion(), DualQuaternion{canonical, qd}, kRoundTripTol, 1.0)) << i;
@@ -80,7 +80,7 @@ TEST_F(PoseConversions, DualTensorBothWays) {
   for (int i = 0; i < kRandomCases; ++i) {
     const Pose pose = sampler(rng);
     const DualTensor rh = pose.dual_tensor();
-    // (I + eps skew(rho)) R, seed 001 eq. 1.
+    // (I + eps skew(rho)) R, Condurache eq. 1.
     ASSERT_TRUE(near(rh, dual_tensor_by_hand(pose.rotation_matrix(), pose.position()), kRoundTripTol, 1.0));
     ASSERT_TRUE(near(rh.primal * rh.primal.transpose(), Eigen::Matrix3d::Identity().eval(), kRoundTripTol, 1.0));
     const Pose back = Pose::from_dual_tensor(rh);
@@ -110,7 +110,7 @@ TEST_F(PoseConversions, ExponentialBothWays) {
   for (int i = 0; i < kRandomCases; ++i) {
     const Pose pose = sampler(rng);
     const DualVector w = log(pose);
-    // log = a_hat u_hat with the screw's dual angle and axis (seed 001 eq. 2).
+    // log = a_hat u_hat with the screw's dual angle and axis (Condurache eq. 2).
     const Screw s = screw(pose);
     ASSERT_TRUE(s.axis.has_value());
     const DualVector expected = DualNumber{s.angle, s.displacement} * *s.axis;
@@ -140,7 +140,7 @@ TEST_F(PoseConversions, ScrewBothWays) {
     ASSERT_TRUE(s.axis && s.point && s.pitch);
     const Pose back = pose_from_screw(s);
     ASSERT_TRUE(near_up_to_sign(back.dual_quaternion(), pose.dual_quaternion(), kRoundTripTol)) << i;
-    // Rh = I + sin(a_hat) U + (1 - cos(a_hat)) U^2 (seed 001 eq. 2), in dual arithmetic.
+    // Rh = I + sin(a_hat) U + (1 - cos(a_hat)) U^2 (Condurache eq. 2), in dual arithmetic.
     const DualNumber a{s.angle, s.displacement};
     const DualTensor u = DualTensor::skew(*s.axis);
     const DualTensor rh = DualTensor::identity() + sin(a) * u + (DualNumber(1.0) - cos(a)) * (u * u);

@@ -1,6 +1,6 @@
-/// Screw parameters (seed 002 section 1.3) and the twist from point velocities (section 1.4):
+/// Screw parameters (Angeles section 1.3) and the twist from point velocities (section 1.4):
 /// Example 1 (the cube) and Example 2 (the triangular plate) from seed_examples.jsonl together with
-/// the closed-form values of MATH_NOTES, the linear invariants, screw_from_linear_invariants vs
+/// the closed-form values of docs/math.md §Worked examples, the linear invariants, screw_from_linear_invariants vs
 /// screw() on random poses, least squares with more points and noise, degenerate point sets.
 
 #include <gtest/gtest.h>
@@ -39,7 +39,7 @@ TEST(SeedExample1, CubeScrewFromTheFile) {
 }
 
 TEST(SeedExample1, CubeClosedFormValues) {
-  // MATH_NOTES: angle 120 deg, d = 2/sqrt(3), e_hat = sqrt(3)/3 [1,-1,-1] + eps sqrt(3)/9 [-1,4,-5],
+  // docs/math.md §Worked examples: angle 120 deg, d = 2/sqrt(3), e_hat = sqrt(3)/3 [1,-1,-1] + eps sqrt(3)/9 [-1,4,-5],
   // p* = 1/3 [3,2,1], rho = [2,1,-1]; dual quaternion (0.5,0.5,-0.5,-0.5) + eps (-0.5,0,0.5,-1).
   const DualTensor qh = json_dual_tensor(seed_example(0).at("dual_tensor"));
   const Pose pose = Pose::from_dual_tensor(qh);
@@ -115,7 +115,7 @@ TEST(Screw, LinearInvariantsAgreeWithScrewOnRandomPoses) {
     const Screw s = screw(pose);
     const auto inv = screw_from_linear_invariants(rh);
     ASSERT_TRUE(inv.has_value());
-    // vect(Rh) = sin(a_hat) u_hat and tr(Rh) = 1 + 2 cos(a_hat) (seed 002 section 1.3.3)
+    // vect(Rh) = sin(a_hat) u_hat and tr(Rh) = 1 + 2 cos(a_hat) (Angeles section 1.3.3)
     const DualNumber a{s.angle, s.displacement};
     ASSERT_TRUE(near(rh.vector(), sin(a) * *s.axis, {1e-12, 1e-12}, 10.0));
     ASSERT_TRUE(near(rh.trace(), DualNumber(1.0) + DualNumber(2.0) * cos(a), {1e-12, 1e-12}, 10.0));
@@ -149,7 +149,7 @@ TEST(SeedExample2, PlateTwistFromThreePointVelocities) {
   const auto twist = twist_from_point_velocities(points, velocities);
   ASSERT_TRUE(twist.has_value());
   EXPECT_TRUE(near(*twist, json_dual_vector(j.at("expect").at("twist")), kVectorTol));
-  // MATH_NOTES: w = 1/2 [-1, sqrt(2), 0], v0 = (12 - sqrt(3))/12 [0, 0, 1]
+  // docs/math.md §Worked examples: w = 1/2 [-1, sqrt(2), 0], v0 = (12 - sqrt(3))/12 [0, 0, 1]
   const double r2 = std::sqrt(2.0), r3 = std::sqrt(3.0);
   EXPECT_TRUE(near(*twist, DualVector{0.5 * Eigen::Vector3d(-1, r2, 0), (12 - r3) / 12 * Eigen::Vector3d(0, 0, 1)},
                    {1e-14, 1e-14}));

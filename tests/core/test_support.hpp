@@ -1,7 +1,7 @@
 #pragma once
 /// @file test_support.hpp
 /// Shared helpers of the core test suite (one copy): seeded random poses, a relative/absolute
-/// tolerance comparison that prints what differed, and a JSON-lines reader for ../shared/vectors.
+/// tolerance comparison that prints what differed, and a JSON-lines reader for tests/data/vectors.
 
 #include <gtest/gtest.h>
 
@@ -237,7 +237,7 @@ inline DualQuaternion json_dual_quaternion(const nlohmann::json& j) {
 
 // ---- small independent references ------------------------------------------------------------
 
-/// The dual tensor (I + eps skew(rho)) R built by hand (seed 001 eq. 1).
+/// The dual tensor (I + eps skew(rho)) R built by hand (Condurache eq. 1).
 inline DualTensor dual_tensor_by_hand(const Eigen::Matrix3d& r, const Eigen::Vector3d& rho) {
   return DualTensor{r, skew(rho) * r};
 }
@@ -261,7 +261,7 @@ struct LDual {
 inline LDual operator*(LDual a, LDual b) { return {a.re * b.re, a.re * b.du + a.du * b.re}; }
 inline LDual operator/(LDual a, LDual b) { return {a.re / b.re, (a.du * b.re - a.re * b.du) / (b.re * b.re)}; }
 
-/// v_k = tan((x_hat + k pi)/n) / sin(x_hat) * r_hat (seed 001 eq. 4 with x_hat = a_hat/2), from a
+/// v_k = tan((x_hat + k pi)/n) / sin(x_hat) * r_hat (Condurache eq. 4 with x_hat = a_hat/2), from a
 /// canonical unit dual quaternion (cos x_hat, r_hat), in long double, written independently of the
 /// core: sin x = |r| and cos x = w are taken from the data, never recomputed from x; the two branches
 /// whose tangent sits next to its pole (2k = n near zero rotation, 2k + 1 = n near a half turn) use

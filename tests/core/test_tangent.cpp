@@ -1,4 +1,4 @@
-/// The tensors S and T of the kinematic equations (seed 001 eq. 8-12): S*T = I, their values at
+/// The tensors S and T of the kinematic equations (Condurache eq. 8-12): S*T = I, their values at
 /// v = 0 and for pure dual v, an independent long-double evaluation of eq. 10, the kinematic
 /// equations against finite differences of exact screw motions in the space and body frames, and
 /// the n = 2 closed form with the corrected eq. 12 (the printed one shown wrong).
@@ -228,7 +228,7 @@ TEST(Tangent, Eq12ForOrderTwoWithTheCorrectedIdentityCoefficient) {
     const DualVector v{uniform(rng, 0.1, 2.0) * random_unit_vector(rng), random_vector(rng, 2.0)};
     const DualNumber s = dot(v, v);
     const DualTensor S = *tangent_s(v, two);
-    // S = (1 - s)/4 I - 1/2 V + 1/2 v (x) v  (corrected; MATH_NOTES)
+    // S = (1 - s)/4 I - 1/2 V + 1/2 v (x) v  (corrected; docs/math.md §Errata, Condurache eq. 12)
     ASSERT_TRUE(near(S, closed_form_s2(v, 4.0), {1e-14, 1e-14}, 1.0)) << fmt(v);
     // T = 4/(1+s)^2 [(1 - s) I + 2 V + 2 v (x) v]  (as printed, correct)
     const DualTensor T = (DualNumber(4.0) / ((DualNumber(1.0) + s) * (DualNumber(1.0) + s))) *

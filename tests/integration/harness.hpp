@@ -79,7 +79,7 @@ std::uint32_t domain_for(const std::string& full_name);
 /// Every test's full name, sorted.
 std::vector<std::string> all_test_names();
 
-/// Twist samples in the CONTRACT section 3 JSON form: `count` samples of each body, interleaved
+/// Twist samples in the JSON form of docs/protocol.md §Twist samples: `count` samples of each body, interleaved
 /// (round-robin), 1 ms apart from stamp 10^9 ns, a smoothly varying twist, seq from `first_seq`.
 std::vector<Json> twist_stream(const std::vector<std::string>& bodies, int count, const std::string& frame = "space",
                                std::uint64_t first_seq = 1);

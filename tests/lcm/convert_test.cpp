@@ -72,7 +72,7 @@ TEST(LcmConvert, PoseMessagesCarryTheCoreValues) {
 
 TEST(LcmConvert, RodriguesNullIsNaNWithSingular) {
   dualpose::rodrigues_pose_t m;
-  // Order 1 at a half turn: the principal branch is singular (CONTRACT section 1).
+  // Order 1 at a half turn: the principal branch is singular (docs/protocol.md §JSON forms).
   const Pose half = Pose::from_rotation_position(Eigen::Quaterniond(0, 1, 0, 0), Eigen::Vector3d::Zero());
   dl::to_wire(kHeader, half, dualpose::CayleyOrder(1), m);
   EXPECT_TRUE(m.singular);
