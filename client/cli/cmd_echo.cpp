@@ -146,7 +146,7 @@ int run_echo(const EchoOptions& options) {
 void register_echo(CLI::App& app) {
   auto options = std::make_shared<EchoOptions>();
   CLI::App* sub =
-      app.add_subcommand("echo", "Print received poses as JSON lines (docs/protocol.md forms), or a live table (--live)");
+      app.add_subcommand("echo", "Print received poses as JSON lines (docs/protocol.md), or a live table (--live)");
   add_transport_options(*sub, options->transport);
   sub->add_option("--topic", options->topic, "Pose parameterization topic")
       ->check(CLI::IsMember(pose_topic_names()))

@@ -97,7 +97,7 @@ void run_integrate(const IntegrateOptions& options) {
 void register_integrate(CLI::App& app) {
   auto options = std::make_shared<IntegrateOptions>();
   CLI::App* sub = app.add_subcommand(
-      "integrate", "Integrate twist samples (one JSON object a line, docs/protocol.md §Twist samples) into poses, per body");
+      "integrate", "Integrate twist samples (one JSON object a line, docs/protocol.md) into poses, per body");
   sub->add_option("--method", options->method, "Integration method")
       ->check(CLI::IsMember(names_of({Method::CayleyRk4, Method::CayleyExact, Method::RodriguesRk4})))
       ->capture_default_str();

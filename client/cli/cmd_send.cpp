@@ -195,7 +195,7 @@ void run_send(SendOptions options) {
 void register_send(CLI::App& app) {
   auto options = std::make_shared<SendOptions>();
   CLI::App* sub = app.add_subcommand(
-      "send", "Publish twist samples: JSON lines from stdin (docs/protocol.md §Twist samples), or a built-in motion (--motion)");
+      "send", "Publish twist samples: JSON lines from stdin (docs/protocol.md), or a built-in motion (--motion)");
   add_transport_options(*sub, options->transport);
   sub->add_option("--motion", options->motion, "Built-in motion instead of stdin (body-frame twists)")
       ->check(CLI::IsMember({"screw", "coning", "two-screw"}));

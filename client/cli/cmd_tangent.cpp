@@ -11,8 +11,8 @@ namespace dualpose::cli {
 
 namespace {
 
-/// {"vector":{"primal":[3],"dual":[3]}} -> {"S":{..},"T":{..}} (docs/math.md §Tangent, Condurache eq. 8-10, space frame).
-/// S is null where it is singular (q_n(s) = 0, a full turn of the chart); T is always defined.
+/// {"vector":{"primal":[3],"dual":[3]}} -> {"S":{..},"T":{..}} (docs/math.md §Tangent, Condurache eq. 8-10, space
+/// frame). S is null where it is singular (q_n(s) = 0, a full turn of the chart); T is always defined.
 json::Json tangent_line(const json::Json& input, const CayleyOrder& order) {
   json::expect_keys(input, {"vector"}, "");
   const DualVector v = json::read_dual_vector(json::member(input, "vector", ""), "vector");

@@ -158,7 +158,8 @@ TEST(LcmFingerprint, ContractFingerprintsAreTheRecordedOnes) {
       {"position_quaternion_pose_t", 0x34c50d3b8e039d99ULL},
       {"rodrigues_pose_t", 0x9a52019084ab32faULL},
       {"screw_pose_t", 0x3e206f23b33b9a53ULL},
-      {"service_status_t", 0x8f4e86c86af7f1ccULL},};
+      {"service_status_t", 0x8f4e86c86af7f1ccULL},
+  };
   const Structs contract = parse(contract_lcm_text());
   std::map<std::string, std::uint64_t> computed;
   for (const auto& [name, members] : contract) computed[name] = fingerprint(contract, name);
