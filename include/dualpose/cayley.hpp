@@ -1,7 +1,7 @@
 #pragma once
 /// @file cayley.hpp
-/// The n-th order Cayley transform on dual vectors and its n-branch inverse (Condurache eq. 3-5):
-/// higher-order Rodrigues dual vectors.
+/// The n-th order Cayley transform on dual vectors and its n-branch inverse (docs/math.md §Cayley,
+/// §Rodrigues; Condurache eq. 3-5): higher-order Rodrigues dual vectors.
 ///
 /// `cay_n(v) = (I + V)^n (I - V)^-n` (eq. 3), evaluated by the polynomial form (eq. 5)
 ///   Rh = I + 2 p_n(s) q_n(s) / (1+s)^n V + 2 q_n(s)^2 / (1+s)^n V^2,   s = v.v (dual),
@@ -17,6 +17,7 @@
 #include "dualpose/cayley_order.hpp"
 #include "dualpose/detail/half_angle_vector.hpp"
 #include "dualpose/detail/inline.hpp"
+#include "dualpose/detail/precondition.hpp"
 #include "dualpose/dual_tensor.hpp"
 #include "dualpose/pose.hpp"
 
@@ -25,9 +26,10 @@ namespace dualpose {
 /// A higher-order Rodrigues dual vector v_k of order n: `vector` is empty where branch k is
 /// singular (n = 1 at a half turn; any k >= 1 at zero rotation, where every axis fits).
 struct RodriguesVector {
-  int order = 2;
-  int branch = 0;
-  std::optional<DualVector> vector;
+  int order = 2;                     ///< n, 1..CayleyOrder::kMaxOrder
+  int branch = 0;                    ///< k, 0..n-1
+  std::optional<DualVector> vector;  ///< v_k (dimensionless primal, dual in m); empty where singular
+  /// @return true where branch k has no vector
   bool singular() const noexcept { return !vector.has_value(); }
 };
 
@@ -48,20 +50,30 @@ inline CayleyCoefficients cayley_coefficients_large(DualNumber s, const CayleyOr
 }
 }  // namespace detail
 
+/// The coefficients of cay_n(v) = (w, c v) as a unit dual quaternion (docs/math.md §Cayley).
+/// @param s v.v, a dual number
+/// @param order n
+/// @return w = p_n(s) / (1+s)^(n/2) and c = q_n(s) / (1+s)^(n/2)
+/// @pre s.re >= 0 (s is the dual square of a dual vector)
 DUALPOSE_HOT_INLINE CayleyCoefficients cayley_coefficients(DualNumber s, const CayleyOrder& order) noexcept {
+  DUALPOSE_PRECONDITION(!(s.re < 0.0), "s = v.v has a non-negative primal part");
   if (s.re > CayleyOrder::kLargeS) return detail::cayley_coefficients_large(s, order);
   const DualNumber inv = inverse_half_power(DualNumber(1.0) + s, order.n());  // (1+s)^(-n/2)
   return {order.p(s) * inv, order.q(s) * inv};
 }
 
 /// cay_n(v) as a pose (Condurache eq. 5 in quaternion form).
+/// @param v any dual vector (dimensionless primal part, dual part in m)
+/// @param order n
+/// @return the pose cay_n(v)
 DUALPOSE_HOT_INLINE Pose cayley(const DualVector& v, const CayleyOrder& order) noexcept {
   const CayleyCoefficients k = cayley_coefficients(dot(v, v), order);
   return Pose::from_dual_quaternion(DualQuaternion::from_scalar_vector(k.scalar, k.vector * v));
 }
 
-/// cay_n(v) as an orthogonal dual tensor, exactly as printed:
-/// Rh = I + 2 p q / (1+s)^n V + 2 q^2 / (1+s)^n V^2   (Condurache eq. 5).
+/// cay_n(v) as an orthogonal dual tensor, exactly as printed (Condurache eq. 5).
+/// @param v any dual vector; @param order n
+/// @return Rh = I + 2 p q / (1+s)^n V + 2 q^2 / (1+s)^n V^2
 inline DualTensor cayley_tensor(const DualVector& v, const CayleyOrder& order) noexcept {
   const CayleyCoefficients k = cayley_coefficients(dot(v, v), order);
   const DualTensor V = DualTensor::skew(v);
@@ -69,8 +81,10 @@ inline DualTensor cayley_tensor(const DualVector& v, const CayleyOrder& order) n
          DualNumber(2.0) * k.vector * k.vector * (V * V);
 }
 
-/// cay_n(v) by the product form (I + V)^n (I - V)^-n (Condurache eq. 3). Loses accuracy as |v|
-/// grows (MATH_NOTES); kept as an independent cross-check of eq. 5 at moderate |v|.
+/// cay_n(v) by the product form (Condurache eq. 3). Loses accuracy as |v| grows (docs/math.md
+/// §Errata); kept as an independent cross-check of eq. 5 at moderate |v|.
+/// @param v any dual vector; @param order n
+/// @return (I + V)^n (I - V)^-n
 inline DualTensor cayley_product_form(const DualVector& v, const CayleyOrder& order) noexcept {
   const DualTensor V = DualTensor::skew(v);
   const DualTensor plus = DualTensor::identity() + V;
@@ -84,7 +98,12 @@ namespace detail {
 /// F(x) = tan(x/n) / sin(x) and G = F'(x)/sin(x) for the principal branch, with series at x -> 0.
 /// For n = 1, F = 1/cos x and G = 1/cos^2 x are taken straight from w = cos x: through x, tan x
 /// would lose digits next to the half turn (x is only known to an ulp of pi/2 there).
+/// @param canonical the pose's unit dual quaternion with w >= 0; @param x its half_angle(); @param n the order
+/// @return v_0 = F(x_hat) r_hat
+/// @pre w >= 0 and, for n = 1, w > 0 (branch 0 of order 1 is singular at the half turn)
 inline DualVector principal_rodrigues(const DualQuaternion& canonical, double x, int n) noexcept {
+  DUALPOSE_PRECONDITION(!(canonical.real.w() < 0.0) && !(n == 1 && canonical.real.w() == 0.0),
+                        "principal_rodrigues takes a canonical quaternion, off the half turn for n = 1");
   double f, g;
   if (n == 1) {
     const double w = canonical.real.w();
@@ -102,7 +121,8 @@ inline DualVector principal_rodrigues(const DualQuaternion& canonical, double x,
   return scale_vector_part(canonical, f, g);
 }
 
-/// Branch k is singular where cos((x + k pi)/n) = 0, i.e. alpha + 2k pi = n pi (mod 2n pi).
+/// @param y (x + k pi)/n for half angle x and branch k
+/// @return true where branch k is singular: cos(y) = 0 to rounding, i.e. alpha + 2k pi = n pi (mod 2n pi).
 /// cos has no zero for |y| < 1.5 nor for 1.65 < |y| < 4.6: there |cos y| > 0.07, far above the
 /// tolerance (< 2e-14), so the answer is "no" without a call to cos (every y = (x + k pi)/n < pi
 /// of rodrigues() outside [1.5, 1.65]). Same answers as the cos test alone, a libm call cheaper.
@@ -113,9 +133,12 @@ inline bool branch_is_singular(double y) noexcept {
 }
 }  // namespace detail
 
-/// The Rodrigues dual vector v_k of order n of a pose (Condurache eq. 4), branch 0 <= k < n.
+/// The Rodrigues dual vector v_k of order n of a pose (docs/math.md §Rodrigues, Condurache eq. 4).
 /// Branch 0 goes through the dual quaternion, never the screw axis, so it is exact down to and
 /// including zero rotation (v_0 = eps rho / (2n) for a pure translation).
+/// @param pose the pose; @param order n
+/// @param branch k; outside 0..n-1 the result is singular (empty), not an error
+/// @return v_k = tan((a_hat + 2k pi)/(2n)) u_hat, or empty where branch k is singular
 inline RodriguesVector rodrigues(const Pose& pose, const CayleyOrder& order, int branch = 0) noexcept {
   RodriguesVector out{order.n(), branch, std::nullopt};
   if (branch < 0 || branch >= order.n()) return out;

@@ -1,9 +1,9 @@
 #pragma once
 /// @file cayley_order.hpp
-/// The polynomials of the n-th order Cayley transform (Condurache eq. 6, 7 and eq. 10), all as
-/// polynomials in the dual number s = v.v.
+/// The polynomials of the n-th order Cayley transform (docs/math.md §Cayley; Condurache eq. 6, 7
+/// and eq. 10), all as polynomials in the dual number s = v.v.
 ///
-/// Condurache prints the binomials of eq. 6-7 upside down; the correct ones are
+/// Condurache prints the binomials of eq. 6-7 upside down (docs/math.md §Errata); the correct ones are
 ///   p_n(s) = sum_k (-1)^k C(n, 2k)   s^k          (eq. 6, corrected)
 ///   q_n(s) = sum_k (-1)^k C(n, 2k+1) s^k          (eq. 7, corrected)
 /// i.e. (1 + iX)^n = p_n(X^2) + i X q_n(X^2). Only even powers of |v| occur, so no square root of
@@ -18,6 +18,7 @@
 #include <string>
 #include <utility>
 
+#include "dualpose/detail/precondition.hpp"
 #include "dualpose/dual_number.hpp"
 
 namespace dualpose {
@@ -26,8 +27,10 @@ namespace dualpose {
 /// Construct once (it validates n), then evaluate without allocation.
 class CayleyOrder {
  public:
-  static constexpr int kMaxOrder = 16;
+  static constexpr int kMaxOrder = 16;  ///< the largest supported n (binomials exact in double)
 
+  /// Precomputes the coefficients of p_n, q_n and the two divided numerators of eq. 10.
+  /// @param n the order, 1..kMaxOrder
   /// @throws std::invalid_argument unless 1 <= n <= kMaxOrder.
   explicit CayleyOrder(int n) : n_(check(n)), inverse_n_(1.0 / n_) {
     Coefficients binomial{};  // C(n, j), exact in double for n <= 16
@@ -58,11 +61,14 @@ class CayleyOrder {
     }
   }
 
+  /// @return the order n
   int n() const noexcept { return n_; }
-  /// 1/n, so that hot paths multiply instead of dividing.
+  /// @return 1/n, so that hot paths multiply instead of dividing
   double inverse_n() const noexcept { return inverse_n_; }
 
-  /// @returns n if it is a supported order. @throws std::invalid_argument otherwise.
+  /// @param n a proposed order
+  /// @return n if it is a supported order (1..kMaxOrder)
+  /// @throws std::invalid_argument otherwise, with a message naming n
   static int check(int n) {
     if (n < 1 || n > kMaxOrder)
       throw std::invalid_argument("Cayley order must be in 1.." + std::to_string(kMaxOrder) + ", got " +
@@ -70,26 +76,39 @@ class CayleyOrder {
     return n;
   }
 
-  /// p_n(s) (Condurache eq. 6, corrected).
+  /// The polynomials at s = v.v (a dual number; any value, the polynomials are entire):
+  /// @return p_n(s) (Condurache eq. 6, corrected)
   DualNumber p(DualNumber s) const noexcept { return horner(p_, s); }
-  /// q_n(s) (Condurache eq. 7, corrected).
+  /// @return q_n(s) (Condurache eq. 7, corrected)
   DualNumber q(DualNumber s) const noexcept { return horner(q_, s); }
-  /// [(1 + s) q_n(s) - n p_n(s)] / s, divided exactly (numerator of S's v (x) v term, eq. 10).
+  /// @return [(1 + s) q_n(s) - n p_n(s)] / s, divided exactly (numerator of S's v (x) v term, eq. 10)
   DualNumber s_numerator_over_s(DualNumber s) const noexcept { return horner(s_over_s_, s); }
-  /// [n (1 + s)^(n-1) - q_n(s) p_n(s)] / s, divided exactly (numerator of T's v (x) v term, eq. 10).
+  /// @return [n (1 + s)^(n-1) - q_n(s) p_n(s)] / s, divided exactly (numerator of T's v (x) v term, eq. 10)
   DualNumber t_numerator_over_s(DualNumber s) const noexcept { return horner(t_over_s_, s); }
-  /// (1 + s)^n = p_n^2 + s q_n^2 = |(1, v)^n|^2.
+  /// @return (1 + s)^n = p_n^2 + s q_n^2 = |(1, v)^n|^2
   DualNumber one_plus_s_to_n(DualNumber s) const noexcept { return pow(DualNumber(1.0) + s, n_); }
 
-  /// For large s, where p_n, q_n and (1 + s)^n overflow although their ratios do not: the
-  /// polynomials scaled by a power of b = 1/(1+s), evaluated in a = s/(1+s) and b (both in [0, 1]):
-  ///   p_scaled = p_n(s) b^(n/2 floor),  q_scaled = q_n(s) b^((n-1)/2 floor),
-  ///   t_scaled = [n (1+s)^(n-1) - q_n p_n] / s * b^(n-2)   (0 for n = 1).
-  /// Callers switch to these above kLargeS.
+  /// For large s, where p_n, q_n and (1 + s)^n overflow although their ratios do not, callers
+  /// switch to the polynomials scaled by a power of b = 1/(1+s), evaluated in a = s/(1+s) and b
+  /// (docs/math.md §Tangent). Above this s they must.
   static constexpr double kLargeS = 1e16;
-  DualNumber p_scaled(DualNumber a, DualNumber b) const noexcept { return homogeneous(p_, n_ / 2, a, b); }
-  DualNumber q_scaled(DualNumber a, DualNumber b) const noexcept { return homogeneous(q_, (n_ - 1) / 2, a, b); }
-  DualNumber t_scaled(DualNumber a, DualNumber b) const noexcept { return homogeneous(t_over_s_, n_ - 2, a, b); }
+  /// @param a s/(1+s); @param b 1/(1+s)
+  /// @return p_n(s) b^floor(n/2)
+  /// @pre a and b in [0, 1] (they are s/(1+s) and 1/(1+s) of some s >= 0); the same for the next two
+  DualNumber p_scaled(DualNumber a, DualNumber b) const noexcept {
+    check_scaled_arguments(a, b);
+    return homogeneous(p_, n_ / 2, a, b);
+  }
+  /// @return q_n(s) b^floor((n-1)/2)
+  DualNumber q_scaled(DualNumber a, DualNumber b) const noexcept {
+    check_scaled_arguments(a, b);
+    return homogeneous(q_, (n_ - 1) / 2, a, b);
+  }
+  /// @return [n (1+s)^(n-1) - q_n p_n] / s * b^(n-2)   (0 for n = 1)
+  DualNumber t_scaled(DualNumber a, DualNumber b) const noexcept {
+    check_scaled_arguments(a, b);
+    return homogeneous(t_over_s_, n_ - 2, a, b);
+  }
 
  private:
   using Coefficients = std::array<double, kMaxOrder + 1>;  // ascending powers of s
@@ -100,6 +119,11 @@ class CayleyOrder {
     double operator[](int k) const noexcept { return c[k]; }
   };
 
+  static void check_scaled_arguments([[maybe_unused]] DualNumber a, [[maybe_unused]] DualNumber b) noexcept {
+    [[maybe_unused]] constexpr double slack = detail::kPreconditionTolerance;  // a = s b may round above 1
+    DUALPOSE_PRECONDITION(!(a.re < -slack || a.re > 1.0 + slack || b.re < -slack || b.re > 1.0 + slack),
+                          "the scaled polynomials take a = s/(1+s) and b = 1/(1+s), both in [0, 1]");
+  }
   static double binomial_of(int n, int k) noexcept {
     double c = 1.0;
     for (int j = 1; j <= k; ++j) c = c * (n - j + 1) / j;
@@ -135,7 +159,10 @@ std::array<CayleyOrder, sizeof...(I)> make_cayley_orders(std::index_sequence<I..
 }  // namespace detail
 
 /// The shared, immutable CayleyOrder of order n, built once (thread-safe) on first use, so that
-/// per-body integrator state holds no polynomial tables. @throws std::invalid_argument for a bad n.
+/// per-body integrator state holds no polynomial tables.
+/// @param n the order, 1..CayleyOrder::kMaxOrder
+/// @return the one CayleyOrder(n) of the process (lives until exit)
+/// @throws std::invalid_argument for a bad n
 inline const CayleyOrder& cayley_order(int n) {
   static const std::array<CayleyOrder, CayleyOrder::kMaxOrder> table =
       detail::make_cayley_orders(std::make_index_sequence<CayleyOrder::kMaxOrder>{});

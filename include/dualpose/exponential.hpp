@@ -1,8 +1,8 @@
 #pragma once
 /// @file exponential.hpp
-/// The exponential map of SE(3) on dual vectors: a pose is `exp(a_hat skew(u_hat))`
-/// (Condurache eq. 2, Angeles eq. 1.43) and its log is the dual rotation vector `a_hat u_hat`
-/// (twist coordinates: primal alpha u in rad, dual d u + alpha (p* x u) in m).
+/// The exponential map of SE(3) on dual vectors (docs/math.md §Exponential): a pose is
+/// `exp(a_hat skew(u_hat))` (Condurache eq. 2, Angeles eq. 1.43-1.44) and its log is the dual rotation vector `a_hat
+/// u_hat` (twist coordinates: primal alpha u in rad, dual d u + alpha (p* x u) in m).
 ///
 /// Both are written as functions of s = w_hat . w_hat (never |w_hat|), so that zero rotation
 /// and pure translations are regular points, and evaluated in dual arithmetic with Taylor series
@@ -19,6 +19,9 @@ namespace dualpose {
 /// quaternion, (cos(sqrt(s)/2), sin(sqrt(s)/2)/sqrt(s) w_hat), with
 ///   A(s) = cos(sqrt(s)/2), A'(s) = -B(s)/4,  B(s) = sin(sqrt(s)/2)/sqrt(s),
 ///   B'(s) = [y cos(y/2)/2 - sin(y/2)] / (2 y^3),  y = sqrt(s).
+/// @param w_hat a dual rotation vector alpha u + eps (d u + alpha p* x u) (rad, m), any size;
+///   h w_hat for a twist w_hat held h seconds
+/// @return the pose exp(skew(w_hat))
 inline Pose exp(const DualVector& w_hat) noexcept {
   const DualNumber s = dot(w_hat, w_hat);
   const double y = std::sqrt(s.re);
@@ -38,6 +41,8 @@ inline Pose exp(const DualVector& w_hat) noexcept {
 
 /// log(pose) = a_hat u_hat with alpha in [0, pi] (the inverse of exp on that range):
 /// F(x_hat) r_hat with F(x) = 2x / sin(x), G(x) = F'(x)/sin(x) = 2 (sin x - x cos x) / sin^3 x.
+/// @param pose any pose
+/// @return its dual rotation vector (the `exponential` form), primal part of norm alpha in [0, pi]
 inline DualVector log(const Pose& pose) noexcept {
   const DualQuaternion dq = pose.dual_quaternion();
   const double x = detail::half_angle(dq);

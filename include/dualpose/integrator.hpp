@@ -1,6 +1,7 @@
 #pragma once
 /// @file integrator.hpp
-/// The per-body integrator of a streamed dual twist (CONTRACT section 3).
+/// The per-body integrator of a streamed dual twist (docs/protocol.md §Integration; the equations:
+/// docs/math.md §Integrator).
 ///
 /// Samples (stamp_ns, seq, frame, twist) arrive one at a time. The first sets the body's start
 /// time and its pose is the initial pose; each later accepted sample integrates the held twist
@@ -23,6 +24,7 @@
 #include <string_view>
 
 #include "dualpose/cayley.hpp"
+#include "dualpose/detail/precondition.hpp"
 #include "dualpose/exponential.hpp"
 #include "dualpose/integrator_steps.hpp"
 #include "dualpose/pose.hpp"
@@ -30,6 +32,7 @@
 
 namespace dualpose {
 
+/// The integration method (docs/protocol.md §Integration).
 enum class Method : std::uint8_t { CayleyRk4, CayleyExact, RodriguesRk4 };
 /// What a gap longer than `max_gap_ns` does: Reset restarts the body's hold at the new sample
 /// (the pose is kept, nothing is integrated across the gap); Hold integrates across it with the
@@ -52,11 +55,13 @@ enum class SampleStatus : std::uint8_t {
 };
 inline constexpr int kSampleStatusCount = 11;
 
+/// @return true for the four outcomes that accept the sample
 constexpr bool accepted(SampleStatus s) noexcept {
   return s == SampleStatus::Accepted || s == SampleStatus::AcceptedGapReset || s == SampleStatus::FirstSample ||
          s == SampleStatus::AcceptedGapHeld;
 }
 
+/// @return the outcome's name as counted and logged ("accepted", "non_finite", ...)
 inline const char* to_string(SampleStatus s) noexcept {
   switch (s) {
     case SampleStatus::Accepted: return "accepted";
@@ -74,6 +79,7 @@ inline const char* to_string(SampleStatus s) noexcept {
   return "?";
 }
 
+/// @return the method's name: "cayley-rk4", "cayley-exact", "rodrigues-rk4"
 inline const char* to_string(Method m) noexcept {
   switch (m) {
     case Method::CayleyRk4: return "cayley-rk4";
@@ -82,13 +88,17 @@ inline const char* to_string(Method m) noexcept {
   }
   return "?";
 }
+/// @return the method of a name as to_string(Method) spells it; empty for any other name
 inline std::optional<Method> parse_method(std::string_view name) noexcept {
   for (Method m : {Method::CayleyRk4, Method::CayleyExact, Method::RodriguesRk4})
     if (name == to_string(m)) return m;
   return std::nullopt;
 }
+/// @return "space" or "body"
 inline const char* to_string(Frame f) noexcept { return f == Frame::Space ? "space" : "body"; }
+/// @return "reset" or "hold"
 inline const char* to_string(GapPolicy g) noexcept { return g == GapPolicy::Reset ? "reset" : "hold"; }
+/// @return the gap policy of "reset" or "hold"; empty for any other name
 inline std::optional<GapPolicy> parse_gap_policy(std::string_view name) noexcept {
   if (name == "reset") return GapPolicy::Reset;
   if (name == "hold") return GapPolicy::Hold;
@@ -97,12 +107,13 @@ inline std::optional<GapPolicy> parse_gap_policy(std::string_view name) noexcept
 
 /// One twist sample of one body.
 struct TwistSample {
-  std::int64_t stamp_ns = 0;
-  std::uint64_t seq = 0;
-  Frame frame = Frame::Space;
-  DualVector twist;  ///< w + eps v (rad/s, m/s), in `frame`
+  std::int64_t stamp_ns = 0;   ///< the sender's clock, ns
+  std::uint64_t seq = 0;       ///< per body, strictly increasing
+  Frame frame = Frame::Space;  ///< the frame of `twist`
+  DualVector twist;            ///< w + eps v (rad/s, m/s), in `frame`
 };
 
+/// How a body is integrated; one configuration serves every body (docs/protocol.md §Integration).
 struct IntegratorConfig {
   Method method = Method::CayleyRk4;
   Hold hold = Hold::Linear;
@@ -111,11 +122,13 @@ struct IntegratorConfig {
   double max_step_angle = 0.25;             ///< rad; substeps also keep h |w| below this
   std::int64_t max_gap_ns = 1'000'000'000;  ///< a longer gap triggers gap_policy
   GapPolicy gap_policy = GapPolicy::Reset;
-  double max_angular_rate = 1e4;  ///< rad/s; |w| above is rejected
-  double max_linear_rate = 1e9;   ///< m/s; |v| above is rejected (v0 grows with |w| |rho|)
-  Pose initial = Pose::identity();
+  double max_angular_rate = 1e4;    ///< rad/s; |w| above is rejected
+  double max_linear_rate = 1e9;     ///< m/s; |v| above is rejected (v0 grows with |w| |rho|)
+  Pose initial = Pose::identity();  ///< every body's pose at its first sample
 
-  /// @throws std::invalid_argument with a message naming the bad field.
+  /// @throws std::invalid_argument with a message naming the bad field (an order outside 1..16, a
+  ///   step, angle or rate that is not positive and finite, a gap that is not positive, a
+  ///   non-finite initial pose).
   void validate() const {
     CayleyOrder::check(order);
     auto positive = [](double x, const char* name) {
@@ -146,17 +159,22 @@ struct BodyState {
   Frame frame = Frame::Space;
 };
 
+/// One body's integrator: its state and the configuration it follows.
 class BodyIntegrator {
  public:
-  /// @throws std::invalid_argument for a bad configuration. Keeps a pointer: `config` must
-  /// outlive the integrator (one configuration serves every body).
+  /// @param config how to integrate; the integrator keeps a pointer to it
+  /// @pre `config` outlives the integrator (one configuration serves every body)
+  /// @throws std::invalid_argument for a bad configuration (IntegratorConfig::validate).
   explicit BodyIntegrator(const IntegratorConfig& config) : config_(&config), order_(&cayley_order(config.order)) {
     config.validate();
     state_.pose = config.initial;
     reset_chart(state_);
   }
 
-  /// Validates and integrates one sample; a rejected sample changes nothing.
+  /// Validates and integrates one sample; a rejected sample changes nothing. Any sample is a
+  /// valid argument: validation is this function's job (docs/protocol.md §Integration).
+  /// @param sample the body's next twist sample
+  /// @return the outcome: accepted(status) says whether the pose moved on to sample.stamp_ns
   SampleStatus push(const TwistSample& sample) noexcept {
     if (!sample.twist.allFinite()) return SampleStatus::NonFinite;
     if (exceeds(sample.twist.primal, config_->max_angular_rate)) return SampleStatus::AngularRateTooLarge;
@@ -215,15 +233,25 @@ class BodyIntegrator {
     return SampleStatus::Accepted;
   }
 
+  /// @return the pose at stamp_ns() (the initial pose before the first sample)
   const Pose& pose() const noexcept { return state_.pose; }
+  /// @return the stamp of the last accepted sample, ns (0 before the first)
   std::int64_t stamp_ns() const noexcept { return state_.history ? state_.stamp_ns[state_.history - 1] : 0; }
+  /// @return the seq of the last accepted sample (0 before the first)
   std::uint64_t seq() const noexcept { return state_.seq; }
+  /// @return true once a sample was accepted
   bool started() const noexcept { return state_.history > 0; }
+  /// @return the configuration this integrator follows
   const IntegratorConfig& config() const noexcept { return *config_; }
 
-  /// The whole per-body state, for checkpoints; restore() takes one back.
+  /// @return the whole per-body state, for checkpoints; restore() takes one back
   const BodyState& state() const noexcept { return state_; }
-  void restore(const BodyState& s) noexcept { state_ = s; }
+  /// @param s a state taken by state() of an integrator with the same configuration
+  /// @pre s.history <= BodyState::kHistory
+  void restore(const BodyState& s) noexcept {
+    DUALPOSE_PRECONDITION(s.history <= BodyState::kHistory, "a BodyState holds at most kHistory samples");
+    state_ = s;
+  }
 
  private:
   /// GapPolicy::Hold: the last twist held constant across the gap is an exact screw motion,

@@ -1,7 +1,8 @@
 #pragma once
 /// @file integrator_steps.hpp
-/// One integration step of the pose under a held twist, by the three methods of CONTRACT
-/// section 3, all on the Cayley map of order n. Pure functions: no state, no allocation, no throw.
+/// One integration step of the pose under a held twist, by the three methods of docs/protocol.md
+/// §Integration, all on the Cayley map of order n (the equations: docs/math.md §Integrator).
+/// Pure functions: no state, no allocation, no throw.
 ///
 /// Local chart (RKMK): Rh(t) = cay_n(dv(t)) Rh_0 (space) or Rh_0 cay_n(dv(t)) (body), dv(0) = 0,
 /// and dv obeys the kinematic equation of Condurache eq. 8: dv_dot = S(dv) w_hat (space),
@@ -13,13 +14,24 @@
 
 #include "dualpose/cayley.hpp"
 #include "dualpose/detail/inline.hpp"
+#include "dualpose/detail/precondition.hpp"
 #include "dualpose/detail/tan_series.hpp"
 #include "dualpose/tangent.hpp"
 #include "dualpose/twist_hold.hpp"
 
 namespace dualpose {
 
+/// The frame of a twist (docs/math.md §Conventions): Space, Rh_dot = skew(w_hat) Rh; Body,
+/// Rh_dot = Rh skew(wB_hat).
 enum class Frame : std::uint8_t { Space = 0, Body = 1 };
+
+namespace detail {
+/// The substep [sigma0, sigma0 + fraction] lies in the interval [0, 1] (to rounding) and h > 0.
+inline bool valid_substep(double sigma0, double fraction, double h) noexcept {
+  return !(sigma0 < -kPreconditionTolerance) && fraction > 0.0 && !(sigma0 + fraction > 1.0 + kPreconditionTolerance) &&
+         h > 0.0;
+}
+}  // namespace detail
 
 namespace detail {
 /// dv_dot = S(dv) w (space) or S(dv)^T w (body); empty at the chart singularity.
@@ -31,14 +43,19 @@ DUALPOSE_HOT_INLINE std::optional<DualVector> chart_rate(const DualVector& dv, c
 }
 }  // namespace detail
 
-/// The held twist where an RK4 step of length h samples it: at its start, middle and end.
+/// The held twist where an RK4 step of length h samples it: at its start, middle and end
+/// (rad/s, m/s).
 struct StepTwists {
   DualVector start, mid, end;
 };
 
-/// The held twist at a substep's start, middle and end; the substep starts at fraction `sigma0` of
-/// the interval and is `fraction` of it long.
+/// @param twist the held twist of the interval
+/// @param sigma0 where the substep starts, as a fraction of the interval
+/// @param fraction the substep's length as a fraction of the interval
+/// @return the held twist at the substep's start, middle and end
+/// @pre 0 <= sigma0, 0 < fraction, sigma0 + fraction <= 1 (to rounding)
 DUALPOSE_HOT_INLINE StepTwists step_twists(const HeldTwist& twist, double sigma0, double fraction) noexcept {
+  DUALPOSE_PRECONDITION(detail::valid_substep(sigma0, fraction, 1.0), "a substep lies inside its interval");
   return {twist.at_fraction(sigma0), twist.at_fraction(sigma0 + 0.5 * fraction), twist.at_fraction(sigma0 + fraction)};
 }
 
@@ -58,9 +75,15 @@ inline std::optional<DualVector> rk4_after_first_stage(const DualVector& v0, con
 }  // namespace detail
 
 /// Classical RK4 for dv_dot = S(dv) w(tau) from `v0` over one step of length h: the global
-/// Rodrigues vector (rodrigues-rk4). Empty if a stage lands on a chart singularity.
+/// Rodrigues vector (rodrigues-rk4).
+/// @param v0 the Rodrigues dual vector of order n at the step's start
+/// @param w the held twist at the step's start, middle and end
+/// @param h the step, s; @param order n; @param frame the twist's frame (Body: S^T)
+/// @return the vector at the step's end; empty if a stage lands on a chart singularity
+/// @pre h > 0
 inline std::optional<DualVector> rk4_chart_step(const DualVector& v0, const StepTwists& w, double h,
                                                 const CayleyOrder& order, Frame frame) noexcept {
+  DUALPOSE_PRECONDITION(h > 0.0, "a step has a positive length");
   const auto k1 = detail::chart_rate(v0, w.start, order, frame);
   if (!k1) return std::nullopt;
   return detail::rk4_after_first_stage(v0, *k1, w, h, order, frame);
@@ -69,8 +92,13 @@ inline std::optional<DualVector> rk4_chart_step(const DualVector& v0, const Step
 /// The same RK4 step on the local chart, from dv = 0 (cayley-rk4). There S(0) = p_n(0)/(2 q_n(0)) I
 /// = I/(2n) (p_n(0) = 1, q_n(0) = n; the V and v (x) v terms vanish), in either frame, so the
 /// first stage is k1 = w(start)/(2n) exactly, without evaluating the coefficients.
+/// @param w the held twist at the step's start, middle and end
+/// @param h the step, s; @param order n; @param frame the twist's frame
+/// @return dv(h), the chart increment over the step; empty if a stage lands on a chart singularity
+/// @pre h > 0
 inline std::optional<DualVector> rk4_local_chart_step(const StepTwists& w, double h, const CayleyOrder& order,
                                                       Frame frame) noexcept {
+  DUALPOSE_PRECONDITION(h > 0.0, "a step has a positive length");
   const DualVector k1 = (1.0 / (2.0 * order.n())) * w.start;
   return detail::rk4_after_first_stage(DualVector::zero(), k1, w, h, order, frame);
 }
@@ -83,7 +111,11 @@ inline std::optional<DualVector> rk4_local_chart_step(const StepTwists& w, doubl
 /// cay_n(dv) is then exactly exp(h w_hat) (Condurache eq. 2, 4). Steps of at most n/4 rad (z <= 1/8:
 /// every step of the default configuration, whose max_step_angle is 0.25 rad) use the series of T,
 /// longer ones std::tan.
+/// @param w the twist, constant over the step (rad/s, m/s); @param h the step, s; @param order n
+/// @return dv, the chart increment with cay_n(dv) = exp(h w_hat)
+/// @pre h > 0
 DUALPOSE_HOT_INLINE DualVector exact_chart_step(const DualVector& w, double h, const CayleyOrder& order) noexcept {
+  DUALPOSE_PRECONDITION(h > 0.0, "a step has a positive length");
   const DualVector hw = h * w;
   const DualNumber s = dot(hw, hw);
   const double c = 0.5 * order.inverse_n();  // 1/(2n)
@@ -109,8 +141,9 @@ inline constexpr double kReprojectTolerance = 1e-14;
 /// them. Re-projecting after every step costs accuracy: each normalize() rounds every component once
 /// more, with a bias that repeats step after step (the step quaternion is nearly the same each time),
 /// and over 10^5 cayley-exact steps of a constant twist that added up to 2.3e-12 rad of attitude
-/// error (n = 5; CONTRACT 3 allows 1e-12). With the threshold the worst case is 9e-14 rad, the pose
-/// stays within ~4e-14 of SE(3), and about one step in 70 re-projects.
+/// error (n = 5; docs/protocol.md §Integration allows 1e-12). With the threshold the worst case is
+/// 9e-14 rad, the pose stays within ~4e-14 of SE(3), and about one step in 70 re-projects.
+/// @param pose a composed pose, re-projected in place when needed
 DUALPOSE_HOT_INLINE void reproject_if_needed(Pose& pose) noexcept {
   // The dual test squared (no sqrt: the pose's own chain of steps runs through this test).
   const DualNumber sq = pose.raw().squared_norm();
@@ -120,8 +153,11 @@ DUALPOSE_HOT_INLINE void reproject_if_needed(Pose& pose) noexcept {
     pose.normalize();
 }
 
-/// Applies a chart increment: cay_n(dv) Rh (space) or Rh cay_n(dv) (body), then re-projects onto
-/// the unit dual quaternions when needed so that rounding does not drift off SE(3).
+/// Applies a chart increment, then re-projects onto the unit dual quaternions when needed so that
+/// rounding does not drift off SE(3).
+/// @param pose the pose at the step's start; @param dv the chart increment; @param order n
+/// @param frame Space: cay_n(dv) Rh; Body: Rh cay_n(dv)
+/// @return the pose at the step's end
 DUALPOSE_HOT_INLINE Pose apply_chart_step(const Pose& pose, const DualVector& dv, const CayleyOrder& order,
                                           Frame frame) noexcept {
   const Pose step = cayley(dv, order);
@@ -133,8 +169,10 @@ DUALPOSE_HOT_INLINE Pose apply_chart_step(const Pose& pose, const DualVector& dv
 /// The same composition split as cay_n(dv) = W + C dv (dual scalars W, C of cayley_coefficients,
 /// dv a pure dual quaternion): W Rh + C (dv Rh) (space) or W Rh + C (Rh dv) (body). It takes more
 /// operations, but the product with dv no longer waits for W and C, so their division overlaps
-/// with it. That pays where the step is one short dependency chain (cayley-exact: 0.50 against
-/// 0.55 of the baseline), not after RK4's stages (1.79 against 1.53), which keep the plain form.
+/// with it. That pays where the step is one short dependency chain (cayley-exact), not after
+/// RK4's stages, which keep the plain form (BENCHMARKS.md, "Integrator", ns per step).
+/// @param pose, dv, order, frame as for apply_chart_step
+/// @return the pose at the step's end, equal to apply_chart_step's to rounding
 DUALPOSE_HOT_INLINE Pose apply_chart_step_split(const Pose& pose, const DualVector& dv, const CayleyOrder& order,
                                                 Frame frame) noexcept {
   const DualQuaternion increment = DualQuaternion::from_scalar_vector(DualNumber(0.0), dv);
@@ -145,20 +183,28 @@ DUALPOSE_HOT_INLINE Pose apply_chart_step_split(const Pose& pose, const DualVect
   return next;
 }
 
-/// One cayley-exact substep of h seconds starting at fraction sigma0 of the interval (`fraction`
-/// of it long): the held twist at mid-substep, taken as constant over it (CONTRACT section 3),
-/// stepped exactly on the local chart.
+/// One cayley-exact substep: the held twist at mid-substep, taken as constant over it
+/// (docs/protocol.md §Integration), stepped exactly on the local chart.
+/// @param pose the pose at the substep's start; @param twist the interval's held twist
+/// @param sigma0 where the substep starts and @param fraction how long it is, as fractions of the interval
+/// @param h its length, s; @param order n; @param frame the twist's frame
+/// @return the pose at the substep's end
+/// @pre 0 <= sigma0, 0 < fraction, sigma0 + fraction <= 1 (to rounding), h > 0
 DUALPOSE_HOT_INLINE Pose cayley_exact_substep(const Pose& pose, const HeldTwist& twist, double sigma0, double fraction,
                                               double h, const CayleyOrder& order, Frame frame) noexcept {
+  DUALPOSE_PRECONDITION(detail::valid_substep(sigma0, fraction, h), "a substep lies inside its interval");
   const DualVector mid = twist.at_fraction(sigma0 + 0.5 * fraction);
   return apply_chart_step_split(pose, exact_chart_step(mid, h, order), order, frame);
 }
 
-/// One cayley-rk4 substep (the same arguments): RK4 on the local chart. Empty if a stage lands on
-/// a chart singularity.
+/// One cayley-rk4 substep: RK4 on the local chart.
+/// @param pose, twist, sigma0, fraction, h, order, frame as for cayley_exact_substep
+/// @return the pose at the substep's end; empty if a stage lands on a chart singularity
+/// @pre as for cayley_exact_substep
 DUALPOSE_HOT_INLINE std::optional<Pose> cayley_rk4_substep(const Pose& pose, const HeldTwist& twist, double sigma0,
                                                            double fraction, double h, const CayleyOrder& order,
                                                            Frame frame) noexcept {
+  DUALPOSE_PRECONDITION(detail::valid_substep(sigma0, fraction, h), "a substep lies inside its interval");
   const auto dv = rk4_local_chart_step(step_twists(twist, sigma0, fraction), h, order, frame);
   if (!dv) return std::nullopt;
   return apply_chart_step(pose, *dv, order, frame);

@@ -1,6 +1,7 @@
 #pragma once
 /// @file twist_hold.hpp
-/// The continuous twist between two samples of one body (CONTRACT section 3, `--hold`).
+/// The continuous twist between two samples of one body (docs/protocol.md §Integration, `--hold`;
+/// docs/math.md §Holds).
 ///
 /// Over the newest interval [t_i, t_i+1] the held twist is a polynomial of degree <= 3 in the
 /// local time tau = t - t_i (seconds), h = t_i+1 - t_i:
@@ -18,12 +19,15 @@
 #include <string_view>
 
 #include "dualpose/detail/inline.hpp"
+#include "dualpose/detail/precondition.hpp"
 #include "dualpose/dual_vector.hpp"
 
 namespace dualpose {
 
+/// The twist between two samples (docs/protocol.md §Integration).
 enum class Hold : std::uint8_t { Forward, Backward, Linear, Cubic };
 
+/// @return the hold's name: "forward", "backward", "linear", "cubic"
 inline const char* to_string(Hold h) noexcept {
   switch (h) {
     case Hold::Forward: return "forward";
@@ -34,6 +38,7 @@ inline const char* to_string(Hold h) noexcept {
   return "?";
 }
 
+/// @return the hold of a name as to_string(Hold) spells it; empty for any other name
 inline std::optional<Hold> parse_hold(std::string_view name) noexcept {
   for (Hold h : {Hold::Forward, Hold::Backward, Hold::Linear, Hold::Cubic})
     if (name == to_string(h)) return h;
@@ -45,17 +50,23 @@ inline std::optional<Hold> parse_hold(std::string_view name) noexcept {
 /// linear hold is c1 = w_i+1 - w_i, with no division, and the integrator, which steps in fractions
 /// of the interval, evaluates it without dividing by the span either.
 struct HeldTwist {
-  std::array<DualVector, 4> c{};
-  int degree = 0;
-  double span = 0.0;  ///< seconds (0 for a lone sample's constant hold)
+  std::array<DualVector, 4> c{};  ///< c0..c3 (rad/s, m/s); c[k] for k > degree unused
+  int degree = 0;                 ///< 0 (forward, backward, a lone sample), 1 (linear) or 3 (cubic)
+  double span = 0.0;              ///< seconds (0 for a lone sample's constant hold)
 
-  /// The twist at fraction sigma of the interval.
+  /// @param sigma the fraction of the interval, in [0, 1]
+  /// @return the held twist there
+  /// @pre 0 <= sigma <= 1 (to rounding): the hold is not meant for extrapolation
   DUALPOSE_HOT_INLINE DualVector at_fraction(double sigma) const noexcept {
+    DUALPOSE_PRECONDITION(!(sigma < -detail::kPreconditionTolerance || sigma > 1.0 + detail::kPreconditionTolerance),
+                          "a held twist is evaluated inside its interval");
     DualVector w = c[degree];
     for (int k = degree - 1; k >= 0; --k) w = sigma * w + c[k];
     return w;
   }
-  /// The twist at tau seconds into the interval.
+  /// @param tau seconds into the interval, in [0, span]
+  /// @return the held twist there (the constant twist of a lone sample for any tau)
+  /// @pre 0 <= tau <= span (to rounding), see at_fraction
   DualVector at(double tau) const noexcept { return degree == 0 ? c[0] : at_fraction(tau / span); }
 };
 
@@ -63,7 +74,9 @@ namespace detail {
 /// The interpolating cubic through four samples at tau[0..3] (tau[2] = 0, tau[3] = span), in
 /// powers of sigma = tau/span: Newton divided differences, then expanded. Kept apart: the other
 /// holds are a few operations, inlined into the step.
+/// @pre tau strictly increasing
 inline HeldTwist cubic_through(const double* tau, const DualVector* const* twist) noexcept {
+  DUALPOSE_PRECONDITION(tau[0] < tau[1] && tau[1] < tau[2] && tau[2] < tau[3], "the cubic's samples are in time order");
   const double span = tau[3];
   const double sigma[4] = {tau[0] / span, tau[1] / span, 0.0, 1.0};
   std::array<DualVector, 4> f{*twist[0], *twist[1], *twist[2], *twist[3]};
@@ -82,11 +95,19 @@ inline HeldTwist cubic_through(const double* tau, const DualVector* const* twist
 }
 }  // namespace detail
 
-/// The hold over [t_i, t_i + h] from the newest `count` samples (1 <= count <= 4), oldest first:
-/// `tau[j]` is sample j's time relative to t_i (so tau[count-2] = 0 and tau[count-1] = h), and
-/// `*twist[j]` its twist. With count == 1 (a lone sample) the hold is that sample's twist.
+/// The hold over [t_i, t_i + h] from the newest samples of one body, oldest first.
+/// @param hold which hold (docs/protocol.md §Integration)
+/// @param tau `tau[j]` is sample j's time relative to t_i, s: tau[count-2] = 0 and tau[count-1] = h
+/// @param twist `*twist[j]` is sample j's twist (rad/s, m/s, one frame for all)
+/// @param count how many samples, 1..4 (the cubic uses four, the others the last two); with
+///   count == 1 (a lone sample) the hold is that sample's twist
+/// @return the held twist as a polynomial in the interval fraction
+/// @pre 1 <= count <= 4; for count >= 2, tau[count-2] == 0 < tau[count-1]
 DUALPOSE_HOT_INLINE HeldTwist hold_twist(Hold hold, const double* tau, const DualVector* const* twist,
                                          int count) noexcept {
+  DUALPOSE_PRECONDITION(count >= 1 && count <= 4, "a hold is made of 1 to 4 samples");
+  DUALPOSE_PRECONDITION(count == 1 || (tau[count - 2] == 0.0 && tau[count - 1] > 0.0),
+                        "the newest interval starts at tau = 0 and has a positive length");
   HeldTwist out;
   if (count == 1) {
     out.c[0] = *twist[0];
@@ -110,7 +131,7 @@ DUALPOSE_HOT_INLINE HeldTwist hold_twist(Hold hold, const double* tau, const Dua
   return out;
 }
 
-/// The same for samples held contiguously, `twist[j]` sample j's twist.
+/// The same for samples held contiguously, `twist[j]` sample j's twist (same preconditions).
 inline HeldTwist hold_twist(Hold hold, const double* tau, const DualVector* twist, int count) noexcept {
   const DualVector* samples[4] = {};
   for (int j = 0; j < count && j < 4; ++j) samples[j] = &twist[j];

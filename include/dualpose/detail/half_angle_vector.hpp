@@ -5,22 +5,28 @@
 ///
 /// The principal Rodrigues vector (F = tan(x/n)/sin x) and the screw log (F = 2x/sin x) are both
 /// of this form. Going through the screw axis u_hat would be singular at zero rotation (the axis
-/// point grows like 1/alpha, MATH_NOTES); this form is not: with x_du = -r0_du / sin x,
+/// point grows like 1/alpha, docs/math.md §Numerics); this form is not: with x_du = -r0_du / sin x,
 ///   F(x_hat) r_hat = F r + eps (F r_du - r0_du G r),  G(x) = F'(x) / sin x,
 /// and both F and G are analytic at x = 0 for these F. Near x = 0 the caller passes series values.
 
 #include <cmath>
 
+#include "dualpose/detail/precondition.hpp"
 #include "dualpose/dual_quaternion.hpp"
 
 namespace dualpose::detail {
 
-/// The half rotation angle x = alpha/2 in [0, pi/2] of a canonical (w >= 0) unit dual quaternion.
+/// @param canonical a unit dual quaternion with w >= 0
+/// @return the half rotation angle x = alpha/2, rad, in [0, pi/2]
+/// @pre w >= 0
 inline double half_angle(const DualQuaternion& canonical) noexcept {
+  DUALPOSE_PRECONDITION(!(canonical.real.w() < 0.0), "half_angle takes the canonical sign, w >= 0");
   return std::atan2(canonical.real.vec().norm(), canonical.real.w());
 }
 
-/// F(x_hat) r_hat given F(x) and G(x) = F'(x)/sin(x) at the primal half angle.
+/// @param canonical the unit dual quaternion (cos x_hat, r_hat), w >= 0
+/// @param f F(x); @param g G(x) = F'(x)/sin(x), both at the primal half angle x
+/// @return F(x_hat) r_hat
 inline DualVector scale_vector_part(const DualQuaternion& canonical, double f, double g) noexcept {
   const Eigen::Vector3d r = canonical.real.vec();
   return {f * r, f * canonical.dual.vec() - (canonical.dual.w() * g) * r};

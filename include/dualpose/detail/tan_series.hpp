@@ -7,6 +7,7 @@
 /// as z -> 0 (the closed form divides tan z by z).
 
 #include "dualpose/detail/inline.hpp"
+#include "dualpose/detail/precondition.hpp"
 
 namespace dualpose::detail {
 
@@ -14,6 +15,7 @@ namespace dualpose::detail {
 /// derivative's first omitted term 9 a_9 u^8 < 8e-18 of T'(0) = 1/3: both below half an ulp.
 inline constexpr double kTanSeriesMaxU = 1.0 / 64.0;
 
+/// tan(z)/z and its derivative, as functions of u = z^2.
 struct TanOverZ {
   double value;       ///< T(u) = tan(z)/z
   double derivative;  ///< T'(u) = d/du [tan(z)/z]
@@ -23,10 +25,14 @@ struct TanOverZ {
 /// faster below ~2n rad/s) the first three terms suffice: a_3 u^3 < 5e-20 and 4 a_4 u^3 < 8e-20.
 inline constexpr double kTanShortSeriesMaxU = 0x1p-20;
 
-/// T(u) and T'(u) for 0 <= u <= kTanSeriesMaxU: three terms below kTanShortSeriesMaxU, else
-/// a_0..a_8 by Estrin's scheme (pairs combined with u^2, u^4, u^8) rather than Horner's rule, so
-/// that the dependency chain is four multiply-adds long instead of eight: the step waits on it.
+/// T(u) and T'(u): three terms below kTanShortSeriesMaxU, else a_0..a_8 by Estrin's scheme (pairs
+/// combined with u^2, u^4, u^8) rather than Horner's rule, so that the dependency chain is four
+/// multiply-adds long instead of eight: the step waits on it.
+/// @param u z^2
+/// @return T(u) = tan(z)/z and T'(u), to half an ulp
+/// @pre 0 <= u <= kTanSeriesMaxU
 DUALPOSE_HOT_INLINE TanOverZ tan_over_z_series(double u) noexcept {
+  DUALPOSE_PRECONDITION(!(u < 0.0 || u > kTanSeriesMaxU), "the series of tan(z)/z holds for 0 <= z^2 <= 1/64");
   constexpr double a0 = 1.0, a1 = 1.0 / 3.0, a2 = 2.0 / 15.0, a3 = 17.0 / 315.0, a4 = 62.0 / 2835.0,
                    a5 = 1382.0 / 155925.0, a6 = 21844.0 / 6081075.0, a7 = 929569.0 / 638512875.0,
                    a8 = 6404582.0 / 10854718875.0;
