@@ -1,7 +1,7 @@
-/// The n-th order Cayley transform and its n-branch inverse (Condurache eq. 3-7): the polynomials,
-/// the three evaluations of cay_n (quaternion form, tensor form of eq. 5, product form of eq. 3),
-/// cay_n(v_k) = pose for every branch of every order 1..8, the branch formula of eq. 4, the
-/// principal branch being the smallest, and the singular branches.
+/// The n-th order Cayley transform and its n-branch inverse (docs/math.md §Cayley, §Rodrigues;
+/// Condurache eq. 3-7): the polynomials, the three evaluations of cay_n (quaternion form, tensor
+/// form of eq. 5, product form of eq. 3), cay_n(v_k) = pose for every branch of every order 1..8,
+/// the branch formula of eq. 4, the principal branch being the smallest, and the singular branches.
 
 #include <gtest/gtest.h>
 

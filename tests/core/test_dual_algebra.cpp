@@ -1,6 +1,7 @@
-/// Dual numbers, dual vectors and dual tensors (Angeles eq. 1.2-1.15): the arithmetic against
-/// its definition, the analytic functions against central finite differences of the real
-/// function (eq. 1.3), the tensor inverse and determinant against independent evaluations.
+/// Dual numbers, dual vectors and dual tensors (docs/math.md §Dual algebra; Angeles eq. 1.2-1.15):
+/// the arithmetic against its definition, the analytic functions against central finite differences
+/// of the real function (eq. 1.3), the tensor inverse and determinant against independent
+/// evaluations.
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
-/// The tensors S and T of the kinematic equations (Condurache eq. 8-12): S*T = I, their values at
-/// v = 0 and for pure dual v, an independent long-double evaluation of eq. 10, the kinematic
-/// equations against finite differences of exact screw motions in the space and body frames, and
-/// the n = 2 closed form with the corrected eq. 12 (the printed one shown wrong).
+/// The tensors S and T of the kinematic equations (docs/math.md §Tangent; Condurache eq. 8-12): S*T
+/// = I, their values at v = 0 and for pure dual v, an independent long-double evaluation of eq. 10,
+/// the kinematic equations against finite differences of exact screw motions in the space and body
+/// frames, and the n = 2 closed form with the corrected eq. 12 (the printed one shown wrong).
 
 #include <gtest/gtest.h>
 
