@@ -65,10 +65,12 @@ DUALPOSE_HOT_INLINE CayleyCoefficients cayley_coefficients(DualNumber s, const C
 /// cay_n(v) as a pose (Condurache eq. 5 in quaternion form).
 /// @param v any dual vector (dimensionless primal part, dual part in m)
 /// @param order n
-/// @return the pose cay_n(v)
+/// @return the pose cay_n(v): a unit dual quaternion to rounding, where "rounding" is that of v
+///   itself: next to a pole of its branch (|v| >> 1, e.g. 1e12 for a branch k >= 1 of a rotation
+///   by 1e-12 rad) q_r . q_d is off by up to about eps |v| |q_d|; Pose::normalize() projects it back
 DUALPOSE_HOT_INLINE Pose cayley(const DualVector& v, const CayleyOrder& order) noexcept {
   const CayleyCoefficients k = cayley_coefficients(dot(v, v), order);
-  return Pose::from_dual_quaternion(DualQuaternion::from_scalar_vector(k.scalar, k.vector * v));
+  return detail::pose_of_computed(DualQuaternion::from_scalar_vector(k.scalar, k.vector * v));
 }
 
 /// cay_n(v) as an orthogonal dual tensor, exactly as printed (Condurache eq. 5).

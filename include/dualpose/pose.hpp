@@ -27,21 +27,44 @@
 
 namespace dualpose {
 
+class Pose;
+
 namespace detail {
-/// False only when `q` is measurably not a unit quaternion (NaN passes, see precondition.hpp).
+// The pose preconditions. Each is false only when a finite value is measurably not what it should
+// be: a non-finite one passes (see precondition.hpp), the validation downstream rejects it.
+
+/// @return false when `q` is finite and not a unit quaternion
 inline bool near_unit(const Eigen::Quaterniond& q) noexcept {
-  return !(std::abs(q.squaredNorm() - 1.0) > kPreconditionTolerance);
+  return !q.coeffs().allFinite() || std::abs(q.squaredNorm() - 1.0) <= kPreconditionTolerance;
 }
-/// False only when `q` is measurably not a unit dual quaternion: |q_r| = 1, q_r . q_d = 0.
+/// @return false when `q` is finite and not a unit dual quaternion (|q_r| = 1, q_r . q_d = 0)
 inline bool near_unit(const DualQuaternion& q) noexcept {
-  return near_unit(q.real) &&
-         !(std::abs(q.real.coeffs().dot(q.dual.coeffs())) > kPreconditionTolerance * std::max(1.0, q.dual.norm()));
+  return !q.allFinite() || (near_unit(q.real) && std::abs(q.real.coeffs().dot(q.dual.coeffs())) <=
+                                                     kPreconditionTolerance * std::max(1.0, q.dual.norm()));
 }
-/// False only when `r` is measurably not a rotation matrix: R^T R = I, det R > 0.
+/// @return false when `r` is finite and not a rotation matrix (R^T R = I, det R > 0)
 inline bool near_rotation(const Eigen::Matrix3d& r) noexcept {
-  return !((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > kPreconditionTolerance) &&
-         !(r.determinant() <= 0.0);
+  return !r.allFinite() ||
+         ((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= kPreconditionTolerance &&
+          r.determinant() > 0.0);
 }
+/// @return false when `rh` is finite and its dual part D is not skew(rho) R (D R^T not skew)
+inline bool near_orthogonal_dual_part(const DualTensor& rh) noexcept {
+  const Eigen::Matrix3d x = rh.dual * rh.primal.transpose();
+  return !rh.allFinite() || (x + x.transpose()).cwiseAbs().maxCoeff() <=
+                                kPreconditionTolerance * std::max(1.0, rh.dual.cwiseAbs().maxCoeff());
+}
+/// @return false when `m` is finite and its last row is not 0 0 0 1
+inline bool near_homogeneous(const Eigen::Matrix4d& m) noexcept {
+  return !m.allFinite() ||
+         (m.row(3) - Eigen::RowVector4d(0.0, 0.0, 0.0, 1.0)).cwiseAbs().maxCoeff() <= kPreconditionTolerance;
+}
+
+/// The pose of a dual quaternion the core computed itself, unit only to the rounding of that
+/// computation: cay_n of a vector next to a pole of its branch amplifies the rounding of the
+/// vector's dual part (see cayley()), so the result need not meet from_dual_quaternion's
+/// tolerance. Not for input: a value from outside goes through Pose::from_dual_quaternion.
+Pose pose_of_computed(const DualQuaternion& dq) noexcept;
 }  // namespace detail
 
 /// A rigid-body pose (an element of SE(3)): body coordinates -> world coordinates.
@@ -84,20 +107,15 @@ class Pose {
   /// @return its pose
   /// @pre R is a rotation matrix and D R^T is skew-symmetric
   static Pose from_dual_tensor(const DualTensor& rh) noexcept {
-    const Eigen::Matrix3d x = rh.dual * rh.primal.transpose();
-    DUALPOSE_PRECONDITION(!((x + x.transpose()).cwiseAbs().maxCoeff() >
-                            detail::kPreconditionTolerance * std::max(1.0, rh.dual.cwiseAbs().maxCoeff())),
-                          "the dual part is not skew(rho) R");
-    return from_rotation_matrix_position(rh.primal, vect(x));
+    DUALPOSE_PRECONDITION(detail::near_orthogonal_dual_part(rh), "the dual part is not skew(rho) R");
+    return from_rotation_matrix_position(rh.primal, vect(rh.dual * rh.primal.transpose()));
   }
 
   /// @param m a 4x4 homogeneous transform [R rho; 0 0 0 1], rho in m
   /// @return its pose
   /// @pre R is a rotation matrix and the last row is 0 0 0 1
   static Pose from_matrix(const Eigen::Matrix4d& m) noexcept {
-    DUALPOSE_PRECONDITION(
-        !((m.row(3) - Eigen::RowVector4d(0.0, 0.0, 0.0, 1.0)).cwiseAbs().maxCoeff() > detail::kPreconditionTolerance),
-        "the last row of a homogeneous transform is not 0 0 0 1");
+    DUALPOSE_PRECONDITION(detail::near_homogeneous(m), "the last row of a homogeneous transform is not 0 0 0 1");
     return from_rotation_matrix_position(m.topLeftCorner<3, 3>(), m.topRightCorner<3, 1>());
   }
 
@@ -155,8 +173,11 @@ class Pose {
   DUALPOSE_HOT_INLINE bool allFinite() const noexcept { return dq_.allFinite(); }
 
  private:
+  friend Pose detail::pose_of_computed(const DualQuaternion& dq) noexcept;
   explicit Pose(const DualQuaternion& dq) noexcept : dq_(dq) {}
   DualQuaternion dq_;
 };
+
+inline Pose detail::pose_of_computed(const DualQuaternion& dq) noexcept { return Pose(dq); }
 
 }  // namespace dualpose

@@ -54,19 +54,16 @@ struct HeldTwist {
   int degree = 0;                 ///< 0 (forward, backward, a lone sample), 1 (linear) or 3 (cubic)
   double span = 0.0;              ///< seconds (0 for a lone sample's constant hold)
 
-  /// @param sigma the fraction of the interval, in [0, 1]
+  /// @param sigma the fraction of the interval (0 at its start, 1 at its end); the polynomial is
+  ///   defined for any sigma, and the cubic's passes through the older samples at negative sigma
   /// @return the held twist there
-  /// @pre 0 <= sigma <= 1 (to rounding): the hold is not meant for extrapolation
   DUALPOSE_HOT_INLINE DualVector at_fraction(double sigma) const noexcept {
-    DUALPOSE_PRECONDITION(!(sigma < -detail::kPreconditionTolerance || sigma > 1.0 + detail::kPreconditionTolerance),
-                          "a held twist is evaluated inside its interval");
     DualVector w = c[degree];
     for (int k = degree - 1; k >= 0; --k) w = sigma * w + c[k];
     return w;
   }
-  /// @param tau seconds into the interval, in [0, span]
+  /// @param tau seconds from the interval's start (any value, see at_fraction)
   /// @return the held twist there (the constant twist of a lone sample for any tau)
-  /// @pre 0 <= tau <= span (to rounding), see at_fraction
   DualVector at(double tau) const noexcept { return degree == 0 ? c[0] : at_fraction(tau / span); }
 };
 

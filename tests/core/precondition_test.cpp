@@ -74,7 +74,7 @@ TEST(PreconditionsDeathTest, StepsAndHoldsOutsideTheirInterval) {
   const double tau[2] = {0.0, 1e-3};
   const DualVector twists[2] = {w, w};
   const HeldTwist held = hold_twist(Hold::Linear, tau, twists, 2);
-  EXPECT_DEATH(static_cast<void>(held.at_fraction(1.5)), kFailed);
+  EXPECT_DEATH(static_cast<void>(step_twists(held, 0.5, 0.75)), kFailed);
   EXPECT_DEATH(static_cast<void>(cayley_exact_substep(Pose(), held, 0.5, 0.75, 1e-3, order, Frame::Space)), kFailed);
   EXPECT_DEATH(static_cast<void>(cayley_rk4_substep(Pose(), held, 0.0, 1.0, -1e-3, order, Frame::Body)), kFailed);
   EXPECT_DEATH(static_cast<void>(hold_twist(Hold::Linear, tau, twists, 0)), kFailed);

@@ -11,9 +11,10 @@
 /// then std::abort().
 ///
 /// Conventions of the checks in this library: they test structure (a unit quaternion, a range,
-/// a non-zero divisor), and are written so that NaN passes them (`!(error > tolerance)`): a
-/// non-finite value is not a precondition violation but propagates, and the callers that validate
-/// (IntegratorConfig::validate, BodyIntegrator::push) report it. Tolerances are loose
+/// a non-zero divisor), not finiteness. NaN passes every one of them (they are written as
+/// `!(violation)`), and the pose checks let any non-finite value through: such a value is not a
+/// precondition violation but propagates, and the callers that validate (IntegratorConfig::validate,
+/// BodyIntegrator::push) report it. Tolerances are loose
 /// (kPreconditionTolerance), well above rounding and above what the input decoders accept, so a
 /// check fails only for a value that was never made valid.
 
