@@ -31,9 +31,7 @@ inline bool valid_substep(double sigma0, double fraction, double h) noexcept {
   return !(sigma0 < -kPreconditionTolerance) && fraction > 0.0 && !(sigma0 + fraction > 1.0 + kPreconditionTolerance) &&
          h > 0.0;
 }
-}  // namespace detail
 
-namespace detail {
 /// dv_dot = S(dv) w (space) or S(dv)^T w (body); empty at the chart singularity.
 DUALPOSE_HOT_INLINE std::optional<DualVector> chart_rate(const DualVector& dv, const DualVector& w,
                                                          const CayleyOrder& order, Frame frame) noexcept {
