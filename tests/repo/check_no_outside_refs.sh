@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The repository stands alone: no tracked file refers to anything outside it. Fails on
-#   - a path that leaves the source tree (`../shared`, `${PROJECT_SOURCE_DIR}/..`, `${CMAKE_SOURCE_DIR}/..`);
+#   - a path that leaves the source tree: the sibling folder the notes once lived in, or the
+#     project's source directory (PROJECT_SOURCE_DIR, CMAKE_SOURCE_DIR) followed by `/..`;
 #   - the names of notes that were never part of the repository (the specification's math notes,
 #     contract and design sketch, and its "seed" papers), which a reader of the repository cannot
 #     open: cite docs/math.md, docs/protocol.md or docs/design.md instead, and name a paper by its
