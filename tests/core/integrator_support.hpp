@@ -1,6 +1,6 @@
 #pragma once
 /// @file integrator_support.hpp
-/// Helpers of the integrator tests only (test_integrator_*.cpp): the lists of methods, holds and
+/// Helpers of the integrator tests only (integrator_*_test.cpp): the lists of methods, holds and
 /// frames, the closed form of a constant twist, pose error measures, SE(3) defects, and bitwise
 /// comparison of integrator states. General helpers (random poses, near()) are in test_support.hpp.
 

@@ -1,4 +1,4 @@
-/// @file test_integrator_validation.cpp
+/// @file integrator_validation_test.cpp
 /// Validation of each twist sample by BodyIntegrator::push (issue 3 item 3, CONTRACT section 3):
 /// every SampleStatus reason, "a rejected sample changes nothing" (the state's bytes are identical
 /// before and after), "accepted data is never lost" (after rejections the integrator is bit-for-bit

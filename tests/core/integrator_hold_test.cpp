@@ -1,4 +1,4 @@
-/// @file test_integrator_hold.cpp
+/// @file integrator_hold_test.cpp
 /// The holds of twist_hold.hpp (CONTRACT section 3, issue 3 item 2): forward/backward/linear
 /// reproduce their polynomials, the cubic hold reproduces an exact cubic (coefficients and values,
 /// uniform and jittered stamps), falls back to linear for the first samples (and after a gap

@@ -1,4 +1,4 @@
-/// @file test_integrator_accuracy.cpp
+/// @file integrator_accuracy_test.cpp
 /// Accuracy of BodyIntegrator against closed forms (issue 3 item 5, CONTRACT section 3):
 /// constant twists in both frames for every method and order, cayley-exact over 10^5 steps,
 /// ../shared/vectors/screw_motion.jsonl, 4th-order convergence on twists linear in time, the
