@@ -1,7 +1,7 @@
 // dualpose_accuracy_cost: accuracy versus cost of the integrator (issue 3, item 6).
 //
 // For every method x hold x order n = 1..6 x sample rate, integrates two body-frame motions
-// with closed-form truth (bench/motions.hpp) over 1 s from their exact initial pose:
+// with closed-form truth (client/motions) over 1 s from their exact initial pose:
 //   coning     half-angle 0.1 rad at 10 Hz, moving 1 m/s along body x;
 //   two_screw  exp(t a) exp(t b), body twist Ad_{exp(-t b)} a + b.
 // Samples are taken exactly from the closed-form twist at the given rate; max_step_s is set
@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -24,11 +25,22 @@
 #include <vector>
 
 #include "dualpose/dualpose.hpp"
-#include "motions.hpp"
+#include "motions/reference_motions.hpp"
+#include "sweep.hpp"
 
 namespace {
 
 using namespace dualpose;
+
+/// Attitude error (rad, the angle of R_a R_b^T) and position error (m) between two poses.
+struct PoseError {
+  double attitude = 0.0;
+  double position = 0.0;
+};
+PoseError pose_error(const Pose& estimate, const Pose& exact) noexcept {
+  const Eigen::Quaterniond d = estimate.rotation() * exact.rotation().conjugate();
+  return {2.0 * std::atan2(d.vec().norm(), std::abs(d.w())), (estimate.position() - exact.position()).norm()};
+}
 
 struct Run {
   Pose final_pose;
@@ -95,7 +107,7 @@ void study(const char* name, const Motion& motion, const std::vector<std::int64_
       config.max_step_s = 1.0;  // one step per sample
       config.initial = motion.pose(0.0);
       const Run run = integrate(config, samples, repeats);
-      const bench::PoseError e = bench::pose_error(run.final_pose, exact);
+      const PoseError e = pose_error(run.final_pose, exact);
       std::printf("%s,%s,%s,%d,%lld,%zu,%.6e,%.6e,%.2f\n", name, to_string(config.method), to_string(config.hold),
                   config.order, static_cast<long long>(rate), samples.size(), e.attitude, e.position,
                   run.ns_per_sample);
@@ -119,7 +131,7 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("motion,method,hold,order,rate_hz,samples,attitude_error_rad,position_error_m,ns_per_sample\n");
-  study("coning", bench::ConingMotion{}, rates, min_samples);
-  study("two_screw", bench::TwoScrewMotion{}, rates, min_samples);
+  study("coning", motions::ConingMotion{}, rates, min_samples);
+  study("two_screw", motions::TwoScrewMotion{}, rates, min_samples);
   return 0;
 }

@@ -4,7 +4,7 @@
 //
 // A step is one BodyIntegrator::push of a 1 kHz sample (one substep: the default max_step_s is
 // 1 ms), validation, hold and state commit included. The samples come from a pre-computed ring of
-// the two-screw motion's twists (bench/motions.hpp), so the twist varies as in a real stream.
+// the two-screw motion's twists (client/motions), so the twist varies as in a real stream.
 // Consecutive steps depend on each other (the pose is carried), for core and baseline alike, so
 // the figures are latencies per step.
 //
@@ -24,7 +24,8 @@
 #include <vector>
 
 #include "dualpose/dualpose.hpp"
-#include "motions.hpp"
+#include "motions/reference_motions.hpp"
+#include "sweep.hpp"
 
 namespace {
 
@@ -39,7 +40,7 @@ constexpr double kPeriodS = 1e-3;
 const std::vector<DualVector>& twist_ring() {
   static const std::vector<DualVector> ring = [] {
     std::vector<DualVector> r(kRing);
-    const bench::TwoScrewMotion motion;
+    const motions::TwoScrewMotion motion;
     for (std::size_t k = 0; k < kRing; ++k) r[k] = motion.body_twist(static_cast<double>(k) * kPeriodS);
     return r;
   }();

@@ -15,18 +15,18 @@
 #include <string>
 #include <string_view>
 
-#include "cli/process.hpp"
 #include "lcm_bench.hpp"
+#include "process/child_process.hpp"
 
 namespace {
 
 using namespace dualpose::bench;
-using dualpose::cli::ChildProcess;
+using dualpose::process::ChildProcess;
 
 constexpr const char* kRawChannel = "DUALPOSE_BENCH_RAW";  // not a contract channel
 
 struct Options : RunOptions {
-  std::string dualposed = dualpose::cli::executable_dir() + "/dualposed";
+  std::string dualposed = dualpose::process::executable_dir() + "/dualposed";
   int domain = 231;  // the service's DDS domain (nothing reads it)
 };
 

@@ -11,6 +11,25 @@ target_include_directories(dualpose_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dualpose_json PUBLIC dualpose::core nlohmann_json::nlohmann_json)
 dualpose_set_warnings(dualpose_json)
 
+# Reference motions with closed-form twists and poses: `dualpose send --motion`, and bench/'s twist
+# streams and ground truth.
+file(GLOB DUALPOSE_MOTIONS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/motions/*.cpp)
+add_library(dualpose_motions STATIC ${DUALPOSE_MOTIONS_SOURCES})
+add_library(dualpose::motions ALIAS dualpose_motions)
+target_include_directories(dualpose_motions PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dualpose_motions PUBLIC dualpose::core)
+dualpose_set_warnings(dualpose_motions)
+
+# Child processes (posix_spawn, owned) and the stop flag of SIGINT/SIGTERM: the CLI, the process
+# tests and the benchmarks that run the real binaries.
+find_package(Threads REQUIRED)
+file(GLOB DUALPOSE_PROCESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/process/*.cpp)
+add_library(dualpose_process STATIC ${DUALPOSE_PROCESS_SOURCES})
+add_library(dualpose::process ALIAS dualpose_process)
+target_include_directories(dualpose_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dualpose_process PUBLIC Threads::Threads)
+dualpose_set_warnings(dualpose_process)
+
 if(DUALPOSE_BUILD_SERVICE)
   # DDS adapters (RAII wrappers, wire <-> core conversions, twist publisher, pose subscriber).
   file(GLOB DUALPOSE_DDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/*.cpp)
@@ -32,12 +51,19 @@ if(DUALPOSE_BUILD_SERVICE)
   endif()
 endif()
 
-# The CLI: cli/main.cpp dispatches to one cli/cmd_<name>.cpp per subcommand.
+# The CLI: cli/main.cpp dispatches to one cli/cmd_<name>.cpp per subcommand. Everything but main()
+# is a library, so that tests link the same code (the LCM process tests decode with its
+# cli/lcm_transport.hpp).
 file(GLOB DUALPOSE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+list(REMOVE_ITEM DUALPOSE_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 if(DUALPOSE_CLI_SOURCES AND DUALPOSE_BUILD_SERVICE)
-  add_executable(dualpose ${DUALPOSE_CLI_SOURCES})
-  target_link_libraries(dualpose PRIVATE dualpose::json CLI11::CLI11
+  add_library(dualpose_cli_lib STATIC ${DUALPOSE_CLI_SOURCES})
+  target_include_directories(dualpose_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(dualpose_cli_lib PUBLIC dualpose::json dualpose::motions dualpose::process CLI11::CLI11
     $<TARGET_NAME_IF_EXISTS:dualpose_dds> $<TARGET_NAME_IF_EXISTS:dualpose_lcm>)
+  dualpose_set_warnings(dualpose_cli_lib)
+  add_executable(dualpose cli/main.cpp)
+  target_link_libraries(dualpose PRIVATE dualpose_cli_lib)
   dualpose_set_warnings(dualpose)
   install(TARGETS dualpose RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -14,6 +14,7 @@ gtest_discover_tests(dualpose_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOU
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
   add_subdirectory(cli)
 endif()
+add_subdirectory(client)
 if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)
 endif()

@@ -16,7 +16,8 @@
 
 #include "cli/cmd_echo.hpp"
 #include "cli/commands.hpp"
-#include "cli/process.hpp"
+#include "process/child_process.hpp"
+#include "process/stop_signal.hpp"
 
 namespace dualpose::cli {
 
@@ -43,8 +44,8 @@ std::string find_loopback_config(const fs::path& exe_dir) {
 }
 
 int run_demo(const DemoOptions& options) {
-  install_stop_handlers();
-  const fs::path exe_dir = executable_dir();
+  process::install_stop_handlers();
+  const fs::path exe_dir = process::executable_dir();
   const std::string service = (exe_dir / "dualposed").string(), self = (exe_dir / "dualpose").string();
   if (!fs::exists(service)) throw std::runtime_error("cannot find " + service + " (build the dualposed target)");
   if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) {
@@ -56,16 +57,16 @@ int run_demo(const DemoOptions& options) {
   }
   std::fprintf(stderr, "dualpose demo: dualposed logs to %s\n", options.log.c_str());
 
-  ChildProcess::Options quiet_child;
+  process::ChildProcess::Options quiet_child;
   quiet_child.stdin_path = "/dev/null";
   quiet_child.stderr_path = options.log;
   std::vector<std::string> domain_args;
   if (options.domain) domain_args = {"--domain", std::to_string(*options.domain)};
   std::vector<std::string> daemon_argv{service};
   daemon_argv.insert(daemon_argv.end(), domain_args.begin(), domain_args.end());
-  ChildProcess daemon(daemon_argv, quiet_child);
+  process::ChildProcess daemon(daemon_argv, quiet_child);
 
-  ChildProcess::Options source_child;
+  process::ChildProcess::Options source_child;
   source_child.stdin_path = source_child.stdout_path = source_child.stderr_path = "/dev/null";
   std::vector<std::string> source_argv{self,
                                        "send",
@@ -79,7 +80,7 @@ int run_demo(const DemoOptions& options) {
                                        "1",
                                        "--quiet"};
   source_argv.insert(source_argv.end(), domain_args.begin(), domain_args.end());
-  ChildProcess source(source_argv, source_child);
+  process::ChildProcess source(source_argv, source_child);
 
   EchoOptions view;
   view.topic = "position_quaternion";

@@ -19,7 +19,7 @@
 #include <string>
 
 #include "cli/commands.hpp"
-#include "cli/process.hpp"
+#include "process/stop_signal.hpp"
 
 namespace dualpose::cli {
 
@@ -112,7 +112,7 @@ int run_echo(const EchoOptions& options) {
   auto next_draw = start;
   bool matched = false;
   std::uint64_t printed = 0;
-  while (!stop_requested()) {
+  while (!process::stop_requested()) {
     const auto now = Clock::now();
     if (now >= timeout_at || now >= duration_at) break;
     if (!matched && in->matched_writers() > 0) {
@@ -135,7 +135,7 @@ int run_echo(const EchoOptions& options) {
       std::cout << line_of(*pose, options.topic).dump() << '\n' << std::flush;
     if (options.count != 0 && ++printed >= options.count) return 0;
   }
-  if (options.count != 0 && !stop_requested()) {
+  if (options.count != 0 && !process::stop_requested()) {
     std::fprintf(stderr, "dualpose echo: %llu of %llu poses before the timeout\n",
                  static_cast<unsigned long long>(printed), static_cast<unsigned long long>(options.count));
     return 1;
@@ -158,7 +158,7 @@ void register_echo(CLI::App& app) {
   sub->add_flag("--live", options->live, "A live table of the bodies with per-body rates");
   sub->add_flag("--quiet,-q", options->quiet, "No \"matched\" line on stderr");
   sub->callback([options] {
-    install_stop_handlers();
+    process::install_stop_handlers();
     if (const int status = run_echo(*options)) throw CLI::RuntimeError(status);
   });
 }

@@ -18,13 +18,13 @@
 #include <thread>
 #include <vector>
 
-#include "../../bench/motions.hpp"  // the reference motions (closed-form body twists), shared with bench/
 #include "cli/commands.hpp"
 #include "cli/jsonl.hpp"
-#include "cli/process.hpp"
 #include "cli/transport.hpp"
 #include "dds/twist_publisher.hpp"
 #include "json/twist_json.hpp"
+#include "motions/reference_motions.hpp"
+#include "process/stop_signal.hpp"
 
 namespace dualpose::cli {
 
@@ -60,14 +60,14 @@ struct ScrewMotionSource final : Motion {
     return {Eigen::Vector3d(0.0, 0.0, w), Eigen::Vector3d(0.2, 0.0, 0.1 * w)};
   }
 };
-/// bench::ConingMotion, each body a little later in phase.
+/// motions::ConingMotion, each body a little later in phase.
 struct ConingMotionSource final : Motion {
-  bench::ConingMotion coning{0.3, 2.0 * kPi * 0.5, 0.5};
+  motions::ConingMotion coning{0.3, 2.0 * kPi * 0.5, 0.5};
   DualVector body_twist(double t, int body) const override { return coning.body_twist(t + 0.1 * body); }
 };
-/// bench::TwoScrewMotion (two composed screws), each body a little later.
+/// motions::TwoScrewMotion (two composed screws), each body a little later.
 struct TwoScrewMotionSource final : Motion {
-  bench::TwoScrewMotion screws;
+  motions::TwoScrewMotion screws;
   DualVector body_twist(double t, int body) const override { return screws.body_twist(t + 0.1 * body); }
 };
 
@@ -130,7 +130,7 @@ void send_stdin(const SendOptions& options, TwistOutput& out) {
   auto next = Clock::now();
   const int status =
       run_json_lines(std::cin, std::cout, std::cerr, "send", [&](const json::Json& input) -> std::optional<json::Json> {
-        if (stop_requested()) throw std::runtime_error("interrupted");
+        if (process::stop_requested()) throw std::runtime_error("interrupted");
         const json::BodyTwistSample in = json::twist_sample_from_json(input);
         if (period > Clock::duration::zero()) std::this_thread::sleep_until(next), next += period;
         out.publish(in.body, in.sample);
@@ -161,7 +161,7 @@ void send_motion(const SendOptions& options, TwistOutput& out) {
   Progress progress(options.quiet, out);
   std::uint64_t sent = 0;
   auto next = start;
-  for (std::uint64_t seq = 1; !stop_requested() && (options.count == 0 || seq <= options.count); ++seq) {
+  for (std::uint64_t seq = 1; !process::stop_requested() && (options.count == 0 || seq <= options.count); ++seq) {
     const auto now = Clock::now();
     if (now >= end) break;
     const std::int64_t stamp = start_ns + std::chrono::duration_cast<std::chrono::nanoseconds>(next - start).count();
@@ -178,7 +178,7 @@ void send_motion(const SendOptions& options, TwistOutput& out) {
 }
 
 void run_send(SendOptions options) {
-  install_stop_handlers();
+  process::install_stop_handlers();
   if (options.motion.empty() && !options.rate_given) options.rate_hz = 0.0;
   if (!options.motion.empty() && !(options.rate_hz > 0))
     throw CLI::ValidationError("--rate", "must be positive with --motion");

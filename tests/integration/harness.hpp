@@ -1,7 +1,7 @@
 #pragma once
 /// @file integration/harness.hpp
 /// Running the real dualposed and dualpose binaries from a test: a scratch directory, child
-/// processes (client/cli/process.hpp) with their streams in files, JSON-lines files, bitwise
+/// processes (client/process) with their streams in files, JSON-lines files, bitwise
 /// comparison of JSON numbers.
 
 #include <chrono>
@@ -11,14 +11,14 @@
 
 #include <gtest/gtest.h>
 
-#include "cli/process.hpp"
 #include "json/json_fwd.hpp"
+#include "process/child_process.hpp"
 
 namespace dualpose::it {
 
 using namespace std::chrono_literals;
-using cli::ChildProcess;
 using json::Json;
+using process::ChildProcess;
 
 /// A fresh directory under $TMPDIR, removed (with its contents) by the destructor.
 class Scratch {

@@ -26,20 +26,15 @@ if(TARGET dualposed_lib)
 endif()
 
 # dualposed --lcm and the CLI as processes, with the real lcm-logger and lcm-logplayer (label lcm;
-# inside tools/netns.sh only). Reuses tests/integration's process harness.
+# inside tools/netns.sh only). Links tests/integration's process harness and the CLI's library (its
+# LCM pose decoding).
 find_program(LCM_LOGGER_EXECUTABLE lcm-logger)
 find_program(LCM_LOGPLAYER_EXECUTABLE lcm-logplayer)
-find_package(CLI11 REQUIRED)
-if(TARGET dualposed AND TARGET dualpose AND LCM_LOGGER_EXECUTABLE AND LCM_LOGPLAYER_EXECUTABLE)
-  add_executable(dualpose_lcm_process_tests process/lcm_service_test.cpp
-    ${PROJECT_SOURCE_DIR}/tests/integration/harness.cpp ${PROJECT_SOURCE_DIR}/client/cli/process.cpp
-    ${PROJECT_SOURCE_DIR}/client/cli/lcm_transport.cpp)
-  target_include_directories(dualpose_lcm_process_tests PRIVATE ${PROJECT_SOURCE_DIR}/client ${PROJECT_SOURCE_DIR}/tests/integration)
+if(TARGET dualpose_test_harness AND TARGET dualpose_cli_lib AND LCM_LOGGER_EXECUTABLE AND LCM_LOGPLAYER_EXECUTABLE)
+  add_executable(dualpose_lcm_process_tests process/lcm_service_test.cpp)
   target_link_libraries(dualpose_lcm_process_tests PRIVATE
-    dualpose::lcm dualpose::dds dualpose::json CLI11::CLI11 GTest::gtest GTest::gtest_main)
+    dualpose_test_harness dualpose_cli_lib dualpose::lcm dualpose::dds dualpose::json GTest::gtest GTest::gtest_main)
   target_compile_definitions(dualpose_lcm_process_tests PRIVATE
-    DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>"
-    DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     LCM_LOGGER_PATH="${LCM_LOGGER_EXECUTABLE}" LCM_LOGPLAYER_PATH="${LCM_LOGPLAYER_EXECUTABLE}")
   add_dependencies(dualpose_lcm_process_tests dualposed dualpose)
   dualpose_set_warnings(dualpose_lcm_process_tests)

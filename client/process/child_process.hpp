@@ -1,7 +1,7 @@
 #pragma once
-/// @file cli/process.hpp
-/// Child processes and stop signals, for `dualpose demo` (which runs dualposed and a twist
-/// source beside its live view) and the integration tests (which run the real binaries).
+/// @file process/child_process.hpp
+/// Started programs, owned: `dualpose demo` runs dualposed and a twist source beside its live view,
+/// the integration tests and the LCM bridge benchmark run the real binaries.
 
 #include <chrono>
 #include <optional>
@@ -11,7 +11,7 @@
 
 #include <sys/types.h>
 
-namespace dualpose::cli {
+namespace dualpose::process {
 
 /// One started program (posix_spawn). The destructor kills it (SIGKILL) and reaps it if it is
 /// still running, so that no child outlives its owner.
@@ -50,12 +50,4 @@ class ChildProcess {
 /// The directory of the running executable (/proc/self/exe), e.g. ".../build/bin".
 std::string executable_dir();
 
-/// Installs SIGINT and SIGTERM handlers that only set a flag (and SIGPIPE ignored).
-void install_stop_handlers();
-/// True once SIGINT or SIGTERM arrived (or request_stop() was called).
-bool stop_requested() noexcept;
-void request_stop() noexcept;
-/// Sleeps at most `d`, returning early (false) when a stop is requested.
-bool sleep_unless_stopped(std::chrono::nanoseconds d);
-
-}  // namespace dualpose::cli
+}  // namespace dualpose::process
