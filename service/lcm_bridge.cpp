@@ -126,7 +126,11 @@ void LcmBridge::stop() noexcept {
   stop_.store(true, std::memory_order_release);
   wake();
   thread_.join();
-  input_.reset();  // its thread is gone: unsubscribing here is the dispatcher's own business
+  // Its thread is gone: unsubscribing here is the dispatcher's own business. Its counts stay.
+  counts_at_stop_.decoded = input_->counters().accepted.load(std::memory_order_relaxed);
+  for (std::size_t i = 0; i < lcm::kWireErrorCount; ++i)
+    counts_at_stop_.refused[i] = input_->counters().rejected[i].load(std::memory_order_relaxed);
+  input_.reset();
   log_->info(
       "lcm: bridge stopped: {} twists decoded, {} refused, {} messages published, {} publish failures, "
       "{} pose updates dropped (ring full)",
@@ -245,11 +249,16 @@ void LcmBridge::report_refused(bool force) noexcept {
 }
 
 std::uint64_t LcmBridge::twists_refused(lcm::WireError why) const noexcept {
-  return input_ ? input_->counters().rejected_for(why) : 0;
+  return input_ ? input_->counters().rejected_for(why) : counts_at_stop_.refused[static_cast<std::size_t>(why)];
 }
-std::uint64_t LcmBridge::twists_refused() const noexcept { return input_ ? input_->counters().rejected_total() : 0; }
+std::uint64_t LcmBridge::twists_refused() const noexcept {
+  if (input_) return input_->counters().rejected_total();
+  std::uint64_t n = 0;
+  for (const std::uint64_t k : counts_at_stop_.refused) n += k;
+  return n;
+}
 std::uint64_t LcmBridge::twists_decoded() const noexcept {
-  return input_ ? input_->counters().accepted.load(std::memory_order_relaxed) : 0;
+  return input_ ? input_->counters().accepted.load(std::memory_order_relaxed) : counts_at_stop_.decoded;
 }
 
 void LcmBridge::publish_status(const lcm::StatusSample& s) noexcept {

@@ -113,7 +113,8 @@ class LcmBridge {
 
   const std::string& url() const noexcept { return lcm_.url(); }
   std::uint64_t poses_dropped() const noexcept { return ring_.dropped(); }
-  /// Messages on DUALPOSE_TWIST that did not decode, for one reason and in total.
+  /// Messages on DUALPOSE_TWIST that did not decode, for one reason and in total (after stop(), the
+  /// counts at stop()).
   std::uint64_t twists_refused(lcm::WireError why) const noexcept;
   std::uint64_t twists_refused() const noexcept;
   std::uint64_t twists_decoded() const noexcept;
@@ -153,6 +154,12 @@ class LcmBridge {
   LcmBridgeCounters counters_;
   Pipeline* pipeline_ = nullptr;
   std::optional<lcm::Subscriber<twist_t>> input_;  // created by start(), on DUALPOSE_TWIST
+  /// input_'s counts when stop() removed it: they outlive the subscription.
+  struct TwistCounts {
+    std::uint64_t decoded = 0;
+    std::array<std::uint64_t, lcm::kWireErrorCount> refused{};
+  };
+  TwistCounts counts_at_stop_{};
 
   int wake_fd_ = -1;
   std::atomic<bool> sleeping_{false};

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <spdlog/sinks/null_sink.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -348,6 +349,29 @@ TEST_F(BridgeOverUdpm, StopSendsThePosesStillInTheRing) {
   bridge_->stop();
   ASSERT_TRUE(spin([&] { return seqs.size() == 100; })) << seqs.size();
   EXPECT_EQ(seqs.back(), 100);
+}
+
+// Regression: stop() logged its summary after removing the subscription, so it always read
+// "0 twists decoded, 0 refused"; the counts now outlive the subscription.
+TEST_F(BridgeOverUdpm, StopKeepsTheTwistCountsAndLogsThem) {
+  auto lines = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
+  log_ = std::make_shared<spdlog::logger>("test", lines);
+  open(7307);
+  if (IsSkipped()) return;
+  bridge_->start(*pipeline_);
+  dl::TwistPublisher pub(*client_);
+  for (std::uint64_t i = 1; i <= 3; ++i) ASSERT_EQ(pub.publish("arm", twist(i)), dl::WireError::kNone);
+  ASSERT_TRUE(client_->publish("DUALPOSE_TWIST", std::vector<std::uint8_t>{0xde, 0xad}));  // refused
+  ASSERT_TRUE(spin([&] { return pipeline_->stats().twists_received == 4; }));
+  bridge_->stop();
+
+  EXPECT_EQ(bridge_->twists_decoded(), 3u);
+  EXPECT_EQ(bridge_->twists_refused(), 1u);
+  EXPECT_EQ(bridge_->twists_refused(dl::WireError::kTruncated), 1u);
+  std::string summary;
+  for (const std::string& line : lines->last_formatted())
+    if (line.find("bridge stopped") != std::string::npos) summary = line;
+  EXPECT_NE(summary.find("3 twists decoded, 1 refused"), std::string::npos) << "summary: " << summary;
 }
 
 }  // namespace
