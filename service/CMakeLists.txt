@@ -11,6 +11,8 @@ add_library(dualposed_lib STATIC
 target_include_directories(dualposed_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dualposed_lib PUBLIC dualpose::dds dualpose::lcm spdlog::spdlog tomlplusplus::tomlplusplus CLI11::CLI11 Threads::Threads)
 dualpose_set_warnings(dualposed_lib)
+# The main loop's wakeups and stop signals (service/signals.hpp).
+target_sources(dualposed_lib PRIVATE signals.cpp)
 
 add_executable(dualposed main.cpp)
 target_link_libraries(dualposed PRIVATE dualposed_lib)

@@ -3,6 +3,7 @@
 #include "dds_sink.hpp"
 #include "lcm_bridge.hpp"
 #include "pipeline.hpp"
+#include "signals.hpp"
 #include "twist_source.hpp"
 
 #include "dds/convert.hpp"
@@ -12,65 +13,12 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include <poll.h>
-#include <sys/eventfd.h>
-#include <unistd.h>
-
 #include <atomic>
-#include <cerrno>
 #include <cmath>
-#include <csignal>
-#include <cstring>
 #include <stdexcept>
 
 namespace dualpose::service {
 namespace {
-
-/// Wakes the main loop from a signal handler or a DDS listener: an eventfd, whose write(2) is
-/// async-signal-safe (a condition variable's notify is not).
-class Waker {
- public:
-  Waker() : fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
-    if (fd_ < 0) throw std::runtime_error(std::string("eventfd: ") + std::strerror(errno));
-  }
-  ~Waker() { ::close(fd_); }
-  Waker(const Waker&) = delete;
-  Waker& operator=(const Waker&) = delete;
-  void wake() const noexcept {
-    const std::uint64_t one = 1;
-    [[maybe_unused]] const ssize_t n = ::write(fd_, &one, sizeof(one));
-  }
-  /// Waits until woken or `timeout_ms` passes, and clears the wakeups.
-  void wait(int timeout_ms) const noexcept {
-    pollfd p{fd_, POLLIN, 0};
-    if (::poll(&p, 1, timeout_ms) > 0) {
-      std::uint64_t count;
-      [[maybe_unused]] const ssize_t n = ::read(fd_, &count, sizeof(count));
-    }
-  }
-
- private:
-  int fd_;
-};
-
-volatile std::sig_atomic_t g_stop = 0;
-const Waker* g_waker = nullptr;
-
-extern "C" void on_signal(int) {
-  g_stop = 1;
-  if (g_waker != nullptr) g_waker->wake();
-}
-
-void install_signal_handlers(const Waker& waker) {
-  g_waker = &waker;
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESTART;
-  for (int sig : {SIGINT, SIGTERM})
-    if (::sigaction(sig, &sa, nullptr) != 0)
-      throw std::runtime_error(std::string("sigaction: ") + std::strerror(errno));
-}
 
 std::shared_ptr<spdlog::logger> make_logger(const ServiceConfig& c) {
   // Bounded queue, one worker thread, overrun_oldest: a full queue drops the oldest line rather
@@ -161,7 +109,7 @@ std::string join_kinds(const std::vector<dds::PoseKind>& kinds) {
 int run(const ServiceConfig& config) {
   auto log = make_logger(config);
   Waker waker;
-  install_signal_handlers(waker);
+  const StopSignals signals(waker);  // uninstalled when run() returns or throws
 
   const dds::TopicNames names{config.prefix};
   const dds::Participant participant(config.domain ? *config.domain : DDS_DOMAIN_DEFAULT);
@@ -200,7 +148,7 @@ int run(const ServiceConfig& config) {
   const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(config.status_period_s));
   auto next_status = std::chrono::steady_clock::now();
-  while (!g_stop) {
+  while (!signals.stop_requested()) {
     if (const KindMask kinds = catch_up.exchange(0, std::memory_order_relaxed)) {
       PublishCount total;
       pipeline.for_each_pose([&](const PoseUpdate& u) {
@@ -235,7 +183,6 @@ int run(const ServiceConfig& config) {
   log->info("pose writes: {} bursts flushed at once, {} coalesced flushes (window {} us)",
             dds_sink.coalescer().immediate_flushes(), dds_sink.coalescer().deferred_flushes(), config.coalesce_us);
   spdlog::shutdown();
-  g_waker = nullptr;
   return 0;
 }
 

@@ -4,6 +4,9 @@ add_executable(dualpose_service_tests config_test.cpp convert_test.cpp pipeline_
 target_link_libraries(dualpose_service_tests PRIVATE dualposed_lib GTest::gtest GTest::gtest_main)
 target_compile_definitions(dualpose_service_tests PRIVATE DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dualpose_set_warnings(dualpose_service_tests)
+# Stop signals and the main loop's waker; one case runs dualpose::service::run (inside
+# tools/netns.sh only).
+target_sources(dualpose_service_tests PRIVATE signals_test.cpp)
 gtest_discover_tests(dualpose_service_tests PROPERTIES LABELS service DISCOVERY_TIMEOUT 60)
 
 # Networked: starts dualposed and talks to it over Cyclone on lo. Run inside tools/netns.sh
