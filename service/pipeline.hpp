@@ -31,6 +31,9 @@ class Pipeline {
   /// line per rejection reason per interval (the rest are counted and summarised).
   Pipeline(const IntegratorConfig& config, std::uint32_t max_bodies, std::vector<PoseSink*> sinks,
            std::shared_ptr<spdlog::logger> log, double reject_log_interval_s);
+  /// A temporary configuration would dangle (the registry keeps a reference).
+  Pipeline(const IntegratorConfig&& config, std::uint32_t max_bodies, std::vector<PoseSink*> sinks,
+           std::shared_ptr<spdlog::logger> log, double reject_log_interval_s) = delete;
 
   /// One twist sample that arrived at `arrival_ns` (steady_ns()). Never throws, never blocks on
   /// logging; allocates only for a body seen for the first time.

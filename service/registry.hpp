@@ -26,6 +26,8 @@ class Registry {
  public:
   /// `config` must outlive the registry (every integrator points to it).
   Registry(const IntegratorConfig& config, std::uint32_t max_bodies) : config_(config), max_bodies_(max_bodies) {}
+  /// A temporary configuration would dangle.
+  Registry(const IntegratorConfig&& config, std::uint32_t max_bodies) = delete;
 
   /// The body's state, or nullptr if it is unknown and the registry is full. Adding a body
   /// allocates and may throw std::bad_alloc; finding one never does.

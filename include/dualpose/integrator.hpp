@@ -155,6 +155,8 @@ class BodyIntegrator {
     state_.pose = config.initial;
     reset_chart(state_);
   }
+  /// A temporary configuration would dangle.
+  explicit BodyIntegrator(const IntegratorConfig&& config) = delete;
 
   /// Validates and integrates one sample; a rejected sample changes nothing.
   SampleStatus push(const TwistSample& sample) noexcept {

@@ -12,6 +12,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "integrator_support.hpp"
@@ -415,6 +416,14 @@ TEST(IntegratorValidation, StampsNearTheEndsOfTheInt64Range) {
   EXPECT_TRUE(same_bits(across.pose().raw(), before.raw()));
   EXPECT_EQ(across.stamp_ns(), kMax);
 }
+
+// An integrator keeps a pointer to its configuration, so it takes only one that outlives it: a
+// temporary (any rvalue) does not compile.
+static_assert(std::is_constructible_v<BodyIntegrator, IntegratorConfig&>);
+static_assert(std::is_constructible_v<BodyIntegrator, const IntegratorConfig&>);
+static_assert(!std::is_constructible_v<BodyIntegrator, IntegratorConfig>);
+static_assert(!std::is_constructible_v<BodyIntegrator, IntegratorConfig&&>);
+static_assert(!std::is_constructible_v<BodyIntegrator, const IntegratorConfig&&>);
 
 }  // namespace
 }  // namespace dualpose::test

@@ -8,7 +8,9 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 #include <new>
+#include <type_traits>
 #include <vector>
 
 // Counts heap allocations of the whole test binary, to check the hot path makes none. GCC's
@@ -50,6 +52,20 @@ TwistSample sample(std::int64_t k) {
   return TwistSample{1'000'000 * k, static_cast<std::uint64_t>(k), Frame::Space,
                      DualVector{Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(1, 0, 0)}};
 }
+
+// The registry (and so the pipeline) keeps a reference to the integrator configuration: a
+// temporary does not compile.
+static_assert(std::is_constructible_v<Registry, const IntegratorConfig&, std::uint32_t>);
+static_assert(!std::is_constructible_v<Registry, IntegratorConfig, std::uint32_t>);
+static_assert(!std::is_constructible_v<Registry, IntegratorConfig&&, std::uint32_t>);
+static_assert(!std::is_constructible_v<Registry, const IntegratorConfig&&, std::uint32_t>);
+template <class Config>
+constexpr bool kPipelineFrom = std::is_constructible_v<Pipeline, Config, std::uint32_t, std::vector<PoseSink*>,
+                                                       std::shared_ptr<spdlog::logger>, double>;
+static_assert(kPipelineFrom<const IntegratorConfig&>);
+static_assert(!kPipelineFrom<IntegratorConfig>);
+static_assert(!kPipelineFrom<IntegratorConfig&&>);
+static_assert(!kPipelineFrom<const IntegratorConfig&&>);
 
 struct PipelineTest : ::testing::Test {
   IntegratorConfig config;
