@@ -159,9 +159,9 @@ TEST(PoseCodecOutput, NullsOfTheContract) {
   EXPECT_EQ(identity.dump(), R"({"angle":0.0,"displacement":0.0,"axis":null,"point":null,"pitch":null})");
   const Json translation = pose_to_json(Pose::from_rotation_position(Eigen::Quaterniond::Identity(), {0.0, 3.0, 4.0}),
                                         Form::Screw, CayleyOrder(2));
-  EXPECT_EQ(
-      translation.dump(),
-      R"({"angle":0.0,"displacement":5.0,"axis":{"primal":[0.0,0.6,0.8],"dual":[0.0,0.0,0.0]},"point":[0.0,0.0,0.0],"pitch":null})");
+  EXPECT_EQ(translation.dump(),
+            R"({"angle":0.0,"displacement":5.0,"axis":{"primal":[0.0,0.6,0.8],"dual":[0.0,0.0,0.0]},)"
+            R"("point":[0.0,0.0,0.0],"pitch":null})");
   const Pose half_turn = Pose::from_rotation_position(Eigen::Quaterniond(0.0, 1.0, 0.0, 0.0), {1.0, 0.0, 0.0});
   EXPECT_EQ(pose_to_json(half_turn, Form::Rodrigues, CayleyOrder(1)).dump(),
             R"({"order":1,"branch":0,"vector":null,"singular":true})");

@@ -47,9 +47,9 @@ TEST(TwistCodec, TheContractExample) {
   EXPECT_EQ(s.sample.seq, 1u);
   EXPECT_EQ(s.sample.frame, Frame::Space);
   EXPECT_EQ(s.sample.twist.primal, Eigen::Vector3d(0, 0, 1));
-  EXPECT_EQ(
-      twist_sample_to_json(s.body, s.sample).dump(),
-      R"({"body":"arm","stamp_ns":1000000,"seq":1,"frame":"space","twist":{"primal":[0.0,0.0,1.0],"dual":[1.0,0.0,0.0]}})");
+  EXPECT_EQ(twist_sample_to_json(s.body, s.sample).dump(),
+            R"({"body":"arm","stamp_ns":1000000,"seq":1,"frame":"space",)"
+            R"("twist":{"primal":[0.0,0.0,1.0],"dual":[1.0,0.0,0.0]}})");
 }
 
 struct BadTwist {
@@ -74,10 +74,9 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadTwist{R"({"stamp_ns":1,"seq":1,"frame":"space",)" TW "}", "missing field \"body\""},
         BadTwist{R"({"body":7,"stamp_ns":1,"seq":1,"frame":"space",)" TW "}", "body: expected a string, got number"},
-        BadTwist{
-            R"({"body":"0123456789012345678901234567890123456789012345678901234567890123","stamp_ns":1,"seq":1,"frame":"space",)" TW
-            "}",
-            "body: longer than 63 bytes (64)"},
+        BadTwist{R"({"body":"0123456789012345678901234567890123456789012345678901234567890123",)"
+                 R"("stamp_ns":1,"seq":1,"frame":"space",)" TW "}",
+                 "body: longer than 63 bytes (64)"},
         BadTwist{R"({"body":"a","stamp_ns":1.5,"seq":1,"frame":"space",)" TW "}", "stamp_ns: expected an integer"},
         BadTwist{R"({"body":"a","stamp_ns":9223372036854775808,"seq":1,"frame":"space",)" TW "}",
                  "stamp_ns: expected an integer"},

@@ -190,12 +190,11 @@ TEST(CliConvert, OutputKeysFollowTheRequestedOrder) {
                              R"({"matrix":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]})");
   EXPECT_EQ(run.status, 0) << run.err;
   ASSERT_EQ(run.lines.size(), 1u);
-  EXPECT_EQ(
-      run.lines[0],
-      R"({"screw":{"angle":0.0,"displacement":0.0,"axis":null,"point":null,"pitch":null},)"
-      R"("dual_quaternion":{"real":[1.0,0.0,0.0,0.0],"dual":[0.0,0.0,0.0,0.0]},)"
-      R"("rodrigues_branches":[{"order":2,"branch":0,"vector":{"primal":[0.0,0.0,0.0],"dual":[0.0,0.0,0.0]},"singular":false},)"
-      R"({"order":2,"branch":1,"vector":null,"singular":true}]})");
+  EXPECT_EQ(run.lines[0], R"({"screw":{"angle":0.0,"displacement":0.0,"axis":null,"point":null,"pitch":null},)"
+                          R"("dual_quaternion":{"real":[1.0,0.0,0.0,0.0],"dual":[0.0,0.0,0.0,0.0]},)"
+                          R"("rodrigues_branches":[{"order":2,"branch":0,)"
+                          R"("vector":{"primal":[0.0,0.0,0.0],"dual":[0.0,0.0,0.0]},"singular":false},)"
+                          R"({"order":2,"branch":1,"vector":null,"singular":true}]})");
 }
 
 }  // namespace
