@@ -1,7 +1,7 @@
 // dualpose_lcm_raw_bench: the raw LCM baseline of issue 5, item 5: one-way publish -> subscriber
-// latency and burst throughput of a twist_t-sized message (body "arm": 81 bytes encoded), with nothing of
-// dualpose in between but the checked decode (well under a microsecond). The service benchmark
-// (twist in -> pose out over LCM) is read against these figures.
+// latency and burst throughput of a twist_t-sized message (body "arm": 81 bytes encoded), with
+// nothing of dualpose in between but the checked decode. The service benchmark (twist in -> pose
+// out over LCM) is read against these figures.
 //
 // Sender and receiver are two lcm_t instances in one process, on their own threads, so both ends
 // read the same steady clock: the sender writes its send time into stamp_ns. Run it inside

@@ -317,10 +317,10 @@ TEST(IntegratorAccuracy, ConingMotionForEveryHold) {
       report(std::string("coning_final_attitude_error.") + to_string(method) + "." + to_string(hold), err);
       EXPECT_LE(body.pose().position().norm(), 1e-15);
       if (method == Method::CayleyExact) continue;  // its mid-step twist adds a 2nd-order method error
-      // Measured (cayley-rk4 and rodrigues-rk4 alike, and unchanged with 0.01 ms substeps, so this is
-      // the hold's error, not the method's): forward and backward 1.030e-4, linear 2.060e-4, cubic
-      // 4.112e-6. The bounds pin these within a small margin so that a regression fails. Issue 3 asks
-      // for the cubic "near 4e-6 or better": it is 4.112e-6, 3% above 4e-6, hence the 4.2e-6 bound.
+      // The bounds pin the errors this test reports (BENCHMARKS.md, "Accuracy versus cost", coning per
+      // hold; cayley-rk4 and rodrigues-rk4 alike and unchanged with 0.01 ms substeps, so they are the
+      // hold's error, not the method's) within a small margin, so that a regression fails. Issue 3
+      // asks for the cubic "near 4e-6 or better"; it is a little above 4e-6, hence the 4.2e-6 bound.
       switch (hold) {
         case Hold::Forward:
         case Hold::Backward:
