@@ -15,6 +15,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
   add_subdirectory(cli)
 endif()
 add_subdirectory(client)
+add_subdirectory(lint)  # formatting, layering and naming of the tree itself
 if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)
 endif()

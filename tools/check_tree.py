@@ -1,0 +1,136 @@
+#!/usr/bin/env python3
+"""The tree's structural rules, checked by reading files (ctest `lint.tree`, label lint).
+
+  1. Layers: nothing in include/, client/ or service/ includes from bench/ or tests/ or climbs out
+     of its folder with "../"; the core (include/dualpose) includes only dualpose/ headers, Eigen
+     and the standard library; a quoted include in client/ names a header of client/ or include/
+     (or one generated from idl/), never one of service/.
+  2. Targets own their sources: no CMakeLists.txt compiles a .c/.cpp file of another folder
+     (`${PROJECT_SOURCE_DIR}/...cpp`, `../...cpp`); code shared between targets is a library.
+  3. Test files: every file under tests/ that defines GoogleTest cases is named *_test.cpp.
+
+Usage: python3 tools/check_tree.py [--root DIR]   # exit 1 and one line per violation
+       python3 tools/check_tree.py --self-test    # each rule catches a planted violation
+"""
+
+import argparse
+import os
+import re
+import sys
+import tempfile
+
+SOURCE_SUFFIXES = (".c", ".h", ".cpp", ".hpp")
+QUOTED = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
+ANGLED = re.compile(r"^\s*#\s*include\s+<([^>]+)>", re.M)
+FOREIGN_SOURCE = re.compile(r"(\$\{(?:PROJECT|CMAKE)_SOURCE_DIR\}/|\.\./)[^\s)\"]*\.(?:c|cc|cpp)\b")
+TEST_CASE = re.compile(r"^\s*(?:TEST|TEST_F|TEST_P|TYPED_TEST)\s*\(", re.M)
+# Headers generated at build time from idl/ (idlc: dualpose.h; lcm-gen: dualpose/<type>_t.hpp).
+GENERATED = re.compile(r"^(dualpose\.h|dualpose/\w+_t\.hpp)$")
+
+
+def files_under(root, top, suffixes):
+    for folder, dirs, names in os.walk(os.path.join(root, top)):
+        dirs.sort()
+        for name in sorted(names):
+            if name.endswith(suffixes):
+                yield os.path.join(folder, name)
+
+
+def read(path):
+    with open(path, encoding="utf-8", errors="replace") as f:
+        return f.read()
+
+
+def check(root):
+    problems = []
+
+    def report(path, message):
+        problems.append(f"{os.path.relpath(path, root)}: {message}")
+
+    for top in ("include", "client", "service"):
+        for path in files_under(root, top, SOURCE_SUFFIXES):
+            text = read(path)
+            for inc in QUOTED.findall(text):
+                if inc.startswith("../") or "/../" in inc:
+                    report(path, f'#include "{inc}" climbs out of its folder')
+                elif re.match(r"(bench|tests)/", inc) or "/bench/" in inc or "/tests/" in inc:
+                    report(path, f'#include "{inc}" reaches into bench/ or tests/')
+                elif top == "include" and not inc.startswith("dualpose/"):
+                    report(path, f'#include "{inc}": the core includes only dualpose/ headers')
+                elif top == "client" and not GENERATED.match(inc):
+                    here = os.path.dirname(path)
+                    if not any(os.path.isfile(os.path.join(base, inc))
+                               for base in (os.path.join(root, "client"), os.path.join(root, "include"), here)):
+                        report(path, f'#include "{inc}" is not a header of client/ or include/')
+            if top == "include":
+                for inc in ANGLED.findall(text):
+                    if "/" in inc and not inc.startswith("Eigen/"):
+                        report(path, f"#include <{inc}>: the core depends on Eigen and the standard library only")
+
+    for folder, dirs, names in os.walk(root):
+        dirs[:] = sorted(d for d in dirs if not d.startswith(".") and not d.startswith("build"))
+        if "CMakeLists.txt" in names:
+            path = os.path.join(folder, "CMakeLists.txt")
+            for number, line in enumerate(read(path).splitlines(), 1):
+                code = line.split("#", 1)[0]
+                for match in FOREIGN_SOURCE.finditer(code):
+                    report(path, f"line {number}: compiles {match.group(0)}, a source of another folder "
+                                 "(link the library that owns it)")
+
+    for path in files_under(root, "tests", (".cpp",)):
+        if TEST_CASE.search(read(path)) and not path.endswith("_test.cpp"):
+            report(path, "defines test cases: name it *_test.cpp")
+    return problems
+
+
+def self_test():
+    """Plants one violation of each rule in a scratch tree and expects each to be reported."""
+    planted = {
+        "client/cli/a.cpp": '#include "../../bench/motions.hpp"\n',
+        "client/cli/b.cpp": '#include "bench/motions.hpp"\n',
+        "client/cli/c.cpp": '#include "pipeline.hpp"\n',  # a service/ header
+        "service/pipeline.hpp": "#pragma once\n",
+        "include/dualpose/x.hpp": '#include "json/pose_json.hpp"\n#include <nlohmann/json.hpp>\n',
+        "bench/CMakeLists.txt": "add_executable(b b.cpp ${PROJECT_SOURCE_DIR}/client/cli/process.cpp)\n",
+        "tests/core/test_x.cpp": "TEST(X, Y) {}\n",
+    }
+    clean = {
+        "client/cli/ok.cpp": '#include "cli/ok.hpp"\n#include "dualpose/pose.hpp"\n#include "dualpose/twist_t.hpp"\n',
+        "client/cli/ok.hpp": "#pragma once\n",
+        "include/dualpose/pose.hpp": '#include <Eigen/Core>\n#include <cmath>\n#include "dualpose/x.hpp"\n',
+        "tests/core/ok_test.cpp": "TEST(X, Z) {}\n",
+        "tests/integration/harness.cpp": "int helper() { return 0; }\n",
+        "client/CMakeLists.txt": "add_library(l STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/ok.cpp)  # ../x.cpp\n",
+    }
+    with tempfile.TemporaryDirectory() as root:
+        for rel, text in {**planted, **clean}.items():
+            os.makedirs(os.path.dirname(os.path.join(root, rel)), exist_ok=True)
+            with open(os.path.join(root, rel), "w", encoding="utf-8") as f:
+                f.write(text)
+        problems = check(root)
+    expected = ["client/cli/a.cpp", "client/cli/b.cpp", "client/cli/c.cpp", "include/dualpose/x.hpp: #include \"json",
+                "include/dualpose/x.hpp: #include <nlohmann", "bench/CMakeLists.txt", "tests/core/test_x.cpp"]
+    missed = [e for e in expected if not any(p.startswith(e) for p in problems)]
+    wrong = [p for p in problems if not any(p.startswith(e) for e in expected)]
+    for m in missed:
+        print(f"check_tree self-test: not caught: {m}", file=sys.stderr)
+    for w in wrong:
+        print(f"check_tree self-test: reported a clean file: {w}", file=sys.stderr)
+    return 1 if missed or wrong else 0
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--root", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+    parser.add_argument("--self-test", action="store_true")
+    args = parser.parse_args()
+    if args.self_test:
+        return self_test()
+    problems = check(os.path.abspath(args.root))
+    for p in problems:
+        print(f"check_tree: {p}", file=sys.stderr)
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
