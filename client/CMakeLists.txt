@@ -1,7 +1,21 @@
-# The client side: libraries other programs link (JSON forms, DDS and LCM adapters) and the
-# `dualpose` CLI. Each library globs its own folder so that a new file needs no edit here.
+# The client side: libraries other programs link (JSON forms, DDS and LCM adapters, reference
+# motions, child processes) and the `dualpose` CLI. Each library globs its own folder so that a new
+# file needs no edit here.
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# dualpose_client_library(<folder> <libraries>...): the static library dualpose_<folder> (alias
+# dualpose::<folder>) of every .cpp in <folder>/, its headers included as "<folder>/name.hpp",
+# linking <libraries> publicly.
+function(dualpose_client_library folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  add_library(dualpose_${folder} STATIC ${sources})
+  add_library(dualpose::${folder} ALIAS dualpose_${folder})
+  target_include_directories(dualpose_${folder} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(dualpose_${folder} PUBLIC ${ARGN})
+  dualpose_set_warnings(dualpose_${folder})
+endfunction()
 
 # JSON forms of CONTRACT section 1 and 3 (poses, twists), with input validation.
 file(GLOB DUALPOSE_JSON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/json/*.cpp)
@@ -13,42 +27,17 @@ dualpose_set_warnings(dualpose_json)
 
 # Reference motions with closed-form twists and poses: `dualpose send --motion`, and bench/'s twist
 # streams and ground truth.
-file(GLOB DUALPOSE_MOTIONS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/motions/*.cpp)
-add_library(dualpose_motions STATIC ${DUALPOSE_MOTIONS_SOURCES})
-add_library(dualpose::motions ALIAS dualpose_motions)
-target_include_directories(dualpose_motions PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dualpose_motions PUBLIC dualpose::core)
-dualpose_set_warnings(dualpose_motions)
+dualpose_client_library(motions dualpose::core)
 
 # Child processes (posix_spawn, owned) and the stop flag of SIGINT/SIGTERM: the CLI, the process
 # tests and the benchmarks that run the real binaries.
-find_package(Threads REQUIRED)
-file(GLOB DUALPOSE_PROCESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/process/*.cpp)
-add_library(dualpose_process STATIC ${DUALPOSE_PROCESS_SOURCES})
-add_library(dualpose::process ALIAS dualpose_process)
-target_include_directories(dualpose_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dualpose_process PUBLIC Threads::Threads)
-dualpose_set_warnings(dualpose_process)
+dualpose_client_library(process Threads::Threads)
 
 if(DUALPOSE_BUILD_SERVICE)
   # DDS adapters (RAII wrappers, wire <-> core conversions, twist publisher, pose subscriber).
-  file(GLOB DUALPOSE_DDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/*.cpp)
-  if(DUALPOSE_DDS_SOURCES)
-    add_library(dualpose_dds STATIC ${DUALPOSE_DDS_SOURCES})
-    add_library(dualpose::dds ALIAS dualpose_dds)
-    target_include_directories(dualpose_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(dualpose_dds PUBLIC dualpose::core dualpose::idl_dds)
-    dualpose_set_warnings(dualpose_dds)
-  endif()
+  dualpose_client_library(dds dualpose::core dualpose::idl_dds)
   # LCM adapters (RAII lcm_t, wire <-> core conversions).
-  file(GLOB DUALPOSE_LCM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lcm/*.cpp)
-  if(DUALPOSE_LCM_SOURCES)
-    add_library(dualpose_lcm STATIC ${DUALPOSE_LCM_SOURCES})
-    add_library(dualpose::lcm ALIAS dualpose_lcm)
-    target_include_directories(dualpose_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(dualpose_lcm PUBLIC dualpose::core dualpose::idl_lcm)
-    dualpose_set_warnings(dualpose_lcm)
-  endif()
+  dualpose_client_library(lcm dualpose::core dualpose::idl_lcm)
 endif()
 
 # The CLI: cli/main.cpp dispatches to one cli/cmd_<name>.cpp per subcommand. Everything but main()

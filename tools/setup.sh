@@ -12,6 +12,7 @@ packages=(
   libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
   python3
+  clang-format clang-tidy
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -7,3 +7,10 @@ add_test(NAME lint.format COMMAND ${BASH_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools
 add_test(NAME lint.tree COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_tree.py --root ${PROJECT_SOURCE_DIR})
 add_test(NAME lint.tree_self_test COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_tree.py --self-test)
 set_tests_properties(lint.format lint.tree lint.tree_self_test PROPERTIES LABELS lint TIMEOUT 120)
+
+# clang-tidy with .clang-tidy's checks over the product code (client/ and service/; the core's
+# headers through the files that include them): the short form CI runs, about two minutes on two
+# cores. The whole tree, tests and benchmarks too: bash tools/tidy.sh (about four times as long).
+add_test(NAME lint.tidy COMMAND ${BASH_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/tidy.sh -p ${PROJECT_BINARY_DIR} -j 2
+                                "^(client|service)/")
+set_tests_properties(lint.tidy PROPERTIES LABELS "lint;tidy" PROCESSORS 2 TIMEOUT 1800)

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# clang-tidy (14, Debian) with the checks of .clang-tidy over the project's own translation units,
+# compiled as the build compiles them (its compile_commands.json; CMake writes it on every configure).
+# Usage: bash tools/tidy.sh [-p BUILD_DIR] [-j JOBS] [PATH_REGEX]
+#   BUILD_DIR   a configured build tree (default build/)
+#   PATH_REGEX  which .c/.cpp files, matched against their repository path
+#               (default: every one of client/, service/, bench/ and tests/; the core's headers are
+#               checked through the files that include them)
+# Prints the findings and exits 1 if there is any.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=build jobs=$(nproc) regex='^(client|service|bench|tests)/'
+while [ $# -gt 0 ]; do
+  case "$1" in
+    -p) build=$2; shift 2 ;;
+    -j) jobs=$2; shift 2 ;;
+    -j*) jobs=${1#-j}; shift ;;
+    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    *) regex=$1; shift ;;
+  esac
+done
+command -v clang-tidy >/dev/null || { echo "tidy: clang-tidy not found (bash tools/setup.sh installs it)" >&2; exit 2; }
+db="$build/compile_commands.json"
+[ -f "$db" ] || { echo "tidy: no $db: configure a build first (cmake -S . -B $build)" >&2; exit 2; }
+mapfile -t units < <(python3 - "$db" "$PWD" "$regex" <<'PY'
+import json, os, re, sys
+db, root, regex = sys.argv[1], sys.argv[2], re.compile(sys.argv[3])
+for entry in json.load(open(db)):
+    path = os.path.relpath(os.path.join(entry["directory"], entry["file"]), root)
+    if regex.search(path) and os.path.isfile(path):
+        print(path)
+PY
+)
+[ ${#units[@]} -gt 0 ] || { echo "tidy: no translation unit matches $regex in $db" >&2; exit 2; }
+# One clang-tidy per file, JOBS at a time; a file's output is printed only when it has findings.
+status=0
+printf '%s\0' "${units[@]}" | xargs -0 -n1 -P"$jobs" sh -c \
+  'out=$(clang-tidy -p "$0" --quiet "$1" 2>&1) || { printf "%s\n" "$out" | grep -v " warnings* generated\.$"; exit 1; }' \
+  "$build" || status=$?
+if [ "$status" -ne 0 ]; then
+  echo "tidy: findings above (${#units[@]} files checked)" >&2
+  exit 1
+fi
+echo "tidy: ${#units[@]} files, no findings"
