@@ -170,6 +170,8 @@ class BodyIntegrator {
     state_.pose = config.initial;
     reset_chart(state_);
   }
+  /// A temporary configuration would dangle.
+  explicit BodyIntegrator(const IntegratorConfig&& config) = delete;
 
   /// Validates and integrates one sample; a rejected sample changes nothing. Any sample is a
   /// valid argument: validation is this function's job (docs/protocol.md §Integration).

@@ -1,4 +1,4 @@
-/// @file test_integrator_validation.cpp
+/// @file integrator_validation_test.cpp
 /// Validation of each twist sample by BodyIntegrator::push (issue 3 item 3, docs/protocol.md §Integration):
 /// every SampleStatus reason, "a rejected sample changes nothing" (the state's bytes are identical
 /// before and after), "accepted data is never lost" (after rejections the integrator is bit-for-bit
@@ -12,6 +12,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "integrator_support.hpp"
@@ -415,6 +416,14 @@ TEST(IntegratorValidation, StampsNearTheEndsOfTheInt64Range) {
   EXPECT_TRUE(same_bits(across.pose().raw(), before.raw()));
   EXPECT_EQ(across.stamp_ns(), kMax);
 }
+
+// An integrator keeps a pointer to its configuration, so it takes only one that outlives it: a
+// temporary (any rvalue) does not compile.
+static_assert(std::is_constructible_v<BodyIntegrator, IntegratorConfig&>);
+static_assert(std::is_constructible_v<BodyIntegrator, const IntegratorConfig&>);
+static_assert(!std::is_constructible_v<BodyIntegrator, IntegratorConfig>);
+static_assert(!std::is_constructible_v<BodyIntegrator, IntegratorConfig&&>);
+static_assert(!std::is_constructible_v<BodyIntegrator, const IntegratorConfig&&>);
 
 }  // namespace
 }  // namespace dualpose::test
