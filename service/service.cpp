@@ -181,7 +181,7 @@ int run(const ServiceConfig& config) {
 
   Pipeline pipeline(config.integrator, config.max_bodies, sinks, log, config.reject_log_interval_s);
   StatusReporter status(participant, config, pipeline, log);
-  DdsTwistSource source(participant, names, dds::twist_qos(config.twist_depth, config.twist_durability), pipeline);
+  DdsTwistSource source(participant, names, dds::twist_qos(config.twist_depth, config.twist_durability), pipeline, log);
   if (lcm) {
     lcm->start(pipeline);
     status.mirror_to(&*lcm);

@@ -6,11 +6,44 @@
 
 namespace dualpose::service {
 
+namespace {
+dds::Entity create_twist_reader(const dds::Participant& participant, const dds::Entity& topic, const dds::Qos& qos,
+                                dds_on_data_available_fn on_data, dds_on_subscription_matched_fn on_matched,
+                                void* arg) {
+  const dds::Listener listener(arg);  // dds_create_reader copies it
+  dds_lset_data_available(listener.get(), on_data);
+  dds_lset_subscription_matched(listener.get(), on_matched);
+  return dds::Entity(dds_create_reader(participant.get(), topic.get(), qos.get(), listener.get()), "dds_create_reader");
+}
+}  // namespace
+
 DdsTwistSource::DdsTwistSource(const dds::Participant& participant, const dds::TopicNames& names, const dds::Qos& qos,
-                               Pipeline& pipeline)
+                               Pipeline& pipeline, std::shared_ptr<spdlog::logger> log)
     : pipeline_(pipeline),
+      log_(std::move(log)),
       topic_(dds::detail::create_topic(participant, dds::Wire<dualpose_msg_Twist>::descriptor(), names.twist())),
-      reader_(dds::detail::create_reader(participant, topic_, qos, &DdsTwistSource::on_data, this)) {}
+      reader_(
+          create_twist_reader(participant, topic_, qos, &DdsTwistSource::on_data, &DdsTwistSource::on_matched, this)) {}
+
+void DdsTwistSource::stop() noexcept {
+  reader_.reset();
+  if (const auto gone = publishers_gone_.load(std::memory_order_relaxed))
+    log_->info("twist publishers gone while running: {}", gone);
+}
+
+void DdsTwistSource::on_matched(dds_entity_t, const dds_subscription_matched_status_t status, void* arg) {
+  auto& self = *static_cast<DdsTwistSource*>(arg);
+  // The receive path never waits on logging: the async logger drops rather than blocks.
+  if (status.current_count_change > 0) {
+    self.log_->info("twist publisher matched ({} now)", status.current_count);
+  } else if (status.current_count_change < 0) {
+    const auto gone = self.publishers_gone_.fetch_add(1, std::memory_order_relaxed) + 1;
+    self.log_->warn(
+        "twist publisher gone ({} left, {} so far): it stopped, or was unreachable for longer than the participant "
+        "lease; its bodies keep their poses",
+        status.current_count, gone);
+  }
+}
 
 void DdsTwistSource::on_data(dds_entity_t reader, void* arg) {
   auto& self = *static_cast<DdsTwistSource*>(arg);
