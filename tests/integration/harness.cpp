@@ -135,7 +135,8 @@ void ProcessTest::SetUp() {
 }
 
 ChildProcess ProcessTest::start_service(const std::vector<std::string>& args, const std::string& name) {
-  std::vector<std::string> argv{DUALPOSED_PATH, "--domain", std::to_string(domain_)};
+  std::vector<std::string> argv = launcher_;
+  argv.insert(argv.end(), {DUALPOSED_PATH, "--domain", std::to_string(domain_)});
   argv.insert(argv.end(), args.begin(), args.end());
   ChildProcess::Options o = child_env_;
   o.stdin_path = "/dev/null";
@@ -146,7 +147,8 @@ ChildProcess ProcessTest::start_service(const std::vector<std::string>& args, co
 
 ChildProcess ProcessTest::start_cli(const std::vector<std::string>& args, const std::string& name,
                                     const std::string& in) {
-  std::vector<std::string> argv{DUALPOSE_CLI_PATH};
+  std::vector<std::string> argv = launcher_;
+  argv.emplace_back(DUALPOSE_CLI_PATH);
   argv.insert(argv.end(), args.begin(), args.end());
   if (!args.empty() && (args[0] == "send" || args[0] == "echo" || args[0] == "demo")) {
     argv.emplace_back("--domain");

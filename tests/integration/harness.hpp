@@ -70,6 +70,9 @@ class ProcessTest : public ::testing::Test {
   std::uint32_t domain_ = 0;  ///< domain_for(this test's full name)
   Scratch scratch_;
   ChildProcess::Options child_env_;
+  /// Prepended to the argv of start_service and start_cli: a program that runs the rest, e.g.
+  /// `bash tools/hosts.sh exec TAG h2` (another network namespace). Empty: run them directly.
+  std::vector<std::string> launcher_;
 };
 
 /// The DDS domain id of a test: kFirstDomain + the rank of its full name "Suite.Name" among
