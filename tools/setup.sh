@@ -11,7 +11,7 @@ packages=(
   liblcm-dev liblcm-bin liblcm-java libjchart2d-java default-jdk-headless
   libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
-  python3
+  python3 openssl nftables
 )
 missing=()
 for p in "${packages[@]}"; do

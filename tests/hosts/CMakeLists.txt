@@ -1,0 +1,28 @@
+# Several hosts (issue 10, item 2): each test makes its own namespaces h1..h3 joined through a
+# bridge namespace (tools/hosts.sh run; no uplink, deleted afterwards) and runs on h1 beside
+# dualposed, with deploy/cyclonedds-lan.xml on every host (label hosts; needs root, skipped
+# otherwise):
+#   bash tools/netns.sh ctest --test-dir build -L hosts --output-on-failure
+if(NOT TARGET dualposed OR NOT TARGET dualpose)
+  return()
+endif()
+add_executable(dualpose_hosts_tests hosts_test.cpp
+  ${PROJECT_SOURCE_DIR}/tests/integration/harness.cpp ${PROJECT_SOURCE_DIR}/client/cli/process.cpp)
+target_include_directories(dualpose_hosts_tests PRIVATE ${PROJECT_SOURCE_DIR}/client ${PROJECT_SOURCE_DIR}/tests/integration)
+target_link_libraries(dualpose_hosts_tests PRIVATE dualpose::dds dualpose::json GTest::gtest GTest::gtest_main)
+target_compile_definitions(dualpose_hosts_tests PRIVATE
+  DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>"
+  DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(dualpose_hosts_tests dualposed dualpose)
+dualpose_set_warnings(dualpose_hosts_tests)
+
+# One ctest test per TEST_F of the source, each inside namespaces of its own.
+file(STRINGS hosts_test.cpp DUALPOSE_HOSTS_TESTS REGEX "^TEST_F\\(Hosts, [A-Za-z0-9_]+\\)")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS hosts_test.cpp)
+foreach(line IN LISTS DUALPOSE_HOSTS_TESTS)
+  string(REGEX REPLACE "^TEST_F\\(Hosts, ([A-Za-z0-9_]+)\\).*" "\\1" name "${line}")
+  add_test(NAME Hosts.${name}
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tools/hosts.sh run --hosts 3 --on h1 --
+            $<TARGET_FILE:dualpose_hosts_tests> --gtest_filter=Hosts.${name})
+  set_tests_properties(Hosts.${name} PROPERTIES LABELS hosts TIMEOUT 180 SKIP_RETURN_CODE 77)
+endforeach()

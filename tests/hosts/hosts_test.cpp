@@ -1,0 +1,353 @@
+// Several hosts (issue 10, item 2): network namespaces h1, h2, h3 joined through a bridge
+// namespace (tools/hosts.sh; no uplink), deploy/cyclonedds-lan.xml on each host's eth0. This
+// binary runs on h1 beside dualposed (tools/hosts.sh run --on h1, as ctest does); publishers run
+// on h2, subscribers on h3. A subscriber on h1 records everything the service published.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "harness.hpp"
+#include "network_support.hpp"
+
+namespace dualpose::it {
+namespace {
+
+constexpr const char* kInstance = "hosts-it";
+constexpr int kPublisherHost = 2, kSubscriberHost = 3;
+
+using Key = std::pair<std::string, std::uint64_t>;  // (body, seq)
+Key key_of(const Json& line) { return {line.at("body").get<std::string>(), line.at("seq").get<std::uint64_t>()}; }
+
+/// Lines by (body, seq).
+std::map<Key, Json> by_key(const std::vector<Json>& lines) {
+  std::map<Key, Json> out;
+  for (const Json& line : lines) out.emplace(key_of(line), line);
+  return out;
+}
+
+/// Every received line equals, bit for bit, the offline line of its (body, seq); the seqs
+/// received per body, in arrival order.
+std::map<std::string, std::vector<std::uint64_t>> expect_each_exact(const std::vector<Json>& received,
+                                                                    const std::map<Key, Json>& expected,
+                                                                    const std::string& what) {
+  std::map<std::string, std::vector<std::uint64_t>> seqs;
+  for (const Json& line : received) {
+    const Key k = key_of(line);
+    const auto it = expected.find(k);
+    if (it == expected.end()) {
+      ADD_FAILURE() << what << ": " << k.first << " seq " << k.second << " was never sent";
+      continue;
+    }
+    expect_bitwise_equal(line, it->second, what + " " + k.first + " seq " + std::to_string(k.second));
+    seqs[k.first].push_back(k.second);
+  }
+  return seqs;
+}
+
+/// 1, 2, ..., n.
+std::vector<std::uint64_t> one_to(std::uint64_t n) {
+  std::vector<std::uint64_t> v(n);
+  for (std::uint64_t i = 0; i < n; ++i) v[i] = i + 1;
+  return v;
+}
+
+/// The lines of `lines` whose (body, seq) is in `keep`.
+std::vector<Json> only(const std::vector<Json>& lines, const std::set<Key>& keep) {
+  std::vector<Json> out;
+  for (const Json& line : lines)
+    if (keep.count(key_of(line))) out.push_back(line);
+  return out;
+}
+
+class Hosts : public ProcessTest {
+ protected:
+  void SetUp() override {
+    ProcessTest::SetUp();
+    if (IsSkipped()) return;
+    const char* tag = std::getenv("DUALPOSE_HOSTS_TAG");
+    if (tag == nullptr) GTEST_SKIP() << "run inside `bash tools/hosts.sh run --on h1 -- ...` (ctest -L hosts does)";
+    tag_ = tag;
+    lan_ = "file://" + std::string(DUALPOSE_SOURCE_DIR) + "/deploy/cyclonedds-lan.xml";
+    use_cyclone_config(lan_);
+    write_text(scratch_.path("service.toml"), "[service]\nstatus_period_s = 0.5\n");
+  }
+
+  /// CYCLONEDDS_URI of this process and of every child, here and on the other hosts.
+  void use_cyclone_config(const std::string& uri) {
+    set_env(child_env_, "CYCLONEDDS_URI", uri);
+    set_env(child_env_, "DUALPOSE_HOSTS_CYCLONEDDS_URI", uri);  // tools/hosts.sh exec passes it on
+    ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
+  }
+  static std::string script() { return std::string(DUALPOSE_SOURCE_DIR) + "/tools/hosts.sh"; }
+  static std::string host(int k) { return "h" + std::to_string(k); }
+
+  /// Runs `start` (start_cli, start_echo, ...) with its children on host k instead of h1.
+  template <class Start>
+  auto on(int k, Start start) {
+    const ScopedLaunch restore(child_env_, launcher_);
+    launcher_ = {"/bin/bash", script(), "exec", tag_, host(k)};
+    return start();
+  }
+  /// tools/hosts.sh ARGS...; its stdout.
+  std::string hosts_sh(const std::vector<std::string>& args) {
+    std::vector<std::string> argv{"/bin/bash", script()};
+    argv.insert(argv.end(), args.begin(), args.end());
+    ChildProcess p(argv, {"/dev/null", scratch_.path("hosts.out"), scratch_.path("hosts.err"), {}});
+    EXPECT_EQ(wait_exit(p, 30s, "tools/hosts.sh"), 0) << read_text(scratch_.path("hosts.err"));
+    return read_text(scratch_.path("hosts.out"));
+  }
+  void link(int k, bool up) { hosts_sh({"link", tag_, host(k), up ? "up" : "down"}); }
+  void loss(int k, int percent) { hosts_sh({"loss", tag_, host(k), std::to_string(percent)}); }
+  std::uint64_t dropped(int k) { return std::stoull(hosts_sh({"dropped", tag_, host(k)})); }
+
+  ChildProcess start_host_service() {
+    return start_service({"--instance", kInstance, "--config", scratch_.path("service.toml")});
+  }
+  /// `dualpose send` of a file on the publisher host, paced at `rate_hz`, keep-last `depth`.
+  ChildProcess start_sender(const std::string& input, double rate_hz, int depth, const std::string& name) {
+    return on(kPublisherHost, [&] {
+      return start_cli({"send", "--wait-readers", "1", "--rate", std::to_string(rate_hz), "--depth",
+                        std::to_string(depth), "--quiet"},
+                       name, input);
+    });
+  }
+  /// `dualpose echo` of dual_quaternion on host k (1: here), every pose until stopped.
+  ChildProcess start_subscriber(int k, const std::string& name) {
+    if (k == 1) return start_echo("dual_quaternion", 0, name);
+    return on(k, [&] { return start_echo("dual_quaternion", 0, name); });
+  }
+  /// Waits until the echo `name` printed `body`'s pose of `seq`.
+  bool wait_for_pose(const std::string& name, const std::string& body, std::uint64_t seq,
+                     std::chrono::milliseconds timeout) {
+    return wait_for_text(scratch_.path(name + ".out"),
+                         "{\"body\":\"" + body + "\",\"stamp_ns\":" + std::to_string(1'000'000'000 + 1'000'000 * seq) +
+                             ",\"seq\":" + std::to_string(seq) + ",",
+                         timeout);
+  }
+  std::vector<Json> stop_subscriber(ChildProcess& echo, const std::string& name) {
+    EXPECT_EQ(echo.stop(10s), 0) << read_text(scratch_.path(name + ".err"));
+    return read_json_lines(scratch_.path(name + ".out"));
+  }
+  /// Writes the stream to a file and returns its offline integration by (body, seq).
+  std::map<Key, Json> offline(const std::string& input, const std::vector<Json>& twists) {
+    write_json_lines(input, twists);
+    return by_key(integrate_offline(input, {"--to", "dual_quaternion"}));
+  }
+
+  std::string tag_, lan_;
+};
+
+// The service on h1, the publisher on h2, the subscriber on h3: every pose equals `dualpose
+// integrate` over the same samples, bit for bit.
+TEST_F(Hosts, PosesEqualOfflineIntegrateAcrossHosts) {
+  ChildProcess service = start_host_service();
+  const std::string input = scratch_.path("twists.jsonl");
+  const auto expected = offline(input, twist_stream({"a", "b", "c"}, 400, "space"));
+  ChildProcess echo = start_subscriber(kSubscriberHost, "echo-h3");
+  ChildProcess send = start_sender(input, 3000.0, 1000, "send");
+  ASSERT_EQ(wait_exit(send, 60s, "send"), 0) << read_text(scratch_.path("send.err"));
+  for (const char* body : {"a", "b", "c"}) EXPECT_TRUE(wait_for_pose("echo-h3", body, 400, 20s)) << body;
+  const auto seqs = expect_each_exact(stop_subscriber(echo, "echo-h3"), expected, "h3");
+  for (const char* body : {"a", "b", "c"}) EXPECT_EQ(seqs.at(body), one_to(400)) << body;
+  EXPECT_EQ(service.stop(10s), 0) << read_text(scratch_.path("dualposed.log"));
+}
+
+// The service host's cable is pulled for 3 s mid-stream and put back. The twist writers are
+// reliable, and one keeps enough history per body for the whole cut (500 Hz x (3 s + 2 s of
+// margin)): every one of its twists reaches the service after the cut, and every pose the
+// subscriber on h3 gets (all of them) is exact. The other keeps 100 samples per body: it must
+// lose twists across the cut, which is why the depth matters (README "Several hosts").
+TEST_F(Hosts, ShortCutLosesNothingWithEnoughWriterHistory) {
+  constexpr int kCount = 3000;  // per body, 6 s at 500 Hz a body
+  constexpr auto kCut = 3s;
+  constexpr int kDeepDepth = 500 * (3 + 2), kShallowDepth = 100;
+  ChildProcess service = start_host_service();
+  const std::string deep_in = scratch_.path("deep.jsonl"), shallow_in = scratch_.path("shallow.jsonl");
+  const auto deep = offline(deep_in, twist_stream({"deep0", "deep1"}, kCount, "body"));
+  const std::vector<Json> shallow_twists = twist_stream({"shallow"}, kCount, "body");
+  write_json_lines(shallow_in, shallow_twists);
+
+  ChildProcess here = start_subscriber(1, "echo-h1");  // everything the service published
+  ChildProcess there = start_subscriber(kSubscriberHost, "echo-h3");
+  ChildProcess send_deep = start_sender(deep_in, 1000.0, kDeepDepth, "send-deep");
+  ChildProcess send_shallow = start_sender(shallow_in, 500.0, kShallowDepth, "send-shallow");
+  ASSERT_TRUE(wait_for_pose("echo-h1", "deep0", 1000, 30s)) << "the stream did not start";
+  link(1, false);
+  std::this_thread::sleep_for(kCut);
+  link(1, true);
+  EXPECT_EQ(wait_exit(send_deep, 60s, "deep send"), 0) << read_text(scratch_.path("send-deep.err"));
+  EXPECT_EQ(wait_exit(send_shallow, 60s, "shallow send"), 0) << read_text(scratch_.path("send-shallow.err"));
+  for (const char* body : {"deep0", "deep1"}) EXPECT_TRUE(wait_for_pose("echo-h3", body, kCount, 30s)) << body;
+  EXPECT_TRUE(wait_for_pose("echo-h1", "shallow", kCount, 30s));
+  const std::vector<Json> published = stop_subscriber(here, "echo-h1");
+  const std::vector<Json> seen = stop_subscriber(there, "echo-h3");
+
+  // Deep: nothing lost, on either subscriber.
+  std::vector<Json> deep_published, deep_seen, shallow_published;
+  for (const Json& l : published) (l.at("body") == "shallow" ? shallow_published : deep_published).push_back(l);
+  for (const Json& l : seen)
+    if (l.at("body") != "shallow") deep_seen.push_back(l);
+  for (const auto& [what, lines] : {std::pair{"h1", &deep_published}, std::pair{"h3", &deep_seen}}) {
+    const auto seqs = expect_each_exact(*lines, deep, what);
+    for (const char* body : {"deep0", "deep1"})
+      EXPECT_EQ(seqs.count(body) ? seqs.at(body) : std::vector<std::uint64_t>{}, one_to(kCount)) << what << " " << body;
+  }
+  // Shallow: twists lost across the cut; the poses of those that arrived are still exact.
+  std::set<Key> arrived;
+  for (const Json& l : shallow_published) arrived.insert(key_of(l));
+  EXPECT_LT(arrived.size(), static_cast<std::size_t>(kCount) - 500) << "a 100-deep writer kept a 3 s cut at 500 Hz?";
+  const std::string subset = scratch_.path("shallow-arrived.jsonl");
+  expect_each_exact(shallow_published, offline(subset, only(shallow_twists, arrived)), "shallow");
+  EXPECT_EQ(service.stop(10s), 0) << read_text(scratch_.path("dualposed.log"));
+}
+
+// The publisher's and the subscriber's cables are pulled for longer than the participant lease
+// (3 s here; 10 s by default), then put back. The service's log says the publisher went and came
+// back; its status shows the outage (no twist counted, no latency); both streams resume by
+// themselves, and the body continues from its pose (the twists of the outage are lost: the
+// writer's reader was gone), every pose equal to `dualpose integrate` over the twists that came.
+TEST_F(Hosts, CutLongerThanTheLeaseIsReportedAndStreamsResume) {
+  const std::string lease = scratch_.path("lease.xml");
+  write_text(lease,
+             "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain id=\"any\"><Discovery>"
+             "<LeaseDuration>3s</LeaseDuration></Discovery></Domain></CycloneDDS>\n");
+  use_cyclone_config(lan_ + ",file://" + lease);
+  constexpr int kCount = 7000;  // 14 s at 500 Hz: 6 s left after the cut, for rediscovery
+  constexpr auto kCut = 6s;
+  ChildProcess service = start_host_service();
+  dds::Participant participant(static_cast<dds_domainid_t>(domain_));
+  StatusWatch watch(participant, kInstance);
+  const std::string input = scratch_.path("rover.jsonl");
+  const std::vector<Json> twists = twist_stream({"rover"}, kCount, "body");
+  write_json_lines(input, twists);
+
+  ChildProcess here = start_subscriber(1, "echo-h1");
+  ChildProcess there = start_subscriber(kSubscriberHost, "echo-h3");
+  ChildProcess send = start_sender(input, 500.0, 1000, "send");
+  ASSERT_TRUE(wait_for_pose("echo-h1", "rover", 1000, 30s)) << "the stream did not start";
+  link(kPublisherHost, false);
+  link(kSubscriberHost, false);
+  const auto cut_at = StatusWatch::Clock::now();
+  std::this_thread::sleep_for(kCut);
+  link(kPublisherHost, true);
+  link(kSubscriberHost, true);
+  const auto restored_at = StatusWatch::Clock::now();
+  EXPECT_EQ(wait_exit(send, 60s, "send"), 0) << read_text(scratch_.path("send.err"));
+  EXPECT_TRUE(wait_for_pose("echo-h1", "rover", kCount, 30s));
+  EXPECT_TRUE(wait_for_pose("echo-h3", "rover", kCount, 30s)) << "the subscriber's stream did not resume";
+  const std::vector<Json> published = stop_subscriber(here, "echo-h1");
+  const std::vector<Json> seen = stop_subscriber(there, "echo-h3");
+  const auto final_status = watch.next(2, 10s);
+  EXPECT_EQ(service.stop(10s), 0);
+
+  // What the service published: the samples before the cut, a gap, the samples after.
+  std::set<Key> arrived;
+  for (const Json& l : published) arrived.insert(key_of(l));
+  const auto expected = offline(scratch_.path("arrived.jsonl"), only(twists, arrived));
+  std::vector<std::uint64_t> seqs = expect_each_exact(published, expected, "h1")["rover"];
+  // The subscriber's return makes the service send the latest pose once more (same seq).
+  seqs.erase(std::unique(seqs.begin(), seqs.end()), seqs.end());
+  ASSERT_GT(seqs.size(), 2u);
+  std::size_t gap = 0;
+  for (std::size_t i = 1; i < seqs.size(); ++i) {
+    ASSERT_GT(seqs[i], seqs[i - 1]) << "h1 sees every pose in order";
+    if (seqs[i] != seqs[i - 1] + 1) {
+      EXPECT_EQ(gap, 0u) << "one gap only";
+      gap = i;
+    }
+  }
+  ASSERT_NE(gap, 0u) << "no twist was lost across a cut longer than the lease?";
+  EXPECT_EQ(seqs.back(), static_cast<std::uint64_t>(kCount));
+  // The body continues from its pose: the first pose after the gap is the last one before it
+  // (gap_policy reset keeps the pose), and that is not the identity.
+  const Json& before = expected.at({"rover", seqs[gap - 1]}).at("dual_quaternion");
+  const Json& after = expected.at({"rover", seqs[gap]}).at("dual_quaternion");
+  expect_bitwise_equal(after, before, "pose across the outage");
+  EXPECT_NE(before.at("real")[0].get<double>(), 1.0) << "the body was back at the identity";
+  // The subscriber on h3 missed what was published while it was cut off, nothing else, and
+  // every pose it got is exact (after reconnecting it also gets the latest pose once more).
+  const auto seen_seqs = expect_each_exact(seen, expected, "h3");
+  ASSERT_TRUE(seen_seqs.count("rover"));
+  EXPECT_EQ(seen_seqs.at("rover").back(), static_cast<std::uint64_t>(kCount));
+
+  // The log: gone during the outage, matched again after it.
+  const std::string log = read_text(scratch_.path("dualposed.log"));
+  const auto gone = log.find("twist publisher gone");
+  ASSERT_NE(gone, std::string::npos) << log;
+  EXPECT_NE(log.find("twist publisher matched", gone), std::string::npos) << log;
+  // The status: while the publisher was away, periods without a twist (twists_received still,
+  // latency null); at the end, every twist that arrived counted.
+  std::size_t quiet = 0;
+  std::uint64_t received_before = 0;
+  for (const StatusWatch::Entry& e : watch.entries()) {
+    if (e.at < cut_at) received_before = e.status.twists_received;
+    if (e.at > cut_at + 1s && e.at < restored_at && e.status.twists_received == received_before &&
+        std::isnan(e.status.latency_p50_us))
+      ++quiet;
+  }
+  EXPECT_GE(quiet, 4u) << "the status did not show the outage";
+  ASSERT_TRUE(final_status.has_value());
+  EXPECT_EQ(final_status->twists_received, arrived.size());
+  EXPECT_EQ(final_status->twists_rejected, 0u);
+}
+
+// 5% of UDP packets dropped at random (nftables; no netem on this kernel). On the publisher's
+// host: every twist is resent until it arrives, and the subscriber gets every pose, exact. On
+// the service's host (twists in and poses out): every twist still arrives; a pose lost on the
+// wire is resent unless a newer pose of its body replaced it first (pose topics keep the last
+// pose only, CONTRACT section 4), so the subscriber may skip one, but every pose it gets is
+// exact and the latest pose of each body always arrives.
+TEST_F(Hosts, RandomLossLosesNoTwistAndEveryPoseIsExact) {
+  constexpr int kCount = 2500;  // per body, 5 s at 500 Hz a body
+  ChildProcess service = start_host_service();
+  dds::Participant participant(static_cast<dds_domainid_t>(domain_));
+  StatusWatch watch(participant, kInstance);
+  ChildProcess there = start_subscriber(kSubscriberHost, "echo-h3");
+
+  struct Phase {
+    int lossy_host;
+    std::vector<std::string> bodies;
+  };
+  std::uint64_t sent = 0;
+  for (const Phase& phase : {Phase{kPublisherHost, {"p0", "p1"}}, Phase{1, {"s0", "s1"}}}) {
+    SCOPED_TRACE("loss on " + host(phase.lossy_host));
+    loss(phase.lossy_host, 5);
+    const std::string input = scratch_.path("loss-" + host(phase.lossy_host) + ".jsonl");
+    const auto expected = offline(input, twist_stream(phase.bodies, kCount, "space"));
+    ChildProcess send = start_sender(input, 1000.0, 1000, "send-" + host(phase.lossy_host));
+    EXPECT_EQ(wait_exit(send, 60s, "send"), 0);
+    sent += phase.bodies.size() * kCount;
+    const auto all_in = watch.wait_for([&](const auto& s) { return s.twists_received == sent; }, 30s);
+    EXPECT_TRUE(all_in.has_value()) << "twists lost with 5% loss on " << host(phase.lossy_host);
+    for (const std::string& body : phase.bodies) EXPECT_TRUE(wait_for_pose("echo-h3", body, kCount, 30s)) << body;
+    const std::uint64_t drops = dropped(phase.lossy_host);
+    EXPECT_GT(drops, 0u) << "the nftables rule dropped nothing";
+    loss(phase.lossy_host, 0);
+
+    std::vector<Json> lines;
+    for (const Json& l : read_json_lines(scratch_.path("echo-h3.out")))
+      if (expected.count(key_of(l))) lines.push_back(l);
+    const auto seqs = expect_each_exact(lines, expected, "h3");
+    for (const std::string& body : phase.bodies) {
+      ASSERT_TRUE(seqs.count(body)) << body;
+      const std::vector<std::uint64_t>& got = seqs.at(body);
+      if (phase.lossy_host == kPublisherHost) {
+        EXPECT_EQ(got, one_to(kCount)) << body;
+      }
+      std::cout << "[ loss on " << host(phase.lossy_host) << " ] " << body << ": " << got.size() << " of " << kCount
+                << " poses, " << drops << " packets dropped in all\n";
+    }
+  }
+  stop_subscriber(there, "echo-h3");
+  EXPECT_EQ(service.stop(10s), 0);
+}
+
+}  // namespace
+}  // namespace dualpose::it

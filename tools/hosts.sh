@@ -1,0 +1,154 @@
+#!/usr/bin/env bash
+# Several hosts on one machine (README "Several hosts"): network namespaces h1..hN (N = 2 or 3),
+# each with one interface eth0 (10.77.0.K/24) joined by a veth pair to a bridge in a namespace of
+# its own. Nothing else is attached: no uplink, so no packet can leave the machine. The interface
+# is called eth0 so that deploy/cyclonedds-lan.xml applies to it unchanged. Needs root (exit 77
+# without it, ctest's skip code).
+#
+#   bash tools/hosts.sh run [--hosts N] [--on hK] -- COMMAND [ARGS...]
+#       makes the namespaces (named TAG-h1.., TAG-br, TAG unique to this run), runs COMMAND with
+#       DUALPOSE_HOSTS_TAG=TAG and DUALPOSE_HOSTS=N in its environment, then ends the processes
+#       left in the namespaces and deletes them, also on failure or a signal; exits with
+#       COMMAND's status. --on hK runs COMMAND inside host K, with CYCLONEDDS_URI set to
+#       deploy/cyclonedds-lan.xml and DUALPOSE_IN_NETNS=1 (the namespace is private).
+#   bash tools/hosts.sh exec TAG hK COMMAND [ARGS...]   COMMAND inside host K (CYCLONEDDS_URI as above)
+#   bash tools/hosts.sh link TAG hK down|up             cut or restore host K's cable (at the bridge)
+#   bash tools/hosts.sh loss TAG hK PERCENT             drop PERCENT % of the UDP packets host K sends
+#                                                       and receives, at random (nftables); 0 removes it
+#   bash tools/hosts.sh dropped TAG hK                  how many packets that rule has dropped so far
+#   bash tools/hosts.sh up TAG [N] / down TAG           make or delete the namespaces by hand
+#   bash tools/hosts.sh addr K                          host K's address
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+prefix=dphosts          # every namespace this script makes is named dphosts-<pid>-...
+lan_config="file://$root/deploy/cyclonedds-lan.xml"
+
+die() { echo "hosts.sh: $*" >&2; exit 2; }
+addr() { echo "10.77.0.$1"; }
+need_root() { [ "$(id -u)" -eq 0 ] || { echo "hosts.sh: needs root (ip netns): skipped" >&2; exit 77; }; }
+
+up() {  # up TAG N
+  local tag=$1 n=$2 k
+  case "$n" in 2 | 3) ;; *) die "--hosts must be 2 or 3, got $n" ;; esac
+  ip netns add "$tag-br"
+  ip -n "$tag-br" link set lo up
+  # No IGMP snooping: the bridge floods multicast (SPDP discovery) to every port, like a plain switch.
+  ip -n "$tag-br" link add br0 type bridge mcast_snooping 0
+  ip -n "$tag-br" link set br0 up
+  for k in $(seq 1 "$n"); do
+    ip netns add "$tag-h$k"
+    ip -n "$tag-h$k" link set lo up
+    # The pair: eth0 in the host, hK in the bridge namespace (the switch port).
+    ip -n "$tag-br" link add "h$k" type veth peer name eth0 netns "$tag-h$k"
+    ip -n "$tag-br" link set "h$k" master br0 up
+    ip -n "$tag-h$k" addr add "$(addr "$k")/24" dev eth0
+    ip -n "$tag-h$k" link set eth0 multicast on up
+    ip -n "$tag-h$k" route add 224.0.0.0/4 dev eth0
+  done
+}
+
+down() {  # down TAG: ends what still runs in the namespaces, then deletes them
+  local tag=$1 ns pids
+  for ns in $(ip netns list | awk '{print $1}' | grep -E "^$tag-(h[0-9]+|br)$" || true); do
+    pids=$(ip netns pids "$ns" 2>/dev/null || true)
+    # shellcheck disable=SC2086
+    [ -z "$pids" ] || kill -KILL $pids 2>/dev/null || true
+    ip netns del "$ns" 2>/dev/null || true
+  done
+}
+
+# Namespaces of a run whose script was killed (SIGKILL skips the trap): their pid is gone.
+sweep_stale() {
+  local ns pid
+  for ns in $(ip netns list | awk '{print $1}' | grep -E "^$prefix-[0-9]+-" || true); do
+    pid=${ns#"$prefix"-}
+    pid=${pid%%-*}
+    kill -0 "$pid" 2>/dev/null || down "$prefix-$pid"
+  done
+}
+
+host_ns() {  # host_ns TAG hK
+  [[ $2 =~ ^h[0-9]+$ ]] || die "host must be h1, h2 or h3, got $2"
+  ip netns list | awk '{print $1}' | grep -qx "$1-$2" || die "no namespace $1-$2"
+  echo "$1-$2"
+}
+
+cmd=${1:-}
+[ -n "$cmd" ] || die "usage: see the comment at the top of $0"
+shift
+case "$cmd" in
+  run)
+    need_root
+    n=3 on=""
+    while [ $# -gt 0 ] && [ "$1" != "--" ]; do
+      case "$1" in
+        --hosts) n=$2; shift 2 ;;
+        --on) on=$2; shift 2 ;;
+        *) die "unknown option $1" ;;
+      esac
+    done
+    [ "${1:-}" = "--" ] && shift
+    [ $# -gt 0 ] || die "run: no COMMAND"
+    sweep_stale
+    tag="$prefix-$$-$RANDOM"
+    trap 'down "$tag"' EXIT
+    trap 'exit 130' INT
+    trap 'exit 143' TERM
+    up "$tag" "$n"
+    export DUALPOSE_HOSTS_TAG=$tag DUALPOSE_HOSTS=$n
+    status=0
+    if [ -n "$on" ]; then
+      ns=$(host_ns "$tag" "$on")
+      CYCLONEDDS_URI=$lan_config DUALPOSE_IN_NETNS=1 ip netns exec "$ns" "$@" || status=$?
+    else
+      "$@" || status=$?
+    fi
+    exit "$status"
+    ;;
+  exec)
+    [ $# -ge 3 ] || die "exec TAG hK COMMAND..."
+    ns=$(host_ns "$1" "$2")
+    shift 2
+    CYCLONEDDS_URI=${DUALPOSE_HOSTS_CYCLONEDDS_URI:-$lan_config} DUALPOSE_IN_NETNS=1 exec ip netns exec "$ns" "$@"
+    ;;
+  link)
+    [ $# -eq 3 ] || die "link TAG hK down|up"
+    host_ns "$1" "$2" >/dev/null
+    case "$3" in down | up) ;; *) die "link: down or up, got $3" ;; esac
+    ip -n "$1-br" link set "$2" "$3"
+    ;;
+  loss)
+    [ $# -eq 3 ] || die "loss TAG hK PERCENT"
+    ns=$(host_ns "$1" "$2")
+    [[ $3 =~ ^[0-9]+$ ]] && [ "$3" -le 100 ] || die "loss: PERCENT is 0..100, got $3"
+    ip netns exec "$ns" nft delete table inet dualpose_loss 2>/dev/null || true
+    if [ "$3" -gt 0 ]; then
+      # This kernel has no netem: nftables' random number per packet does it.
+      ip netns exec "$ns" nft -f - <<EOF
+table inet dualpose_loss {
+  chain input { type filter hook input priority 0; meta l4proto udp numgen random mod 100 < $3 counter drop; }
+  chain output { type filter hook output priority 0; meta l4proto udp numgen random mod 100 < $3 counter drop; }
+}
+EOF
+    fi
+    ;;
+  dropped)
+    [ $# -eq 2 ] || die "dropped TAG hK"
+    ns=$(host_ns "$1" "$2")
+    ip netns exec "$ns" nft list table inet dualpose_loss 2>/dev/null |
+      awk '/counter packets/ { for (i = 1; i < NF; i++) if ($i == "packets") n += $(i + 1) } END { print n + 0 }'
+    ;;
+  up)
+    need_root
+    [ $# -ge 1 ] || die "up TAG [N]"
+    up "$1" "${2:-3}"
+    ;;
+  down)
+    [ $# -eq 1 ] || die "down TAG"
+    down "$1"
+    ;;
+  addr)
+    addr "$1"
+    ;;
+  *) die "unknown command $cmd" ;;
+esac
