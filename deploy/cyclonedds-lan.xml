@@ -31,6 +31,10 @@
     <Internal>
       <!-- On a lossy link, resend sooner than the default heartbeat would ask for. -->
       <HeartbeatInterval>50ms</HeartbeatInterval>
+      <!-- ... and ask for it sooner: by default a reader waits 100 ms after a heartbeat before it
+           asks for a lost sample, and that wait makes the tail of the latency under packet loss
+           (BENCHMARKS.md, "Two hosts, packet loss"). -->
+      <NackDelay>10ms</NackDelay>
     </Internal>
   </Domain>
 </CycloneDDS>
