@@ -33,7 +33,7 @@
       <HeartbeatInterval>50ms</HeartbeatInterval>
       <!-- ... and ask for it sooner: by default a reader waits 100 ms after a heartbeat before it
            asks for a lost sample, and that wait makes the tail of the latency under packet loss
-           (BENCHMARKS.md, "Two hosts, packet loss"). -->
+           (BENCHMARKS.md, "DDS Security and several hosts"). -->
       <NackDelay>10ms</NackDelay>
     </Internal>
   </Domain>

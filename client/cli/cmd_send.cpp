@@ -216,7 +216,9 @@ void register_send(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--wait-timeout", options->wait_timeout_s, "Seconds --wait-readers waits before failing")
       ->capture_default_str();
-  sub->add_option("--depth", options->depth, "Writer keep-last depth per body")
+  sub->add_option("--depth", options->depth,
+                  "Writer keep-last depth per body; to lose nothing across a network cut, at least the rate per body "
+                  "times the cut (README \"Several hosts\")")
       ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();
   sub->add_flag("--quiet,-q", options->quiet, "No progress line");
