@@ -23,6 +23,18 @@ endif()
 if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/service/CMakeLists.txt)
   add_subdirectory(service)
 endif()
+# A test binary that runs dualposed and dualpose as processes with tests/integration's harness.
+function(dualpose_add_process_tests target)
+  add_executable(${target} ${ARGN}
+    ${PROJECT_SOURCE_DIR}/tests/integration/harness.cpp ${PROJECT_SOURCE_DIR}/client/cli/process.cpp)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/client ${PROJECT_SOURCE_DIR}/tests/integration)
+  target_link_libraries(${target} PRIVATE dualpose::dds dualpose::json GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE
+    DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>"
+    DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${target} dualposed dualpose)
+  dualpose_set_warnings(${target})
+endfunction()
 if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/security/CMakeLists.txt)
   add_subdirectory(security)
 endif()

@@ -6,15 +6,7 @@
 if(NOT TARGET dualposed OR NOT TARGET dualpose)
   return()
 endif()
-add_executable(dualpose_hosts_tests hosts_test.cpp
-  ${PROJECT_SOURCE_DIR}/tests/integration/harness.cpp ${PROJECT_SOURCE_DIR}/client/cli/process.cpp)
-target_include_directories(dualpose_hosts_tests PRIVATE ${PROJECT_SOURCE_DIR}/client ${PROJECT_SOURCE_DIR}/tests/integration)
-target_link_libraries(dualpose_hosts_tests PRIVATE dualpose::dds dualpose::json GTest::gtest GTest::gtest_main)
-target_compile_definitions(dualpose_hosts_tests PRIVATE
-  DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>"
-  DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(dualpose_hosts_tests dualposed dualpose)
-dualpose_set_warnings(dualpose_hosts_tests)
+dualpose_add_process_tests(dualpose_hosts_tests hosts_test.cpp)
 
 # One ctest test per TEST_F of the source, each inside namespaces of its own.
 file(STRINGS hosts_test.cpp DUALPOSE_HOSTS_TESTS REGEX "^TEST_F\\(Hosts, [A-Za-z0-9_]+\\)")

@@ -53,6 +53,11 @@ class Secure : public ProcessTest {
     return start();
   }
 
+  ChildProcess cli_as(const std::string& identity, const std::vector<std::string>& args, const std::string& name,
+                      const std::string& dir = "") {
+    return as(
+        identity, [&] { return start_cli(args, name); }, dir);
+  }
   ChildProcess start_secure_service() {
     return as("service", [&] {
       return start_service({"--instance", kInstance, "--config", scratch_.path("fast-status.toml")});
@@ -106,11 +111,10 @@ TEST_F(Secure, ReadOnlyClientReadsPosesButCannotPublishTwists) {
   StatusWatch watch(participant, kInstance);
   status_with(watch, 200);
 
-  ChildProcess send = as("reader", [&] {
-    return start_cli(
-        {"send", "--motion", "screw", "--rate", "500", "--count", "100", "--wait-readers", "1", "--wait-timeout", "5"},
-        "send-readonly");
-  });
+  ChildProcess send = cli_as(
+      "reader",
+      {"send", "--motion", "screw", "--rate", "500", "--count", "100", "--wait-readers", "1", "--wait-timeout", "5"},
+      "send-readonly");
   EXPECT_NE(wait_exit(send, 30s, "read-only send"), 0);
   // One line of the CLI's own. Cyclone may add a warning of its own while the participant goes
   // (a remote participant's announcement that arrives after it has been deleted): those lines
@@ -148,19 +152,11 @@ TEST_F(Secure, OutsidersDiscoverNothingAndCannotInject) {
     SCOPED_TRACE(o.name);
     const std::string n = o.name;
     // Discovery: no matched twist reader, no matched pose writer, no pose.
-    ChildProcess wait = as(
-        o.identity,
-        [&] {
-          return start_cli({"send", "--motion", "screw", "--count", "1", "--wait-readers", "1", "--wait-timeout", "3"},
-                           n + "-wait");
-        },
-        o.dir);
-    ChildProcess echo = as(
-        o.identity,
-        [&] {
-          return start_cli({"echo", "--topic", "dual_quaternion", "--count", "1", "--timeout", "3"}, n + "-echo");
-        },
-        o.dir);
+    ChildProcess wait =
+        cli_as(o.identity, {"send", "--motion", "screw", "--count", "1", "--wait-readers", "1", "--wait-timeout", "3"},
+               n + "-wait", o.dir);
+    ChildProcess echo = cli_as(o.identity, {"echo", "--topic", "dual_quaternion", "--count", "1", "--timeout", "3"},
+                               n + "-echo", o.dir);
     EXPECT_NE(wait_exit(wait, 30s, "send --wait-readers"), 0);
     EXPECT_NE(read_text(scratch_.path(n + "-wait.err")).find("no 1 matched reader"), std::string::npos)
         << read_text(scratch_.path(n + "-wait.err"));
@@ -168,13 +164,9 @@ TEST_F(Secure, OutsidersDiscoverNothingAndCannotInject) {
     EXPECT_EQ(read_text(scratch_.path(n + "-echo.out")), "");
     EXPECT_EQ(read_text(scratch_.path(n + "-echo.err")).find("matched 1"), std::string::npos);
     // Injection: 300 twists written blindly (no wait), to a body the service knows.
-    ChildProcess inject = as(
-        o.identity,
-        [&] {
-          return start_cli({"send", "--motion", "screw", "--name", "arm", "--rate", "1000", "--count", "300"},
-                           n + "-inject");
-        },
-        o.dir);
+    ChildProcess inject =
+        cli_as(o.identity, {"send", "--motion", "screw", "--name", "arm", "--rate", "1000", "--count", "300"},
+               n + "-inject", o.dir);
     EXPECT_EQ(wait_exit(inject, 30s, "blind send"), 0) << read_text(scratch_.path(n + "-inject.err"));
   }
   const auto later = watch.next(3, 10s);
