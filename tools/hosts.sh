@@ -11,7 +11,8 @@
 #       left in the namespaces and deletes them, also on failure or a signal; exits with
 #       COMMAND's status. --on hK runs COMMAND inside host K, with CYCLONEDDS_URI set to
 #       deploy/cyclonedds-lan.xml and DUALPOSE_IN_NETNS=1 (the namespace is private).
-#   bash tools/hosts.sh exec TAG hK COMMAND [ARGS...]   COMMAND inside host K (CYCLONEDDS_URI as above)
+#   bash tools/hosts.sh exec TAG hK COMMAND [ARGS...]   COMMAND inside host K, CYCLONEDDS_URI set to
+#                                                       $DUALPOSE_HOSTS_CYCLONEDDS_URI if set, else lan.xml
 #   bash tools/hosts.sh link TAG hK down|up             cut or restore host K's cable (at the bridge)
 #   bash tools/hosts.sh loss TAG hK PERCENT             drop PERCENT % of the UDP packets host K sends
 #                                                       and receives, at random (nftables); 0 removes it

@@ -11,8 +11,8 @@
 # <prefix>twist; `client` publishes <prefix>twist and reads poses and status; `reader` only reads
 # poses and status. Anything not granted is denied.
 # Env: DUALPOSE_PREFIX (topic prefix, default "dualpose/"), DUALPOSE_DOMAINS (domain ids the
-# documents cover, "MIN-MAX" within 0-230, default 0-230), DAYS (validity of certificates and grants, default
-# 3650), ORG (the O= of every subject, default "dualpose test").
+# documents cover, "MIN-MAX" within 0-230, Cyclone's limit; default 0-230), DAYS (validity of
+# certificates and grants, default 3650), ORG (the O= of every subject, default "dualpose test").
 #
 # DIR then holds identity_ca.pem, permissions_ca.pem, governance.p7s (give these to every host),
 # the CA keys identity_ca.key and permissions_ca.key (keep them off the robots), and per identity
@@ -33,7 +33,10 @@ days=${DAYS:-3650}
 org=${ORG:-dualpose test}
 domain_min=${domains%-*}
 domain_max=${domains#*-}
-case "$domain_min$domain_max" in *[!0-9]* | "") echo "make-pki: DUALPOSE_DOMAINS must be MIN-MAX, got $domains" >&2; exit 2 ;; esac
+if ! [[ $domains =~ ^[0-9]+-[0-9]+$ ]] || [ "$domain_min" -gt "$domain_max" ] || [ "$domain_max" -gt 230 ]; then
+  echo "make-pki: DUALPOSE_DOMAINS must be MIN-MAX within 0-230, got $domains" >&2
+  exit 2
+fi
 command -v openssl >/dev/null || { echo "make-pki: openssl is not installed (apt-get install openssl)" >&2; exit 2; }
 
 new_key() {  # new_key FILE: an EC P-256 private key, readable by its owner only
@@ -96,7 +99,6 @@ write_permissions() {  # write_permissions NAME ROLE SUBJECT
     service) publish=$(topics 'pose/*' status) subscribe=$(topics twist) ;;
     client) publish=$(topics twist) subscribe=$(topics 'pose/*' status) ;;
     reader) publish="" subscribe=$(topics 'pose/*' status) ;;
-    *) echo "make-pki: unknown role '$role' (service, client or reader)" >&2; exit 2 ;;
   esac
   local from until
   from=$(date -u +%Y-%m-%dT%H:%M:%S -d '-1 day')
@@ -129,6 +131,7 @@ EOF
 issue() {  # issue NAME ROLE
   local name=$1 role=$2
   case "$name" in "" | *[!A-Za-z0-9._-]*) echo "make-pki: identity name must be [A-Za-z0-9._-]+, got '$name'" >&2; exit 2 ;; esac
+  case "$role" in service | client | reader) ;; *) echo "make-pki: unknown role '$role' (service, client or reader)" >&2; exit 2 ;; esac
   for f in identity_ca.pem identity_ca.key permissions_ca.pem permissions_ca.key; do
     [ -f "$dir/$f" ] || { echo "make-pki: $dir/$f missing: run 'make-pki.sh $dir' first" >&2; exit 2; }
   done

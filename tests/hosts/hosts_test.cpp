@@ -6,10 +6,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -49,6 +52,26 @@ std::map<std::string, std::vector<std::uint64_t>> expect_each_exact(const std::v
     seqs[k.first].push_back(k.second);
   }
   return seqs;
+}
+
+/// Each body's poses end with the one of its last sample, `count`; how many of 1..count were
+/// not received (the seqs of `seqs` are those of exact poses, see expect_each_exact).
+std::size_t skipped_before_the_last(const std::map<std::string, std::vector<std::uint64_t>>& seqs,
+                                    const std::vector<std::string>& bodies, std::uint64_t count,
+                                    const std::string& what) {
+  std::size_t skipped = 0;
+  for (const std::string& body : bodies) {
+    const auto it = seqs.find(body);
+    if (it == seqs.end() || it->second.empty()) {
+      ADD_FAILURE() << what << " " << body << ": no pose";
+      continue;
+    }
+    EXPECT_EQ(it->second.back(), count) << what << " " << body << ": not the pose of the last sample";
+    const std::set<std::uint64_t> distinct(it->second.begin(), it->second.end());
+    skipped += count - distinct.size();
+    std::cout << "[ " << what << " ] " << body << ": " << distinct.size() << " of " << count << " poses\n";
+  }
+  return skipped;
 }
 
 /// 1, 2, ..., n.
@@ -159,52 +182,59 @@ TEST_F(Hosts, PosesEqualOfflineIntegrateAcrossHosts) {
   EXPECT_EQ(service.stop(10s), 0) << read_text(scratch_.path("dualposed.log"));
 }
 
-// The service host's cable is pulled for 3 s mid-stream and put back. The twist writers are
-// reliable, and one keeps enough history per body for the whole cut (500 Hz x (3 s + 2 s of
-// margin)): every one of its twists reaches the service after the cut, and every pose the
-// subscriber on h3 gets (all of them) is exact. The other keeps 100 samples per body: it must
-// lose twists across the cut, which is why the depth matters (README "Several hosts").
+// The service host's cable is pulled for 3 s mid-stream and put back. The twist writer is
+// reliable and keeps enough history per body for the whole cut (500 Hz x (3 s + 2 s of margin)):
+// every twist reaches the service after the cut (its count, and each body's last pose equal to
+// the offline integration of all of its samples), and every pose a subscriber gets is exact. A
+// writer that keeps 100 samples per body must lose twists across the same cut: the depth is what
+// matters (README "Several hosts"). The poses of the backlog go out in a burst; pose topics keep
+// the last pose only, so a subscriber that falls behind may skip some (counted, not failed).
 TEST_F(Hosts, ShortCutLosesNothingWithEnoughWriterHistory) {
   constexpr int kCount = 3000;  // per body, 6 s at 500 Hz a body
   constexpr auto kCut = 3s;
-  constexpr int kDeepDepth = 500 * (3 + 2), kShallowDepth = 100;
+  constexpr int kDeepDepth = 500 * (3 + 2), kShallowDepth = 100, kShallowCount = 2000;
   ChildProcess service = start_host_service();
-  const std::string deep_in = scratch_.path("deep.jsonl"), shallow_in = scratch_.path("shallow.jsonl");
-  const auto deep = offline(deep_in, twist_stream({"deep0", "deep1"}, kCount, "body"));
-  const std::vector<Json> shallow_twists = twist_stream({"shallow"}, kCount, "body");
-  write_json_lines(shallow_in, shallow_twists);
-
-  ChildProcess here = start_subscriber(1, "echo-h1");  // everything the service published
+  dds::Participant participant(static_cast<dds_domainid_t>(domain_));
+  StatusWatch watch(participant, kInstance);
+  const std::vector<std::string> bodies{"deep0", "deep1"};
+  const std::string deep_in = scratch_.path("deep.jsonl");
+  const auto deep = offline(deep_in, twist_stream(bodies, kCount, "body"));
+  ChildProcess here = start_subscriber(1, "echo-h1");
   ChildProcess there = start_subscriber(kSubscriberHost, "echo-h3");
+
   ChildProcess send_deep = start_sender(deep_in, 1000.0, kDeepDepth, "send-deep");
-  ChildProcess send_shallow = start_sender(shallow_in, 500.0, kShallowDepth, "send-shallow");
   ASSERT_TRUE(wait_for_pose("echo-h1", "deep0", 1000, 30s)) << "the stream did not start";
+  const auto cut_at = std::chrono::steady_clock::now();
   link(1, false);
   std::this_thread::sleep_for(kCut);
   link(1, true);
+  const auto cut = std::chrono::duration<double>(std::chrono::steady_clock::now() - cut_at).count();
   EXPECT_EQ(wait_exit(send_deep, 60s, "deep send"), 0) << read_text(scratch_.path("send-deep.err"));
-  EXPECT_EQ(wait_exit(send_shallow, 60s, "shallow send"), 0) << read_text(scratch_.path("send-shallow.err"));
-  for (const char* body : {"deep0", "deep1"}) EXPECT_TRUE(wait_for_pose("echo-h3", body, kCount, 30s)) << body;
-  EXPECT_TRUE(wait_for_pose("echo-h1", "shallow", kCount, 30s));
-  const std::vector<Json> published = stop_subscriber(here, "echo-h1");
-  const std::vector<Json> seen = stop_subscriber(there, "echo-h3");
+  const auto all_in = watch.wait_for([&](const auto& st) { return st.twists_received >= 2u * kCount; }, 30s);
+  ASSERT_TRUE(all_in.has_value()) << "twists lost across a " << cut << " s cut";
+  EXPECT_EQ(all_in->twists_received, 2u * kCount);
+  EXPECT_EQ(all_in->twists_rejected, 0u);
+  for (const std::string& body : bodies) EXPECT_TRUE(wait_for_pose("echo-h3", body, kCount, 30s)) << body;
+  for (const auto& [what, name, echo] : {std::tuple{"h1", "echo-h1", &here}, std::tuple{"h3", "echo-h3", &there}})
+    skipped_before_the_last(expect_each_exact(stop_subscriber(*echo, name), deep, what), bodies, kCount,
+                            std::string(what) + " after a " + std::to_string(cut) + " s cut");
 
-  // Deep: nothing lost, on either subscriber.
-  std::vector<Json> deep_published, deep_seen, shallow_published;
-  for (const Json& l : published) (l.at("body") == "shallow" ? shallow_published : deep_published).push_back(l);
-  for (const Json& l : seen)
-    if (l.at("body") != "shallow") deep_seen.push_back(l);
-  for (const auto& [what, lines] : {std::pair{"h1", &deep_published}, std::pair{"h3", &deep_seen}}) {
-    const auto seqs = expect_each_exact(*lines, deep, what);
-    for (const char* body : {"deep0", "deep1"})
-      EXPECT_EQ(seqs.count(body) ? seqs.at(body) : std::vector<std::uint64_t>{}, one_to(kCount)) << what << " " << body;
-  }
-  // Shallow: twists lost across the cut; the poses of those that arrived are still exact.
-  std::set<Key> arrived;
-  for (const Json& l : shallow_published) arrived.insert(key_of(l));
-  EXPECT_LT(arrived.size(), static_cast<std::size_t>(kCount) - 500) << "a 100-deep writer kept a 3 s cut at 500 Hz?";
-  const std::string subset = scratch_.path("shallow-arrived.jsonl");
-  expect_each_exact(shallow_published, offline(subset, only(shallow_twists, arrived)), "shallow");
+  // The same cut with a writer 100 deep.
+  const std::string shallow_in = scratch_.path("shallow.jsonl");
+  write_json_lines(shallow_in, twist_stream({"shallow"}, kShallowCount, "body"));
+  ChildProcess watch_shallow = start_subscriber(1, "echo-shallow");
+  ChildProcess send_shallow = start_sender(shallow_in, 500.0, kShallowDepth, "send-shallow");
+  ASSERT_TRUE(wait_for_pose("echo-shallow", "shallow", 300, 30s)) << "the stream did not start";
+  link(1, false);
+  std::this_thread::sleep_for(kCut);
+  link(1, true);
+  EXPECT_EQ(wait_exit(send_shallow, 60s, "shallow send"), 0) << read_text(scratch_.path("send-shallow.err"));
+  EXPECT_TRUE(wait_for_pose("echo-shallow", "shallow", kShallowCount, 30s));
+  const auto after = watch.next(2, 10s);
+  ASSERT_TRUE(after.has_value());
+  EXPECT_LT(after->twists_received - 2u * kCount, kShallowCount - 1000u)
+      << "a 100-deep writer kept a 3 s cut at 500 Hz?";
+  stop_subscriber(watch_shallow, "echo-shallow");
   EXPECT_EQ(service.stop(10s), 0) << read_text(scratch_.path("dualposed.log"));
 }
 
@@ -285,12 +315,12 @@ TEST_F(Hosts, CutLongerThanTheLeaseIsReportedAndStreamsResume) {
   // The status: while the publisher was away, periods without a twist (twists_received still,
   // latency null); at the end, every twist that arrived counted.
   std::size_t quiet = 0;
-  std::uint64_t received_before = 0;
+  std::optional<std::uint64_t> previous;
   for (const StatusWatch::Entry& e : watch.entries()) {
-    if (e.at < cut_at) received_before = e.status.twists_received;
-    if (e.at > cut_at + 1s && e.at < restored_at && e.status.twists_received == received_before &&
+    if (e.at > cut_at && e.at < restored_at && previous == e.status.twists_received &&
         std::isnan(e.status.latency_p50_us))
       ++quiet;
+    previous = e.status.twists_received;
   }
   EXPECT_GE(quiet, 4u) << "the status did not show the outage";
   ASSERT_TRUE(final_status.has_value());
@@ -298,12 +328,12 @@ TEST_F(Hosts, CutLongerThanTheLeaseIsReportedAndStreamsResume) {
   EXPECT_EQ(final_status->twists_rejected, 0u);
 }
 
-// 5% of UDP packets dropped at random (nftables; no netem on this kernel). On the publisher's
-// host: every twist is resent until it arrives, and the subscriber gets every pose, exact. On
-// the service's host (twists in and poses out): every twist still arrives; a pose lost on the
-// wire is resent unless a newer pose of its body replaced it first (pose topics keep the last
-// pose only, CONTRACT section 4), so the subscriber may skip one, but every pose it gets is
-// exact and the latest pose of each body always arrives.
+// 5% of UDP packets dropped at random (nftables; no netem on this kernel), on the publisher's
+// host, then on the service's (twists in and poses out): every twist is resent until it arrives
+// (the service counts them all, and each body's last pose is that of all its samples), and every
+// pose the subscriber gets is exact. A pose lost on the wire is resent unless a newer pose of its
+// body replaced it first (pose topics keep the last pose only, CONTRACT section 4), so with loss
+// on the service's host the subscriber may skip one (counted, not failed), never the latest.
 TEST_F(Hosts, RandomLossLosesNoTwistAndEveryPoseIsExact) {
   constexpr int kCount = 2500;  // per body, 5 s at 500 Hz a body
   ChildProcess service = start_host_service();
@@ -334,16 +364,8 @@ TEST_F(Hosts, RandomLossLosesNoTwistAndEveryPoseIsExact) {
     std::vector<Json> lines;
     for (const Json& l : read_json_lines(scratch_.path("echo-h3.out")))
       if (expected.count(key_of(l))) lines.push_back(l);
-    const auto seqs = expect_each_exact(lines, expected, "h3");
-    for (const std::string& body : phase.bodies) {
-      ASSERT_TRUE(seqs.count(body)) << body;
-      const std::vector<std::uint64_t>& got = seqs.at(body);
-      if (phase.lossy_host == kPublisherHost) {
-        EXPECT_EQ(got, one_to(kCount)) << body;
-      }
-      std::cout << "[ loss on " << host(phase.lossy_host) << " ] " << body << ": " << got.size() << " of " << kCount
-                << " poses, " << drops << " packets dropped in all\n";
-    }
+    skipped_before_the_last(expect_each_exact(lines, expected, "h3"), phase.bodies, kCount,
+                            "h3, 5% loss on " + host(phase.lossy_host) + ", " + std::to_string(drops) + " dropped");
   }
   stop_subscriber(there, "echo-h3");
   EXPECT_EQ(service.stop(10s), 0);

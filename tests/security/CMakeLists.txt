@@ -18,5 +18,8 @@ target_compile_definitions(dualpose_security_tests PRIVATE
 add_test(NAME security.pki COMMAND sh -c "rm -rf \"$0\" \"$1\" && bash \"$2\" \"$0\" && ORG=outsider bash \"$2\" \"$1\""
   ${DUALPOSE_TEST_PKI} ${DUALPOSE_TEST_FOREIGN_PKI} ${PROJECT_SOURCE_DIR}/deploy/security/make-pki.sh)
 set_tests_properties(security.pki PROPERTIES FIXTURES_SETUP dualpose_pki LABELS security TIMEOUT 120)
+add_test(NAME security.pki_documents COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pki_test.sh
+  ${DUALPOSE_TEST_PKI} ${PROJECT_SOURCE_DIR}/deploy/security/make-pki.sh)
+set_tests_properties(security.pki_documents PROPERTIES FIXTURES_REQUIRED dualpose_pki LABELS security TIMEOUT 60)
 gtest_discover_tests(dualpose_security_tests
   PROPERTIES LABELS security FIXTURES_REQUIRED dualpose_pki TIMEOUT 120 DISCOVERY_TIMEOUT 60)
