@@ -37,6 +37,17 @@ Qos& Qos::durability(Durability d) {
   return *this;
 }
 
+Qos& Qos::autodispose(bool on) {
+  dds_qset_writer_data_lifecycle(qos_, on);
+  return *this;
+}
+
+Qos& Qos::xcdr1() {
+  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(qos_, 1, &xcdr1);
+  return *this;
+}
+
 Qos pose_qos() {
   Qos q;
   q.reliable().keep_last(1).durability(Durability::TransientLocal);

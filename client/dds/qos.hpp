@@ -30,6 +30,10 @@ class Qos {
   /// Keep the last `depth` samples per instance (depth >= 1).
   Qos& keep_last(std::int32_t depth);
   Qos& durability(Durability d);
+  /// Whether deleting a writer disposes its instances (DDS's default: yes; ROS 2's writers: no).
+  Qos& autodispose(bool on);
+  /// Plain CDR (XCDR1) only: what ROS 2 writes and reads; writers then announce it in discovery.
+  Qos& xcdr1();
 
  private:
   dds_qos_t* qos_;
