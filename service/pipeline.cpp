@@ -36,7 +36,8 @@ void Pipeline::on_undecodable(std::string_view body, std::uint64_t seq, Reject w
   reject(slot(why), body, seq, steady_ns());
 }
 
-void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::int64_t arrival_ns) noexcept {
+void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::int64_t arrival_ns,
+                        SeqFrom seq_from) noexcept {
   stats_.twists_received.fetch_add(1, std::memory_order_relaxed);
   if (body.empty()) return reject(slot(Reject::EmptyBody), body, sample.seq, arrival_ns);
   std::lock_guard lock(mutex_);
@@ -48,12 +49,20 @@ void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::i
   }
   if (state == nullptr) return reject(slot(Reject::TooManyBodies), body, sample.seq, arrival_ns);
 
-  const SampleStatus status = state->integrator.push(sample);
-  if (!accepted(status)) return reject(slot(status), body, sample.seq, arrival_ns);
+  TwistSample numbered;
+  const TwistSample* push = &sample;
+  if (seq_from == SeqFrom::NextOfBody) {
+    // Numbered under the lock, from the body's own state: a rejected sample uses no number, and
+    // a body whose state was restored (or was fed by a numbered transport) counts on from there.
+    numbered = sample;
+    numbered.seq = state->integrator.seq() + 1;
+    push = &numbered;
+  }
+  const SampleStatus status = state->integrator.push(*push);
+  if (!accepted(status)) return reject(slot(status), body, push->seq, arrival_ns);
   if (status == SampleStatus::AcceptedGapReset) stats_.gap_resets.fetch_add(1, std::memory_order_relaxed);
 
-  const BodyIntegrator& integ = state->integrator;
-  const PoseUpdate update{state->name, integ.stamp_ns(), integ.seq(), integ.pose()};
+  const PoseUpdate update = update_of(*state);
   PublishCount total;
   for (PoseSink* sink : sinks_) {
     const PublishCount c = sink->publish(update);

@@ -32,9 +32,16 @@ class Pipeline {
   Pipeline(const IntegratorConfig& config, std::uint32_t max_bodies, std::vector<PoseSink*> sinks,
            std::shared_ptr<spdlog::logger> log, double reject_log_interval_s);
 
+  /// Where a sample's seq comes from.
+  enum class SeqFrom : std::uint8_t {
+    Sample,      ///< the sample's own (dualpose DDS and LCM twists)
+    NextOfBody,  ///< the body's last accepted seq + 1: for transports without one (ROS 2 TwistStamped)
+  };
+
   /// One twist sample that arrived at `arrival_ns` (steady_ns()). Never throws, never blocks on
   /// logging; allocates only for a body seen for the first time.
-  void on_twist(std::string_view body, const TwistSample& sample, std::int64_t arrival_ns) noexcept;
+  void on_twist(std::string_view body, const TwistSample& sample, std::int64_t arrival_ns,
+                SeqFrom seq_from = SeqFrom::Sample) noexcept;
   /// The end of a burst of on_twist() calls (one listener call), not under the lock: every sink's
   /// end_of_writes().
   void end_of_writes(std::int64_t now_ns) noexcept {
@@ -49,8 +56,7 @@ class Pipeline {
   void for_each_pose(F&& f) {
     std::lock_guard lock(mutex_);
     registry_.for_each([&](const BodyEntry& b) {
-      if (b.integrator.started())
-        f(PoseUpdate{b.name, b.integrator.stamp_ns(), b.integrator.seq(), b.integrator.pose()});
+      if (b.integrator.started()) f(update_of(b));
     });
   }
 
@@ -62,6 +68,13 @@ class Pipeline {
 
  private:
   void reject(std::size_t slot, std::string_view body, std::uint64_t seq, std::int64_t now_ns) noexcept;
+  /// A started body's current pose, stamp, seq and last twist.
+  static PoseUpdate update_of(const BodyEntry& b) noexcept {
+    const BodyIntegrator& integ = b.integrator;
+    const BodyState& state = integ.state();
+    return PoseUpdate{b.name,     integ.stamp_ns(), integ.seq(), integ.pose(), &state.twist[state.history - 1],
+                      state.frame};
+  }
 
   /// Per reason: the earliest time of the next log line, and how many were not logged since.
   struct RateLimit {

@@ -1,6 +1,8 @@
 #pragma once
 // The seam between the body registry and the transports: after each accepted sample the
 // pipeline hands the body's pose to every sink (the DDS writers; later the LCM bridge).
+#include <dualpose/dual_vector.hpp>
+#include <dualpose/integrator_steps.hpp>
 #include <dualpose/pose.hpp>
 
 #include <cstdint>
@@ -22,6 +24,10 @@ struct PoseUpdate {
   std::int64_t stamp_ns;
   std::uint64_t seq;
   const Pose& pose;
+  /// That sample's twist, in `frame` (the velocity at the stamp, for sinks that send one: ROS 2
+  /// Odometry); null where the caller has none.
+  const DualVector* twist = nullptr;
+  Frame frame = Frame::Space;
 };
 
 struct PublishCount {
