@@ -8,8 +8,11 @@ find_package(Threads REQUIRED)
 add_library(dualposed_lib STATIC
   config.cpp stats.cpp registry.cpp pipeline.cpp dds_sink.cpp twist_source.cpp service.cpp lcm_bridge.cpp
   write_coalescer.cpp)
+# The ROS 2 profile (issue 11): its own folder, globbed so that a new file needs no edit here.
+file(GLOB DUALPOSE_ROS2_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ros2/*.cpp)
+target_sources(dualposed_lib PRIVATE ${DUALPOSE_ROS2_SOURCES})
 target_include_directories(dualposed_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dualposed_lib PUBLIC dualpose::dds dualpose::lcm spdlog::spdlog tomlplusplus::tomlplusplus CLI11::CLI11 Threads::Threads)
+target_link_libraries(dualposed_lib PUBLIC dualpose::dds dualpose::lcm dualpose::idl_ros2 spdlog::spdlog tomlplusplus::tomlplusplus CLI11::CLI11 Threads::Threads)
 dualpose_set_warnings(dualposed_lib)
 
 add_executable(dualposed main.cpp)
