@@ -147,6 +147,50 @@ void parse_initial(Section s, Pose& initial) {
   initial = Pose::from_rotation_position(q.normalized(), p);
 }
 
+// ---- [ros2]: the ROS 2 profile (service/ros2/). Its keys and flags, all in this one block. ----
+
+void parse_ros2(Section s, ServiceConfig& c) {
+  s.get("enabled", c.ros2_enabled);
+  s.get("namespace", c.ros2_namespace);
+  s.get("world_frame", c.ros2_world_frame);
+  s.finish();
+}
+
+void validate_ros2(const ServiceConfig& c) {
+  if (const char* why = ros2::topic_path_error(c.ros2_namespace))
+    throw ConfigError("ros2.namespace: \"" + c.ros2_namespace + "\" " + why +
+                      " (a ROS 2 namespace without its leading '/', e.g. \"dualpose\" or \"lab/arm\")");
+  if (ros2::ros_topic(ros2::TopicNames(c.ros2_namespace).twist()).size() > ros2::kMaxTopicName)
+    throw ConfigError("ros2.namespace: too long for ROS 2 topic names (" + std::to_string(ros2::kMaxTopicName) +
+                      " characters)");
+  if (const char* why = ros2::frame_id_error(c.ros2_world_frame))
+    throw ConfigError("ros2.world_frame: \"" + c.ros2_world_frame + "\" " + why + " (a tf frame id, e.g. \"world\")");
+}
+
+toml::table ros2_toml(const ServiceConfig& c) {
+  return toml::table{{"enabled", c.ros2_enabled}, {"namespace", c.ros2_namespace}, {"world_frame", c.ros2_world_frame}};
+}
+
+struct Ros2Flags {
+  bool on = false;
+  std::string ns, world_frame;
+  CLI::Option *o_on = nullptr, *o_ns = nullptr, *o_world = nullptr;
+
+  void add(CLI::App& app) {
+    o_on =
+        app.add_flag("--ros2", on, "ros2.enabled: turn the ROS 2 profile on (rt/<ns>/twist in; rt/tf, odometry out)");
+    o_ns = app.add_option("--ros2-namespace", ns, "ros2.namespace: ROS 2 namespace of the profile's topics");
+    o_world = app.add_option("--ros2-world-frame", world_frame, "ros2.world_frame: tf parent frame of every body");
+  }
+  void apply(ServiceConfig& c) const {
+    if (o_on->count()) c.ros2_enabled = on;
+    if (o_ns->count()) c.ros2_namespace = ns;
+    if (o_world->count()) c.ros2_world_frame = world_frame;
+  }
+};
+
+// ---- end of [ros2] ----
+
 void parse_into(const toml::table& root, ServiceConfig& c) {
   Section top(&root, "");
   {
@@ -209,6 +253,7 @@ void parse_into(const toml::table& root, ServiceConfig& c) {
     s.get("url", c.lcm_url);
     s.finish();
   }
+  parse_ros2(top.sub("ros2"), c);
   top.finish();
 }
 
@@ -268,6 +313,7 @@ void validate(const ServiceConfig& c) {
   if (c.log_queue_size < 16) throw ConfigError("log.queue_size: must be >= 16");
   if (!(c.reject_log_interval_s >= 0)) throw ConfigError("log.reject_interval_s: must be >= 0");
   if (c.lcm_url.empty()) throw ConfigError("lcm.url: must not be empty");
+  validate_ros2(c);
   try {
     // The integrator validates its own configuration: build one body to hear about it now, at
     // start, rather than at the first twist.
@@ -312,7 +358,8 @@ std::string to_toml(const ServiceConfig& c) {
                    {"log", toml::table{{"level", c.log_level},
                                        {"queue_size", static_cast<std::int64_t>(c.log_queue_size)},
                                        {"reject_interval_s", c.reject_log_interval_s}}},
-                   {"lcm", toml::table{{"enabled", c.lcm_enabled}, {"url", c.lcm_url}}}};
+                   {"lcm", toml::table{{"enabled", c.lcm_enabled}, {"url", c.lcm_url}}},
+                   {"ros2", ros2_toml(c)}};
   std::ostringstream os;
   os << root << '\n';
   return os.str();
@@ -346,6 +393,8 @@ CommandLine parse_command_line(int argc, const char* const* argv) {
   auto* o_lcm =
       app.add_option("--lcm", lcm_url, "turn the LCM bridge on (lcm.enabled), optionally with its URL (lcm.url)")
           ->expected(0, 1);
+  Ros2Flags ros2_flags;
+  ros2_flags.add(app);
   app.add_flag("--print-config", print_config, "print the effective configuration as TOML and exit");
   app.set_version_flag("--version", "dualposed 0.1.0");
 
@@ -418,6 +467,7 @@ CommandLine parse_command_line(int argc, const char* const* argv) {
     c.lcm_enabled = true;
     if (!lcm_url.empty()) c.lcm_url = lcm_url;
   }
+  ros2_flags.apply(c);
   if (c.instance.empty()) c.instance = default_instance();
   validate(c);
   if (print_config) {

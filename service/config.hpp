@@ -3,6 +3,7 @@
 // documented in deploy/dualposed.toml) and command-line overrides of single keys.
 #include "dds/qos.hpp"
 #include "dds/topics.hpp"
+#include "ros2/names.hpp"
 
 #include <dualpose/integrator.hpp>
 
@@ -45,6 +46,10 @@ struct ServiceConfig {
   // [lcm]
   bool lcm_enabled = false;
   std::string lcm_url{kDefaultLcmUrl};
+  // [ros2]: the ROS 2 profile (service/ros2/, README "ROS 2")
+  bool ros2_enabled = false;
+  std::string ros2_namespace{ros2::kDefaultNamespace};
+  std::string ros2_world_frame{ros2::kDefaultWorldFrame};
 };
 
 /// Parses TOML text on top of the defaults; `source` names it in error messages. Unknown keys are

@@ -3,6 +3,9 @@
 #include "dds_sink.hpp"
 #include "lcm_bridge.hpp"
 #include "pipeline.hpp"
+#include "ros2/qos.hpp"
+#include "ros2/tf_odom_sink.hpp"
+#include "ros2/twist_stamped_source.hpp"
 #include "twist_source.hpp"
 
 #include "dds/convert.hpp"
@@ -178,10 +181,21 @@ int run(const ServiceConfig& config) {
   std::vector<PoseSink*> sinks{&dds_sink};
   std::optional<LcmBridge> lcm;  // lcm.enabled: its own thread and lcm_t (service/lcm_bridge.hpp)
   if (config.lcm_enabled) sinks.push_back(&lcm.emplace(LcmBridgeOptions::from(config), log).sink());
+  std::optional<ros2::TfOdomSink> ros2_sink;  // ros2.enabled: rt/tf and rt/<ns>/<body>/odom
+  if (config.ros2_enabled)
+    sinks.push_back(
+        &ros2_sink.emplace(participant, ros2::SinkOptions{config.ros2_namespace, config.ros2_world_frame}, log));
 
   Pipeline pipeline(config.integrator, config.max_bodies, sinks, log, config.reject_log_interval_s);
   StatusReporter status(participant, config, pipeline, log);
   DdsTwistSource source(participant, names, dds::twist_qos(config.twist_depth, config.twist_durability), pipeline);
+  std::optional<ros2::TwistStampedSource> ros2_source;  // ros2.enabled: rt/<ns>/twist
+  if (config.ros2_enabled) {
+    // The reader keeps at least ROS's default depth, and as many samples as the dualpose twist reader.
+    ros2_source.emplace(participant, ros2_sink->names(), std::max(ros2::kDefaultDepth, config.twist_depth), pipeline);
+    log->info("ros2: {} (geometry_msgs/msg/TwistStamped) -> /tf and /{}/<body>/odom, world frame \"{}\"",
+              ros2::ros_topic(ros2_sink->names().twist()), config.ros2_namespace, config.ros2_world_frame);
+  }
   if (lcm) {
     lcm->start(pipeline);
     status.mirror_to(&*lcm);
@@ -224,12 +238,17 @@ int run(const ServiceConfig& config) {
   }
 
   log->info("stopping");
-  source.stop();         // no more samples; the last poses are written
+  source.stop();  // no more samples; the last poses are written
+  if (ros2_source) ros2_source->stop();
   if (lcm) lcm->stop();  // LCM input too; the poses left in its ring are sent
   dds_sink.flush();
   status.report();
-  dds_sink.wait_for_acks(std::chrono::duration_cast<std::chrono::nanoseconds>(
-      std::chrono::duration<double>(config.shutdown_ack_timeout_s)));
+  // One bound for all the waiting: the ROS 2 writers get what the DDS writers left of it.
+  const auto ack_deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                             std::chrono::duration<double>(config.shutdown_ack_timeout_s));
+  dds_sink.wait_for_acks(ack_deadline - std::chrono::steady_clock::now());
+  if (ros2_sink) ros2_sink->wait_for_acks(ack_deadline - std::chrono::steady_clock::now());
   log->info("stopped: {} twists received, {} rejected, {} poses published", pipeline.stats().twists_received.load(),
             pipeline.stats().twists_rejected.load(), pipeline.stats().poses_published.load());
   log->info("pose writes: {} bursts flushed at once, {} coalesced flushes (window {} us)",
