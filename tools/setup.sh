@@ -24,6 +24,15 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
 fi
 
+# The ROS 2 tests' independent serializer (tests/ros2/node): pinned npm packages, when node is here.
+if command -v npm >/dev/null 2>&1 && command -v node >/dev/null 2>&1; then
+  ros2_js=tests/ros2/node
+  if [ ! -d "$ros2_js/node_modules" ] || [ "$ros2_js/package-lock.json" -nt "$ros2_js/node_modules" ]; then
+    (cd "$ros2_js" && npm ci --no-audit --no-fund) ||
+      echo "setup: npm ci in $ros2_js failed: the ROS 2 serializer tests will skip" >&2
+  fi
+fi
+
 if [ "${1:-}" != "--no-build" ]; then
   cmake -S . -B build -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE:-Release}
   cmake --build build -j"$(nproc)"
