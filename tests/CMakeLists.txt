@@ -31,10 +31,8 @@ if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/service/CMakeLi
 endif()
 # A test binary that runs dualposed and dualpose as processes with tests/integration's harness.
 function(dualpose_add_process_tests target)
-  add_executable(${target} ${ARGN}
-    ${PROJECT_SOURCE_DIR}/tests/integration/harness.cpp ${PROJECT_SOURCE_DIR}/client/cli/process.cpp)
-  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/client ${PROJECT_SOURCE_DIR}/tests/integration)
-  target_link_libraries(${target} PRIVATE dualpose::dds dualpose::json GTest::gtest GTest::gtest_main)
+  add_executable(${target} ${ARGN})
+  target_link_libraries(${target} PRIVATE dualpose_test_harness dualpose::dds dualpose::json GTest::gtest GTest::gtest_main)
   target_compile_definitions(${target} PRIVATE
     DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>"
     DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -46,4 +44,7 @@ if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/security/CMakeL
 endif()
 if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hosts/CMakeLists.txt)
   add_subdirectory(hosts)
+endif()
+if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ros2/CMakeLists.txt)
+  add_subdirectory(ros2)
 endif()

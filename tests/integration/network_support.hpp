@@ -15,14 +15,14 @@
 #include <utility>
 #include <vector>
 
-#include "cli/process.hpp"
+#include "process/child_process.hpp"
 #include "dds/convert.hpp"
 #include "dds/pose_subscriber.hpp"
 
 namespace dualpose::it {
 
 /// Sets (or replaces) one variable of a child's environment.
-inline void set_env(cli::ChildProcess::Options& o, const std::string& name, const std::string& value) {
+inline void set_env(process::ChildProcess::Options& o, const std::string& name, const std::string& value) {
   for (auto& [n, v] : o.env)
     if (n == name) {
       v = value;
@@ -34,7 +34,7 @@ inline void set_env(cli::ChildProcess::Options& o, const std::string& name, cons
 /// Saves the harness's child environment and launcher, and puts them back when it goes.
 class ScopedLaunch {
  public:
-  ScopedLaunch(cli::ChildProcess::Options& env, std::vector<std::string>& launcher)
+  ScopedLaunch(process::ChildProcess::Options& env, std::vector<std::string>& launcher)
       : env_(env), launcher_(launcher), saved_env_(env), saved_launcher_(launcher) {}
   ~ScopedLaunch() {
     env_ = std::move(saved_env_);
@@ -44,9 +44,9 @@ class ScopedLaunch {
   ScopedLaunch& operator=(const ScopedLaunch&) = delete;
 
  private:
-  cli::ChildProcess::Options& env_;
+  process::ChildProcess::Options& env_;
   std::vector<std::string>& launcher_;
-  cli::ChildProcess::Options saved_env_;
+  process::ChildProcess::Options saved_env_;
   std::vector<std::string> saved_launcher_;
 };
 
