@@ -17,38 +17,6 @@
 
 namespace dualpose::service {
 
-// ---- PoseRing -----------------------------------------------------------------------------------
-
-PoseRing::PoseRing(std::size_t capacity)
-    : slots_(std::bit_ceil(std::max<std::size_t>(capacity, 2))), mask_(slots_.size() - 1) {}
-
-bool PoseRing::push(const PoseUpdate& u) noexcept {
-  const std::uint64_t head = head_.load(std::memory_order_relaxed);
-  if (head - tail_.load(std::memory_order_acquire) >= slots_.size()) {
-    dropped_.fetch_add(1, std::memory_order_relaxed);
-    return false;
-  }
-  Entry& e = slots_[head & mask_];
-  e.body = u.body;
-  e.stamp_ns = u.stamp_ns;
-  e.seq = u.seq;
-  e.pose = u.pose;
-  head_.store(head + 1, std::memory_order_release);
-  return true;
-}
-
-bool PoseRing::pop(Entry& out) noexcept {
-  const std::uint64_t tail = tail_.load(std::memory_order_relaxed);
-  if (tail == head_.load(std::memory_order_acquire)) return false;
-  out = slots_[tail & mask_];
-  tail_.store(tail + 1, std::memory_order_release);
-  return true;
-}
-
-bool PoseRing::empty() const noexcept {
-  return tail_.load(std::memory_order_acquire) == head_.load(std::memory_order_acquire);
-}
-
 // ---- options ------------------------------------------------------------------------------------
 
 LcmBridgeOptions LcmBridgeOptions::from(const ServiceConfig& config) {

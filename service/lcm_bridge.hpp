@@ -6,6 +6,7 @@
 // The DDS side never waits for LCM: the sink only copies the update into a fixed ring (a full ring
 // drops the update and counts it) and, when the bridge thread sleeps, writes one eventfd.
 #include "pipeline.hpp"
+#include "pose_ring.hpp"
 #include "pose_sink.hpp"
 
 #include "dds/topics.hpp"
@@ -34,36 +35,6 @@ struct dualpose_msg_ServiceStatus;
 namespace dualpose::service {
 
 struct ServiceConfig;
-
-/// A fixed-capacity ring of pose updates between the pipeline (producer) and the bridge thread
-/// (consumer). Single producer at a time: the pipeline calls its sinks under its lock, which also
-/// orders successive producers on different threads; single consumer. push() and pop() never
-/// block, allocate or throw; a push into a full ring drops that update (counted).
-class PoseRing {
- public:
-  struct Entry {
-    BodyName body;
-    std::int64_t stamp_ns = 0;
-    std::uint64_t seq = 0;
-    Pose pose;
-  };
-
-  /// `capacity` is rounded up to a power of two (at least 2). Allocates once, here.
-  explicit PoseRing(std::size_t capacity);
-
-  bool push(const PoseUpdate& update) noexcept;
-  bool pop(Entry& out) noexcept;
-  bool empty() const noexcept;
-  std::size_t capacity() const noexcept { return slots_.size(); }
-  std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
-
- private:
-  std::vector<Entry> slots_;
-  std::size_t mask_;
-  alignas(64) std::atomic<std::uint64_t> head_{0};  // next slot to write; the producer's
-  alignas(64) std::atomic<std::uint64_t> tail_{0};  // next slot to read; the consumer's
-  alignas(64) std::atomic<std::uint64_t> dropped_{0};
-};
 
 /// What the bridge needs of the service configuration.
 struct LcmBridgeOptions {
