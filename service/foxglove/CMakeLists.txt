@@ -1,0 +1,30 @@
+# The Foxglove WebSocket server and the web view of dualposed (issue 11; server.hpp). Boost.Beast
+# and Boost.Asio are header-only: they are compiled in server.cpp alone.
+find_package(Boost 1.74 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(Threads REQUIRED)
+
+# Compiled into the binary: the page and what it imports (served under /), and the schemas.
+set(DUALPOSE_FOXGLOVE_FILES
+  web/index.html web/view.js web/protocol.js
+  web/vendor/three/three.module.min.js web/vendor/three/three.core.min.js web/vendor/three/OrbitControls.js
+  web/vendor/three/LICENSE
+  schemas/FrameTransforms.json)
+set(assets_cpp ${CMAKE_CURRENT_BINARY_DIR}/foxglove_assets_data.cpp)
+list(TRANSFORM DUALPOSE_FOXGLOVE_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE asset_paths)
+string(REPLACE ";" "|" asset_list "${DUALPOSE_FOXGLOVE_FILES}")
+add_custom_command(OUTPUT ${assets_cpp}
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${assets_cpp} -DFILES=${asset_list}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
+  DEPENDS ${asset_paths} ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
+  COMMENT "Embedding the web view and the Foxglove schemas"
+  VERBATIM)
+
+add_library(dualpose_foxglove STATIC
+  server.cpp protocol.cpp json_channels.cpp foxglove_assets.cpp ${assets_cpp})
+target_include_directories(dualpose_foxglove PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/service)
+target_link_libraries(dualpose_foxglove
+  PUBLIC dualpose::dds dualpose::json spdlog::spdlog Threads::Threads
+  PRIVATE Boost::headers nlohmann_json::nlohmann_json)
+dualpose_set_warnings(dualpose_foxglove)

@@ -1,0 +1,636 @@
+#include "server.hpp"
+
+#include "foxglove_assets.hpp"
+#include "protocol.hpp"
+
+#include "dualpose.h"  // dualpose_msg_ServiceStatus (idlc)
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/posix/stream_descriptor.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+namespace dualpose::service::foxglove {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using tcp = asio::ip::tcp;
+
+namespace {
+
+constexpr auto kHttpTimeout = std::chrono::seconds(30);
+constexpr std::size_t kMaxClientMessage = 64 * 1024;  // subscribe lists; nothing a client sends is larger
+
+std::string endpoint_text(const tcp::endpoint& e) {
+  const auto a = e.address();
+  return (a.is_v6() ? "[" + a.to_string() + "]" : a.to_string()) + ":" + std::to_string(e.port());
+}
+
+/// The compiled-in file of an HTTP path: "/" is the page, "/x" is web/x; nothing outside web/.
+const Asset* asset_of_target(std::string_view target) {
+  target = target.substr(0, target.find_first_of("?#"));
+  if (target.empty() || target.front() != '/' || target.find("..") != std::string_view::npos) return nullptr;
+  if (target == "/") target = "/index.html";
+  return find_asset("web" + std::string(target));
+}
+
+}  // namespace
+
+class WsSession;
+class HttpSession;
+
+class Server::Impl {
+ public:
+  Impl(ServerOptions options, std::shared_ptr<spdlog::logger> log)
+      : options_(std::move(options)),
+        log_(std::move(log)),
+        ring_(options_.ring_capacity),
+        acceptor_(ioc_),
+        wake_(ioc_),
+        drop_timer_(ioc_) {
+    beast::error_code ec;
+    const auto address = asio::ip::make_address(options_.bind, ec);
+    if (ec) throw std::runtime_error("foxglove: \"" + options_.bind + "\" is not an IP address");
+    const tcp::endpoint endpoint(address, options_.port);
+    const auto fail = [&](const char* what) {
+      throw std::runtime_error("foxglove: cannot " + std::string(what) + " " + endpoint_text(endpoint) + ": " +
+                               ec.message());
+    };
+    if (acceptor_.open(endpoint.protocol(), ec); ec) fail("open a socket for");
+    if (acceptor_.set_option(asio::socket_base::reuse_address(true), ec); ec) fail("set SO_REUSEADDR on");
+    if (acceptor_.bind(endpoint, ec); ec) fail("bind");
+    if (acceptor_.listen(asio::socket_base::max_listen_connections, ec); ec) fail("listen on");
+    bound_ = acceptor_.local_endpoint();
+    const int fd = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+    if (fd < 0) throw std::runtime_error(std::string("foxglove: eventfd: ") + std::strerror(errno));
+    wake_.assign(fd);
+    batch_.reserve(options_.max_batch);
+    session_id_ = std::to_string(std::chrono::system_clock::now().time_since_epoch().count());
+  }
+
+  ~Impl() { stop(); }
+
+  // ---- receive path (any thread, under the pipeline's lock) ----------------------------------------
+
+  class Sink final : public PoseSink {
+   public:
+    explicit Sink(Impl& impl) : impl_(impl) {}
+    PublishCount publish(const PoseUpdate& update) noexcept override {
+      if (!impl_.wants_poses_.load(std::memory_order_relaxed)) return {};
+      if (impl_.ring_.push(update)) impl_.wake();
+      return {};  // Foxglove frames are not DDS/LCM messages: poses_published does not count them
+    }
+
+   private:
+    Impl& impl_;
+  };
+
+  /// At most one eventfd write per batch: the server thread clears the flag before it drains.
+  void wake() noexcept {
+    if (wake_pending_.exchange(true, std::memory_order_acq_rel)) return;
+    const std::uint64_t one = 1;
+    [[maybe_unused]] const ssize_t n = ::write(wake_.native_handle(), &one, sizeof(one));
+  }
+
+  void publish_status(const dualpose_msg_ServiceStatus& s) noexcept {
+    {
+      std::lock_guard lock(status_mutex_);
+      status_ = s;
+      status_pending_ = true;
+    }
+    wake();
+  }
+
+  // ---- lifecycle ----------------------------------------------------------------------------------
+
+  void start(std::function<void()> request_catch_up) {
+    if (thread_.joinable()) return;
+    request_catch_up_ = std::move(request_catch_up);
+    do_accept();
+    wait_for_wake();
+    arm_drop_timer();
+    thread_ = std::thread([this] { run(); });
+    log_->info("foxglove: {} on {} ({} channels); web view {}", kSubprotocol, websocket_url(), channels_.size(),
+               page_url());
+  }
+
+  void stop() noexcept;
+
+  void run() noexcept {
+    for (;;) {
+      try {
+        ioc_.run();
+        return;
+      } catch (const std::exception& e) {  // a handler threw: log it and keep serving
+        try {
+          log_->error("foxglove: {}", e.what());
+        } catch (...) {
+        }
+      }
+    }
+  }
+
+  std::string websocket_url() const { return "ws://" + endpoint_text(bound_); }
+  std::string page_url() const { return "http://" + endpoint_text(bound_) + "/"; }
+
+  // ---- server thread --------------------------------------------------------------------------------
+
+  void do_accept();
+  void wait_for_wake() {
+    wake_.async_wait(asio::posix::stream_descriptor::wait_read, [this](beast::error_code ec) {
+      if (ec) return;
+      std::uint64_t count;
+      [[maybe_unused]] const ssize_t n = ::read(wake_.native_handle(), &count, sizeof(count));
+      drain();
+      wait_for_wake();
+    });
+  }
+
+  /// Everything the receive path and the status loop handed over since the last call.
+  void drain() {
+    wake_pending_.exchange(false, std::memory_order_acq_rel);  // pairs with wake(): a later push wakes again
+    std::optional<dualpose_msg_ServiceStatus> status;
+    {
+      std::lock_guard lock(status_mutex_);
+      if (status_pending_) status = status_, status_pending_ = false;
+    }
+    if (status) fan_out_status(*status);
+    for (;;) {
+      batch_.clear();
+      PoseRing::Entry e;
+      while (batch_.size() < options_.max_batch && ring_.pop(e)) batch_.push_back(e);
+      if (batch_.empty()) return;
+      fan_out_poses();
+      if (batch_.size() < options_.max_batch) return;
+      // A full batch: let the sockets drain in between, then take the next one.
+      asio::post(ioc_, [this] { drain(); });
+      return;
+    }
+  }
+
+  void fan_out_poses();
+  void fan_out_status(const dualpose_msg_ServiceStatus& status);
+  void send(std::size_t channel, const Messages& messages);
+
+  void on_open(const std::shared_ptr<WsSession>& s);
+  void on_text(WsSession& s, std::string_view text);
+  void on_close(WsSession& s);
+  void update_wants_poses() noexcept;
+  void arm_drop_timer();
+
+  ServerOptions options_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::vector<std::unique_ptr<Channel>> channels_;  // channel id = index
+  std::function<void()> request_catch_up_;
+  PoseRing ring_;
+  Sink sink_{*this};
+  ServerStats stats_;
+  std::atomic<bool> wants_poses_{false};
+  std::atomic<bool> wake_pending_{false};
+  std::mutex status_mutex_;
+  dualpose_msg_ServiceStatus status_{};
+  bool status_pending_ = false;
+  std::string session_id_;
+  tcp::endpoint bound_;
+
+  // Destroyed in reverse order: the sessions and sockets before the io_context.
+  asio::io_context ioc_{1};
+  tcp::acceptor acceptor_;
+  asio::posix::stream_descriptor wake_;
+  asio::steady_timer drop_timer_;
+  std::set<std::shared_ptr<WsSession>> sessions_;
+  std::vector<std::weak_ptr<HttpSession>> http_sessions_;  // open plain HTTP connections (closed by stop())
+  /// Per channel: the (session, subscription id) pairs subscribed to it.
+  std::vector<std::vector<std::pair<WsSession*, std::uint32_t>>> subscribers_;
+  std::vector<PoseRing::Entry> batch_;
+  Messages messages_;
+  std::uint64_t dropped_logged_ = 0, updates_dropped_logged_ = 0;
+  std::thread thread_;
+};
+
+// ---- one WebSocket client -------------------------------------------------------------------------
+
+class WsSession : public std::enable_shared_from_this<WsSession> {
+ public:
+  WsSession(Server::Impl& server, beast::tcp_stream&& stream, std::string peer)
+      : server_(server), ws_(std::move(stream)), peer_(std::move(peer)) {}
+
+  void run(http::request<http::string_body> request) {
+    beast::get_lowest_layer(ws_).expires_never();  // the websocket's own timeouts from here on
+    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
+      res.set(http::field::server, "dualposed");
+      res.set(http::field::sec_websocket_protocol, std::string(kSubprotocol));
+    }));
+    ws_.read_message_max(kMaxClientMessage);
+    ws_.async_accept(request, [self = shared_from_this()](beast::error_code ec) {
+      if (ec) return self->fail("handshake", ec);
+      self->server_.on_open(self);
+      self->read();
+    });
+  }
+
+  const std::string& peer() const noexcept { return peer_; }
+
+  /// Protocol messages (serverInfo, advertise, status): never dropped, a handful per client.
+  void send_text(std::string text) {
+    queue_.push_back({true, {}, std::make_shared<const std::string>(std::move(text))});
+    write();
+  }
+
+  /// A Message Data frame; a full queue drops its oldest waiting frame (the one being written stays).
+  void send_data(std::uint32_t subscription, std::uint64_t log_time_ns, const Payload& payload) {
+    if (closed_) return;
+    if (data_waiting_ >= server_.options_.client_queue) {
+      const auto oldest = std::find_if(queue_.begin(), queue_.end(), [](const Frame& f) { return !f.text; });
+      if (oldest != queue_.end()) {
+        queue_.erase(oldest);
+        --data_waiting_;
+        ++dropped_;
+        server_.stats_.messages_dropped.fetch_add(1, std::memory_order_relaxed);
+      }
+    }
+    queue_.push_back({false, message_data_header(subscription, log_time_ns), payload});
+    ++data_waiting_;
+    write();
+  }
+
+  /// Subscription id -> channel id.
+  std::unordered_map<std::uint32_t, std::uint32_t> subscriptions;
+  std::uint64_t dropped() const noexcept { return dropped_; }
+  std::uint64_t sent() const noexcept { return sent_; }
+
+  void close() {
+    if (closed_) return;
+    beast::error_code ec;
+    beast::get_lowest_layer(ws_).socket().shutdown(tcp::socket::shutdown_both, ec);
+    beast::get_lowest_layer(ws_).close();
+  }
+
+ private:
+  struct Frame {
+    bool text;
+    std::array<std::uint8_t, kMessageDataHeader> header;
+    Payload payload;
+  };
+
+  void read() {
+    ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      if (ec) return self->fail("read", ec);
+      if (self->ws_.got_text()) {
+        const auto data = self->buffer_.cdata();
+        self->server_.on_text(*self, std::string_view(static_cast<const char*>(data.data()), data.size()));
+      } else {
+        self->send_text(status(2, "binary client messages are not supported (no clientPublish, no services)"));
+      }
+      self->buffer_.consume(self->buffer_.size());
+      self->read();
+    });
+  }
+
+  void write() {
+    if (writing_ || queue_.empty() || closed_) return;
+    writing_ = true;
+    in_flight_ = std::move(queue_.front());  // its buffers stay put while the queue changes
+    queue_.pop_front();
+    if (!in_flight_.text) --data_waiting_;
+    ws_.text(in_flight_.text);
+    const auto done = [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      self->writing_ = false;
+      if (ec) return self->fail("write", ec);
+      if (!self->in_flight_.text) {
+        ++self->sent_;
+        self->server_.stats_.messages_sent.fetch_add(1, std::memory_order_relaxed);
+      }
+      self->in_flight_.payload.reset();
+      self->write();
+    };
+    if (in_flight_.text) {
+      ws_.async_write(asio::buffer(*in_flight_.payload), done);
+    } else {
+      const std::array<asio::const_buffer, 2> buffers{asio::buffer(in_flight_.header),
+                                                      asio::buffer(*in_flight_.payload)};
+      ws_.async_write(buffers, done);
+    }
+  }
+
+  void fail(const char* what, beast::error_code ec) {
+    if (closed_) return;
+    closed_ = true;
+    queue_.clear();
+    data_waiting_ = 0;
+    const bool normal = ec == websocket::error::closed || ec == asio::error::eof ||
+                        ec == asio::error::connection_reset || ec == asio::error::operation_aborted;
+    try {
+      if (!normal) server_.log_->info("foxglove: client {}: {} failed: {}", peer_, what, ec.message());
+    } catch (...) {
+    }
+    server_.on_close(*this);
+  }
+
+  Server::Impl& server_;
+  websocket::stream<beast::tcp_stream> ws_;
+  std::string peer_;
+  beast::flat_buffer buffer_;
+  std::deque<Frame> queue_;  // waiting to be written
+  Frame in_flight_{};        // being written (writing_)
+  std::size_t data_waiting_ = 0;
+  bool writing_ = false;
+  bool closed_ = false;
+  std::uint64_t dropped_ = 0, sent_ = 0;
+};
+
+// ---- one plain HTTP connection (may become a WebSocket) -------------------------------------------
+
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+ public:
+  HttpSession(Server::Impl& server, tcp::socket&& socket) : server_(server), stream_(std::move(socket)) {
+    beast::error_code ec;
+    const auto remote = stream_.socket().remote_endpoint(ec);
+    peer_ = ec ? std::string("?") : endpoint_text(remote);
+  }
+
+  void read() {
+    parser_.emplace();
+    parser_->body_limit(kMaxClientMessage);
+    stream_.expires_after(kHttpTimeout);
+    http::async_read(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      if (ec) return;  // closed, timed out or not HTTP: nothing to answer
+      self->on_request(self->parser_->release());
+    });
+  }
+
+  void close() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
+    stream_.close();
+  }
+
+ private:
+  void on_request(http::request<http::string_body> req) {
+    if (websocket::is_upgrade(req)) {
+      const auto offered = req[http::field::sec_websocket_protocol];
+      if (std::string_view(offered.data(), offered.size()).find(kSubprotocol) == std::string_view::npos)
+        return respond(req, http::status::bad_request, "text/plain; charset=utf-8",
+                       "dualposed speaks the WebSocket subprotocol " + std::string(kSubprotocol) + " only\n");
+      std::make_shared<WsSession>(server_, std::move(stream_), peer_)->run(std::move(req));
+      return;
+    }
+    server_.stats_.http_requests.fetch_add(1, std::memory_order_relaxed);
+    if (req.method() != http::verb::get && req.method() != http::verb::head)
+      return respond(req, http::status::method_not_allowed, "text/plain; charset=utf-8", "GET or HEAD only\n");
+    const Asset* asset = asset_of_target(std::string_view(req.target().data(), req.target().size()));
+    if (asset == nullptr) return respond(req, http::status::not_found, "text/plain; charset=utf-8", "not found\n");
+    auto res = std::make_shared<http::response<http::span_body<const char>>>(
+        http::status::ok, req.version(),
+        http::span_body<const char>::value_type(asset->data.data(), asset->data.size()));
+    res->set(http::field::server, "dualposed");
+    res->set(http::field::content_type, std::string(asset->content_type));
+    res->set(http::field::cache_control, "no-cache");
+    res->keep_alive(req.keep_alive());
+    res->prepare_payload();
+    if (req.method() == http::verb::head) res->body() = {};
+    write(res);
+  }
+
+  void respond(const http::request<http::string_body>& req, http::status code, const char* type, std::string body) {
+    auto res = std::make_shared<http::response<http::string_body>>(code, req.version(), std::move(body));
+    res->set(http::field::server, "dualposed");
+    res->set(http::field::content_type, type);
+    res->keep_alive(req.keep_alive());
+    res->prepare_payload();
+    write(res);
+  }
+
+  template <class Response>
+  void write(const std::shared_ptr<Response>& res) {
+    http::async_write(stream_, *res, [self = shared_from_this(), res](beast::error_code ec, std::size_t) {
+      if (ec || !res->keep_alive()) {
+        beast::error_code ignored;
+        self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+        return;
+      }
+      self->read();
+    });
+  }
+
+  Server::Impl& server_;
+  beast::tcp_stream stream_;
+  std::string peer_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+};
+
+// ---- Server::Impl, the server thread's side -------------------------------------------------------
+
+void Server::Impl::do_accept() {
+  acceptor_.async_accept([this](beast::error_code ec, tcp::socket socket) {
+    if (ec == asio::error::operation_aborted) return;
+    if (!ec) {
+      auto session = std::make_shared<HttpSession>(*this, std::move(socket));
+      std::erase_if(http_sessions_, [](const std::weak_ptr<HttpSession>& w) { return w.expired(); });
+      http_sessions_.push_back(session);
+      session->read();
+    }
+    do_accept();
+  });
+}
+
+void Server::Impl::stop() noexcept {
+  if (!thread_.joinable()) return;
+  asio::post(ioc_, [this] {
+    beast::error_code ec;
+    acceptor_.close(ec);
+    wake_.cancel(ec);
+    drop_timer_.cancel();
+    for (const auto& s : std::vector<std::shared_ptr<WsSession>>(sessions_.begin(), sessions_.end())) s->close();
+    for (const auto& w : http_sessions_)
+      if (const auto h = w.lock()) h->close();
+  });
+  // The closed sockets' handlers run, then nothing is left: run() returns; bounded for a stuck peer.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (!ioc_.stopped() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ioc_.stop();
+  thread_.join();
+  try {
+    log_->info("foxglove: stopped: {} connections, {} frames sent, {} dropped for slow clients, {} updates dropped",
+               stats_.connections.load(), stats_.messages_sent.load(), stats_.messages_dropped.load(), ring_.dropped());
+  } catch (...) {
+  }
+}
+
+void Server::Impl::on_open(const std::shared_ptr<WsSession>& s) {
+  sessions_.insert(s);
+  stats_.clients.store(static_cast<std::uint32_t>(sessions_.size()), std::memory_order_relaxed);
+  stats_.connections.fetch_add(1, std::memory_order_relaxed);
+  s->send_text(server_info(options_.name, session_id_));
+  std::vector<std::pair<std::uint32_t, const ChannelSpec*>> list;
+  for (std::size_t i = 0; i < channels_.size(); ++i)
+    list.emplace_back(static_cast<std::uint32_t>(i), &channels_[i]->spec());
+  s->send_text(advertise(list));
+  log_->info("foxglove: client {} connected ({} open)", s->peer(), sessions_.size());
+}
+
+void Server::Impl::on_text(WsSession& s, std::string_view text) {
+  ClientMessage message;
+  try {
+    message = parse_client_message(text);
+  } catch (const std::exception& e) {
+    s.send_text(status(2, std::string("not a foxglove.websocket.v1 message: ") + e.what()));
+    return;
+  }
+  if (const auto* sub = std::get_if<Subscribe>(&message)) {
+    bool pose_channel = false;
+    for (const Subscribe::Item& item : sub->subscriptions) {
+      if (item.channel_id >= channels_.size()) {
+        s.send_text(status(1, "subscribe: no channel " + std::to_string(item.channel_id)));
+        continue;
+      }
+      if (!s.subscriptions.emplace(item.id, item.channel_id).second) {
+        s.send_text(status(1, "subscribe: subscription id " + std::to_string(item.id) + " is in use"));
+        continue;
+      }
+      subscribers_[item.channel_id].emplace_back(&s, item.id);
+      pose_channel = pose_channel || channels_[item.channel_id]->feed() == Channel::Feed::Poses;
+    }
+    update_wants_poses();
+    if (pose_channel && request_catch_up_) request_catch_up_();
+  } else if (const auto* unsub = std::get_if<Unsubscribe>(&message)) {
+    for (std::uint32_t id : unsub->subscription_ids) {
+      const auto it = s.subscriptions.find(id);
+      if (it == s.subscriptions.end()) continue;  // the spec allows unsubscribing twice
+      auto& list = subscribers_[it->second];
+      list.erase(std::remove(list.begin(), list.end(), std::make_pair(&s, id)), list.end());
+      s.subscriptions.erase(it);
+    }
+    update_wants_poses();
+  } else {
+    s.send_text(status(1, "\"" + std::get<Unsupported>(message).op + "\" is not supported by dualposed"));
+  }
+}
+
+void Server::Impl::on_close(WsSession& s) {
+  for (const auto& [id, channel] : s.subscriptions) {
+    auto& list = subscribers_[channel];
+    list.erase(std::remove(list.begin(), list.end(), std::make_pair(&s, id)), list.end());
+  }
+  s.subscriptions.clear();
+  update_wants_poses();
+  log_->info("foxglove: client {} disconnected ({} frames sent, {} dropped)", s.peer(), s.sent(), s.dropped());
+  const auto it = std::find_if(sessions_.begin(), sessions_.end(), [&](const auto& p) { return p.get() == &s; });
+  if (it != sessions_.end()) sessions_.erase(it);  // may destroy s: nothing of it is used after this
+  stats_.clients.store(static_cast<std::uint32_t>(sessions_.size()), std::memory_order_relaxed);
+}
+
+void Server::Impl::update_wants_poses() noexcept {
+  bool wants = false;
+  for (std::size_t i = 0; i < channels_.size(); ++i)
+    wants = wants || (channels_[i]->feed() == Channel::Feed::Poses && !subscribers_[i].empty());
+  wants_poses_.store(wants, std::memory_order_relaxed);
+}
+
+void Server::Impl::send(std::size_t channel, const Messages& messages) {
+  // A copy: a session may close (and unsubscribe) while being sent to.
+  const auto subscribers = subscribers_[channel];
+  for (const auto& [log_time, payload] : messages.items())
+    for (const auto& [session, subscription] : subscribers) session->send_data(subscription, log_time, payload);
+}
+
+void Server::Impl::fan_out_poses() {
+  for (std::size_t i = 0; i < channels_.size(); ++i) {
+    if (subscribers_[i].empty() || channels_[i]->feed() != Channel::Feed::Poses) continue;
+    messages_.clear();
+    try {
+      channels_[i]->encode(std::span<const PoseRing::Entry>(batch_), messages_);
+    } catch (const std::exception& e) {
+      stats_.encode_failures.fetch_add(1, std::memory_order_relaxed);
+      log_->warn("foxglove: channel {}: {}", channels_[i]->spec().topic, e.what());
+      continue;
+    }
+    send(i, messages_);
+  }
+}
+
+void Server::Impl::fan_out_status(const dualpose_msg_ServiceStatus& status) {
+  const Channel::ServerCounters counters{stats_.clients.load(std::memory_order_relaxed),
+                                         stats_.messages_dropped.load(std::memory_order_relaxed), ring_.dropped()};
+  for (std::size_t i = 0; i < channels_.size(); ++i) {
+    if (subscribers_[i].empty() || channels_[i]->feed() != Channel::Feed::Status) continue;
+    messages_.clear();
+    try {
+      channels_[i]->encode(status, counters, messages_);
+    } catch (const std::exception& e) {
+      stats_.encode_failures.fetch_add(1, std::memory_order_relaxed);
+      log_->warn("foxglove: channel {}: {}", channels_[i]->spec().topic, e.what());
+      continue;
+    }
+    send(i, messages_);
+  }
+}
+
+void Server::Impl::arm_drop_timer() {
+  drop_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(options_.drop_log_interval_s)));
+  drop_timer_.async_wait([this](beast::error_code ec) {
+    if (ec) return;
+    const std::uint64_t dropped = stats_.messages_dropped.load(std::memory_order_relaxed);
+    if (dropped != dropped_logged_) {
+      std::string per_client;
+      for (const auto& s : sessions_)
+        if (s->dropped()) per_client += fmt::format(" {}={}", s->peer(), s->dropped());
+      log_->warn("foxglove: {} frames dropped so far for clients that do not keep up (queue {} frames); open:{}",
+                 dropped, options_.client_queue, per_client.empty() ? " none" : per_client);
+      dropped_logged_ = dropped;
+    }
+    if (const std::uint64_t u = ring_.dropped(); u != updates_dropped_logged_) {
+      log_->warn("foxglove: {} pose updates dropped so far (the server thread fell {} updates behind)", u,
+                 ring_.capacity());
+      updates_dropped_logged_ = u;
+    }
+    arm_drop_timer();
+  });
+}
+
+// ---- Server -----------------------------------------------------------------------------------------
+
+Server::Server(ServerOptions options, std::shared_ptr<spdlog::logger> log)
+    : impl_(std::make_unique<Impl>(std::move(options), std::move(log))) {}
+Server::~Server() = default;
+
+void Server::add_channel(std::unique_ptr<Channel> channel) {
+  if (impl_->thread_.joinable()) throw std::logic_error("foxglove: add_channel after start");
+  impl_->channels_.push_back(std::move(channel));
+  impl_->subscribers_.emplace_back();
+}
+void Server::start(std::function<void()> request_catch_up) { impl_->start(std::move(request_catch_up)); }
+void Server::stop() noexcept { impl_->stop(); }
+PoseSink& Server::sink() noexcept { return impl_->sink_; }
+void Server::publish_status(const dualpose_msg_ServiceStatus& status) noexcept { impl_->publish_status(status); }
+std::uint16_t Server::port() const noexcept { return impl_->bound_.port(); }
+std::string Server::websocket_url() const { return impl_->websocket_url(); }
+std::string Server::page_url() const { return impl_->page_url(); }
+const ServerStats& Server::stats() const noexcept { return impl_->stats_; }
+std::uint64_t Server::updates_dropped() const noexcept { return impl_->ring_.dropped(); }
+
+}  // namespace dualpose::service::foxglove
