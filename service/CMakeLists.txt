@@ -4,12 +4,14 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
+add_subdirectory(foxglove)
+
 # Everything but main(), so that tests link the same code (tests/service).
 add_library(dualposed_lib STATIC
   config.cpp stats.cpp registry.cpp pipeline.cpp dds_sink.cpp twist_source.cpp service.cpp lcm_bridge.cpp
   write_coalescer.cpp)
 target_include_directories(dualposed_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dualposed_lib PUBLIC dualpose::dds dualpose::lcm spdlog::spdlog tomlplusplus::tomlplusplus CLI11::CLI11 Threads::Threads)
+target_link_libraries(dualposed_lib PUBLIC dualpose_foxglove dualpose::dds dualpose::lcm spdlog::spdlog tomlplusplus::tomlplusplus CLI11::CLI11 Threads::Threads)
 dualpose_set_warnings(dualposed_lib)
 
 add_executable(dualposed main.cpp)

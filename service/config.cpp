@@ -209,6 +209,16 @@ void parse_into(const toml::table& root, ServiceConfig& c) {
     s.get("url", c.lcm_url);
     s.finish();
   }
+  // ---- [foxglove] (issue 11) ----
+  {
+    Section s = top.sub("foxglove");
+    s.get("enabled", c.foxglove_enabled);
+    s.get("bind", c.foxglove_bind);
+    s.get("port", c.foxglove_port);
+    s.get("client_queue", c.foxglove_client_queue);
+    s.finish();
+  }
+  // ---- [foxglove] end ----
   top.finish();
 }
 
@@ -268,6 +278,10 @@ void validate(const ServiceConfig& c) {
   if (c.log_queue_size < 16) throw ConfigError("log.queue_size: must be >= 16");
   if (!(c.reject_log_interval_s >= 0)) throw ConfigError("log.reject_interval_s: must be >= 0");
   if (c.lcm_url.empty()) throw ConfigError("lcm.url: must not be empty");
+  // ---- [foxglove] (issue 11) ----
+  if (c.foxglove_bind.empty()) throw ConfigError("foxglove.bind: must not be empty");
+  if (c.foxglove_client_queue < 1) throw ConfigError("foxglove.client_queue: must be >= 1");
+  // ---- [foxglove] end ----
   try {
     // The integrator validates its own configuration: build one body to hear about it now, at
     // start, rather than at the first twist.
@@ -312,7 +326,12 @@ std::string to_toml(const ServiceConfig& c) {
                    {"log", toml::table{{"level", c.log_level},
                                        {"queue_size", static_cast<std::int64_t>(c.log_queue_size)},
                                        {"reject_interval_s", c.reject_log_interval_s}}},
-                   {"lcm", toml::table{{"enabled", c.lcm_enabled}, {"url", c.lcm_url}}}};
+                   {"lcm", toml::table{{"enabled", c.lcm_enabled}, {"url", c.lcm_url}}},
+                   // [foxglove] (issue 11)
+                   {"foxglove", toml::table{{"enabled", c.foxglove_enabled},
+                                            {"bind", c.foxglove_bind},
+                                            {"port", static_cast<std::int64_t>(c.foxglove_port)},
+                                            {"client_queue", static_cast<std::int64_t>(c.foxglove_client_queue)}}}};
   std::ostringstream os;
   os << root << '\n';
   return os.str();
@@ -346,6 +365,12 @@ CommandLine parse_command_line(int argc, const char* const* argv) {
   auto* o_lcm =
       app.add_option("--lcm", lcm_url, "turn the LCM bridge on (lcm.enabled), optionally with its URL (lcm.url)")
           ->expected(0, 1);
+  // [foxglove] (issue 11)
+  std::string foxglove_port;
+  auto* o_foxglove = app.add_option("--foxglove", foxglove_port,
+                                    "turn the Foxglove WebSocket server and web view on (foxglove.enabled), optionally "
+                                    "with its port (foxglove.port, default 8765)")
+                         ->expected(0, 1);
   app.add_flag("--print-config", print_config, "print the effective configuration as TOML and exit");
   app.set_version_flag("--version", "dualposed 0.1.0");
 
@@ -417,6 +442,22 @@ CommandLine parse_command_line(int argc, const char* const* argv) {
   if (o_lcm->count()) {
     c.lcm_enabled = true;
     if (!lcm_url.empty()) c.lcm_url = lcm_url;
+  }
+  // [foxglove] (issue 11)
+  if (o_foxglove->count()) {
+    c.foxglove_enabled = true;
+    if (!foxglove_port.empty()) {
+      std::size_t used = 0;
+      long port = -1;
+      try {
+        port = std::stol(foxglove_port, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != foxglove_port.size() || port < 0 || port > 65535)
+        throw ConfigError("--foxglove: \"" + foxglove_port + "\" is not a port number (0..65535)");
+      c.foxglove_port = static_cast<std::uint16_t>(port);
+    }
   }
   if (c.instance.empty()) c.instance = default_instance();
   validate(c);

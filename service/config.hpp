@@ -45,6 +45,12 @@ struct ServiceConfig {
   // [lcm]
   bool lcm_enabled = false;
   std::string lcm_url{kDefaultLcmUrl};
+  // [foxglove] (issue 11, service/foxglove/) -- one block, to be re-homed with the split of config.cpp
+  bool foxglove_enabled = false;
+  std::string foxglove_bind = "127.0.0.1";
+  std::uint16_t foxglove_port = 8765;
+  std::uint32_t foxglove_client_queue = 1024;  // Message Data frames waiting per client, then drop oldest
+  // [foxglove] end
 };
 
 /// Parses TOML text on top of the defaults; `source` names it in error messages. Unknown keys are

@@ -1,6 +1,8 @@
 #include "service.hpp"
 
 #include "dds_sink.hpp"
+#include "foxglove/json_channels.hpp"
+#include "foxglove/server.hpp"
 #include "lcm_bridge.hpp"
 #include "pipeline.hpp"
 #include "twist_source.hpp"
@@ -99,8 +101,9 @@ class StatusReporter {
     pipeline_.stats().latency.snapshot(before_);
   }
 
-  /// Also publish every status on LCM.
+  /// Also publish every status on LCM, on Foxglove.
   void mirror_to(LcmBridge* lcm) noexcept { lcm_ = lcm; }
+  void mirror_to(foxglove::Server* foxglove) noexcept { foxglove_ = foxglove; }
 
   /// Writes the status and returns it (other transports publish the same numbers).
   const dualpose_msg_ServiceStatus& report() {
@@ -120,6 +123,7 @@ class StatusReporter {
     if (writer_.write(msg_) < 0) log_->warn("writing the status failed");
     dds_write_flush(writer_.handle());     // writers batch when pose writes are coalesced (DdsPoseSink)
     if (lcm_) lcm_->publish_status(msg_);  // the same numbers on DUALPOSE_STATUS
+    if (foxglove_) foxglove_->publish_status(msg_);
     log_->debug(
         "status: bodies={} received={} rejected={} published={} publish_errors={} gap_resets={} p50={:.1f}us "
         "p99={:.1f}us",
@@ -145,7 +149,19 @@ class StatusReporter {
   LatencyHistogram::Snapshot before_{}, now_{};
   std::uint64_t last_rejected_ = 0;
   LcmBridge* lcm_ = nullptr;
+  foxglove::Server* foxglove_ = nullptr;
 };
+
+/// foxglove.* of the configuration (issue 11).
+foxglove::ServerOptions foxglove_options(const ServiceConfig& c) {
+  foxglove::ServerOptions o;
+  o.bind = c.foxglove_bind;
+  o.port = c.foxglove_port;
+  o.client_queue = c.foxglove_client_queue;
+  o.name = "dualposed " + c.instance;
+  o.drop_log_interval_s = c.reject_log_interval_s;
+  return o;
+}
 
 std::string join_kinds(const std::vector<dds::PoseKind>& kinds) {
   std::string s;
@@ -178,6 +194,15 @@ int run(const ServiceConfig& config) {
   std::vector<PoseSink*> sinks{&dds_sink};
   std::optional<LcmBridge> lcm;  // lcm.enabled: its own thread and lcm_t (service/lcm_bridge.hpp)
   if (config.lcm_enabled) sinks.push_back(&lcm.emplace(LcmBridgeOptions::from(config), log).sink());
+  // foxglove.enabled: its own thread; a new pose subscriber asks the main loop for every body's pose.
+  std::optional<foxglove::Server> foxglove;
+  std::atomic<bool> foxglove_catch_up{false};
+  if (config.foxglove_enabled) {
+    foxglove.emplace(foxglove_options(config), log);
+    for (auto& channel : foxglove::json_channels({config.prefix, config.rodrigues_orders, "world"}))
+      foxglove->add_channel(std::move(channel));
+    sinks.push_back(&foxglove->sink());
+  }
 
   Pipeline pipeline(config.integrator, config.max_bodies, sinks, log, config.reject_log_interval_s);
   StatusReporter status(participant, config, pipeline, log);
@@ -185,6 +210,13 @@ int run(const ServiceConfig& config) {
   if (lcm) {
     lcm->start(pipeline);
     status.mirror_to(&*lcm);
+  }
+  if (foxglove) {
+    foxglove->start([&] {
+      foxglove_catch_up.store(true, std::memory_order_relaxed);
+      waker.wake();
+    });
+    status.mirror_to(&*foxglove);
   }
   // The bridge thread stops before the pipeline goes, also when an exception unwinds.
   const std::unique_ptr<LcmBridge, void (*)(LcmBridge*)> lcm_running(lcm ? &*lcm : nullptr,
@@ -212,6 +244,8 @@ int run(const ServiceConfig& config) {
       pipeline.stats().poses_published.fetch_add(total.written, std::memory_order_relaxed);
       log->debug("new reader: republished {} poses", total.written);
     }
+    if (foxglove && foxglove_catch_up.exchange(false, std::memory_order_relaxed))
+      pipeline.for_each_pose([&](const PoseUpdate& u) { (void)foxglove->sink().publish(u); });
     const auto now = std::chrono::steady_clock::now();
     if (now >= next_status) {
       status.report();
@@ -234,6 +268,7 @@ int run(const ServiceConfig& config) {
             pipeline.stats().twists_rejected.load(), pipeline.stats().poses_published.load());
   log->info("pose writes: {} bursts flushed at once, {} coalesced flushes (window {} us)",
             dds_sink.coalescer().immediate_flushes(), dds_sink.coalescer().deferred_flushes(), config.coalesce_us);
+  if (foxglove) foxglove->stop();
   spdlog::shutdown();
   g_waker = nullptr;
   return 0;
