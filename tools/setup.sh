@@ -11,8 +11,11 @@ packages=(
   liblcm-dev liblcm-bin liblcm-java libjchart2d-java default-jdk-headless
   libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
+  libboost-dev chromium
   python3
 )
+# Node.js and npm for the Foxglove tests (tests/foxglove): Debian's, unless a node is already there.
+command -v node >/dev/null && command -v npm >/dev/null || packages+=(nodejs npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -22,6 +25,11 @@ if [ ${#missing[@]} -gt 0 ]; then
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
   $SUDO apt-get update
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+
+# The Foxglove tests' npm packages, exactly as locked (tests/foxglove/package-lock.json).
+if ! cmp -s tests/foxglove/package-lock.json tests/foxglove/node_modules/.installed-from-lock; then
+  (cd tests/foxglove && npm ci --no-audit --no-fund && cp package-lock.json node_modules/.installed-from-lock)
 fi
 
 if [ "${1:-}" != "--no-build" ]; then
