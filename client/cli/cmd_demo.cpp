@@ -1,9 +1,10 @@
-// dualpose demo [--duration S] [--bodies N] [--rate HZ]
+// dualpose demo [--duration S] [--bodies N] [--rate HZ] [--web-port PORT]
 //
-// The README's first command: starts dualposed (found next to this binary), a coning twist
-// source (`dualpose send --motion coning`) and a live view of the poses (`echo --live`), all on
-// the loopback-only Cyclone DDS configuration of deploy/ (CYCLONEDDS_URI, unless already set),
-// and stops everything cleanly on Ctrl-C or after --duration.
+// The README's first command: starts dualposed (found next to this binary) with its Foxglove
+// server and web view on --web-port, a coning twist source (`dualpose send --motion coning`) and
+// a live view of the poses (`echo --live`), all on the loopback-only Cyclone DDS configuration of
+// deploy/ (CYCLONEDDS_URI, unless already set), and stops everything cleanly on Ctrl-C or after
+// --duration.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -29,6 +30,7 @@ struct DemoOptions {
   int bodies = 3;
   double rate_hz = 100.0;
   std::optional<std::uint32_t> domain;  // nullopt: CYCLONEDDS_URI's domain, else 0
+  int web_port = 8765;                  // dualposed --foxglove PORT; 0: no web view
   std::string log = (fs::temp_directory_path() / "dualposed-demo.log").string();
 };
 
@@ -63,6 +65,11 @@ int run_demo(const DemoOptions& options) {
   if (options.domain) domain_args = {"--domain", std::to_string(*options.domain)};
   std::vector<std::string> daemon_argv{service};
   daemon_argv.insert(daemon_argv.end(), domain_args.begin(), domain_args.end());
+  if (options.web_port > 0) {
+    daemon_argv.insert(daemon_argv.end(), {"--foxglove", std::to_string(options.web_port)});
+    std::fprintf(stderr, "dualpose demo: web view http://127.0.0.1:%d/ (Foxglove: open connection ws://127.0.0.1:%d)\n",
+                 options.web_port, options.web_port);
+  }
   ChildProcess daemon(daemon_argv, quiet_child);
 
   ChildProcess::Options source_child;
@@ -114,6 +121,9 @@ void register_demo(CLI::App& app) {
   sub->add_option("--domain", options->domain, "DDS domain id (default: CYCLONEDDS_URI's domain, else 0)")
       ->check(CLI::Range(0u, 232u));
   sub->add_option("--log", options->log, "dualposed's log file")->capture_default_str();
+  sub->add_option("--web-port", options->web_port, "Port of dualposed's web view and Foxglove server (0: off)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
   sub->callback([options] {
     if (const int status = run_demo(*options)) throw CLI::RuntimeError(status);
   });
