@@ -5,10 +5,14 @@
 #     thinnest Cyclone program with the same QoS), and ddsperf ping/pong on the same loopback;
 #   - throughput: the largest twist rate held with zero loss for 1, 100, 10000 bodies, dualposed
 #     vs raw DDS one-way (the same twists, the same QoS, to a plain counting reader);
-#   - memory: dualposed's VmRSS before and after 10^5 bodies.
+#   - memory: dualposed's VmRSS before and after 10^5 bodies;
+#   - foxglove (issue 11): the same latency with the Foxglove server off, on with no client, on
+#     with a connected client subscribed to every channel, and with one that stopped reading.
 # Usage: bash tools/bench_service.sh [BUILD_DIR]      (default build; needs the targets dualposed,
-#        relay, dualpose_service_load). Env: LAT_S (latency seconds, 10), TRIAL_S (seconds per
-#        throughput rate, 2), MEM_BODIES (100000). Prints Markdown tables on stdout.
+#        relay, dualpose_service_load; foxglove: node and tests/foxglove/node_modules). Env: LAT_S
+#        (latency seconds, 10), TRIAL_S (seconds per throughput rate, 2), MEM_BODIES (100000),
+#        SECTIONS (default "latency throughput memory"; add or pick "foxglove"). Prints Markdown
+#        tables on stdout.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${DUALPOSE_IN_NETNS:-}" != 1 ]; then exec bash tools/netns.sh bash "$0" "$@"; fi
@@ -17,6 +21,8 @@ bin=$build/bin
 LAT_S=${LAT_S:-10}
 TRIAL_S=${TRIAL_S:-2}
 MEM_BODIES=${MEM_BODIES:-100000}
+SECTIONS=${SECTIONS:-latency throughput memory}
+want() { [[ " $SECTIONS " == *" $1 "* ]]; }
 RATES=${RATES:-1000,2000,5000,10000,20000,30000,40000,50000,60000,70000,80000,90000,100000,120000,150000,200000}
 if [ -f deploy/cyclonedds-loopback.xml ] && [ -z "${CYCLONEDDS_URI:-}" ]; then
   export CYCLONEDDS_URI="file://$PWD/deploy/cyclonedds-loopback.xml"
@@ -38,6 +44,7 @@ start() {  # start NAME CMD...: runs CMD in the background, its pid in $started
 stop() { kill -INT "$1" 2>/dev/null || true; wait "$1" 2>/dev/null || true; }
 rss_kb() { awk '/^VmRSS:/ {print $2}' "/proc/$1/status"; }
 
+if want latency; then
 echo "== latency (${LAT_S} s at 1 kHz)" >&2
 for round in 1 2 3; do
   start relay "$bin/relay" --prefix relay/; relay=$started
@@ -50,7 +57,9 @@ done
 start pong ddsperf -D $((LAT_S + 3)) pong; pong=$started
 ddsperf -D "$LAT_S" ping 1kHz size 96 >"$out/ddsperf.txt" 2>&1 || true
 stop "$pong"
+fi
 
+if want throughput; then
 echo "== throughput (${TRIAL_S} s per rate)" >&2
 for n in 1 100 10000; do
   start sink "$bin/dualpose_service_load" --prefix raw/ sink --duration 600; sink=$started
@@ -63,6 +72,7 @@ for n in 1 100 10000; do
   load --label dualposed throughput --bodies "$n" --rates "$RATES" --trial "$TRIAL_S"
   stop "$svc"
 done
+fi
 
 echo "== memory (${MEM_BODIES} bodies)" >&2
 memory() {  # memory LABEL PREFIX FEED_FLAGS CMD...: VmRSS of CMD before, during and after a feed of MEM_BODIES
@@ -84,26 +94,60 @@ memory() {  # memory LABEL PREFIX FEED_FLAGS CMD...: VmRSS of CMD before, during
   echo "{\"mode\":\"memory\",\"label\":\"$label\",\"with_reader\":$([ -n "$flags" ] && echo true || echo false),\"bodies\":$MEM_BODIES,\"rss_before_kb\":$before,\"rss_during_kb\":$during,\"rss_after_kb\":$after}" | tee -a "$results" >&2
   stop "$svc"
 }
+if want memory; then
 memory "raw sink (DDS reader only)" raw/ "" "$bin/dualpose_service_load" --prefix raw/ sink --duration 600
 memory dualposed dualpose/ "" "$bin/dualposed" --log-level warn
 memory dualposed dualpose/ --with-reader "$bin/dualposed" --log-level warn
+fi
+
+if want foxglove; then
+echo "== foxglove: DDS latency (${LAT_S} s at 1 kHz) without and with a Foxglove client" >&2
+port=8765
+client() {  # client LABEL [--stall]: a subscribe-all Foxglove client in the background, its pid in $started
+  local label=$1; shift
+  node tests/foxglove/subscribe_all.mjs "ws://127.0.0.1:$port" "$@" >"$out/client-$label.out" 2>&1 &
+  started=$!; pids+=("$started"); sleep 1
+}
+for round in 1 2 3; do
+  for variant in "foxglove off" "foxglove on, no client" "foxglove on, client subscribed to all" "foxglove on, stalled client"; do
+    args=(--log-level warn); [ "$variant" = "foxglove off" ] || args+=(--foxglove "$port")
+    start dualposed "$bin/dualposed" "${args[@]}"; svc=$started
+    cl=""
+    case "$variant" in
+      *"subscribed to all") client all; cl=$started ;;
+      *stalled*) client stalled --stall; cl=$started ;;
+    esac
+    load --label "$variant" latency --rate 1000 --duration "$LAT_S"
+    if [ -n "$cl" ]; then
+      stop "$cl"
+      got=$(tail -n 1 "$out/client-$([[ $variant == *stalled* ]] && echo stalled || echo all).out")
+      [[ $got == "{"* ]] || got=null
+      dropped=$(grep -o 'foxglove: [0-9]* frames dropped so far' "$out/dualposed.log" | tail -n 1 | grep -o '[0-9]*' || echo 0)
+      echo "{\"mode\":\"foxglove_client\",\"label\":\"$variant\",\"round\":$round,\"client\":$got,\"dropped\":${dropped:-0}}" | tee -a "$results" >&2
+    fi
+    stop "$svc"
+  done
+done
+fi
 
 python3 - "$results" "$out/ddsperf.txt" <<'PY'
 import json, re, statistics, sys
 rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 def pick(mode, **kw): return [r for r in rows if r["mode"] == mode and all(r.get(k) == v for k, v in kw.items())]
-print("### Latency, twist written -> pose received (one body, 1 kHz, loopback)\n")
-print("| program | samples | lost | p50 us | p90 us | p99 us | p99.9 us | max us |")
-print("|---|---:|---:|---:|---:|---:|---:|---:|")
-for r in pick("latency"):
-    print(f"| {r['label']} | {r['samples']} | {r['lost']} | {r['p50_us']:.1f} | {r['p90_us']:.1f} | {r['p99_us']:.1f} | {r['p999_us']:.1f} | {r['max_us']:.1f} |")
-lat = {l: [r for r in pick("latency", label=l)] for l in ("relay", "dualposed")}
-if lat["relay"] and lat["dualposed"]:
-    med = lambda l, k: statistics.median(r[k] for r in lat[l])
-    print(f"\nRatio dualposed / relay (medians of the rounds): p50 {med('dualposed','p50_us')/med('relay','p50_us'):.2f}x "
-          f"(target <= 1.2x), p99 {med('dualposed','p99_us')/med('relay','p99_us'):.2f}x (target <= 1.5x).")
+base = [r for r in pick("latency") if r["label"] in ("relay", "dualposed")]
+if base:
+    print("### Latency, twist written -> pose received (one body, 1 kHz, loopback)\n")
+    print("| program | samples | lost | p50 us | p90 us | p99 us | p99.9 us | max us |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for r in base:
+        print(f"| {r['label']} | {r['samples']} | {r['lost']} | {r['p50_us']:.1f} | {r['p90_us']:.1f} | {r['p99_us']:.1f} | {r['p999_us']:.1f} | {r['max_us']:.1f} |")
+    lat = {l: [r for r in pick("latency", label=l)] for l in ("relay", "dualposed")}
+    if lat["relay"] and lat["dualposed"]:
+        med = lambda l, k: statistics.median(r[k] for r in lat[l])
+        print(f"\nRatio dualposed / relay (medians of the rounds): p50 {med('dualposed','p50_us')/med('relay','p50_us'):.2f}x "
+              f"(target <= 1.2x), p99 {med('dualposed','p99_us')/med('relay','p99_us'):.2f}x (target <= 1.5x).")
 pings = []
-for line in open(sys.argv[2]):
+for line in (open(sys.argv[2]) if base else []):
     m = re.search(r"size (\d+) mean ([\d.]+)us min ([\d.]+)us 50% ([\d.]+)us 90% ([\d.]+)us 99% ([\d.]+)us max ([\d.]+)us cnt (\d+)", line)
     if m: pings.append([float(x) for x in m.groups()])
 if pings:
@@ -111,6 +155,27 @@ if pings:
     print(f"\n`ddsperf ping 1kHz size 96` / `ddsperf pong` (round trip, two hops): per-second medians of "
           f"{len(pings)} s: p50 {statistics.median(p[3] for p in pings):.1f} us, p90 {statistics.median(p[4] for p in pings):.1f} us, "
           f"p99 {statistics.median(p[5] for p in pings):.1f} us, {sum(p[7] for p in pings):.0f} round trips.")
+if pick("foxglove_client") or any(r["label"].startswith("foxglove") for r in pick("latency")):
+    print("### Foxglove: DDS latency twist -> pose without and with a Foxglove client (one body, 1 kHz)\n")
+    print("| dualposed | samples | lost | p50 us | p90 us | p99 us | p99.9 us | max us | client frames received | frames dropped |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    clients = [c for c in pick("foxglove_client")]
+    per_label = {}
+    for r in pick("latency"):
+        if not r["label"].startswith("foxglove"): continue
+        n = per_label.get(r["label"], 0); per_label[r["label"]] = n + 1
+        c = [c for c in clients if c["label"] == r["label"] and c["round"] == n + 1]
+        got = (c[0]["client"] or {}).get("messages", "?") if c else "—"
+        dropped = c[0]["dropped"] if c else "—"
+        print(f"| {r['label']} | {r['samples']} | {r['lost']} | {r['p50_us']:.1f} | {r['p90_us']:.1f} | {r['p99_us']:.1f} | {r['p999_us']:.1f} | {r['max_us']:.1f} | {got} | {dropped} |")
+    off = [r for r in pick("latency", label="foxglove off")]
+    if off:
+        med = lambda l, k: statistics.median(r[k] for r in pick("latency", label=l))
+        for l in ("foxglove on, no client", "foxglove on, client subscribed to all", "foxglove on, stalled client"):
+            if pick("latency", label=l):
+                print(f"\n{l} / foxglove off (medians of the rounds): p50 {med(l,'p50_us')/med('foxglove off','p50_us'):.2f}x, p99 {med(l,'p99_us')/med('foxglove off','p99_us'):.2f}x", end="")
+        print()
+if not (pick("throughput_max") or pick("memory")): sys.exit(0)
 print("\n### Throughput: the largest twist rate held with zero loss\n")
 print("| bodies | raw DDS one-way, samples/s | relay twist -> pose, samples/s | dualposed twist -> pose, samples/s | dualposed / raw | first losing trial (dualposed) |")
 print("|---:|---:|---:|---:|---:|---|")

@@ -142,17 +142,18 @@ const connection = new FoxgloveConnection(`ws://${location.host}/`, {
 const table = document.getElementById("bodies");
 let lastPanel = 0;
 
+const corner = new THREE.Vector3();
 function frameBodies() {
   if (userMoved || drawn.size === 0) return;
   const box = new THREE.Box3();
   for (const b of drawn.values()) {
     box.expandByPoint(b.triad.position);
-    if (b.count > 0) box.expandByPoint(new THREE.Vector3().fromArray(b.positions, 3 * Math.max(0, b.count - 200)));
+    for (let i = 0; i < b.count; i += 10) box.expandByPoint(corner.fromArray(b.positions, 3 * i)); // the whole trail
   }
   const center = box.getCenter(new THREE.Vector3());
   const radius = Math.max(1.0, 0.5 * box.getSize(new THREE.Vector3()).length());
   controls.target.lerp(center, 0.1);
-  const offset = new THREE.Vector3(-0.55, -0.75, 0.45).normalize().multiplyScalar(2.6 * radius);
+  const offset = new THREE.Vector3(-0.35, -0.9, 0.5).normalize().multiplyScalar(2.2 * radius);
   camera.position.lerp(center.clone().add(offset), 0.1);
 }
 
