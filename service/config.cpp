@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 #include <CLI/CLI.hpp>
 
+#include <arpa/inet.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -279,7 +280,11 @@ void validate(const ServiceConfig& c) {
   if (!(c.reject_log_interval_s >= 0)) throw ConfigError("log.reject_interval_s: must be >= 0");
   if (c.lcm_url.empty()) throw ConfigError("lcm.url: must not be empty");
   // ---- [foxglove] (issue 11) ----
-  if (c.foxglove_bind.empty()) throw ConfigError("foxglove.bind: must not be empty");
+  in6_addr address{};
+  if (::inet_pton(AF_INET, c.foxglove_bind.c_str(), &address) != 1 &&
+      ::inet_pton(AF_INET6, c.foxglove_bind.c_str(), &address) != 1)
+    throw ConfigError("foxglove.bind: \"" + c.foxglove_bind +
+                      "\" is not an IPv4 or IPv6 address (e.g. 127.0.0.1, ::1)");
   if (c.foxglove_client_queue < 1) throw ConfigError("foxglove.client_queue: must be >= 1");
   // ---- [foxglove] end ----
   try {

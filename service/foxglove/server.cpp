@@ -175,19 +175,18 @@ class Server::Impl {
       if (status_pending_) status = status_, status_pending_ = false;
     }
     if (status) fan_out_status(*status);
-    for (;;) {
-      batch_.clear();
-      PoseRing::Entry e;
-      while (batch_.size() < options_.max_batch && ring_.pop(e)) batch_.push_back(e);
-      if (batch_.empty()) return;
-      fan_out_poses();
-      if (batch_.size() < options_.max_batch) return;
-      // A full batch: let the sockets drain in between, then take the next one.
-      asio::post(ioc_, [this] { drain(); });
-      return;
-    }
+    batch_.clear();
+    PoseRing::Entry e;
+    while (batch_.size() < options_.max_batch && ring_.pop(e)) batch_.push_back(e);
+    if (batch_.empty()) return;
+    fan_out_poses();
+    // A full batch: let the sockets drain in between, then take the next one.
+    if (batch_.size() == options_.max_batch) asio::post(ioc_, [this] { drain(); });
   }
 
+  /// Every channel of `feed` with a subscriber: encode(channel, messages), then to its subscribers.
+  template <class Encode>
+  void fan_out(Channel::Feed feed, Encode&& encode);
   void fan_out_poses();
   void fan_out_status(const dualpose_msg_ServiceStatus& status);
   void send(std::size_t channel, const Messages& messages);
@@ -557,12 +556,13 @@ void Server::Impl::send(std::size_t channel, const Messages& messages) {
     for (const auto& [session, subscription] : subscribers) session->send_data(subscription, log_time, payload);
 }
 
-void Server::Impl::fan_out_poses() {
+template <class Encode>
+void Server::Impl::fan_out(Channel::Feed feed, Encode&& encode) {
   for (std::size_t i = 0; i < channels_.size(); ++i) {
-    if (subscribers_[i].empty() || channels_[i]->feed() != Channel::Feed::Poses) continue;
+    if (subscribers_[i].empty() || channels_[i]->feed() != feed) continue;
     messages_.clear();
     try {
-      channels_[i]->encode(std::span<const PoseRing::Entry>(batch_), messages_);
+      encode(*channels_[i], messages_);
     } catch (const std::exception& e) {
       stats_.encode_failures.fetch_add(1, std::memory_order_relaxed);
       log_->warn("foxglove: channel {}: {}", channels_[i]->spec().topic, e.what());
@@ -572,21 +572,15 @@ void Server::Impl::fan_out_poses() {
   }
 }
 
+void Server::Impl::fan_out_poses() {
+  fan_out(Channel::Feed::Poses,
+          [&](Channel& c, Messages& out) { c.encode(std::span<const PoseRing::Entry>(batch_), out); });
+}
+
 void Server::Impl::fan_out_status(const dualpose_msg_ServiceStatus& status) {
   const Channel::ServerCounters counters{stats_.clients.load(std::memory_order_relaxed),
                                          stats_.messages_dropped.load(std::memory_order_relaxed), ring_.dropped()};
-  for (std::size_t i = 0; i < channels_.size(); ++i) {
-    if (subscribers_[i].empty() || channels_[i]->feed() != Channel::Feed::Status) continue;
-    messages_.clear();
-    try {
-      channels_[i]->encode(status, counters, messages_);
-    } catch (const std::exception& e) {
-      stats_.encode_failures.fetch_add(1, std::memory_order_relaxed);
-      log_->warn("foxglove: channel {}: {}", channels_[i]->spec().topic, e.what());
-      continue;
-    }
-    send(i, messages_);
-  }
+  fan_out(Channel::Feed::Status, [&](Channel& c, Messages& out) { c.encode(status, counters, out); });
 }
 
 void Server::Impl::arm_drop_timer() {

@@ -19,7 +19,7 @@ const BODIES = 2;
 test("a client that stops reading loses only its own frames", { skip: skipOutsideNetns, timeout: 180000 }, async () => {
   const dir = scratch("slow");
   const config = join(dir, "dualposed.toml");
-  writeFileSync(config, "[foxglove]\nclient_queue = 512\n");
+  writeFileSync(config, "[foxglove]\nclient_queue = 2048\n");
   const service = await startService(dir, ["--domain", DOMAIN, "--config", config, "--log-level", "info"]);
   try {
     // The reader: the real client, one channel.

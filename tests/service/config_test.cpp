@@ -121,6 +121,31 @@ TEST(Config, LcmFlagWithAndWithoutUrl) {
   EXPECT_EQ(c.lcm_url, "udpm://239.255.76.67:7670?ttl=0");
 }
 
+// [foxglove] (issue 11)
+TEST(Config, FoxgloveKeysAndFlag) {
+  const ServiceConfig d = parse({}).config;
+  EXPECT_FALSE(d.foxglove_enabled);
+  EXPECT_EQ(d.foxglove_bind, "127.0.0.1");
+  EXPECT_EQ(d.foxglove_port, 8765);
+  EXPECT_EQ(d.foxglove_client_queue, 1024u);
+  EXPECT_TRUE(parse({"--foxglove"}).config.foxglove_enabled);
+  EXPECT_EQ(parse({"--foxglove"}).config.foxglove_port, 8765);
+  EXPECT_EQ(parse({"--foxglove", "9000"}).config.foxglove_port, 9000);
+  EXPECT_EQ(parse({"--foxglove", "0"}).config.foxglove_port, 0);
+  const ServiceConfig f = parse_config("[foxglove]\nenabled = true\nbind = \"::1\"\nport = 1234\nclient_queue = 8\n");
+  EXPECT_TRUE(f.foxglove_enabled);
+  EXPECT_EQ(f.foxglove_bind, "::1");
+  EXPECT_EQ(f.foxglove_port, 1234);
+  EXPECT_EQ(f.foxglove_client_queue, 8u);
+  EXPECT_EQ(to_toml(parse_config(to_toml(f))), to_toml(f));
+  for (const char* bad : {"x", "65536", "-1", "80x"}) EXPECT_THROW(parse({"--foxglove", bad}), ConfigError) << bad;
+  EXPECT_THROW(parse_config("[foxglove]\nport = 70000\n"), ConfigError);
+  EXPECT_THROW(parse_config("[foxglove]\nprot = 1\n"), ConfigError);  // a typo is an error
+  EXPECT_THROW(validate(parse_config("[foxglove]\nclient_queue = 0\n")), ConfigError);
+  for (const char* bad : {"", "localhost", "127.0.0.256"})
+    EXPECT_THROW(validate(parse_config(std::string("[foxglove]\nbind = \"") + bad + "\"\n")), ConfigError) << bad;
+}
+
 TEST(Config, BadFlagsAreConfigErrors) {
   EXPECT_THROW(parse({"--method", "euler"}), ConfigError);
   EXPECT_THROW(parse({"--order", "0"}), ConfigError);
