@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 #include <CLI/CLI.hpp>
 
+#include <arpa/inet.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -254,6 +255,16 @@ void parse_into(const toml::table& root, ServiceConfig& c) {
     s.finish();
   }
   parse_ros2(top.sub("ros2"), c);
+  // ---- [foxglove] (issue 11) ----
+  {
+    Section s = top.sub("foxglove");
+    s.get("enabled", c.foxglove_enabled);
+    s.get("bind", c.foxglove_bind);
+    s.get("port", c.foxglove_port);
+    s.get("client_queue", c.foxglove_client_queue);
+    s.finish();
+  }
+  // ---- [foxglove] end ----
   top.finish();
 }
 
@@ -314,6 +325,14 @@ void validate(const ServiceConfig& c) {
   if (!(c.reject_log_interval_s >= 0)) throw ConfigError("log.reject_interval_s: must be >= 0");
   if (c.lcm_url.empty()) throw ConfigError("lcm.url: must not be empty");
   validate_ros2(c);
+  // ---- [foxglove] (issue 11) ----
+  in6_addr address{};
+  if (::inet_pton(AF_INET, c.foxglove_bind.c_str(), &address) != 1 &&
+      ::inet_pton(AF_INET6, c.foxglove_bind.c_str(), &address) != 1)
+    throw ConfigError("foxglove.bind: \"" + c.foxglove_bind +
+                      "\" is not an IPv4 or IPv6 address (e.g. 127.0.0.1, ::1)");
+  if (c.foxglove_client_queue < 1) throw ConfigError("foxglove.client_queue: must be >= 1");
+  // ---- [foxglove] end ----
   try {
     // The integrator validates its own configuration: build one body to hear about it now, at
     // start, rather than at the first twist.
@@ -359,7 +378,12 @@ std::string to_toml(const ServiceConfig& c) {
                                        {"queue_size", static_cast<std::int64_t>(c.log_queue_size)},
                                        {"reject_interval_s", c.reject_log_interval_s}}},
                    {"lcm", toml::table{{"enabled", c.lcm_enabled}, {"url", c.lcm_url}}},
-                   {"ros2", ros2_toml(c)}};
+                   {"ros2", ros2_toml(c)},
+                   // [foxglove] (issue 11)
+                   {"foxglove", toml::table{{"enabled", c.foxglove_enabled},
+                                            {"bind", c.foxglove_bind},
+                                            {"port", static_cast<std::int64_t>(c.foxglove_port)},
+                                            {"client_queue", static_cast<std::int64_t>(c.foxglove_client_queue)}}}};
   std::ostringstream os;
   os << root << '\n';
   return os.str();
@@ -395,6 +419,12 @@ CommandLine parse_command_line(int argc, const char* const* argv) {
           ->expected(0, 1);
   Ros2Flags ros2_flags;
   ros2_flags.add(app);
+  // [foxglove] (issue 11)
+  std::string foxglove_port;
+  auto* o_foxglove = app.add_option("--foxglove", foxglove_port,
+                                    "turn the Foxglove WebSocket server and web view on (foxglove.enabled), optionally "
+                                    "with its port (foxglove.port, default 8765)")
+                         ->expected(0, 1);
   app.add_flag("--print-config", print_config, "print the effective configuration as TOML and exit");
   app.set_version_flag("--version", "dualposed 0.1.0");
 
@@ -468,6 +498,22 @@ CommandLine parse_command_line(int argc, const char* const* argv) {
     if (!lcm_url.empty()) c.lcm_url = lcm_url;
   }
   ros2_flags.apply(c);
+  // [foxglove] (issue 11)
+  if (o_foxglove->count()) {
+    c.foxglove_enabled = true;
+    if (!foxglove_port.empty()) {
+      std::size_t used = 0;
+      long port = -1;
+      try {
+        port = std::stol(foxglove_port, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != foxglove_port.size() || port < 0 || port > 65535)
+        throw ConfigError("--foxglove: \"" + foxglove_port + "\" is not a port number (0..65535)");
+      c.foxglove_port = static_cast<std::uint16_t>(port);
+    }
+  }
   if (c.instance.empty()) c.instance = default_instance();
   validate(c);
   if (print_config) {

@@ -6,6 +6,9 @@
 #   - throughput: the largest twist rate held with zero loss for 1, 100, 10000 bodies, dualposed
 #     vs raw DDS one-way (the same twists, the same QoS, to a plain counting reader);
 #   - memory: dualposed's VmRSS before and after 10^5 bodies;
+#   - foxglove (issue 11): the same latency with the Foxglove server off, on with no client, on
+#     with a connected client subscribed to every channel, and with one that stopped reading
+#     (needs node and tests/foxglove/node_modules);
 #   - security (issue 10): the latency above with DDS Security off and on (deploy/security), in
 #     alternating rounds;
 #   - loss (issue 10): the latency across two hosts (tools/hosts.sh: dualposed on h1, the load on
@@ -13,7 +16,7 @@
 #     the service's host (nftables), in alternating rounds.
 # Usage: bash tools/bench_service.sh [BUILD_DIR]      (default build; needs the targets dualposed,
 #        relay, dualpose_service_load). Env: SECTIONS (default "latency throughput memory"; also
-#        "security", "loss"), LAT_S (latency seconds, 10), TRIAL_S (seconds per throughput rate,
+#        "security", "loss", "foxglove"), LAT_S (latency seconds, 10), TRIAL_S (seconds per throughput rate,
 #        2), MEM_BODIES (100000), ROUNDS (latency rounds, 3). Prints Markdown tables on stdout.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,6 +26,8 @@ bin=$build/bin
 LAT_S=${LAT_S:-10}
 TRIAL_S=${TRIAL_S:-2}
 MEM_BODIES=${MEM_BODIES:-100000}
+SECTIONS=${SECTIONS:-latency throughput memory}
+want() { [[ " $SECTIONS " == *" $1 "* ]]; }
 RATES=${RATES:-1000,2000,5000,10000,20000,30000,40000,50000,60000,70000,80000,90000,100000,120000,150000,200000}
 SECTIONS=" ${SECTIONS:-latency throughput memory} "
 ROUNDS=${ROUNDS:-3}
@@ -153,6 +158,36 @@ memory dualposed dualpose/ "" "$bin/dualposed" --log-level warn
 memory dualposed dualpose/ --with-reader "$bin/dualposed" --log-level warn
 fi
 
+if section foxglove; then
+echo "== foxglove: DDS latency (${LAT_S} s at 1 kHz) without and with a Foxglove client" >&2
+port=8765
+client() {  # client LABEL [--stall]: a subscribe-all Foxglove client in the background, its pid in $started
+  local label=$1; shift
+  node tests/foxglove/subscribe_all.mjs "ws://127.0.0.1:$port" "$@" >"$out/client-$label.out" 2>&1 &
+  started=$!; pids+=("$started"); sleep 1
+}
+for round in 1 2 3; do
+  for variant in "foxglove off" "foxglove on, no client" "foxglove on, client subscribed to all" "foxglove on, stalled client"; do
+    args=(--log-level warn); [ "$variant" = "foxglove off" ] || args+=(--foxglove "$port")
+    start dualposed "$bin/dualposed" "${args[@]}"; svc=$started
+    cl=""
+    case "$variant" in
+      *"subscribed to all") client all; cl=$started ;;
+      *stalled*) client stalled --stall; cl=$started ;;
+    esac
+    load --label "$variant" latency --rate 1000 --duration "$LAT_S"
+    if [ -n "$cl" ]; then
+      stop "$cl"
+      got=$(tail -n 1 "$out/client-$([[ $variant == *stalled* ]] && echo stalled || echo all).out")
+      [[ $got == "{"* ]] || got=null
+      dropped=$(grep -o 'foxglove: [0-9]* frames dropped so far' "$out/dualposed.log" | tail -n 1 | grep -o '[0-9]*' || echo 0)
+      echo "{\"mode\":\"foxglove_client\",\"label\":\"$variant\",\"round\":$round,\"client\":$got,\"dropped\":${dropped:-0}}" | tee -a "$results" >&2
+    fi
+    stop "$svc"
+  done
+done
+fi
+
 python3 - "$results" "$out/ddsperf.txt" <<'PY'
 import json, os, re, statistics, sys
 rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
@@ -197,6 +232,26 @@ if pings:
     print(f"\n`ddsperf ping 1kHz size 96` / `ddsperf pong` (round trip, two hops): per-second medians of "
           f"{len(pings)} s: p50 {statistics.median(p[3] for p in pings):.1f} us, p90 {statistics.median(p[4] for p in pings):.1f} us, "
           f"p99 {statistics.median(p[5] for p in pings):.1f} us, {sum(p[7] for p in pings):.0f} round trips.")
+if pick("foxglove_client") or any(r["label"].startswith("foxglove") for r in pick("latency")):
+    print("### Foxglove: DDS latency twist -> pose without and with a Foxglove client (one body, 1 kHz)\n")
+    print("| dualposed | samples | lost | p50 us | p90 us | p99 us | p99.9 us | max us | client frames received | frames dropped |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    clients = [c for c in pick("foxglove_client")]
+    per_label = {}
+    for r in pick("latency"):
+        if not r["label"].startswith("foxglove"): continue
+        n = per_label.get(r["label"], 0); per_label[r["label"]] = n + 1
+        c = [c for c in clients if c["label"] == r["label"] and c["round"] == n + 1]
+        got = (c[0]["client"] or {}).get("messages", "?") if c else "—"
+        dropped = c[0]["dropped"] if c else "—"
+        print(f"| {r['label']} | {r['samples']} | {r['lost']} | {r['p50_us']:.1f} | {r['p90_us']:.1f} | {r['p99_us']:.1f} | {r['p999_us']:.1f} | {r['max_us']:.1f} | {got} | {dropped} |")
+    off = [r for r in pick("latency", label="foxglove off")]
+    if off:
+        med = lambda l, k: statistics.median(r[k] for r in pick("latency", label=l))
+        for l in ("foxglove on, no client", "foxglove on, client subscribed to all", "foxglove on, stalled client"):
+            if pick("latency", label=l):
+                print(f"\n{l} / foxglove off (medians of the rounds): p50 {med(l,'p50_us')/med('foxglove off','p50_us'):.2f}x, p99 {med(l,'p99_us')/med('foxglove off','p99_us'):.2f}x", end="")
+        print()
 if pick("throughput_max"):
     print("\n### Throughput: the largest twist rate held with zero loss\n")
     print("| bodies | raw DDS one-way, samples/s | relay twist -> pose, samples/s | dualposed twist -> pose, samples/s | dualposed / raw | first losing trial (dualposed) |")

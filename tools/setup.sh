@@ -13,7 +13,10 @@ packages=(
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
   python3 openssl nftables
   clang-format clang-tidy
+  libboost-dev chromium
 )
+# Node.js and npm for the Foxglove tests (tests/foxglove): Debian's, unless a node is already there.
+command -v node >/dev/null && command -v npm >/dev/null || packages+=(nodejs npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -32,6 +35,7 @@ if command -v npm >/dev/null 2>&1 && command -v node >/dev/null 2>&1; then
     (cd "$ros2_js" && npm ci --no-audit --no-fund) ||
       echo "setup: npm ci in $ros2_js failed: the ROS 2 serializer tests will skip" >&2
   fi
+  libboost-dev chromium
 fi
 
 if [ "${1:-}" != "--no-build" ]; then
