@@ -49,8 +49,9 @@ enum class SampleStatus : std::uint8_t {
   LinearRateTooLarge,
   FrameChanged,
   IntegrationFailed,
+  WriterReplaced,  ///< from a writer whose session a newer writer replaced (session_rule.hpp)
 };
-inline constexpr int kSampleStatusCount = 11;
+inline constexpr int kSampleStatusCount = 12;
 
 constexpr bool accepted(SampleStatus s) noexcept {
   return s == SampleStatus::Accepted || s == SampleStatus::AcceptedGapReset || s == SampleStatus::FirstSample ||
@@ -70,6 +71,7 @@ inline const char* to_string(SampleStatus s) noexcept {
     case SampleStatus::LinearRateTooLarge: return "linear_rate_too_large";
     case SampleStatus::FrameChanged: return "frame_changed";
     case SampleStatus::IntegrationFailed: return "integration_failed";
+    case SampleStatus::WriterReplaced: return "writer_replaced";
   }
   return "?";
 }
@@ -156,11 +158,18 @@ class BodyIntegrator {
     reset_chart(state_);
   }
 
-  /// Validates and integrates one sample; a rejected sample changes nothing.
-  SampleStatus push(const TwistSample& sample) noexcept {
+  /// The checks of a sample on its own, whatever the body's state: NonFinite,
+  /// AngularRateTooLarge, LinearRateTooLarge, or Accepted when it passes them.
+  SampleStatus validate(const TwistSample& sample) const noexcept {
     if (!sample.twist.allFinite()) return SampleStatus::NonFinite;
     if (exceeds(sample.twist.primal, config_->max_angular_rate)) return SampleStatus::AngularRateTooLarge;
     if (exceeds(sample.twist.dual, config_->max_linear_rate)) return SampleStatus::LinearRateTooLarge;
+    return SampleStatus::Accepted;
+  }
+
+  /// Validates and integrates one sample; a rejected sample changes nothing.
+  SampleStatus push(const TwistSample& sample) noexcept {
+    if (const SampleStatus own = validate(sample); own != SampleStatus::Accepted) return own;
     if (state_.history == 0) {
       state_.frame = sample.frame;
       restart_history(state_, sample);
@@ -221,9 +230,45 @@ class BodyIntegrator {
   bool started() const noexcept { return state_.history > 0; }
   const IntegratorConfig& config() const noexcept { return *config_; }
 
+  /// Starts the body afresh at `sample`, keeping its pose: nothing is integrated from the previous
+  /// sample (a new session, a re-anchor in time). Afterwards it is bit for bit an integrator whose
+  /// initial pose is the kept one and whose first sample is `sample` (its frame; rodrigues-rk4's
+  /// chart derived afresh from the pose). Returns FirstSample, or the sample's own rejection (then
+  /// nothing changed).
+  SampleStatus restart(const TwistSample& sample) noexcept {
+    const std::uint8_t kept = state_.history;
+    state_.history = 0;
+    const SampleStatus status = push(sample);
+    if (!accepted(status)) {
+      state_.history = kept;
+      return status;
+    }
+    reset_chart(state_);
+    return status;
+  }
+
+  /// The body's pose at `stamp_ns` is `pose` (finite, unit; for a started body stamp_ns >=
+  /// stamp_ns()). A body not started only takes `pose` as its start pose. A started one restarts
+  /// its hold at `stamp_ns` from its last sample's twist, held: the next sample integrates from
+  /// `pose` at `stamp_ns`; seq and frame are kept.
+  void set_pose(std::int64_t stamp_ns, const Pose& pose) noexcept {
+    state_.pose = pose;
+    reset_chart(state_);
+    if (state_.history == 0) return;
+    state_.twist[0] = state_.twist[state_.history - 1];
+    state_.stamp_ns[0] = stamp_ns;
+    state_.history = 1;
+  }
+
   /// The whole per-body state, for checkpoints; restore() takes one back.
   const BodyState& state() const noexcept { return state_; }
   void restore(const BodyState& s) noexcept { state_ = s; }
+  /// restore() of a state saved under another method or order: the rodrigues-rk4 chart, the one
+  /// method-dependent part, is derived afresh from the pose.
+  void restore_rechart(const BodyState& s) noexcept {
+    state_ = s;
+    reset_chart(state_);
+  }
 
  private:
   /// GapPolicy::Hold: the last twist held constant across the gap is an exact screw motion,
