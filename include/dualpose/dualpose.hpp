@@ -1,6 +1,7 @@
 #pragma once
 /// @file dualpose.hpp
 /// The whole kinematics core: header-only, Eigen only, no I/O, no allocation in a step.
+#include "dualpose/body_timeline.hpp"
 #include "dualpose/cayley.hpp"
 #include "dualpose/cayley_order.hpp"
 #include "dualpose/dual_number.hpp"
@@ -12,6 +13,8 @@
 #include "dualpose/integrator_steps.hpp"
 #include "dualpose/point_velocities.hpp"
 #include "dualpose/pose.hpp"
+#include "dualpose/sample_history.hpp"
 #include "dualpose/screw.hpp"
+#include "dualpose/session_rule.hpp"
 #include "dualpose/tangent.hpp"
 #include "dualpose/twist_hold.hpp"
