@@ -16,5 +16,6 @@
 #include "dualpose/sample_history.hpp"
 #include "dualpose/screw.hpp"
 #include "dualpose/session_rule.hpp"
+#include "dualpose/state_codec.hpp"
 #include "dualpose/tangent.hpp"
 #include "dualpose/twist_hold.hpp"
