@@ -10,6 +10,13 @@
 //
 // Names: "push/<method>/<hold>/n:<order>" (space frame), "push_body/<method>/<hold>/n:<order>",
 // and "baseline/se3_exp_matrix4d[_body]". Table: python3 tools/integrator_bench_table.py.
+//
+// The body as the service will keep it (BodyTimeline, issue 9), read against push/<method>/linear/
+// n:2 of the same run: "timeline/<method>/history:off" (the session rule on top of push),
+// "timeline/<method>/history:0.5s" (the retained history kept: an entry per sample, a checkpoint
+// per block), "timeline_reorder/<method>/late_every:8" (one sample in 8 arrives one place late
+// and is reordered: re-integration from the checkpoint before it, per push averaged), and
+// "timeline_rewind/<method>/100ms" (a push plus a set pose 100 ms back: 100 samples re-integrated).
 // At start-up the binary checks that the baseline integrates the same motion as cayley-exact
 // (exits non-zero otherwise).
 
@@ -20,6 +27,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -155,6 +163,73 @@ void bm_baseline(benchmark::State& state, Frame frame) {
   }
 }
 
+/// A BodyTimeline streaming at 1 kHz, its history (if kept) already full.
+struct TimelineStream {
+  TimelineStream(const IntegratorConfig& config, const HistoryConfig& history) : body(config, history, pool) {
+    for (int k = 0; k < 1000; ++k) body.push(next());
+  }
+  TwistSample next() {
+    ++seq;
+    stamp += kPeriodNs;
+    return TwistSample{stamp, seq, Frame::Space, twist_ring()[seq & kMask]};
+  }
+  HistoryPool pool{1u << 10};
+  BodyTimeline body;
+  std::int64_t stamp = 0;
+  std::uint64_t seq = 0;
+};
+
+bool integrated(benchmark::State& state, const PushResult& r) {
+  if (accepted(r.status)) return true;
+  state.SkipWithError(to_string(r.status));
+  return false;
+}
+
+void bm_timeline(benchmark::State& state, IntegratorConfig config, HistoryConfig history) {
+  TimelineStream stream(config, history);
+  for (auto _ : state) {
+    if (!integrated(state, stream.body.push(stream.next()))) break;
+    benchmark::DoNotOptimize(stream.body.pose());
+  }
+}
+
+void bm_timeline_reorder(benchmark::State& state, IntegratorConfig config, HistoryConfig history) {
+  TimelineStream stream(config, history);
+  std::optional<TwistSample> late;
+  int k = 0;
+  for (auto _ : state) {
+    PushResult r;
+    if (late) {
+      r = stream.body.push(*late);
+      late.reset();
+      if (r.event != TimelineEvent::Reordered) {
+        state.SkipWithError("not reordered");
+        break;
+      }
+    } else if (++k % 8 == 0) {
+      late = stream.next();  // held back: the next one arrives first
+      r = stream.body.push(stream.next());
+    } else {
+      r = stream.body.push(stream.next());
+    }
+    if (!integrated(state, r)) break;
+    benchmark::DoNotOptimize(stream.body.pose());
+  }
+}
+
+void bm_timeline_rewind(benchmark::State& state, IntegratorConfig config, HistoryConfig history) {
+  TimelineStream stream(config, history);
+  const Pose fix = stream.body.pose();
+  for (auto _ : state) {
+    if (!integrated(state, stream.body.push(stream.next()))) break;
+    if (stream.body.set_pose(stream.stamp - 100 * kPeriodNs - kPeriodNs / 2, fix) != SetPoseStatus::Rewound) {
+      state.SkipWithError("not rewound");
+      break;
+    }
+    benchmark::DoNotOptimize(stream.body.pose());
+  }
+}
+
 /// The baseline and cayley-exact (linear hold: the mid-interval twist) integrate the same ODE
 /// with the same step; over 1 s they must agree to the O(h^2) splitting error of the midpoint
 /// rule alike, far below 1e-6. A wrong baseline would be off by O(1).
@@ -192,6 +267,19 @@ void register_all() {
       benchmark::RegisterBenchmark(
           ("step/" + std::string(to_string(method)) + "/linear/n:" + std::to_string(n)).c_str(), bm_step, method, n,
           Frame::Space);
+  for (Method method : {Method::CayleyExact, Method::CayleyRk4, Method::RodriguesRk4}) {
+    IntegratorConfig config;
+    config.method = method;
+    const std::string m = to_string(method);
+    HistoryConfig off, kept, reordering;
+    off.history_s = 0.0;
+    reordering.reorder_window_s = 0.01;
+    benchmark::RegisterBenchmark(("timeline/" + m + "/history:off").c_str(), bm_timeline, config, off);
+    benchmark::RegisterBenchmark(("timeline/" + m + "/history:0.5s").c_str(), bm_timeline, config, kept);
+    benchmark::RegisterBenchmark(("timeline_reorder/" + m + "/late_every:8").c_str(), bm_timeline_reorder, config,
+                                 reordering);
+    benchmark::RegisterBenchmark(("timeline_rewind/" + m + "/100ms").c_str(), bm_timeline_rewind, config, kept);
+  }
   benchmark::RegisterBenchmark("baseline/se3_exp_matrix4d", bm_baseline, Frame::Space);
   benchmark::RegisterBenchmark("baseline/se3_exp_matrix4d_body", bm_baseline, Frame::Body);
 }

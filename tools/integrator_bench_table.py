@@ -5,7 +5,9 @@ One row per method and hold, one column per order n = 1..6 (space frame), each t
 the repetitions of the CPU time per push; then the ratio to the SE(3)-exponential baseline of
 the same run at n = 2, the body-frame figures; then one integration step alone (step/..., the work
 the baseline does) and the issue-3 targets (a cayley-exact step under 40 ns, a cayley-rk4 step
-under 150 ns, read at the default hold `linear`, n = 2), with the whole push beside them.
+under 150 ns, read at the default hold `linear`, n = 2), with the whole push beside them; then the
+body as the service keeps it (BodyTimeline: session rule, retained history, reordering, a set pose
+rewinding 100 ms), each against the plain push of the same run.
 
     python3 tools/integrator_bench_table.py [--binary build/bin/dualpose_integrator_bench] [--repetitions 5]
     python3 tools/integrator_bench_table.py --from-json run.json     # format a saved run
@@ -63,6 +65,21 @@ def table(report):
         verdict = "—" if got is None else ("met" if got < target else "**missed**")
         lines.append(f"- `{m}` step (linear, n = 2): {fmt(got)} ns against a target of {target:.0f} ns: {verdict}; "
                      f"the whole push: {fmt(push)} ns.")
+    cases = [("timeline/{m}/history:off", "session rule, no history"),
+             ("timeline/{m}/history:0.5s", "history 0.5 s kept"),
+             ("timeline_reorder/{m}/late_every:8", "1 in 8 late by one, reordered"),
+             ("timeline_rewind/{m}/100ms", "push + set pose 100 ms back")]
+    if any(c.format(m=m) in med for c, _ in cases for m in METHODS):
+        lines += ["", "The body as the service keeps it (BodyTimeline; linear hold, n = 2), ns per push and the ratio",
+                  "to the plain push (`push/<method>/linear/n:2`) of the same run:", "",
+                  "| case | " + " | ".join(f"`{m}`" for m in METHODS) + " | " +
+                  " | ".join(f"/ push ({m})" for m in METHODS) + " |",
+                  "|---|" + "---:|" * (2 * len(METHODS))]
+        for c, what in cases:
+            cells = [med.get(c.format(m=m)) for m in METHODS]
+            pushes = [med.get(f"push/{m}/linear/n:2") for m in METHODS]
+            ratios = [f"{x / p:.2f}" if (x and p) else "—" for x, p in zip(cells, pushes)]
+            lines.append(f"| {what} | " + " | ".join(fmt(x) for x in cells) + " | " + " | ".join(ratios) + " |")
     return "\n".join(lines)
 
 

@@ -359,21 +359,26 @@ class BodyTimeline {
     return SampleStatus::IntegrationFailed;
   }
 
-  /// Applies a new entry and records it (when the history is kept and it was accepted).
-  SampleStatus commit(const HistoryEntry& e) noexcept {
-    if (!keeps_history()) return apply(e);
-    const bool kept = history_.make_room(integrator_.state());
-    const SampleStatus status = apply(e);
+  /// Makes a change (`change()`, its SampleStatus) and, when the history is kept and the change
+  /// was accepted, records its entry (`entry()`).
+  template <class Change, class Entry>
+  SampleStatus record(Change&& change, Entry&& entry) noexcept {
+    const bool kept = keeps_history() && history_.make_room(integrator_.state());
+    const SampleStatus status = change();
     if (kept && accepted(status)) {
-      history_.append(e);
+      history_.append(entry());
       history_.trim(stamp_ns(), span_ns_, history_config_->max_samples);
     }
     return status;
   }
-  /// The same for a sample, which skips the entry's round trip when no history is kept.
+  /// A new entry, applied and recorded.
+  SampleStatus commit(const HistoryEntry& e) noexcept {
+    return record([&] { return apply(e); }, [&] { return e; });
+  }
+  /// A new sample, pushed as it came (its entry, replayed later, gives the same bits).
   SampleStatus commit(EntryKind kind, const TwistSample& s) noexcept {
-    if (keeps_history()) return commit(HistoryEntry::of_sample(kind, s));
-    return kind == EntryKind::Anchor ? integrator_.restart(s) : integrator_.push(s);
+    return record([&] { return kind == EntryKind::Anchor ? integrator_.restart(s) : integrator_.push(s); },
+                  [&] { return HistoryEntry::of_sample(kind, s); });
   }
 
   bool replay_from(SampleHistory::Position p) noexcept {
