@@ -6,6 +6,7 @@ option(DUALPOSE_BUILD_TESTS   "Build the GoogleTest suites"                    O
 option(DUALPOSE_BUILD_BENCH   "Build the Google Benchmark binaries"            ON)
 option(DUALPOSE_BUILD_SERVICE "Build the DDS/LCM service and the client CLI"  ON)
 option(DUALPOSE_SANITIZE      "Build with AddressSanitizer and UBSan"          OFF)
+option(DUALPOSE_BUILD_FUZZ    "Build the libFuzzer harnesses (clang; own build dir)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -19,6 +20,9 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 
 include(GNUInstallDirs)
 include(cmake/Warnings.cmake)
+if(DUALPOSE_BUILD_FUZZ)
+  include(cmake/Fuzz.cmake)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
@@ -46,6 +50,9 @@ if(DUALPOSE_BUILD_TESTS)
 endif()
 if(DUALPOSE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(DUALPOSE_BUILD_TESTS OR DUALPOSE_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)  # libFuzzer harnesses, and their corpora replayed as tests
 endif()
 
 # ---- install and package config ---------------------------------------------------------------

@@ -11,6 +11,7 @@ packages=(
   liblcm-dev liblcm-bin liblcm-java libjchart2d-java default-jdk-headless
   libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
+  clang libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes for tests/fuzz (tools/fuzz.sh)
   python3
 )
 missing=()
