@@ -69,3 +69,20 @@ if(DUALPOSE_BUILD_SERVICE AND TARGET dualpose_dds)
   dualpose_set_warnings(dualpose_service_load)
 endif()
 # ---- end dualpose_service_load ------------------------------------------------------------------
+
+# ---- dualpose_soak: the soak's meter (issue 10, item 4) ----------------------------------------
+# Counts every pose of every DDS topic and LCM channel of dualposed against what `dualpose send`
+# wrote, latency per interval, dualposed's RSS. tools/soak.sh runs it (and the ctest soak.short).
+if(TARGET dualposed_lib AND TARGET dualpose_dds AND TARGET dualpose_lcm)
+  find_package(CLI11 REQUIRED)
+  add_executable(dualpose_soak soak.cpp)
+  target_link_libraries(dualpose_soak PRIVATE dualposed_lib dualpose::dds dualpose::lcm CLI11::CLI11)
+  dualpose_set_warnings(dualpose_soak)
+  if(DUALPOSE_BUILD_TESTS)
+    # The CI form: 60 s (tools/test.sh runs ctest inside tools/netns.sh); alone, as it loads both cores.
+    add_test(NAME soak.short COMMAND bash ${PROJECT_SOURCE_DIR}/tools/soak.sh --seconds 60
+                                     --build-dir ${PROJECT_BINARY_DIR})
+    set_tests_properties(soak.short PROPERTIES LABELS soak RUN_SERIAL TRUE TIMEOUT 300)
+  endif()
+endif()
+# ---- end dualpose_soak ----------------------------------------------------------------------------

@@ -15,6 +15,15 @@
 namespace dualpose::service {
 namespace {
 
+/// integrator.max_gap_s <-> IntegratorConfig::max_gap_ns. In long double (64-bit mantissa) the
+/// product rounds to the nearest ns and ns / 1e9 prints back as the double that was read, so
+/// --print-config gives the gap back to the nanosecond over the whole range; in double, gaps beyond
+/// ~1e6 s came back some ns off (found by tests/fuzz/config).
+std::int64_t gap_ns(double seconds) {
+  return static_cast<std::int64_t>(std::llroundl(static_cast<long double>(seconds) * 1e9L));
+}
+double gap_seconds(std::int64_t ns) { return static_cast<double>(static_cast<long double>(ns) / 1e9L); }
+
 std::string where(const toml::source_region& src) {
   std::ostringstream os;
   if (src.path) os << *src.path << ':';
@@ -181,8 +190,9 @@ void parse_into(const toml::table& root, ServiceConfig& c) {
     s.get("max_step_angle", ic.max_step_angle);
     double gap_s = 0;
     if (s.get("max_gap_s", gap_s)) {
-      if (!(gap_s > 0 && gap_s < 9e9)) throw ConfigError("integrator.max_gap_s: must be > 0");
-      ic.max_gap_ns = static_cast<std::int64_t>(std::llround(gap_s * 1e9));
+      if (!(gap_s > 0 && gap_s < 9e9) || gap_ns(gap_s) < 1)
+        throw ConfigError("integrator.max_gap_s: must be at least 1e-9 (1 ns) and below 9e9");
+      ic.max_gap_ns = gap_ns(gap_s);
     }
     s.get("max_angular_rate", ic.max_angular_rate);
     s.get("max_linear_rate", ic.max_linear_rate);
@@ -298,7 +308,7 @@ std::string to_toml(const ServiceConfig& c) {
                     {"order", ic.order},
                     {"max_step_s", ic.max_step_s},
                     {"max_step_angle", ic.max_step_angle},
-                    {"max_gap_s", static_cast<double>(ic.max_gap_ns) * 1e-9},
+                    {"max_gap_s", gap_seconds(ic.max_gap_ns)},
                     {"gap_policy", to_string(ic.gap_policy)},
                     {"max_angular_rate", ic.max_angular_rate},
                     {"max_linear_rate", ic.max_linear_rate},

@@ -38,6 +38,19 @@ double scale(double x) { return std::max(1.0, x); }
 
 const Json& the_vector(const Json& value, std::string_view where) { return member(value, "vector", where); }
 
+/// Every pose decoder's result, checked last: finite, and every position coordinate within
+/// kMaxPosition (so that every other form of it is finite too). A coordinate beyond it by at most
+/// the input tolerance (a pose at the limit, rounded in another form) is moved onto it.
+Pose checked(const Pose& pose, std::string_view where) {
+  if (!pose.allFinite()) fail(where, "too large: the pose is not finite");
+  const Eigen::Vector3d rho = pose.position();
+  const double size = rho.cwiseAbs().maxCoeff();
+  if (size <= kMaxPosition) return pose;
+  if (!(size <= kMaxPosition * (1.0 + kInputTolerance)))
+    fail(where, "position " + number(size) + " m is beyond the largest accepted, " + number(kMaxPosition) + " m");
+  return Pose::from_rotation_position(pose.raw().real, rho.cwiseMax(-kMaxPosition).cwiseMin(kMaxPosition));
+}
+
 }  // namespace
 
 std::string_view form_name(Form form) noexcept { return kFormNames[static_cast<std::size_t>(form)]; }
@@ -127,7 +140,7 @@ Pose pose_from_dual_quaternion_json(const Json& value, std::string_view where) {
                     number(kInputTolerance) + " * max(1, |dual|))");
   Pose pose = Pose::from_dual_quaternion({real, dual});
   pose.normalize();  // |real| = 1 and real . dual = 0, exactly
-  return pose;
+  return checked(pose, where);
 }
 
 Pose pose_from_dual_tensor_json(const Json& value, std::string_view where) {
@@ -138,7 +151,7 @@ Pose pose_from_dual_tensor_json(const Json& value, std::string_view where) {
   if (!(asym <= kInputTolerance * scale(t.dual.cwiseAbs().maxCoeff())))
     fail(field_path(where, "dual"), "not skew(rho) R: max |D R^T + (D R^T)^T| = " + number(asym) + " (tolerance " +
                                         number(kInputTolerance) + " * max(1, max |D|))");
-  return Pose::from_rotation_position(rotation, vect(x));
+  return checked(Pose::from_rotation_position(rotation, vect(x)), where);
 }
 
 Pose pose_from_matrix_json(const Json& value, std::string_view where) {
@@ -149,7 +162,7 @@ Pose pose_from_matrix_json(const Json& value, std::string_view where) {
   if (!(last_row <= kInputTolerance))
     fail(where, "not a rigid transform: the last row is not 0 0 0 1" + tolerance_note());
   const Eigen::Quaterniond rotation = rotation_of(m.topLeftCorner<3, 3>(), where);
-  return Pose::from_rotation_position(rotation, m.topRightCorner<3, 1>());
+  return checked(Pose::from_rotation_position(rotation, m.topRightCorner<3, 1>()), where);
 }
 
 Pose pose_from_position_quaternion_json(const Json& value, std::string_view where) {
@@ -158,7 +171,7 @@ Pose pose_from_position_quaternion_json(const Json& value, std::string_view wher
   const std::string orientation_path = field_path(where, "orientation");
   const Eigen::Quaterniond orientation =
       unit_quaternion(read_quaternion(member(value, "orientation", where), orientation_path), orientation_path);
-  return Pose::from_rotation_position(orientation, position);
+  return checked(Pose::from_rotation_position(orientation, position), where);
 }
 
 RodriguesVector rodrigues_from_json(const Json& value, std::string_view where) {
@@ -180,7 +193,7 @@ RodriguesVector rodrigues_from_json(const Json& value, std::string_view where) {
 Pose pose_from_rodrigues_json(const Json& value, std::string_view where) {
   const RodriguesVector v = rodrigues_from_json(value, where);
   if (v.singular()) fail(where, "a singular Rodrigues vector (vector null) does not determine a pose");
-  return cayley(*v.vector, CayleyOrder(v.order));
+  return checked(cayley(*v.vector, CayleyOrder(v.order)), where);
 }
 
 Screw screw_from_json(const Json& value, std::string_view where) {
@@ -239,11 +252,11 @@ Screw screw_from_json(const Json& value, std::string_view where) {
 }
 
 Pose pose_from_screw_json(const Json& value, std::string_view where) {
-  return pose_from_screw(screw_from_json(value, where));
+  return checked(pose_from_screw(screw_from_json(value, where)), where);
 }
 
 Pose pose_from_exponential_json(const Json& value, std::string_view where) {
-  return exp(read_dual_vector(value, where));
+  return checked(exp(read_dual_vector(value, where)), where);
 }
 
 DualTensor dual_tensor_from_json(const Json& value, std::string_view where) {

@@ -32,6 +32,13 @@ namespace dualpose::json {
 /// input may be from a valid pose before it is rejected. See README, "Input tolerances".
 inline constexpr double kInputTolerance = 1e-6;
 
+/// The largest position coordinate (m) a decoder accepts (one beyond it by at most
+/// kInputTolerance relative is moved onto it). Far beyond any physical use, and far below where a
+/// form of the pose overflows (|rho|^2 in norms, the screw's pitch |rho| / alpha): every form of an
+/// accepted pose is finite, so `dualpose convert` can print all of them and read them back. A
+/// value whose pose is not finite (an exponential or Rodrigues vector beyond ~1e154) is refused too.
+inline constexpr double kMaxPosition = 1e100;
+
 /// The parameterizations of CONTRACT section 1.
 enum class Form : std::uint8_t {
   DualQuaternion,

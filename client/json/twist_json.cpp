@@ -22,6 +22,8 @@ BodyTwistSample twist_sample_from_json(const Json& value) {
   out.body = read_string(member(value, "body", ""), "body");
   if (out.body.size() > kMaxBodyBytes)
     fail("body", "longer than " + std::to_string(kMaxBodyBytes) + " bytes (" + std::to_string(out.body.size()) + ")");
+  // On the wire a body is a C string: a NUL would cut it short there (another body).
+  if (out.body.find('\0') != std::string::npos) fail("body", "contains a NUL character (\\u0000)");
   out.sample.stamp_ns = read_integer(member(value, "stamp_ns", ""), std::numeric_limits<std::int64_t>::min(),
                                      std::numeric_limits<std::int64_t>::max(), "stamp_ns");
   out.sample.seq = read_unsigned(member(value, "seq", ""), "seq");

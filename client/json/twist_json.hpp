@@ -2,9 +2,9 @@
 /// @file json/twist_json.hpp
 /// The JSON form of a twist sample (CONTRACT section 3), both directions:
 ///   {"body":"arm","stamp_ns":1000000,"seq":1,"frame":"space","twist":{"primal":[3],"dual":[3]}}
-/// The decoder checks every field (body a string of at most 63 bytes, stamp_ns an int64, seq an
-/// unsigned 64-bit integer, frame "space" or "body", finite numbers) and throws InputError naming
-/// the field. Ordering rules (seq increasing, stamps) are the integrator's, not checked here.
+/// The decoder checks every field (body a string of at most 63 bytes without NUL, stamp_ns an
+/// int64, seq an unsigned 64-bit integer, frame "space" or "body", finite numbers) and throws
+/// InputError naming the field. Ordering rules (seq increasing, stamps) are the integrator's, not checked here.
 
 #include <cstddef>
 #include <string>

@@ -127,7 +127,7 @@ inline RodriguesVector rodrigues(const Pose& pose, const CayleyOrder& order, int
     out.vector = detail::principal_rodrigues(dq, x, order.n());
     return out;
   }
-  const double sin_x = dq.real.vec().norm();
+  const double sin_x = detail::vector_norm(dq.real);
   if (sin_x == 0.0) return out;  // zero rotation: every axis gives the identity, branch undefined
   // tan(y), y = (x + k pi)/n. The two branches whose pole is at an end of [0, pi] are evaluated by
   // their complementary forms: x + k pi would round x away (tiny angles) and x itself is only known

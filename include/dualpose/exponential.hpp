@@ -22,17 +22,19 @@ namespace dualpose {
 inline Pose exp(const DualVector& w_hat) noexcept {
   const DualNumber s = dot(w_hat, w_hat);
   const double y = std::sqrt(s.re);
-  double b, db;
+  double b, b_du;  // B(s) and the dual part of B(s_hat), B'(s) s.du
   if (y < 2.0 * detail::kSeriesHalfAngle) {
     b = 0.5 - s.re / 48.0;
-    db = -1.0 / 48.0 + s.re / 1920.0;
+    b_du = (-1.0 / 48.0 + s.re / 1920.0) * s.du;
   } else {
     const double sn = std::sin(0.5 * y), cs = std::cos(0.5 * y);
     b = sn / y;
-    db = (0.5 * y * cs - sn) / (2.0 * y * s.re);
+    // B'(s) s.du = (cos(y/2)/2 - B) s.du / (2 y^2), dividing by y one at a time: y^3 overflows from
+    // |w| = 6e102 and 1 / y^2 is subnormal near 1e154 (exp left SE(3); found by tests/fuzz/pose_json).
+    b_du = (0.5 * cs - b) * (s.du / y) / (2.0 * y);
   }
   const DualNumber a{std::cos(0.5 * y), -0.25 * b * s.du};
-  const DualNumber bb{b, db * s.du};
+  const DualNumber bb{b, b_du};
   return Pose::from_dual_quaternion(DualQuaternion::from_scalar_vector(a, bb * w_hat));
 }
 

@@ -28,33 +28,38 @@ struct Screw {
 };
 
 /// The screw of a pose, from its unit dual quaternion (robust at every angle, including 0 and pi).
+/// A rotation too small for its screw to be finite (the pitch |rho| / alpha or the axis point
+/// overflows: alpha far below 1e-200 rad) is taken as no rotation.
 inline Screw screw(const Pose& pose) noexcept {
   const DualQuaternion dq = pose.dual_quaternion();
   const Eigen::Vector3d rho = pose.position();
   const Eigen::Vector3d r = dq.real.vec();
-  const double sin_x = r.norm();
+  const double sin_x = detail::vector_norm(dq.real);
   Screw out;
-  if (sin_x == 0.0) {  // no rotation at all
-    const double d = rho.norm();
-    out.displacement = d;
-    if (d == 0.0) {
-      out.identity = true;
-    } else {
-      out.pure_translation = true;
-      out.axis = DualVector{rho / d, Eigen::Vector3d::Zero()};
-      out.point = Eigen::Vector3d::Zero();
-    }
-    return out;
+  if (sin_x != 0.0) {
+    const Eigen::Vector3d u = r / sin_x;
+    const double cot_x = dq.real.w() / sin_x;  // cot(alpha/2)
+    out.angle = 2.0 * detail::half_angle(dq);
+    out.displacement = u.dot(rho);
+    // rho = (I - R) p* + d u with p* . u = 0 gives p* = (rho_perp + cot(alpha/2) u x rho) / 2; the
+    // rounding of rho - d u leaves ~1e-16 |rho| along u, which is taken off (p* . u = 0 exactly).
+    Eigen::Vector3d p_star = 0.5 * (rho - out.displacement * u + cot_x * u.cross(rho));
+    p_star -= p_star.dot(u) * u;
+    out.axis = DualVector{u, p_star.cross(u)};
+    out.point = p_star;
+    out.pitch = out.displacement / out.angle;
+    if (std::isfinite(*out.pitch) && out.axis->allFinite() && p_star.allFinite()) return out;
+    out = Screw{};
   }
-  const Eigen::Vector3d u = r / sin_x;
-  const double cot_x = dq.real.w() / sin_x;  // cot(alpha/2)
-  out.angle = 2.0 * detail::half_angle(dq);
-  out.displacement = u.dot(rho);
-  // rho = (I - R) p* + d u with p* . u = 0 gives p* = (rho_perp + cot(alpha/2) u x rho) / 2.
-  const Eigen::Vector3d p_star = 0.5 * (rho - out.displacement * u + cot_x * u.cross(rho));
-  out.axis = DualVector{u, p_star.cross(u)};
-  out.point = p_star;
-  out.pitch = out.displacement / out.angle;
+  const double d = detail::robust_norm(rho);  // no rotation at all
+  out.displacement = d;
+  if (d == 0.0) {
+    out.identity = true;
+  } else {
+    out.pure_translation = true;
+    out.axis = DualVector{rho / d, Eigen::Vector3d::Zero()};
+    out.point = Eigen::Vector3d::Zero();
+  }
   return out;
 }
 

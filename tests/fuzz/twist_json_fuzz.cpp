@@ -1,7 +1,8 @@
 // Fuzzes the JSON twist codec (client/json/twist_json.hpp) with one input line, as `dualpose send`
 // and `integrate` read it. Invariants: a line is either refused with InputError (or, before the
-// codec, a JSON parse error) or decodes to a sample with a bounded body name, a valid frame and a
-// finite twist; and an accepted sample, encoded and decoded again, is the same sample bit for bit.
+// codec, a JSON parse error) or decodes to a sample with a body the wire can carry (at most 63
+// bytes, no NUL), a valid frame and a finite twist; and an accepted sample, encoded and decoded
+// again, is the same sample bit for bit.
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -38,6 +39,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;  // refused, with a message: what bad input must get
   }
   FUZZ_CHECK(decoded.body.size() <= json::kMaxBodyBytes, "body of %zu bytes", decoded.body.size());
+  // The wire's body is a C string (DDS string<63>, LCM's NUL-terminated string): a NUL inside
+  // would cut it short there, and `integrate` and the service would see two different bodies.
+  FUZZ_CHECK(decoded.body.find('\0') == std::string::npos, "a body with a NUL byte was accepted");
   FUZZ_CHECK(decoded.sample.frame == Frame::Space || decoded.sample.frame == Frame::Body, "frame %d",
              static_cast<int>(decoded.sample.frame));
   FUZZ_CHECK(decoded.sample.twist.allFinite(), "a non-finite twist was accepted");

@@ -15,9 +15,19 @@
 
 namespace dualpose::detail {
 
+/// |v|, also for the tiny: below ~1e-154 the squares that norm() sums are subnormal and keep a few
+/// digits only (a screw axis r / |r| came out 1e-5 off unit length, found by tests/fuzz/pose_json);
+/// there the scaled stableNorm() is exact. The usual norm() everywhere else.
+inline double robust_norm(const Eigen::Vector3d& v) noexcept {
+  const double n = v.norm();
+  return n > 1e-150 ? n : v.stableNorm();
+}
+/// |r| = sin(x) of a rotation quaternion's vector part r.
+inline double vector_norm(const Eigen::Quaterniond& q) noexcept { return robust_norm(q.vec()); }
+
 /// The half rotation angle x = alpha/2 in [0, pi/2] of a canonical (w >= 0) unit dual quaternion.
 inline double half_angle(const DualQuaternion& canonical) noexcept {
-  return std::atan2(canonical.real.vec().norm(), canonical.real.w());
+  return std::atan2(vector_norm(canonical.real), canonical.real.w());
 }
 
 /// F(x_hat) r_hat given F(x) and G(x) = F'(x)/sin(x) at the primal half angle.

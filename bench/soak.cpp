@@ -1,0 +1,408 @@
+// dualpose_soak: the meter of the soak (issue 10, item 4; tools/soak.sh runs it). It subscribes to
+// every pose stream dualposed publishes, on DDS (each <prefix>pose/<kind> topic, Rodrigues per
+// order) and on LCM (each DUALPOSE_POSE_* channel), counts every pose of every body against the
+// samples the senders (`dualpose send --count K`) wrote, measures twist stamped -> pose received
+// latency per interval for each transport, and samples dualposed's VmRSS once a second.
+//
+//   dualpose_soak --group soak-dds:50 --group soak-lcm:50 --count 300000 --service-pid PID
+//                 [--duration S] [--interval S] [--warmup S] [--max-rss-growth-mib M]
+//                 [--rodrigues-orders 1,2] [--lcm-url URL] [--domain D] [--prefix P]
+//
+// A group NAME:N is the bodies NAME-0 .. NAME-(N-1) (what `dualpose send --name NAME --bodies N`
+// names them), each expected with seq 1..K on every stream. Prints "ready" on stderr once every
+// DDS pose topic is matched (start the senders then), one JSON line per interval and a summary
+// line on stdout; exits 1 if any pose is missing or out of order, if dualposed rejected a twist,
+// or if its RSS grew by more than the bound between the end of the warm-up and the end.
+//
+// Latency uses the sample's stamp_ns, the wall clock of `dualpose send` (same host, same clock):
+// the time from the twist's scheduled instant to the pose's arrival here, sender lateness included.
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "dds/convert.hpp"
+#include "dds/pose_subscriber.hpp"
+#include "lcm/subscriber.hpp"
+#include "stats.hpp"  // service/stats.hpp: the service's own latency histogram
+
+namespace {
+
+using namespace dualpose;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+using service::LatencyHistogram;
+
+std::int64_t wall_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+/// Bodies NAME-0 .. NAME-(count-1).
+struct Group {
+  std::string name;
+  std::size_t count = 0;
+  std::size_t first = 0;  // index of NAME-0 among all bodies
+};
+
+/// The body index of a name, or nullopt for a body of no group (another client's).
+class BodyIndex {
+ public:
+  explicit BodyIndex(std::vector<Group> groups) : groups_(std::move(groups)) {
+    for (Group& g : groups_) g.first = std::exchange(total_, total_ + g.count);
+  }
+  std::optional<std::size_t> operator()(std::string_view body) const noexcept {
+    const std::size_t dash = body.rfind('-');
+    if (dash == std::string_view::npos) return std::nullopt;
+    std::size_t i = 0;
+    const char* end = body.data() + body.size();
+    if (std::from_chars(body.data() + dash + 1, end, i).ptr != end) return std::nullopt;
+    const std::string_view stem = body.substr(0, dash);
+    for (const Group& g : groups_)
+      if (stem == g.name && i < g.count) return g.first + i;
+    return std::nullopt;
+  }
+  std::size_t total() const noexcept { return total_; }
+
+ private:
+  std::vector<Group> groups_;
+  std::size_t total_ = 0;
+};
+
+enum class Transport : std::uint8_t { Dds, Lcm };
+constexpr std::array<const char*, 2> kTransportNames{"dds", "lcm"};
+
+/// One pose stream of one transport (a kind; Rodrigues once per order): per body, how many poses
+/// arrived in seq order and how many out of it. Written by one receive thread, read at the end.
+class Stream {
+ public:
+  Stream(Transport transport, std::string name, std::size_t bodies)
+      : transport_(transport), name_(std::move(name)), in_order_(bodies), out_of_order_(bodies), last_seq_(bodies) {}
+  void on_pose(std::size_t body, std::uint64_t seq) noexcept {
+    if (seq > last_seq_[body].load(std::memory_order_relaxed)) {
+      last_seq_[body].store(seq, std::memory_order_relaxed);
+      in_order_[body].fetch_add(1, std::memory_order_relaxed);
+    } else {
+      out_of_order_[body].fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  Transport transport() const noexcept { return transport_; }
+  const std::string& name() const noexcept { return name_; }
+  std::uint64_t received() const noexcept { return sum(in_order_) + sum(out_of_order_); }
+  std::uint64_t lost(std::uint64_t per_body) const noexcept {
+    std::uint64_t n = 0;
+    for (const auto& c : in_order_) n += per_body - std::min<std::uint64_t>(per_body, c.load());
+    return n;
+  }
+  std::uint64_t out_of_order() const noexcept { return sum(out_of_order_); }
+
+ private:
+  static std::uint64_t sum(const std::vector<std::atomic<std::uint64_t>>& v) noexcept {
+    std::uint64_t n = 0;
+    for (const auto& c : v) n += c.load(std::memory_order_relaxed);
+    return n;
+  }
+  Transport transport_;
+  std::string name_;
+  std::vector<std::atomic<std::uint64_t>> in_order_, out_of_order_, last_seq_;
+};
+
+/// Latency histograms per interval and transport, indexed by the arrival's interval.
+class Latencies {
+ public:
+  Latencies(std::size_t intervals, std::int64_t interval_ns) : interval_ns_(interval_ns), hist_(2 * intervals) {}
+  void start(std::int64_t now_ns) noexcept { start_ns_.store(now_ns, std::memory_order_relaxed); }
+  void record(Transport t, std::int64_t stamp_ns, std::int64_t now_ns) noexcept {
+    const std::int64_t start = start_ns_.load(std::memory_order_relaxed);
+    if (start == 0) return;
+    const auto i = static_cast<std::size_t>(std::max<std::int64_t>(0, now_ns - start) / interval_ns_);
+    const std::size_t slot = 2 * std::min(i, hist_.size() / 2 - 1) + static_cast<std::size_t>(t);
+    hist_[slot].record(static_cast<std::uint64_t>(std::max<std::int64_t>(0, now_ns - stamp_ns)));
+  }
+  /// {count, p50, p99, p99.9} in us of interval i.
+  std::array<double, 4> summary(std::size_t i, Transport t) const {
+    LatencyHistogram::Snapshot now{}, zero{};
+    hist_[2 * i + static_cast<std::size_t>(t)].snapshot(now);
+    std::uint64_t n = 0;
+    for (std::uint64_t c : now) n += c;
+    return {static_cast<double>(n), LatencyHistogram::quantile(now, zero, 0.50) * 1e-3,
+            LatencyHistogram::quantile(now, zero, 0.99) * 1e-3, LatencyHistogram::quantile(now, zero, 0.999) * 1e-3};
+  }
+
+ private:
+  std::int64_t interval_ns_;
+  std::atomic<std::int64_t> start_ns_{0};
+  std::vector<LatencyHistogram> hist_;
+};
+
+/// x with one decimal, or null when there is none (NaN: no pose in the interval).
+std::string json_number(double x) {
+  if (!std::isfinite(x)) return "null";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f", x);
+  return text;
+}
+
+/// VmRSS of a process in KiB (0 if it is gone).
+std::uint64_t rss_kb(int pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::stoull(line.substr(6));
+  return 0;
+}
+
+struct Options {
+  std::vector<std::string> groups;
+  std::uint64_t count = 0;
+  int service_pid = 0;
+  double duration_s = 0;  // 0: until every pose arrived (or SIGINT)
+  double interval_s = 60;
+  double warmup_s = 10;
+  double max_rss_growth_mib = 16;
+  double drain_s = 10;
+  std::vector<int> orders{1, 2};
+  std::string lcm_url{lcm::kDefaultUrl};
+  std::optional<std::uint32_t> domain;
+  std::string prefix{dds::kDefaultPrefix};
+};
+
+std::vector<Group> parse_groups(const std::vector<std::string>& specs) {
+  std::vector<Group> out;
+  for (const std::string& s : specs) {
+    const std::size_t colon = s.rfind(':');
+    if (colon == std::string::npos || colon == 0) throw std::invalid_argument("--group NAME:COUNT, got " + s);
+    out.push_back({s.substr(0, colon), std::stoul(s.substr(colon + 1))});
+  }
+  return out;
+}
+
+int run(const Options& o) {
+  const BodyIndex index(parse_groups(o.groups));
+  const std::size_t bodies = index.total();
+  const double expected_s = o.duration_s > 0 ? o.duration_s : 3600.0;
+  const auto interval_ns = static_cast<std::int64_t>(o.interval_s * 1e9);
+  const std::size_t max_intervals = static_cast<std::size_t>(std::ceil((expected_s + o.drain_s) / o.interval_s)) + 2;
+  Latencies latency(max_intervals, interval_ns);
+
+  // The streams: DDS kinds, then LCM channels, Rodrigues once per order.
+  std::vector<std::unique_ptr<Stream>> streams;
+  auto add_streams = [&](Transport t) {
+    const std::size_t first = streams.size();
+    for (dds::PoseKind k : dds::kAllPoseKinds) {
+      const std::string name = std::string(kTransportNames[static_cast<std::size_t>(t)]) + "/" + dds::to_string(k);
+      if (k != dds::PoseKind::Rodrigues) {
+        streams.push_back(std::make_unique<Stream>(t, name, bodies));
+        continue;
+      }
+      for (int n : o.orders) streams.push_back(std::make_unique<Stream>(t, name + "-" + std::to_string(n), bodies));
+    }
+    return first;
+  };
+  const std::size_t dds_first = add_streams(Transport::Dds), lcm_first = add_streams(Transport::Lcm);
+  // Stream of (kind, Rodrigues order) within a transport's block.
+  auto stream_of = [&](std::size_t first, dds::PoseKind kind, int order) -> Stream* {
+    std::size_t i = first;
+    for (dds::PoseKind k : dds::kAllPoseKinds) {
+      if (k == kind && k != dds::PoseKind::Rodrigues) return streams[i].get();
+      if (k != dds::PoseKind::Rodrigues) {
+        ++i;
+        continue;
+      }
+      for (int n : o.orders) {
+        if (k == kind && n == order) return streams[i].get();
+        ++i;
+      }
+    }
+    return nullptr;
+  };
+  std::atomic<std::uint64_t> foreign{0};
+  auto on_pose = [&](Transport t, Stream* s, std::string_view body, std::int64_t stamp, std::uint64_t seq) {
+    const std::int64_t now = wall_ns();
+    const std::optional<std::size_t> i = index(body);
+    if (!i || s == nullptr) {
+      foreign.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    s->on_pose(*i, seq);
+    latency.record(t, stamp, now);
+  };
+
+  // DDS: one subscriber per kind, each on Cyclone's receive thread.
+  const dds::Participant participant(o.domain ? static_cast<dds_domainid_t>(*o.domain) : DDS_DOMAIN_DEFAULT);
+  dds::PoseSubscriberOptions sub_options;
+  sub_options.names = dds::TopicNames{o.prefix};
+  std::vector<std::unique_ptr<dds::PoseSubscriber>> dds_subs;
+  for (dds::PoseKind k : dds::kAllPoseKinds)
+    dds_subs.push_back(
+        std::make_unique<dds::PoseSubscriber>(participant, k, sub_options, [&, k](const dds::PoseMessage& m) {
+          const int order = k == dds::PoseKind::Rodrigues ? std::get<dualpose_msg_RodriguesPose>(m).order : 0;
+          on_pose(Transport::Dds, stream_of(dds_first, k, order), dds::body_of(m), dds::stamp_of(m), dds::seq_of(m));
+        }));
+  std::atomic<std::uint64_t> twists_received{0}, twists_rejected{0};
+  const auto status = dds::make_status_reader(participant, sub_options.names, [&](const dualpose_msg_ServiceStatus& s) {
+    twists_received.store(s.twists_received, std::memory_order_relaxed);
+    twists_rejected.store(s.twists_rejected, std::memory_order_relaxed);
+  });
+
+  // LCM: one subscription per channel with a deep liblcm queue (its default of 30 drops bursts),
+  // dispatched on a thread of its own.
+  lcm::Lcm lcm_handle(o.lcm_url);
+  constexpr int kQueue = 1 << 16;
+  auto lcm_pose = [&](dds::PoseKind k) {
+    return [&, k](const auto& m, std::int64_t) {
+      int order = 0;
+      if constexpr (requires { m.order; }) order = m.order;
+      on_pose(Transport::Lcm, stream_of(lcm_first, k, order), m.body, m.stamp_ns, static_cast<std::uint64_t>(m.seq));
+    };
+  };
+  std::atomic<std::uint64_t> lcm_refused{0};
+  auto refused = [&](lcm::WireError, std::string_view) { lcm_refused.fetch_add(1, std::memory_order_relaxed); };
+  lcm::Subscriber<dual_quaternion_pose_t> l1(lcm_handle, std::string(lcm::kDualQuaternionChannel),
+                                             lcm_pose(dds::PoseKind::DualQuaternion), refused, kQueue);
+  lcm::Subscriber<dual_tensor_pose_t> l2(lcm_handle, std::string(lcm::kDualTensorChannel),
+                                         lcm_pose(dds::PoseKind::DualTensor), refused, kQueue);
+  lcm::Subscriber<position_quaternion_pose_t> l3(lcm_handle, std::string(lcm::kPositionQuaternionChannel),
+                                                 lcm_pose(dds::PoseKind::PositionQuaternion), refused, kQueue);
+  lcm::Subscriber<rodrigues_pose_t> l4(lcm_handle, std::string(lcm::kRodriguesChannel),
+                                       lcm_pose(dds::PoseKind::Rodrigues), refused, kQueue);
+  lcm::Subscriber<screw_pose_t> l5(lcm_handle, std::string(lcm::kScrewChannel), lcm_pose(dds::PoseKind::Screw), refused,
+                                   kQueue);
+  std::atomic<bool> lcm_stop{false};
+  std::thread lcm_thread([&] {
+    while (!lcm_stop.load(std::memory_order_relaxed)) lcm_handle.handle(100ms);
+  });
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  for (const auto& s : dds_subs)
+    if (!s->wait_for_writers(1, 30s)) {
+      std::fprintf(stderr, "soak: no pose writer matched in 30 s (is dualposed running?)\n");
+      lcm_stop = true;
+      lcm_thread.join();
+      return 1;
+    }
+  std::fprintf(stderr, "ready: %zu bodies, %zu streams\n", bodies, streams.size());
+
+  // Until every stream has every pose (or the duration, or SIGINT); RSS once a second.
+  const std::uint64_t expected_per_stream = o.count * bodies;
+  auto complete = [&] {
+    for (const auto& s : streams)
+      if (s->received() < expected_per_stream) return false;
+    return true;
+  };
+  auto any_pose = [&] {
+    for (const auto& s : streams)
+      if (s->received() > 0) return true;
+    return false;
+  };
+  while (!g_stop && !any_pose()) std::this_thread::sleep_for(1ms);
+  const auto start = Clock::now();
+  latency.start(wall_ns());
+  std::vector<std::uint64_t> rss_by_second;
+  std::uint64_t rss_warm = 0;
+  const auto deadline =
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(expected_s + o.drain_s));
+  auto next_sample = start;
+  while (!g_stop && !complete() && Clock::now() < deadline) {
+    std::this_thread::sleep_until(next_sample += 1s);
+    rss_by_second.push_back(rss_kb(o.service_pid));
+    if (rss_warm == 0 && std::chrono::duration<double>(Clock::now() - start).count() >= o.warmup_s)
+      rss_warm = rss_by_second.back();
+  }
+  const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  const std::uint64_t rss_end = rss_kb(o.service_pid);
+  std::this_thread::sleep_for(1500ms);  // the service's next status, with its final counters
+  lcm_stop = true;
+  lcm_thread.join();
+  if (rss_warm == 0 && !rss_by_second.empty()) rss_warm = rss_by_second.front();
+
+  // Per interval: latency per transport and the RSS at its end.
+  const std::size_t intervals = std::min(max_intervals, static_cast<std::size_t>(std::ceil(elapsed / o.interval_s)));
+  for (std::size_t i = 0; i < intervals; ++i) {
+    const double from_s = static_cast<double>(i) * o.interval_s;
+    const double to_s = std::min(elapsed, from_s + o.interval_s);
+    const std::size_t second = std::min(rss_by_second.size(), static_cast<std::size_t>(to_s));
+    std::printf("{\"mode\":\"soak_interval\",\"interval\":%zu,\"from_s\":%.1f,\"to_s\":%.1f,\"rss_kb\":%llu", i, from_s,
+                to_s, static_cast<unsigned long long>(second ? rss_by_second[second - 1] : 0));
+    for (Transport t : {Transport::Dds, Transport::Lcm}) {
+      const auto s = latency.summary(i, t);
+      std::printf(",\"%s\":{\"poses\":%.0f,\"p50_us\":%s,\"p99_us\":%s,\"p999_us\":%s}",
+                  kTransportNames[static_cast<std::size_t>(t)], s[0], json_number(s[1]).c_str(),
+                  json_number(s[2]).c_str(), json_number(s[3]).c_str());
+    }
+    std::printf("}\n");
+  }
+  std::uint64_t lost = 0, disordered = 0;
+  std::string per_stream;
+  for (const auto& s : streams) {
+    lost += s->lost(o.count);
+    disordered += s->out_of_order();
+    char line[256];
+    std::snprintf(line, sizeof line, "%s{\"stream\":\"%s\",\"received\":%llu,\"lost\":%llu,\"out_of_order\":%llu}",
+                  per_stream.empty() ? "" : ",", s->name().c_str(), static_cast<unsigned long long>(s->received()),
+                  static_cast<unsigned long long>(s->lost(o.count)),
+                  static_cast<unsigned long long>(s->out_of_order()));
+    per_stream += line;
+  }
+  const double growth_mib = (static_cast<double>(rss_end) - static_cast<double>(rss_warm)) / 1024.0;
+  const bool pass = lost == 0 && disordered == 0 && twists_rejected.load() == 0 && lcm_refused.load() == 0 &&
+                    growth_mib <= o.max_rss_growth_mib;
+  std::printf(
+      "{\"mode\":\"soak\",\"bodies\":%zu,\"per_body\":%llu,\"streams\":%zu,\"elapsed_s\":%.1f,"
+      "\"expected_per_stream\":%llu,\"lost\":%llu,\"out_of_order\":%llu,\"foreign\":%llu,\"lcm_refused\":%llu,"
+      "\"service_twists_received\":%llu,\"service_twists_rejected\":%llu,\"rss_warm_kb\":%llu,\"rss_end_kb\":%llu,"
+      "\"rss_growth_mib\":%.2f,\"max_rss_growth_mib\":%.1f,\"pass\":%s,\"per_stream\":[%s]}\n",
+      bodies, static_cast<unsigned long long>(o.count), streams.size(), elapsed,
+      static_cast<unsigned long long>(expected_per_stream), static_cast<unsigned long long>(lost),
+      static_cast<unsigned long long>(disordered), static_cast<unsigned long long>(foreign.load()),
+      static_cast<unsigned long long>(lcm_refused.load()), static_cast<unsigned long long>(twists_received.load()),
+      static_cast<unsigned long long>(twists_rejected.load()), static_cast<unsigned long long>(rss_warm),
+      static_cast<unsigned long long>(rss_end), growth_mib, o.max_rss_growth_mib, pass ? "true" : "false",
+      per_stream.c_str());
+  std::fflush(stdout);
+  return pass ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dualpose_soak: counts every pose of every stream of dualposed, latency per interval, RSS"};
+  Options o;
+  app.add_option("--group", o.groups, "NAME:N, the bodies NAME-0 .. NAME-(N-1) (repeatable)")->required();
+  app.add_option("--count", o.count, "Samples per body the senders write (seq 1..K)")->required();
+  app.add_option("--service-pid", o.service_pid, "dualposed's pid (VmRSS)")->required();
+  app.add_option("--duration", o.duration_s, "Expected seconds of traffic (the run ends at most --drain later)");
+  app.add_option("--interval", o.interval_s, "Seconds per latency row")->capture_default_str();
+  app.add_option("--warmup", o.warmup_s, "Seconds before the RSS reference sample")->capture_default_str();
+  app.add_option("--drain", o.drain_s, "Seconds past --duration to wait for late poses")->capture_default_str();
+  app.add_option("--max-rss-growth-mib", o.max_rss_growth_mib, "RSS growth that fails the soak")->capture_default_str();
+  app.add_option("--rodrigues-orders", o.orders, "dualposed's dds.rodrigues_orders")->delimiter(',');
+  app.add_option("--lcm-url", o.lcm_url, "LCM URL")->capture_default_str();
+  app.add_option("--domain", o.domain, "DDS domain id");
+  app.add_option("--prefix", o.prefix, "Topic prefix")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return run(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dualpose_soak: %s\n", e.what());
+    return 2;
+  }
+}
