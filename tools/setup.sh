@@ -14,6 +14,7 @@ packages=(
   python3 openssl nftables
   clang-format clang-tidy
   libboost-dev chromium
+  clang libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes for tests/fuzz (tools/fuzz.sh)
 )
 # Node.js and npm for the Foxglove tests (tests/foxglove): Debian's, unless a node is already there.
 command -v node >/dev/null && command -v npm >/dev/null || packages+=(nodejs npm)

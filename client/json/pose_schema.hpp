@@ -1,6 +1,6 @@
 #pragma once
 /// @file json/pose_schema.hpp
-/// JSON Schemas (draft 2020-12) of the JSON forms of CONTRACT section 1, beside their encoders in
+/// JSON Schemas (draft 2020-12) of the JSON forms of docs/protocol.md §JSON forms, beside their encoders in
 /// json/pose_json.hpp: what a schema-driven consumer (Foxglove's `json` channels, a validator)
 /// needs to know of each form. Tests validate the encoders' output against them.
 

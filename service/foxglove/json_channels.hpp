@@ -1,6 +1,6 @@
 #pragma once
 // The channels every dualposed Foxglove server offers, all JSON with a JSON Schema:
-//   <prefix>pose/<form>        one per parameterization of CONTRACT section 1 (json/pose_json.hpp),
+//   <prefix>pose/<form>        one per parameterization of docs/protocol.md §JSON forms (json/pose_json.hpp),
 //   <prefix>pose/rodrigues/<n> the rodrigues form, one channel per order of dds.rodrigues_orders,
 //   <prefix>tf                 foxglove.FrameTransforms, world_frame -> body (Foxglove's 3D panel),
 //   <prefix>status             the numbers of <prefix>status plus the server's own counters.

@@ -28,7 +28,7 @@ namespace dualpose::service::ros2 {
 [[nodiscard]] bool to_core(const TwistStamped& msg, TwistSample& out) noexcept;
 
 /// The twist of a body in its own axes (ROS's child-frame twist) from a twist in `frame`:
-/// a body-frame twist as it is, a space-frame one as Rh^T w_hat (MATH_NOTES "Dual twist").
+/// a body-frame twist as it is, a space-frame one as Rh^T w_hat (docs/math.md §Conventions).
 DualVector body_twist(const Pose& pose, const DualVector& twist, Frame frame) noexcept;
 
 /// world_frame -> body at `stamp`: translation = the body origin's world position, rotation = R.

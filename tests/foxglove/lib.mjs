@@ -118,7 +118,7 @@ export function connect(url, { subscribe = () => true } = {}) {
   return c;
 }
 
-/// Deterministic twist samples (CONTRACT section 3): bodies in both frames, stamps above 2^53 ns
+/// Deterministic twist samples (docs/protocol.md §Twist samples): bodies in both frames, stamps above 2^53 ns
 /// (a real epoch clock) so that the exactness of "timestamp" and of the Message Data log time is
 /// tested where a JavaScript number could not hold stamp_ns.
 export function makeTwists(samplesPerBody) {

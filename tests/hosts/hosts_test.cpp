@@ -332,7 +332,7 @@ TEST_F(Hosts, CutLongerThanTheLeaseIsReportedAndStreamsResume) {
 // host, then on the service's (twists in and poses out): every twist is resent until it arrives
 // (the service counts them all, and each body's last pose is that of all its samples), and every
 // pose the subscriber gets is exact. A pose lost on the wire is resent unless a newer pose of its
-// body replaced it first (pose topics keep the last pose only, CONTRACT section 4), so with loss
+// body replaced it first (pose topics keep the last pose only, docs/protocol.md §QoS), so with loss
 // on the service's host the subscriber may skip one (counted, not failed), never the latest.
 TEST_F(Hosts, RandomLossLosesNoTwistAndEveryPoseIsExact) {
   constexpr int kCount = 2500;  // per body, 5 s at 500 Hz a body

@@ -21,7 +21,8 @@ if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
 else  # an exported tree without git: every file but build trees
   files() { find . -type f ! -path './build*' ! -path './.git/*' -print0; }
 fi
-hits=$(files | xargs -0 grep -nIE "$pattern" -- 2>/dev/null || true)
+# Third-party licence texts are verbatim (and say "in contract" in capitals): not ours to cite from.
+hits=$(files | xargs -0 grep -nIE "$pattern" -- 2>/dev/null | grep -vE '^([^:]*/)?LICENSE[^/:]*:' || true)
 if [[ -n $hits ]]; then
   echo "references outside the repository (point them at docs/ or at a file in the tree):"
   echo "$hits"

@@ -119,7 +119,7 @@ Pose random_pose(std::mt19937_64& rng) {
 }
 
 TEST(Ros2Convert, BodyTwistOfASpaceTwist) {
-  // MATH_NOTES "Dual twist": wB = R^T w and vB = R^T rho_dot with rho_dot = v0 + w x rho,
+  // docs/math.md §Conventions: wB = R^T w and vB = R^T rho_dot with rho_dot = v0 + w x rho,
   // computed here from the rotation matrix and the position (not through dual tensors).
   std::mt19937_64 rng(12);
   std::normal_distribution<double> n(0.0, 1.0);

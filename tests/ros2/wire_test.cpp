@@ -131,7 +131,7 @@ std::int64_t stamp_of(const std_msgs_msg_dds__Header_& h) {
   return static_cast<std::int64_t>(h.stamp.sec) * kNsPerSecond + h.stamp.nanosec;
 }
 
-/// The position_quaternion JSON form (CONTRACT section 1) of a ROS pose.
+/// The position_quaternion JSON form (docs/protocol.md §JSON forms) of a ROS pose.
 /// (A position is a Vector3 in a Transform, a Point in a Pose.)
 template <class Position>
 Json position_quaternion(const Position& p, const geometry_msgs_msg_dds__Quaternion_& q) {

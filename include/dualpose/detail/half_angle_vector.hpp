@@ -16,12 +16,22 @@
 
 namespace dualpose::detail {
 
+/// |v|, also for the tiny: below ~1e-154 the squares that norm() sums are subnormal and keep a few
+/// digits only (a screw axis r / |r| came out 1e-5 off unit length, found by tests/fuzz/pose_json);
+/// there the scaled stableNorm() is exact. The usual norm() everywhere else.
+inline double robust_norm(const Eigen::Vector3d& v) noexcept {
+  const double n = v.norm();
+  return n > 1e-150 ? n : v.stableNorm();
+}
+/// |r| = sin(x) of a rotation quaternion's vector part r.
+inline double vector_norm(const Eigen::Quaterniond& q) noexcept { return robust_norm(q.vec()); }
+
 /// @param canonical a unit dual quaternion with w >= 0
 /// @return the half rotation angle x = alpha/2, rad, in [0, pi/2]
 /// @pre w >= 0
 inline double half_angle(const DualQuaternion& canonical) noexcept {
   DUALPOSE_PRECONDITION(!(canonical.real.w() < 0.0), "half_angle takes the canonical sign, w >= 0");
-  return std::atan2(canonical.real.vec().norm(), canonical.real.w());
+  return std::atan2(vector_norm(canonical.real), canonical.real.w());
 }
 
 /// @param canonical the unit dual quaternion (cos x_hat, r_hat), w >= 0
