@@ -6,7 +6,7 @@
      and the standard library; a quoted include in client/ names a header of client/ or include/
      (or one generated from idl/), never one of service/.
   2. Targets own their sources: no CMakeLists.txt compiles a .c/.cpp file of another folder
-     (`${PROJECT_SOURCE_DIR}/...cpp`, `../...cpp`); code shared between targets is a library.
+     (`${PROJECT_SOURCE_DIR}/<folder>/<file>.cpp`, `../...cpp`); code shared between targets is a library.
   3. Test files: every file under tests/ that defines GoogleTest cases is named *_test.cpp.
 
 Usage: python3 tools/check_tree.py [--root DIR]   # exit 1 and one line per violation
