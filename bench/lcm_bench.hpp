@@ -25,7 +25,7 @@ inline std::int64_t now_ns() {
 
 /// The options both LCM benchmarks take.
 struct RunOptions {
-  std::string url{dl::kDefaultUrl};
+  std::string url{wire::kDefaultLcmUrl};
   int count = 10000;  // timed samples of the latency run (after `warmup`)
   int warmup = 500;
   double rate_hz = 1000;  // the service's design rate (DESIGN.md)

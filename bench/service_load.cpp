@@ -52,7 +52,7 @@ std::int64_t steady_ns() {
 
 struct Common {
   std::optional<std::uint32_t> domain;
-  std::string prefix{dds::kDefaultPrefix};
+  std::string prefix{wire::kDefaultTopicPrefix};
   std::string label = "dualposed";
   dds::Participant participant() const {
     return dds::Participant(domain ? static_cast<dds_domainid_t>(*domain) : DDS_DOMAIN_DEFAULT);
@@ -116,7 +116,7 @@ int run_latency(const Common& c, double rate_hz, double duration_s, double warmu
   const BodyKey body = body_name("lat", 0);
   const std::string_view body_view(body.data());
   dds::Reader<dualpose_msg_DualQuaternionPose> reader(
-      p, c.names().pose(dds::PoseKind::DualQuaternion), dds::pose_reader_qos(1000),
+      p, c.names().pose(wire::PoseKind::DualQuaternion), dds::pose_reader_qos(1000),
       [&](const dualpose_msg_DualQuaternionPose& m) {
         const std::int64_t now = steady_ns();
         if (m.seq < received.size() && dds::key_view(m.body) == body_view)
@@ -166,7 +166,7 @@ class Counter {
       }));
     else
       poses_.emplace(
-          p, c.names().pose(dds::PoseKind::DualQuaternion), dds::pose_reader_qos(1000),
+          p, c.names().pose(wire::PoseKind::DualQuaternion), dds::pose_reader_qos(1000),
           [this](const dualpose_msg_DualQuaternionPose&) { count_.fetch_add(1, std::memory_order_relaxed); });
   }
   std::uint64_t get() const { return count_.load(std::memory_order_relaxed); }
@@ -267,7 +267,7 @@ int run_feed(const Common& c, std::size_t bodies, double rate_hz, bool with_read
   std::optional<dds::Reader<dualpose_msg_DualQuaternionPose>> poses;
   std::atomic<std::uint64_t> pose_count{0};
   if (with_reader)
-    poses.emplace(p, c.names().pose(dds::PoseKind::DualQuaternion), dds::pose_reader_qos(1),
+    poses.emplace(p, c.names().pose(wire::PoseKind::DualQuaternion), dds::pose_reader_qos(1),
                   [&](const dualpose_msg_DualQuaternionPose&) { pose_count.fetch_add(1, std::memory_order_relaxed); });
   std::atomic<std::uint32_t> service_bodies{0};
   std::atomic<std::uint64_t> received{0};

@@ -3,12 +3,19 @@
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# Wire limits, defaults and the names of enumerations (header-only): shared by every library below,
+# the CLI and the service.
+add_library(dualpose_wire INTERFACE)
+add_library(dualpose::wire ALIAS dualpose_wire)
+target_include_directories(dualpose_wire INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dualpose_wire INTERFACE dualpose::core)
+
 # JSON forms of CONTRACT section 1 and 3 (poses, twists), with input validation.
 file(GLOB DUALPOSE_JSON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/json/*.cpp)
 add_library(dualpose_json STATIC ${DUALPOSE_JSON_SOURCES})
 add_library(dualpose::json ALIAS dualpose_json)
 target_include_directories(dualpose_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dualpose_json PUBLIC dualpose::core nlohmann_json::nlohmann_json)
+target_link_libraries(dualpose_json PUBLIC dualpose::wire nlohmann_json::nlohmann_json)
 dualpose_set_warnings(dualpose_json)
 
 if(DUALPOSE_BUILD_SERVICE)
@@ -18,7 +25,7 @@ if(DUALPOSE_BUILD_SERVICE)
     add_library(dualpose_dds STATIC ${DUALPOSE_DDS_SOURCES})
     add_library(dualpose::dds ALIAS dualpose_dds)
     target_include_directories(dualpose_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(dualpose_dds PUBLIC dualpose::core dualpose::idl_dds)
+    target_link_libraries(dualpose_dds PUBLIC dualpose::wire dualpose::idl_dds)
     dualpose_set_warnings(dualpose_dds)
   endif()
   # LCM adapters (RAII lcm_t, wire <-> core conversions).
@@ -27,7 +34,7 @@ if(DUALPOSE_BUILD_SERVICE)
     add_library(dualpose_lcm STATIC ${DUALPOSE_LCM_SOURCES})
     add_library(dualpose::lcm ALIAS dualpose_lcm)
     target_include_directories(dualpose_lcm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(dualpose_lcm PUBLIC dualpose::core dualpose::idl_lcm)
+    target_link_libraries(dualpose_lcm PUBLIC dualpose::wire dualpose::idl_lcm)
     dualpose_set_warnings(dualpose_lcm)
   endif()
 endif()

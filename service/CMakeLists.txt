@@ -6,8 +6,8 @@ find_package(Threads REQUIRED)
 
 # Everything but main(), so that tests link the same code (tests/service).
 add_library(dualposed_lib STATIC
-  config.cpp stats.cpp registry.cpp pipeline.cpp dds_sink.cpp twist_source.cpp service.cpp lcm_bridge.cpp
-  write_coalescer.cpp)
+  config_toml.cpp config_validate.cpp config_print.cpp command_line.cpp
+  stats.cpp registry.cpp pipeline.cpp dds_sink.cpp twist_source.cpp service.cpp lcm_bridge.cpp write_coalescer.cpp)
 target_include_directories(dualposed_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dualposed_lib PUBLIC dualpose::dds dualpose::lcm spdlog::spdlog tomlplusplus::tomlplusplus CLI11::CLI11 Threads::Threads)
 dualpose_set_warnings(dualposed_lib)

@@ -1,36 +1,78 @@
 #pragma once
 // dualposed configuration: defaults (CONTRACT section 3, 4, 6), the TOML file (every key is
-// documented in deploy/dualposed.toml) and command-line overrides of single keys.
+// documented in deploy/dualposed.toml) and command-line overrides of single keys. Each job has its
+// own file: config_toml.cpp reads the file, command_line.cpp the flags, config_validate.cpp checks
+// ranges, config_print.cpp writes TOML back.
 #include "dds/qos.hpp"
-#include "dds/topics.hpp"
+#include "dds/twist_publisher.hpp"
+#include "pipeline.hpp"
+#include "wire/limits.hpp"
+#include "wire/pose_kinds.hpp"
 
+#include <dualpose/enum_names.hpp>
 #include <dualpose/integrator.hpp>
 
+#include <spdlog/common.h>
+
+#include <array>
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
+template <>
+struct dualpose::EnumTable<spdlog::level::level_enum> {
+  using L = spdlog::level::level_enum;
+  static constexpr std::array<EnumEntry<L>, 7> entries{{
+      {L::trace, "trace", "everything"},
+      {L::debug, "debug", "adds a status line each period"},
+      {L::info, "info", "start, stop and the rejections' summaries"},
+      {L::warn, "warn", "rejected twists (rate-limited) and failures"},
+      {L::err, "error", "failures only"},
+      {L::critical, "critical", "nothing but fatal errors"},
+      {L::off, "off", "no log"},
+  }};
+};
+
 namespace dualpose::service {
 
-/// A configuration that cannot run; what() is the one line dualposed prints before exiting.
+/// A configuration that cannot run; what() is the one line dualposed prints before exiting. It
+/// starts with the source of the value at fault: "path:line:column: key: ..." for the TOML file,
+/// "--flag: ..." for the command line.
 struct ConfigError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-inline constexpr std::string_view kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0";
+/// Where each key (dotted: "integrator.order") got its value, for error messages. A key not
+/// recorded here holds its default.
+class ConfigSources {
+ public:
+  /// The key's value came from the TOML file at `position` ("path:line:column").
+  void from_file(std::string_view key, std::string position);
+  /// The key's value came from a command-line flag ("--order").
+  void from_flag(std::string_view key, std::string flag);
+  bool set(std::string_view key) const;
+  /// The key with its source, as error messages start: "path:line:column: key", "--flag", or
+  /// "key" for a default.
+  std::string name(std::string_view key) const;
+
+ private:
+  std::map<std::string, std::string, std::less<>> names_;
+};
 
 struct ServiceConfig {
   // [dds]
   std::optional<std::uint32_t> domain;  // nullopt: CYCLONEDDS_URI's domain, else 0
-  std::string prefix{dds::kDefaultPrefix};
+  std::string prefix{wire::kDefaultTopicPrefix};
   std::string instance;  // ServiceStatus key; empty in a file means "dualposed@<hostname>"
-  std::int32_t twist_depth = 64;
+  std::int32_t twist_depth = dds::kDefaultTwistDepth;
   dds::Durability twist_durability = dds::Durability::Volatile;
-  std::vector<dds::PoseKind> topics{dds::kAllPoseKinds.begin(), dds::kAllPoseKinds.end()};
-  std::vector<int> rodrigues_orders{1, 2};
+  std::vector<wire::PoseKind> topics{wire::kAllPoseKinds.begin(), wire::kAllPoseKinds.end()};
+  std::vector<int> rodrigues_orders{wire::kDefaultRodriguesOrders.begin(), wire::kDefaultRodriguesOrders.end()};
   double coalesce_us = 100.0;  // pose-write coalescing window (service/write_coalescer.hpp); 0: off
   // [integrator]
   IntegratorConfig integrator{};
@@ -39,12 +81,15 @@ struct ServiceConfig {
   double status_period_s = 1.0;
   double shutdown_ack_timeout_s = 2.0;
   // [log]
-  std::string log_level = "info";
+  spdlog::level::level_enum log_level = spdlog::level::info;
   std::uint32_t log_queue_size = 8192;
-  double reject_log_interval_s = 1.0;
+  double reject_log_interval_s = kDefaultRejectLogInterval;
   // [lcm]
   bool lcm_enabled = false;
-  std::string lcm_url{kDefaultLcmUrl};
+  std::string lcm_url{wire::kDefaultLcmUrl};
+
+  /// Where the values above came from (not configuration itself: to_toml leaves it out).
+  ConfigSources sources;
 };
 
 /// Parses TOML text on top of the defaults; `source` names it in error messages. Unknown keys are
@@ -52,7 +97,8 @@ struct ServiceConfig {
 ServiceConfig parse_config(std::string_view toml_text, std::string_view source = "config");
 /// Reads and parses a file. Throws ConfigError.
 ServiceConfig load_config(const std::string& path);
-/// Throws ConfigError for a configuration that parses but cannot run (ranges, integrator).
+/// Throws ConfigError for a configuration that parses but cannot run (ranges, integrator), naming
+/// the source of the value at fault.
 void validate(const ServiceConfig&);
 /// The configuration as TOML (`dualposed --print-config`); parse_config of it gives it back.
 std::string to_toml(const ServiceConfig&);

@@ -15,10 +15,6 @@
 
 namespace dualpose::service {
 
-using KindMask = std::uint32_t;
-constexpr KindMask bit(dds::PoseKind k) noexcept { return KindMask{1} << static_cast<unsigned>(k); }
-inline constexpr KindMask kAllKinds = 0x1f;
-
 class DdsPoseSink final : public PoseSink {
  public:
   /// Creates a writer for each of `kinds` (CONTRACT QoS: reliable, keep-last 1,
@@ -28,36 +24,32 @@ class DdsPoseSink final : public PoseSink {
   /// after this batches, so other writers must flush their own writes) and coalesces the pose
   /// writes as WriteCoalescer says; 0 writes each pose at once.
   DdsPoseSink(const dds::Participant& participant, const dds::TopicNames& names,
-              const std::vector<dds::PoseKind>& kinds, const std::vector<int>& rodrigues_orders,
-              std::chrono::nanoseconds coalesce_window, std::function<void(dds::PoseKind)> on_new_reader);
+              const std::vector<wire::PoseKind>& kinds, const std::vector<int>& rodrigues_orders,
+              std::chrono::nanoseconds coalesce_window, std::function<void(wire::PoseKind)> on_new_reader);
 
   /// Every offered kind that has a matched reader.
   PublishCount publish(const PoseUpdate& update) noexcept override { return publish(update, matched_kinds()); }
   /// The offered kinds among `kinds` (matched or not).
-  PublishCount publish(const PoseUpdate& update, KindMask kinds) noexcept;
+  PublishCount publish(const PoseUpdate& update, wire::PoseKindMask kinds) noexcept;
   void end_of_writes(std::int64_t now_ns) noexcept override { coalescer_.end_of_writes(now_ns); }
   /// Sends every batched write now (writes outside a listener: catch-up, shutdown).
   void flush() noexcept;
   const WriteCoalescer& coalescer() const noexcept { return coalescer_; }
-  KindMask matched_kinds() const noexcept;
+  wire::PoseKindMask matched_kinds() const noexcept;
   /// Blocks until every matched reader acknowledged every pose written, or `timeout` passes.
   void wait_for_acks(std::chrono::nanoseconds timeout) noexcept;
 
  private:
-  template <dds::PoseKind K>
+  /// The writer of kind K, created only if K is offered.
+  template <wire::PoseKind K>
   using WriterOf = std::optional<dds::Writer<typename dds::PoseWire<K>::type>>;
-  template <dds::PoseKind K>
-  void create(const dds::Participant&, const dds::TopicNames&, WriterOf<K>& slot);
-  template <class W, class F>
-  static void for_each_writer(W& self, F&& f);
+  /// Calls f(kind, writer) for every offered kind.
+  template <class Self, class F>
+  static void for_each_writer(Self& self, F&& f);
 
-  std::function<void(dds::PoseKind)> on_new_reader_;
+  std::function<void(wire::PoseKind)> on_new_reader_;
   std::vector<const CayleyOrder*> orders_;  // the core's shared tables
-  WriterOf<dds::PoseKind::DualQuaternion> dual_quaternion_;
-  WriterOf<dds::PoseKind::DualTensor> dual_tensor_;
-  WriterOf<dds::PoseKind::PositionQuaternion> position_quaternion_;
-  WriterOf<dds::PoseKind::Rodrigues> rodrigues_;
-  WriterOf<dds::PoseKind::Screw> screw_;
+  wire::PerPoseKind<WriterOf> writers_;
   WriteCoalescer coalescer_;  // after the writers: stopped (and a last flush) before they go
 };
 

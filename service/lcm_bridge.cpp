@@ -62,39 +62,33 @@ LcmBridgeOptions LcmBridgeOptions::from(const ServiceConfig& config) {
 
 namespace {
 
-/// The pipeline's reason for a message on DUALPOSE_TWIST that did not decode: a bad frame and a
-/// non-finite twist are the verdicts a DDS sample gets for the same fault; anything else (foreign
-/// fingerprint, truncated, bad name) only LCM can produce.
-Reject reject_of(lcm::WireError e) noexcept {
+/// The pipeline's reason (its slot()) for a message on DUALPOSE_TWIST that did not decode: a bad
+/// frame, a non-finite twist and an over-long body are the verdicts a DDS sample gets for the same
+/// fault; anything else (foreign fingerprint, truncated, bad string) only LCM can produce.
+std::size_t reject_of(lcm::WireError e) noexcept {
   switch (e) {
-    case lcm::WireError::kBadFrame: return Reject::BadFrame;
-    case lcm::WireError::kNonFinite: return static_cast<Reject>(SampleStatus::NonFinite);
-    default: return Reject::Malformed;
+    case lcm::WireError::kBadFrame: return slot(Reject::BadFrame);
+    case lcm::WireError::kNonFinite: return slot(SampleStatus::NonFinite);
+    case lcm::WireError::kNameTooLong: return slot(Reject::BodyTooLong);
+    default: return slot(Reject::Malformed);
   }
 }
-
-std::int64_t interval_ns(double s) noexcept { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
 
 }  // namespace
 
 // ---- LcmBridge ----------------------------------------------------------------------------------
 
 LcmBridge::LcmBridge(LcmBridgeOptions options, std::shared_ptr<spdlog::logger> log)
-    : options_(std::move(options)), log_(std::move(log)), lcm_(options_.url), ring_(options_.ring_capacity) {
-  for (dds::PoseKind k : options_.kinds) {
-    switch (k) {
-      case dds::PoseKind::DualQuaternion: want_dual_quaternion_ = true; break;
-      case dds::PoseKind::DualTensor: want_dual_tensor_ = true; break;
-      case dds::PoseKind::PositionQuaternion: want_position_quaternion_ = true; break;
-      case dds::PoseKind::Rodrigues: want_rodrigues_ = true; break;
-      case dds::PoseKind::Screw: want_screw_ = true; break;
-    }
-  }
-  for (int n : options_.rodrigues_orders) orders_.emplace_back(n);
-  // Names up to 63 bytes then never allocate on the bridge thread.
-  for (std::string* s : {&dual_quaternion_msg_.body, &dual_tensor_msg_.body, &position_quaternion_msg_.body,
-                         &rodrigues_msg_.body, &screw_msg_.body, &status_msg_.instance})
-    s->reserve(lcm::kMaxNameBytes + 1);
+    : options_(std::move(options)),
+      log_(std::move(log)),
+      kinds_(wire::mask_of(options_.kinds)),
+      lcm_(options_.url),
+      ring_(options_.ring_capacity) {
+  for (int n : options_.rodrigues_orders) orders_.push_back(&cayley_order(n));
+  // Names up to wire::kMaxNameBytes then never allocate on the bridge thread.
+  wire::for_each_pose_kind(
+      [&](auto kind) { messages_.get<decltype(kind)::value>().body.reserve(wire::kMaxNameBytes + 1); });
+  status_msg_.instance.reserve(wire::kMaxNameBytes + 1);
   wake_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (wake_fd_ < 0) throw std::runtime_error(std::string("lcm bridge: eventfd: ") + std::strerror(errno));
 }
@@ -167,14 +161,16 @@ void LcmBridge::send_message(const Msg& msg) noexcept {
 void LcmBridge::send(const PoseRing::Entry& e) noexcept {
   const lcm::PoseHeader h{e.body.view(), e.stamp_ns, e.seq};
   try {  // the names' capacity is reserved: nothing below allocates, but run() must not throw
-    if (want_dual_quaternion_) lcm::to_wire(h, e.pose, dual_quaternion_msg_), send_message(dual_quaternion_msg_);
-    if (want_dual_tensor_) lcm::to_wire(h, e.pose, dual_tensor_msg_), send_message(dual_tensor_msg_);
-    if (want_position_quaternion_)
-      lcm::to_wire(h, e.pose, position_quaternion_msg_), send_message(position_quaternion_msg_);
-    if (want_rodrigues_)
-      for (const CayleyOrder& order : orders_)  // one message per configured order, as on DDS
-        lcm::to_wire(h, e.pose, order, rodrigues_msg_), send_message(rodrigues_msg_);
-    if (want_screw_) lcm::to_wire(h, e.pose, screw_msg_), send_message(screw_msg_);
+    wire::for_each_pose_kind([&](auto kind) {
+      constexpr wire::PoseKind K = decltype(kind)::value;
+      if (!(kinds_ & wire::bit(K))) return;
+      auto& msg = messages_.get<K>();
+      // Exactly the values the DDS sink publishes: one message per configured order for rodrigues.
+      wire::for_each_published_value<K>(e.pose, orders_, [&](const auto& value) {
+        lcm::to_wire(h, value, msg);
+        send_message(msg);
+      });
+    });
   } catch (...) {
     counters_.publish_failed.fetch_add(1, std::memory_order_relaxed);
   }
@@ -223,7 +219,7 @@ void LcmBridge::run() noexcept {
 void LcmBridge::report_refused(bool force) noexcept {
   const std::int64_t now = steady_ns();
   if (!force && now < next_refused_log_ns_) return;
-  next_refused_log_ns_ = now + interval_ns(options_.reject_log_interval_s);
+  next_refused_log_ns_ = now + log_interval_ns(options_.reject_log_interval_s);
   try {
     if (const std::uint64_t dropped = poses_dropped(); dropped != dropped_logged_) {
       log_->warn("lcm: {} pose updates dropped so far (the bridge fell {} updates behind)", dropped, ring_.capacity());

@@ -8,11 +8,11 @@
 #include "pipeline.hpp"
 #include "pose_sink.hpp"
 
-#include "dds/topics.hpp"
 #include "lcm/codec.hpp"
 #include "lcm/convert.hpp"
 #include "lcm/lcm_handle.hpp"
 #include "lcm/subscriber.hpp"
+#include "wire/pose_kinds.hpp"
 
 #include <dualpose/cayley.hpp>
 
@@ -67,12 +67,14 @@ class PoseRing {
 
 /// What the bridge needs of the service configuration.
 struct LcmBridgeOptions {
-  std::string url{lcm::kDefaultUrl};
-  std::vector<dds::PoseKind> kinds{dds::kAllPoseKinds.begin(), dds::kAllPoseKinds.end()};  ///< published kinds
-  std::vector<int> rodrigues_orders{1, 2};  ///< one rodrigues_pose_t per order, as on DDS
-  std::size_t ring_capacity = 16384;        ///< pose updates in flight to the bridge thread (~150 B each)
-  int twist_queue = 4096;                   ///< liblcm's receive queue for DUALPOSE_TWIST (its default is 30)
-  double reject_log_interval_s = 1.0;       ///< at most one summary line of refused messages per interval
+  std::string url{wire::kDefaultLcmUrl};
+  std::vector<wire::PoseKind> kinds{wire::kAllPoseKinds.begin(), wire::kAllPoseKinds.end()};  ///< published kinds
+  std::vector<int> rodrigues_orders{
+      wire::kDefaultRodriguesOrders.begin(),
+      wire::kDefaultRodriguesOrders.end()};  ///< one rodrigues_pose_t per order, as on DDS
+  std::size_t ring_capacity = 16384;         ///< pose updates in flight to the bridge thread (~150 B each)
+  int twist_queue = 4096;                    ///< liblcm's receive queue for DUALPOSE_TWIST (its default is 30)
+  double reject_log_interval_s = kDefaultRejectLogInterval;  ///< at most one summary of refused messages per interval
 
   static LcmBridgeOptions from(const ServiceConfig& config);
 };
@@ -143,9 +145,8 @@ class LcmBridge {
 
   LcmBridgeOptions options_;
   std::shared_ptr<spdlog::logger> log_;
-  bool want_dual_quaternion_ = false, want_dual_tensor_ = false, want_position_quaternion_ = false,
-       want_rodrigues_ = false, want_screw_ = false;
-  std::vector<CayleyOrder> orders_;
+  wire::PoseKindMask kinds_;                // options_.kinds
+  std::vector<const CayleyOrder*> orders_;  // the core's shared tables
 
   lcm::Lcm lcm_;
   PoseRing ring_;
@@ -159,12 +160,8 @@ class LcmBridge {
   std::atomic<bool> stop_{false};
   std::thread thread_;
 
-  // The bridge thread's reusable messages (string capacity kept) and encode buffer.
-  dual_quaternion_pose_t dual_quaternion_msg_{};
-  dual_tensor_pose_t dual_tensor_msg_{};
-  position_quaternion_pose_t position_quaternion_msg_{};
-  rodrigues_pose_t rodrigues_msg_{};
-  screw_pose_t screw_msg_{};
+  // The bridge thread's reusable messages, one per kind (string capacity kept), and encode buffer.
+  wire::PerPoseKind<lcm::PoseMessage> messages_;
   lcm::EncodeBuffer buffer_{};
 
   // Status is published from the status loop's thread: its own message and buffer.

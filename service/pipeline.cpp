@@ -1,15 +1,21 @@
 #include "pipeline.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace dualpose::service {
+
+std::int64_t log_interval_ns(double seconds) noexcept {
+  const double s = std::clamp(std::isnan(seconds) ? 0.0 : seconds, 0.0, kMaxRejectLogInterval);
+  return static_cast<std::int64_t>(std::llround(s * 1e9));
+}
 
 Pipeline::Pipeline(const IntegratorConfig& config, std::uint32_t max_bodies, std::vector<PoseSink*> sinks,
                    std::shared_ptr<spdlog::logger> log, double reject_log_interval_s)
     : registry_(config, max_bodies),
       sinks_(std::move(sinks)),
       log_(std::move(log)),
-      reject_interval_ns_(static_cast<std::int64_t>(std::llround(reject_log_interval_s * 1e9))) {}
+      reject_interval_ns_(log_interval_ns(reject_log_interval_s)) {}
 
 void Pipeline::reject(std::size_t s, std::string_view body, std::uint64_t seq, std::int64_t now_ns) noexcept {
   stats_.twists_rejected.fetch_add(1, std::memory_order_relaxed);
@@ -31,14 +37,15 @@ void Pipeline::reject(std::size_t s, std::string_view body, std::uint64_t seq, s
   }
 }
 
-void Pipeline::on_undecodable(std::string_view body, std::uint64_t seq, Reject why) noexcept {
+void Pipeline::on_undecodable(std::string_view body, std::uint64_t seq, std::size_t reason) noexcept {
   stats_.twists_received.fetch_add(1, std::memory_order_relaxed);
-  reject(slot(why), body, seq, steady_ns());
+  reject(reason < kRejectSlots ? reason : slot(Reject::Internal), body, seq, steady_ns());
 }
 
 void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::int64_t arrival_ns) noexcept {
   stats_.twists_received.fetch_add(1, std::memory_order_relaxed);
   if (body.empty()) return reject(slot(Reject::EmptyBody), body, sample.seq, arrival_ns);
+  if (body.size() > wire::kMaxNameBytes) return reject(slot(Reject::BodyTooLong), body, sample.seq, arrival_ns);
   std::lock_guard lock(mutex_);
   BodyEntry* state = nullptr;
   try {

@@ -25,6 +25,15 @@ inline std::int64_t steady_ns() noexcept {
       .count();
 }
 
+/// log.reject_interval_s's default (s): at most one log line per rejection reason a second.
+inline constexpr double kDefaultRejectLogInterval = 1.0;
+/// The longest log.reject_interval_s (s): an hour, like service.status_period_s. Beyond some 9.2e9 s
+/// the interval in nanoseconds, and the next report time, would not fit an int64.
+inline constexpr double kMaxRejectLogInterval = 3600.0;
+/// A rate-limiting interval in nanoseconds; `seconds` is clamped to [0, kMaxRejectLogInterval]
+/// (NaN gives 0), so that adding it to a steady_ns() time cannot overflow.
+std::int64_t log_interval_ns(double seconds) noexcept;
+
 class Pipeline {
  public:
   /// `config` and `sinks` must outlive the pipeline. `reject_log_interval_s`: at most one log
@@ -40,8 +49,9 @@ class Pipeline {
   void end_of_writes(std::int64_t now_ns) noexcept {
     for (PoseSink* sink : sinks_) sink->end_of_writes(now_ns);
   }
-  /// A sample the transport could not even decode (e.g. a bad frame enumerator).
-  void on_undecodable(std::string_view body, std::uint64_t seq, Reject why) noexcept;
+  /// A sample the transport could not even decode (e.g. a bad frame enumerator); `reason` is the
+  /// slot() of the verdict it gets.
+  void on_undecodable(std::string_view body, std::uint64_t seq, std::size_t reason) noexcept;
 
   /// Calls f(const PoseUpdate&) for the current pose of every started body, under the lock
   /// (catch-up for a newly matched reader; later, checkpoints).

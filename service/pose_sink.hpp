@@ -3,15 +3,17 @@
 // pipeline hands the body's pose to every sink (the DDS writers; later the LCM bridge).
 #include <dualpose/pose.hpp>
 
+#include "wire/limits.hpp"
+
 #include <cstdint>
 #include <cstring>
 #include <string_view>
 
 namespace dualpose::service {
 
-/// A body name as on the wire: NUL-terminated in 64 bytes (IDL string<63>), trivially copyable.
+/// A body name as on the wire: at most wire::kMaxNameBytes and a NUL, trivially copyable.
 struct BodyName {
-  char data[64];
+  char data[wire::kMaxNameBytes + 1];
   std::string_view view() const noexcept { return {data, ::strnlen(data, sizeof(data))}; }
 };
 

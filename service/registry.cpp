@@ -1,6 +1,8 @@
 #include "registry.hpp"
 
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 namespace dualpose::service {
 
@@ -11,7 +13,9 @@ BodyEntry* Registry::find(std::string_view name) noexcept {
 
 BodyEntry* Registry::find_or_add(std::string_view name) {
   if (BodyEntry* known = find(name)) return known;
-  if (bodies_.size() >= max_bodies_ || name.size() >= sizeof(BodyName::data)) return nullptr;
+  if (name.size() >= sizeof(BodyName::data))  // the pipeline refuses these first (body_too_long)
+    throw std::length_error("body name longer than " + std::to_string(sizeof(BodyName::data) - 1) + " bytes");
+  if (bodies_.size() >= max_bodies_) return nullptr;
   BodyName key{};
   std::memcpy(key.data, name.data(), name.size());
   // Index first, then the state: if the deque throws the index entry is rolled back.

@@ -28,7 +28,8 @@ class Registry {
   Registry(const IntegratorConfig& config, std::uint32_t max_bodies) : config_(config), max_bodies_(max_bodies) {}
 
   /// The body's state, or nullptr if it is unknown and the registry is full. Adding a body
-  /// allocates and may throw std::bad_alloc; finding one never does.
+  /// allocates and may throw std::bad_alloc, or std::length_error for a name longer than a
+  /// BodyName holds; finding one never does.
   BodyEntry* find_or_add(std::string_view name);
   BodyEntry* find(std::string_view name) noexcept;
   std::size_t size() const noexcept { return bodies_.size(); }

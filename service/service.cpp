@@ -79,7 +79,7 @@ std::shared_ptr<spdlog::logger> make_logger(const ServiceConfig& c) {
   auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
   auto log = std::make_shared<spdlog::async_logger>("dualposed", sink, spdlog::thread_pool(),
                                                     spdlog::async_overflow_policy::overrun_oldest);
-  log->set_level(spdlog::level::from_str(c.log_level));
+  log->set_level(c.log_level);
   log->set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ dualposed: %v");
   log->flush_on(spdlog::level::warn);
   spdlog::set_default_logger(log);
@@ -95,7 +95,7 @@ class StatusReporter {
         pipeline_(pipeline),
         log_(std::move(log)) {
     if (!dds::set_key(msg_.instance, config.instance))
-      throw std::invalid_argument("instance name longer than 63 bytes");
+      throw std::invalid_argument("instance name longer than " + std::to_string(wire::kMaxNameBytes) + " bytes");
     pipeline_.stats().latency.snapshot(before_);
   }
 
@@ -120,12 +120,10 @@ class StatusReporter {
     if (writer_.write(msg_) < 0) log_->warn("writing the status failed");
     dds_write_flush(writer_.handle());     // writers batch when pose writes are coalesced (DdsPoseSink)
     if (lcm_) lcm_->publish_status(msg_);  // the same numbers on DUALPOSE_STATUS
-    log_->debug(
-        "status: bodies={} received={} rejected={} published={} publish_errors={} gap_resets={} p50={:.1f}us "
-        "p99={:.1f}us",
-        msg_.bodies, msg_.twists_received, msg_.twists_rejected, msg_.poses_published,
-        s.publish_errors.load(std::memory_order_relaxed), s.gap_resets.load(std::memory_order_relaxed),
-        msg_.latency_p50_us, msg_.latency_p99_us);
+    log_->debug("status: bodies={} received={} rejected={} published={} publish_errors={} gap_resets={} p50={} p99={}",
+                msg_.bodies, msg_.twists_received, msg_.twists_rejected, msg_.poses_published,
+                s.publish_errors.load(std::memory_order_relaxed), s.gap_resets.load(std::memory_order_relaxed),
+                latency_text(msg_.latency_p50_us), latency_text(msg_.latency_p99_us));
     if (msg_.twists_rejected != last_rejected_) {
       last_rejected_ = msg_.twists_rejected;
       std::string by_reason;
@@ -147,11 +145,11 @@ class StatusReporter {
   LcmBridge* lcm_ = nullptr;
 };
 
-std::string join_kinds(const std::vector<dds::PoseKind>& kinds) {
+std::string join_kinds(const std::vector<wire::PoseKind>& kinds) {
   std::string s;
-  for (dds::PoseKind k : kinds) {
+  for (wire::PoseKind k : kinds) {
     if (!s.empty()) s += ',';
-    s += dds::to_string(k);
+    s += wire::to_string(k);
   }
   return s;
 }
@@ -169,10 +167,10 @@ int run(const ServiceConfig& config) {
   // Kinds whose writer got a new reader: the main loop republishes the latest pose of every
   // body on them, so that a late subscriber gets it at once even when no reader was there to
   // make the receive path compute it.
-  std::atomic<KindMask> catch_up{0};
+  std::atomic<wire::PoseKindMask> catch_up{0};
   const auto coalesce = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(config.coalesce_us * 1e3)));
-  DdsPoseSink dds_sink(participant, names, config.topics, config.rodrigues_orders, coalesce, [&](dds::PoseKind k) {
-    catch_up.fetch_or(bit(k), std::memory_order_relaxed);
+  DdsPoseSink dds_sink(participant, names, config.topics, config.rodrigues_orders, coalesce, [&](wire::PoseKind k) {
+    catch_up.fetch_or(wire::bit(k), std::memory_order_relaxed);
     waker.wake();
   });
   std::vector<PoseSink*> sinks{&dds_sink};
@@ -201,7 +199,7 @@ int run(const ServiceConfig& config) {
       std::chrono::duration<double>(config.status_period_s));
   auto next_status = std::chrono::steady_clock::now();
   while (!g_stop) {
-    if (const KindMask kinds = catch_up.exchange(0, std::memory_order_relaxed)) {
+    if (const wire::PoseKindMask kinds = catch_up.exchange(0, std::memory_order_relaxed)) {
       PublishCount total;
       pipeline.for_each_pose([&](const PoseUpdate& u) {
         const PublishCount c = dds_sink.publish(u, kinds);

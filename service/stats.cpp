@@ -1,22 +1,13 @@
 #include "stats.hpp"
 
+#include <spdlog/fmt/fmt.h>
+
 #include <cmath>
 #include <limits>
 
 namespace dualpose::service {
 
-const char* slot_name(std::size_t s) noexcept {
-  switch (static_cast<Reject>(s)) {
-    case Reject::BadFrame: return "bad_frame";
-    case Reject::EmptyBody: return "empty_body";
-    case Reject::TooManyBodies: return "too_many_bodies";
-    case Reject::Internal: return "internal_error";
-    case Reject::Malformed: return "malformed";
-    case Reject::Count: break;
-  }
-  if (s < kIntegratorSlots) return to_string(static_cast<SampleStatus>(s));
-  return "unknown";
-}
+std::string latency_text(double us) { return std::isnan(us) ? "n/a" : fmt::format("{:.1f}us", us); }
 
 double LatencyHistogram::quantile(const Snapshot& now, const Snapshot& before, double q) noexcept {
   std::uint64_t total = 0;

@@ -1,6 +1,7 @@
 #pragma once
 // Counters and the latency histogram: written on the receive path (relaxed atomics, no
 // allocation, no lock), read once a period by the status thread.
+#include <dualpose/enum_names.hpp>
 #include <dualpose/integrator.hpp>
 
 #include <array>
@@ -8,31 +9,42 @@
 #include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 namespace dualpose::service {
 
-/// Why a twist sample was not integrated. The integrator's own verdicts keep their SampleStatus
-/// value as index; the service's checks before the integrator come after them.
-enum class Reject : std::uint8_t {
-  // 0..kIntegratorSlots-1: SampleStatus values (only the rejecting ones are ever counted)
-  BadFrame = 16,  // frame enum neither SPACE nor BODY
-  EmptyBody,      // empty body key
-  TooManyBodies,  // service.max_bodies reached: a new body is refused
-  Internal,       // an exception escaped (out of memory adding a body): counted, never thrown
-  Malformed,      // a transport message that did not decode (LCM: foreign fingerprint, truncated, bad name)
-  Count
+/// Why the service refused a twist sample before its integrator saw it.
+enum class Reject : std::uint8_t { BadFrame, EmptyBody, BodyTooLong, TooManyBodies, Internal, Malformed };
+}  // namespace dualpose::service
+
+template <>
+struct dualpose::EnumTable<dualpose::service::Reject> {
+  using R = service::Reject;
+  static constexpr std::array<EnumEntry<R>, 6> entries{{
+      {R::BadFrame, "bad_frame", "a frame neither space nor body"},
+      {R::EmptyBody, "empty_body", "an empty body name"},
+      {R::BodyTooLong, "body_too_long", "a body name longer than the wire's limit"},
+      {R::TooManyBodies, "too_many_bodies", "a new body when service.max_bodies are known"},
+      {R::Internal, "internal_error", "an exception (out of memory adding a body): counted, never thrown"},
+      {R::Malformed, "malformed", "a transport message that did not decode (LCM: another fingerprint, truncated)"},
+  }};
 };
-inline constexpr std::size_t kIntegratorSlots = 16;
-static_assert(kSampleStatusCount <= static_cast<int>(kIntegratorSlots));
-inline constexpr std::size_t kRejectSlots = static_cast<std::size_t>(Reject::Count);
-/// The slot of an integrator verdict (clamped to Internal if the enum ever outgrows its slots).
-constexpr std::size_t slot(SampleStatus s) noexcept {
-  const auto i = static_cast<std::size_t>(s);
-  return i < kIntegratorSlots ? i : static_cast<std::size_t>(Reject::Internal);
-}
-constexpr std::size_t slot(Reject r) noexcept { return static_cast<std::size_t>(r); }
+
+namespace dualpose::service {
+
+/// The counters of rejections have one slot per reason: the integrator's verdicts (SampleStatus;
+/// only the rejecting ones are ever counted), then the service's own (Reject).
+inline constexpr std::size_t kRejectSlots = kEnumCount<SampleStatus> + kEnumCount<Reject>;
+constexpr std::size_t slot(SampleStatus s) noexcept { return static_cast<std::size_t>(s); }
+constexpr std::size_t slot(Reject r) noexcept { return kEnumCount<SampleStatus> + static_cast<std::size_t>(r); }
 /// snake_case name of a slot, as in the log ("stamp_not_after_last", "too_many_bodies").
-const char* slot_name(std::size_t slot) noexcept;
+constexpr const char* slot_name(std::size_t s) noexcept {
+  return s < kEnumCount<SampleStatus> ? enum_name(static_cast<SampleStatus>(s))
+                                      : enum_name(static_cast<Reject>(s - kEnumCount<SampleStatus>));
+}
+
+/// A latency of the status log in microseconds: "12.3us", or "n/a" for NaN (a period without samples).
+std::string latency_text(double us);
 
 /// Log-linear histogram of durations in nanoseconds (HdrHistogram's layout): 32 sub-buckets per
 /// power of two, so every value is within 3% of its bucket; 1 ns .. ~18 min. Single writer or

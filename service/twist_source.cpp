@@ -33,7 +33,7 @@ void DdsTwistSource::on_data(dds_entity_t reader, void* arg) {
       if (dds::to_core(msg, sample))
         self.pipeline_.on_twist(body, sample, arrival);
       else
-        self.pipeline_.on_undecodable(body, msg.seq, Reject::BadFrame);
+        self.pipeline_.on_undecodable(body, msg.seq, slot(Reject::BadFrame));
     }
     if (static_cast<std::size_t>(n) < kBatch) break;
   }

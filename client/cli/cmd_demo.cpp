@@ -17,6 +17,7 @@
 #include "cli/cmd_echo.hpp"
 #include "cli/commands.hpp"
 #include "cli/process.hpp"
+#include "cli/transport.hpp"
 
 namespace dualpose::cli {
 
@@ -82,7 +83,7 @@ int run_demo(const DemoOptions& options) {
   ChildProcess source(source_argv, source_child);
 
   EchoOptions view;
-  view.topic = "position_quaternion";
+  view.topic = wire::to_string(wire::PoseKind::PositionQuaternion);
   view.live = true;
   view.duration_s = options.duration_s;
   view.transport.domain = options.domain;
@@ -111,8 +112,7 @@ void register_demo(CLI::App& app) {
   sub->add_option("--rate", options->rate_hz, "Samples per second per body")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  sub->add_option("--domain", options->domain, "DDS domain id (default: CYCLONEDDS_URI's domain, else 0)")
-      ->check(CLI::Range(0u, 232u));
+  add_domain_option(*sub, options->domain);
   sub->add_option("--log", options->log, "dualposed's log file")->capture_default_str();
   sub->callback([options] {
     if (const int status = run_demo(*options)) throw CLI::RuntimeError(status);

@@ -20,6 +20,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/process.hpp"
+#include "wire/enum_text.hpp"
 
 namespace dualpose::cli {
 
@@ -102,7 +103,7 @@ std::chrono::nanoseconds seconds(double s) {
 }  // namespace
 
 int run_echo(const EchoOptions& options) {
-  const std::optional<dds::PoseKind> kind = dds::parse_pose_kind(options.topic);
+  const std::optional<wire::PoseKind> kind = parse_enum<wire::PoseKind>(options.topic);
   if (!kind) throw std::invalid_argument("unknown topic " + options.topic);
   const std::unique_ptr<PoseInput> in = open_pose_input(options.transport, *kind);
   const auto start = Clock::now();
@@ -149,7 +150,7 @@ void register_echo(CLI::App& app) {
       app.add_subcommand("echo", "Print received poses as JSON lines (CONTRACT forms), or a live table (--live)");
   add_transport_options(*sub, options->transport);
   sub->add_option("--topic", options->topic, "Pose parameterization topic")
-      ->check(CLI::IsMember(pose_topic_names()))
+      ->check(CLI::IsMember(wire::enum_name_list<wire::PoseKind>()))
       ->capture_default_str();
   sub->add_option("--body", options->body, "Only this body");
   sub->add_option("--order", options->order, "rodrigues: only this order n")->check(CLI::Range(1, 16));

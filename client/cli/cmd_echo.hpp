@@ -11,14 +11,14 @@ namespace dualpose::cli {
 
 struct EchoOptions {
   TransportOptions transport;
-  std::string topic = "dual_quaternion";  ///< a pose topic name (CONTRACT section 4)
-  std::string body;                       ///< only this body; empty: every body
-  int order = 0;                          ///< rodrigues: only this order; 0: every order
-  std::uint64_t count = 0;                ///< stop after this many poses; 0: no limit
-  double timeout_s = 0.0;                 ///< give up after this long; 0: no limit
-  bool live = false;                      ///< a table with per-body rates instead of JSON lines
-  double duration_s = 0.0;                ///< live: stop after this long (demo); 0: no limit
-  bool quiet = false;                     ///< no "matched" line on stderr
+  std::string topic = wire::to_string(wire::PoseKind::DualQuaternion);  ///< a pose topic name (CONTRACT section 4)
+  std::string body;                                                     ///< only this body; empty: every body
+  int order = 0;                                                        ///< rodrigues: only this order; 0: every order
+  std::uint64_t count = 0;                                              ///< stop after this many poses; 0: no limit
+  double timeout_s = 0.0;                                               ///< give up after this long; 0: no limit
+  bool live = false;        ///< a table with per-body rates instead of JSON lines
+  double duration_s = 0.0;  ///< live: stop after this long (demo); 0: no limit
+  bool quiet = false;       ///< no "matched" line on stderr
 };
 
 /// Runs until --count, --timeout, --duration or Ctrl-C. Returns the exit status: 0, or 1 when

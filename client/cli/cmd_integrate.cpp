@@ -6,9 +6,9 @@
 // the service runs on a live stream; bodies are independent and may be interleaved. A sample the
 // integrator rejects fails its line ({"error":"<body>: <reason>"}) and changes nothing.
 #include <cstdint>
-#include <initializer_list>
 #include <memory>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -19,6 +19,7 @@
 #include "dualpose/integrator.hpp"
 #include "json/pose_json.hpp"
 #include "json/twist_json.hpp"
+#include "wire/enum_text.hpp"
 
 namespace dualpose::cli {
 
@@ -33,30 +34,27 @@ struct IntegrateOptions {
   double max_step_s = IntegratorConfig{}.max_step_s;
   std::string gap_policy = to_string(IntegratorConfig{}.gap_policy);
   std::int64_t max_gap_ns = IntegratorConfig{}.max_gap_ns;
+  std::set<std::string> given;  // the flags on the command line ("--order", ...)
 };
 
-/// The names of some enumerators, for CLI::IsMember.
-template <class Enum>
-std::vector<std::string> names_of(std::initializer_list<Enum> values) {
-  std::vector<std::string> names;
-  for (Enum v : values) names.emplace_back(to_string(v));
-  return names;
-}
-
-std::vector<std::string> form_names_list() {
-  std::vector<std::string> names;
-  for (json::Form form : json::kAllForms) names.emplace_back(json::form_name(form));
-  return names;
+/// The flag that sets an IntegratorConfig member, for messages ("" for a member no flag sets).
+std::string flag_of(const char* field) {
+  const std::string_view f = field;
+  if (f == "order") return "--order";
+  if (f == "max_step_s") return "--max-step";
+  if (f == "max_gap_ns") return "--max-gap-ns";
+  if (f == "initial") return "--initial";
+  return "";
 }
 
 /// The integrator configuration of the options (names already checked by CLI11).
 IntegratorConfig make_config(const IntegrateOptions& options) {
   IntegratorConfig config;
-  config.method = *parse_method(options.method);
-  config.hold = *parse_hold(options.hold);
+  config.method = *parse_enum<Method>(options.method);
+  config.hold = *parse_enum<Hold>(options.hold);
   config.order = options.order;
   config.max_step_s = options.max_step_s;
-  config.gap_policy = *parse_gap_policy(options.gap_policy);
+  config.gap_policy = *parse_enum<GapPolicy>(options.gap_policy);
   config.max_gap_ns = options.max_gap_ns;
   if (!options.initial.empty()) {
     try {
@@ -65,10 +63,15 @@ IntegratorConfig make_config(const IntegrateOptions& options) {
       throw CLI::ValidationError("--initial", e.what());
     }
   }
-  try {
-    config.validate();
-  } catch (const std::invalid_argument& e) {
-    throw CLI::ValidationError(e.what());
+  if (const auto fault = config.fault()) {
+    // Blame the first flag given that the fault involves (a default alone is never at fault).
+    std::string blamed = fault->field;
+    for (const char* field : {fault->field, fault->also[0], fault->also[1]})
+      if (field != nullptr && options.given.count(flag_of(field))) {
+        blamed = flag_of(field);
+        break;
+      }
+    throw CLI::ValidationError(blamed, fault->message);
   }
   return config;
 }
@@ -98,31 +101,34 @@ void register_integrate(CLI::App& app) {
   auto options = std::make_shared<IntegrateOptions>();
   CLI::App* sub = app.add_subcommand(
       "integrate", "Integrate twist samples (one JSON object a line, CONTRACT section 3) into poses, per body");
-  sub->add_option("--method", options->method, "Integration method")
-      ->check(CLI::IsMember(names_of({Method::CayleyRk4, Method::CayleyExact, Method::RodriguesRk4})))
+  sub->add_option("--method", options->method, "Integration method: " + wire::enum_help_text<Method>())
+      ->check(CLI::IsMember(wire::enum_name_list<Method>()))
       ->capture_default_str();
-  sub->add_option("--hold", options->hold, "The twist between samples")
-      ->check(CLI::IsMember(names_of({Hold::Forward, Hold::Backward, Hold::Linear, Hold::Cubic})))
+  sub->add_option("--hold", options->hold, "The twist between samples: " + wire::enum_help_text<Hold>())
+      ->check(CLI::IsMember(wire::enum_name_list<Hold>()))
       ->capture_default_str();
   sub->add_option("--order", options->order, "Order n of the Cayley map (and of the rodrigues output)")
       ->check(CLI::Range(1, CayleyOrder::kMaxOrder))
       ->capture_default_str();
   sub->add_option("--to", options->to, "Output parameterizations, comma-separated")
       ->delimiter(',')
-      ->check(CLI::IsMember(form_names_list()))
+      ->check(CLI::IsMember(wire::enum_name_list<json::Form>()))
       ->capture_default_str();
   sub->add_option(
       "--initial", options->initial,
       "Initial pose of every body, a pose object in any form, e.g. '{\"matrix\":[...]}' (default identity)");
   sub->add_option("--max-step", options->max_step_s, "Longest integration step, s (longer intervals are split)")
       ->capture_default_str();
-  sub->add_option("--gap-policy", options->gap_policy,
-                  "A gap over --max-gap-ns: reset (restart the hold, keep the pose) or hold (integrate the last twist)")
-      ->check(CLI::IsMember(names_of({GapPolicy::Reset, GapPolicy::Hold})))
+  sub->add_option("--gap-policy", options->gap_policy, "A gap over --max-gap-ns: " + wire::enum_help_text<GapPolicy>())
+      ->check(CLI::IsMember(wire::enum_name_list<GapPolicy>()))
       ->capture_default_str();
   sub->add_option("--max-gap-ns", options->max_gap_ns, "Longest gap between two samples of a body, ns")
       ->capture_default_str();
-  sub->callback([options] { run_integrate(*options); });
+  sub->callback([options, sub] {
+    for (const CLI::Option* o : sub->get_options())
+      if (o->count() > 0) options->given.insert(o->get_name());
+    run_integrate(*options);
+  });
 }
 
 }  // namespace dualpose::cli

@@ -76,7 +76,7 @@ class LcmTwistOutput final : public TwistOutput {
       case lcm::WireError::kNameTooLong:
       case lcm::WireError::kBadString:
         throw std::invalid_argument("body \"" + std::string(body) + "\": " + std::string(lcm::to_string(e)) +
-                                    " (at most " + std::to_string(lcm::kMaxNameBytes) + " bytes, no NUL)");
+                                    " (at most " + std::to_string(wire::kMaxNameBytes) + " bytes, no NUL)");
       case lcm::WireError::kNonFinite: throw std::invalid_argument("twist: not finite");
       default:
         throw std::runtime_error("lcm: publishing on " + publisher_.channel() + " (" + lcm_->url() +
@@ -174,15 +174,10 @@ std::unique_ptr<TwistOutput> open_lcm_twist_output(const TransportOptions& optio
   return std::make_unique<LcmTwistOutput>(options);
 }
 
-std::unique_ptr<PoseInput> open_lcm_pose_input(const TransportOptions& options, dds::PoseKind kind) {
-  switch (kind) {
-    case dds::PoseKind::DualQuaternion: return std::make_unique<LcmPoseInput<dual_quaternion_pose_t>>(options);
-    case dds::PoseKind::DualTensor: return std::make_unique<LcmPoseInput<dual_tensor_pose_t>>(options);
-    case dds::PoseKind::PositionQuaternion: return std::make_unique<LcmPoseInput<position_quaternion_pose_t>>(options);
-    case dds::PoseKind::Rodrigues: return std::make_unique<LcmPoseInput<rodrigues_pose_t>>(options);
-    case dds::PoseKind::Screw: return std::make_unique<LcmPoseInput<screw_pose_t>>(options);
-  }
-  throw std::invalid_argument("lcm: unknown pose kind");
+std::unique_ptr<PoseInput> open_lcm_pose_input(const TransportOptions& options, wire::PoseKind kind) {
+  return wire::visit_pose_kind(kind, [&](auto k) -> std::unique_ptr<PoseInput> {
+    return std::make_unique<LcmPoseInput<lcm::PoseMessage<decltype(k)::value>>>(options);
+  });
 }
 
 }  // namespace dualpose::cli

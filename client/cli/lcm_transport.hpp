@@ -21,7 +21,7 @@ namespace dualpose::cli {
 void add_lcm_transport_options(CLI::App& sub, TransportOptions& options);
 
 std::unique_ptr<TwistOutput> open_lcm_twist_output(const TransportOptions& options);
-std::unique_ptr<PoseInput> open_lcm_pose_input(const TransportOptions& options, dds::PoseKind kind);
+std::unique_ptr<PoseInput> open_lcm_pose_input(const TransportOptions& options, wire::PoseKind kind);
 
 /// An LCM pose message as `echo` prints it: the header and the CONTRACT section 1 JSON value, made
 /// by the client/json codec from the core value rebuilt from the message (the published numbers,

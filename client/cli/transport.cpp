@@ -78,7 +78,7 @@ ReceivedPose received(const dds::PoseMessage& message) {
 
 class DdsPoseInput final : public PoseInput {
  public:
-  DdsPoseInput(const TransportOptions& options, dds::PoseKind kind)
+  DdsPoseInput(const TransportOptions& options, wire::PoseKind kind)
       : participant_(make_participant(options)), subscriber_(participant_, kind, make_options(options)) {}
   std::optional<ReceivedPose> wait(std::chrono::nanoseconds timeout) override {
     if (const std::optional<dds::PoseMessage> m = subscriber_.wait(timeout)) return received(*m);
@@ -106,10 +106,14 @@ void add_transport_options(CLI::App& sub, TransportOptions& options) {
   sub.add_option("--transport", options.transport, "Transport")
       ->check(CLI::IsMember({"dds", "lcm"}))
       ->capture_default_str();
-  sub.add_option("--domain", options.domain, "DDS domain id (default: CYCLONEDDS_URI's domain, else 0)")
-      ->check(CLI::Range(0u, 232u));
+  add_domain_option(sub, options.domain);
   sub.add_option("--prefix", options.prefix, "Topic prefix")->capture_default_str();
   add_lcm_transport_options(sub, options);
+}
+
+CLI::Option* add_domain_option(CLI::App& sub, std::optional<std::uint32_t>& domain) {
+  return sub.add_option("--domain", domain, "DDS domain id (default: CYCLONEDDS_URI's domain, else 0)")
+      ->check(CLI::Range(0u, wire::kMaxDomainId));
 }
 
 std::unique_ptr<TwistOutput> open_twist_output(const TransportOptions& options, std::int32_t depth) {
@@ -118,16 +122,10 @@ std::unique_ptr<TwistOutput> open_twist_output(const TransportOptions& options, 
   unknown_transport(options.transport);
 }
 
-std::unique_ptr<PoseInput> open_pose_input(const TransportOptions& options, dds::PoseKind kind) {
+std::unique_ptr<PoseInput> open_pose_input(const TransportOptions& options, wire::PoseKind kind) {
   if (options.transport == "dds") return std::make_unique<DdsPoseInput>(options, kind);
   if (options.transport == "lcm") return open_lcm_pose_input(options, kind);
   unknown_transport(options.transport);
-}
-
-std::vector<std::string> pose_topic_names() {
-  std::vector<std::string> names;
-  for (dds::PoseKind kind : dds::kAllPoseKinds) names.emplace_back(dds::to_string(kind));
-  return names;
 }
 
 }  // namespace dualpose::cli

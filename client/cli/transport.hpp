@@ -17,6 +17,7 @@
 #include "dualpose/integrator.hpp"
 #include "dualpose/pose.hpp"
 #include "json/json_fwd.hpp"
+#include "wire/limits.hpp"
 
 namespace dualpose::cli {
 
@@ -24,10 +25,12 @@ namespace dualpose::cli {
 struct TransportOptions {
   std::string transport = "dds";
   std::optional<std::uint32_t> domain;  ///< nullopt: CYCLONEDDS_URI's domain, else 0
-  std::string prefix{dds::kDefaultPrefix};
-  std::string lcm_url{"udpm://239.255.76.67:7667?ttl=0"};  ///< --lcm-url, for --transport lcm (cli/lcm_transport.hpp)
+  std::string prefix{wire::kDefaultTopicPrefix};
+  std::string lcm_url{wire::kDefaultLcmUrl};  ///< --lcm-url, for --transport lcm (cli/lcm_transport.hpp)
 };
 void add_transport_options(CLI::App& sub, TransportOptions& options);
+/// --domain alone (`demo` passes it on to its children).
+CLI::Option* add_domain_option(CLI::App& sub, std::optional<std::uint32_t>& domain);
 
 /// Where `send` writes twist samples.
 class TwistOutput {
@@ -60,9 +63,6 @@ class PoseInput {
   virtual std::optional<ReceivedPose> wait(std::chrono::nanoseconds timeout) = 0;
   virtual std::int32_t matched_writers() const = 0;
 };
-std::unique_ptr<PoseInput> open_pose_input(const TransportOptions& options, dds::PoseKind kind);
-
-/// The names of every pose topic (for --topic): "dual_quaternion, dual_tensor, ...".
-std::vector<std::string> pose_topic_names();
+std::unique_ptr<PoseInput> open_pose_input(const TransportOptions& options, wire::PoseKind kind);
 
 }  // namespace dualpose::cli

@@ -27,10 +27,10 @@ Eigen::Matrix3d rows(const double (&src)[9]) noexcept {
 
 }  // namespace
 
-std::string_view key_view(const char (&key)[64]) noexcept { return {key, ::strnlen(key, sizeof(key))}; }
+std::string_view key_view(const char (&key)[kKeyBytes]) noexcept { return {key, ::strnlen(key, sizeof(key))}; }
 
-bool set_key(char (&dst)[64], std::string_view key) noexcept {
-  if (key.size() > kMaxBodyLength) return false;
+bool set_key(char (&dst)[kKeyBytes], std::string_view key) noexcept {
+  if (key.size() > wire::kMaxNameBytes) return false;
   std::memcpy(dst, key.data(), key.size());
   dst[key.size()] = '\0';
   return true;

@@ -19,14 +19,14 @@
 namespace dualpose::dds {
 
 // ---- keys ---------------------------------------------------------------------------------------
-/// The key string of a wire message (up to its NUL, at most 63 bytes).
-std::string_view key_view(const char (&key)[64]) noexcept;
-/// Copies `key` with its NUL; false (and `dst` untouched) if it is longer than 63 bytes.
-[[nodiscard]] bool set_key(char (&dst)[64], std::string_view key) noexcept;
+/// The key string of a wire message (up to its NUL, at most wire::kMaxNameBytes).
+std::string_view key_view(const char (&key)[kKeyBytes]) noexcept;
+/// Copies `key` with its NUL; false (and `dst` untouched) if it is longer than wire::kMaxNameBytes.
+[[nodiscard]] bool set_key(char (&dst)[kKeyBytes], std::string_view key) noexcept;
 
 /// Sets the header every pose message carries (CONTRACT section 4): body, stamp_ns, seq.
 template <class Msg>
-void set_header(Msg& msg, const char (&body)[64], std::int64_t stamp_ns, std::uint64_t seq) noexcept {
+void set_header(Msg& msg, const char (&body)[kKeyBytes], std::int64_t stamp_ns, std::uint64_t seq) noexcept {
   static_assert(sizeof(msg.body) == sizeof(body));
   std::memcpy(msg.body, body, sizeof(body));
   msg.stamp_ns = stamp_ns;

@@ -7,7 +7,7 @@
 namespace dualpose::dds {
 namespace {
 
-template <PoseKind K>
+template <wire::PoseKind K>
 auto reader_for(const Participant& participant, const PoseSubscriberOptions& options, PoseSubscriber::Callback cb) {
   using Msg = typename PoseWire<K>::type;
   typename Reader<Msg>::Callback typed;
@@ -17,7 +17,7 @@ auto reader_for(const Participant& participant, const PoseSubscriberOptions& opt
 
 }  // namespace
 
-PoseKind kind_of(const PoseMessage& m) noexcept { return static_cast<PoseKind>(m.index()); }
+wire::PoseKind kind_of(const PoseMessage& m) noexcept { return static_cast<wire::PoseKind>(m.index()); }
 std::string_view body_of(const PoseMessage& m) noexcept {
   return std::visit([](const auto& msg) { return key_view(msg.body); }, m);
 }
@@ -34,20 +34,14 @@ Qos pose_reader_qos(std::int32_t depth) {
   return q;
 }
 
-PoseSubscriber::AnyReader PoseSubscriber::make_reader(const Participant& p, PoseKind kind,
+PoseSubscriber::AnyReader PoseSubscriber::make_reader(const Participant& p, wire::PoseKind kind,
                                                       const PoseSubscriberOptions& o, Callback cb) {
-  switch (kind) {
-    case PoseKind::DualQuaternion: return reader_for<PoseKind::DualQuaternion>(p, o, std::move(cb));
-    case PoseKind::DualTensor: return reader_for<PoseKind::DualTensor>(p, o, std::move(cb));
-    case PoseKind::PositionQuaternion: return reader_for<PoseKind::PositionQuaternion>(p, o, std::move(cb));
-    case PoseKind::Rodrigues: return reader_for<PoseKind::Rodrigues>(p, o, std::move(cb));
-    case PoseKind::Screw: break;
-  }
-  return reader_for<PoseKind::Screw>(p, o, std::move(cb));
+  return wire::visit_pose_kind(
+      kind, [&](auto k) -> AnyReader { return reader_for<decltype(k)::value>(p, o, std::move(cb)); });
 }
 
-PoseSubscriber::PoseSubscriber(const Participant& participant, PoseKind kind, const PoseSubscriberOptions& options,
-                               Callback callback)
+PoseSubscriber::PoseSubscriber(const Participant& participant, wire::PoseKind kind,
+                               const PoseSubscriberOptions& options, Callback callback)
     : kind_(kind), reader_(make_reader(participant, kind, options, std::move(callback))) {}
 
 std::vector<PoseMessage> PoseSubscriber::take() {

@@ -7,18 +7,26 @@
 #include <cstdint>
 #include <optional>
 #include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
 namespace dualpose::dds {
 
-/// One received pose; the alternative index is the PoseKind.
-using PoseMessage =
-    std::variant<dualpose_msg_DualQuaternionPose, dualpose_msg_DualTensorPose, dualpose_msg_PositionQuaternionPose,
-                 dualpose_msg_RodriguesPose, dualpose_msg_ScrewPose>;
-static_assert(std::variant_size_v<PoseMessage> == kAllPoseKinds.size());
+namespace detail {
+/// Variant<Of<wire type of kind 0>, Of<wire type of kind 1>, ...>.
+template <template <class...> class Variant, template <class> class Of, std::size_t... I>
+Variant<Of<typename PoseWire<static_cast<wire::PoseKind>(I)>::type>...> per_pose_kind(std::index_sequence<I...>);
+template <class T>
+using Itself = T;
+template <template <class> class Of>
+using PoseVariant = decltype(per_pose_kind<std::variant, Of>(std::make_index_sequence<wire::kAllPoseKinds.size()>{}));
+}  // namespace detail
 
-PoseKind kind_of(const PoseMessage&) noexcept;
+/// One received pose; the alternative index is the wire::PoseKind.
+using PoseMessage = detail::PoseVariant<detail::Itself>;
+
+wire::PoseKind kind_of(const PoseMessage&) noexcept;
 std::string_view body_of(const PoseMessage&) noexcept;
 std::int64_t stamp_of(const PoseMessage&) noexcept;
 std::uint64_t seq_of(const PoseMessage&) noexcept;
@@ -36,22 +44,19 @@ class PoseSubscriber {
   /// With a callback, every pose is handed to it on Cyclone's receive thread (take()/wait() then
   /// find nothing); without one, poll with take() or wait(). Transient-local: the latest pose of
   /// every body arrives at once after matching.
-  PoseSubscriber(const Participant& participant, PoseKind kind, const PoseSubscriberOptions& options = {},
+  PoseSubscriber(const Participant& participant, wire::PoseKind kind, const PoseSubscriberOptions& options = {},
                  Callback callback = {});
-  PoseKind kind() const noexcept { return kind_; }
+  wire::PoseKind kind() const noexcept { return kind_; }
   std::vector<PoseMessage> take();
   std::optional<PoseMessage> wait(std::chrono::nanoseconds timeout);
   std::int32_t matched_writers() const;
   bool wait_for_writers(std::int32_t n, std::chrono::nanoseconds timeout) const;
 
  private:
-  template <class... Msg>
-  using Readers = std::variant<Reader<Msg>...>;
-  using AnyReader = Readers<dualpose_msg_DualQuaternionPose, dualpose_msg_DualTensorPose,
-                            dualpose_msg_PositionQuaternionPose, dualpose_msg_RodriguesPose, dualpose_msg_ScrewPose>;
-  static AnyReader make_reader(const Participant&, PoseKind, const PoseSubscriberOptions&, Callback);
+  using AnyReader = detail::PoseVariant<Reader>;
+  static AnyReader make_reader(const Participant&, wire::PoseKind, const PoseSubscriberOptions&, Callback);
 
-  PoseKind kind_;
+  wire::PoseKind kind_;
   AnyReader reader_;
 };
 

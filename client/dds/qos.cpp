@@ -5,14 +5,6 @@
 
 namespace dualpose::dds {
 
-std::optional<Durability> parse_durability(std::string_view s) noexcept {
-  if (s == "volatile") return Durability::Volatile;
-  if (s == "transient-local") return Durability::TransientLocal;
-  return std::nullopt;
-}
-
-const char* to_string(Durability d) noexcept { return d == Durability::Volatile ? "volatile" : "transient-local"; }
-
 Qos::Qos() : qos_(dds_create_qos()) {
   if (qos_ == nullptr) throw std::runtime_error("dds_create_qos: out of memory");
 }

@@ -3,15 +3,26 @@
 // dds_create_* at once, like Cyclone's examples; the owner deletes them.
 #include <dds/dds.h>
 
+#include <dualpose/enum_names.hpp>
+
+#include <array>
 #include <cstdint>
-#include <optional>
-#include <string_view>
+
+namespace dualpose::dds {
+enum class Durability : std::uint8_t { Volatile, TransientLocal };
+}  // namespace dualpose::dds
+
+template <>
+struct dualpose::EnumTable<dualpose::dds::Durability> {
+  static constexpr std::array<EnumEntry<dds::Durability>, 2> entries{{
+      {dds::Durability::Volatile, "volatile", "only samples written after matching"},
+      {dds::Durability::TransientLocal, "transient-local", "a late reader also gets the writer's history"},
+  }};
+};
 
 namespace dualpose::dds {
 
-enum class Durability : std::uint8_t { Volatile, TransientLocal };
-std::optional<Durability> parse_durability(std::string_view) noexcept;  // "volatile", "transient-local"
-const char* to_string(Durability) noexcept;
+inline const char* to_string(Durability d) noexcept { return enum_name(d); }
 
 /// Owns a dds_qos_t; the setters chain.
 class Qos {

@@ -13,7 +13,8 @@ TwistPublisher::TwistPublisher(const Participant& participant, const TwistPublis
 void TwistPublisher::publish(std::string_view body, const TwistSample& sample) {
   dualpose_msg_Twist msg{};
   if (!set_key(msg.body, body))
-    throw std::invalid_argument("body name longer than 63 bytes: " + std::string(body.substr(0, 80)));
+    throw std::invalid_argument("body name longer than " + std::to_string(wire::kMaxNameBytes) +
+                                " bytes: " + std::string(body.substr(0, 80)));
   to_wire(sample, msg);
   writer_.write_or_throw(msg);
 }

@@ -21,8 +21,8 @@ struct TwistPublisherOptions {
 class TwistPublisher {
  public:
   explicit TwistPublisher(const Participant& participant, const TwistPublisherOptions& options = {});
-  /// Publishes one sample for `body`. Throws std::invalid_argument for a body longer than 63
-  /// bytes, std::runtime_error if the write fails.
+  /// Publishes one sample for `body`. Throws std::invalid_argument for a body longer than
+  /// wire::kMaxNameBytes, std::runtime_error if the write fails.
   void publish(std::string_view body, const TwistSample& sample);
   std::int32_t matched_readers() const noexcept { return writer_.matched(); }
   /// True once at least `n` readers (e.g. a started dualposed) are matched.

@@ -10,9 +10,6 @@ namespace dualpose::json {
 
 namespace {
 
-constexpr std::array<std::string_view, kAllForms.size()> kFormNames{
-    "dual_quaternion", "dual_tensor", "matrix", "position_quaternion", "rodrigues", "screw", "exponential"};
-
 std::string number(double x) { return Json(x).dump(); }
 std::string tolerance_note() { return " (tolerance " + number(kInputTolerance) + ")"; }
 
@@ -39,23 +36,6 @@ double scale(double x) { return std::max(1.0, x); }
 const Json& the_vector(const Json& value, std::string_view where) { return member(value, "vector", where); }
 
 }  // namespace
-
-std::string_view form_name(Form form) noexcept { return kFormNames[static_cast<std::size_t>(form)]; }
-
-std::optional<Form> form_from_name(std::string_view name) noexcept {
-  for (Form form : kAllForms)
-    if (form_name(form) == name) return form;
-  return std::nullopt;
-}
-
-std::string form_names() {
-  std::string out;
-  for (Form form : kAllForms) {
-    if (!out.empty()) out += ", ";
-    out += form_name(form);
-  }
-  return out;
-}
 
 // ---- encoders -----------------------------------------------------------------------------------
 

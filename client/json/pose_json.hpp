@@ -25,6 +25,8 @@
 #include "dualpose/pose.hpp"
 #include "dualpose/screw.hpp"
 #include "json/json_fwd.hpp"
+#include "wire/enum_text.hpp"
+#include "wire/pose_kinds.hpp"
 
 namespace dualpose::json {
 
@@ -42,16 +44,34 @@ enum class Form : std::uint8_t {
   Screw,
   Exponential,
 };
-inline constexpr std::array<Form, 7> kAllForms{Form::DualQuaternion,     Form::DualTensor, Form::Matrix,
-                                               Form::PositionQuaternion, Form::Rodrigues,  Form::Screw,
-                                               Form::Exponential};
+}  // namespace dualpose::json
+
+/// The published pose kinds are forms by the same names.
+template <>
+struct dualpose::EnumTable<dualpose::json::Form> {
+  using F = json::Form;
+  using K = wire::PoseKind;
+  static constexpr std::array<EnumEntry<F>, 7> entries{{
+      {F::DualQuaternion, enum_name(K::DualQuaternion), enum_help(K::DualQuaternion)},
+      {F::DualTensor, enum_name(K::DualTensor), enum_help(K::DualTensor)},
+      {F::Matrix, "matrix", "the 4x4 homogeneous matrix, row-major"},
+      {F::PositionQuaternion, enum_name(K::PositionQuaternion), enum_help(K::PositionQuaternion)},
+      {F::Rodrigues, enum_name(K::Rodrigues), "the Rodrigues vector of order n, branch k"},
+      {F::Screw, enum_name(K::Screw), enum_help(K::Screw)},
+      {F::Exponential, "exponential", "the dual vector whose exponential is the pose"},
+  }};
+};
+
+namespace dualpose::json {
+
+inline constexpr std::array<Form, kEnumCount<Form>> kAllForms = enum_values<Form>();
 
 /// The contract's name of a form ("dual_quaternion", ...).
-std::string_view form_name(Form form) noexcept;
+constexpr std::string_view form_name(Form form) noexcept { return enum_name(form); }
 /// The form of a name; empty for an unknown name.
-std::optional<Form> form_from_name(std::string_view name) noexcept;
+constexpr std::optional<Form> form_from_name(std::string_view name) noexcept { return parse_enum<Form>(name); }
 /// "dual_quaternion, dual_tensor, ..." (for messages).
-std::string form_names();
+inline std::string form_names() { return wire::joined_enum_names<Form>(); }
 
 // ---- encoders: core value -> JSON value of one form --------------------------------------------
 
@@ -78,20 +98,21 @@ Json rodrigues_branches_to_json(const Pose& pose, const CayleyOrder& order);
 // ---- decoders: JSON value of one form -> validated core value ----------------------------------
 // `where` is the path of the value in the input, used in messages.
 
-Pose pose_from_dual_quaternion_json(const Json& value, std::string_view where = "dual_quaternion");
-Pose pose_from_dual_tensor_json(const Json& value, std::string_view where = "dual_tensor");
-Pose pose_from_matrix_json(const Json& value, std::string_view where = "matrix");
-Pose pose_from_position_quaternion_json(const Json& value, std::string_view where = "position_quaternion");
-Pose pose_from_rodrigues_json(const Json& value, std::string_view where = "rodrigues");
-Pose pose_from_screw_json(const Json& value, std::string_view where = "screw");
-Pose pose_from_exponential_json(const Json& value, std::string_view where = "exponential");
+Pose pose_from_dual_quaternion_json(const Json& value, std::string_view where = form_name(Form::DualQuaternion));
+Pose pose_from_dual_tensor_json(const Json& value, std::string_view where = form_name(Form::DualTensor));
+Pose pose_from_matrix_json(const Json& value, std::string_view where = form_name(Form::Matrix));
+Pose pose_from_position_quaternion_json(const Json& value,
+                                        std::string_view where = form_name(Form::PositionQuaternion));
+Pose pose_from_rodrigues_json(const Json& value, std::string_view where = form_name(Form::Rodrigues));
+Pose pose_from_screw_json(const Json& value, std::string_view where = form_name(Form::Screw));
+Pose pose_from_exponential_json(const Json& value, std::string_view where = form_name(Form::Exponential));
 
 /// A rodrigues value as a RodriguesVector (may be singular: vector null); "branch" defaults to
 /// 0 and "singular" to whether vector is null. The branch is checked to be in 0..n-1 only.
-RodriguesVector rodrigues_from_json(const Json& value, std::string_view where = "rodrigues");
+RodriguesVector rodrigues_from_json(const Json& value, std::string_view where = form_name(Form::Rodrigues));
 /// A screw value, axis normalized and made Plücker (u . m = 0); "point" and "pitch" may be
 /// omitted and, when given, must agree with axis and angle.
-Screw screw_from_json(const Json& value, std::string_view where = "screw");
+Screw screw_from_json(const Json& value, std::string_view where = form_name(Form::Screw));
 /// Any dual tensor {"primal":[9],"dual":[9]} (no orthogonality check).
 DualTensor dual_tensor_from_json(const Json& value, std::string_view where);
 

@@ -20,8 +20,9 @@ BodyTwistSample twist_sample_from_json(const Json& value) {
   expect_keys(value, {"body", "stamp_ns", "seq", "frame", "twist"}, "");
   BodyTwistSample out;
   out.body = read_string(member(value, "body", ""), "body");
-  if (out.body.size() > kMaxBodyBytes)
-    fail("body", "longer than " + std::to_string(kMaxBodyBytes) + " bytes (" + std::to_string(out.body.size()) + ")");
+  if (out.body.size() > wire::kMaxNameBytes)
+    fail("body",
+         "longer than " + std::to_string(wire::kMaxNameBytes) + " bytes (" + std::to_string(out.body.size()) + ")");
   out.sample.stamp_ns = read_integer(member(value, "stamp_ns", ""), std::numeric_limits<std::int64_t>::min(),
                                      std::numeric_limits<std::int64_t>::max(), "stamp_ns");
   out.sample.seq = read_unsigned(member(value, "seq", ""), "seq");

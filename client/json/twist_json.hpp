@@ -2,7 +2,7 @@
 /// @file json/twist_json.hpp
 /// The JSON form of a twist sample (CONTRACT section 3), both directions:
 ///   {"body":"arm","stamp_ns":1000000,"seq":1,"frame":"space","twist":{"primal":[3],"dual":[3]}}
-/// The decoder checks every field (body a string of at most 63 bytes, stamp_ns an int64, seq an
+/// The decoder checks every field (body a string of at most wire::kMaxNameBytes, stamp_ns an int64, seq an
 /// unsigned 64-bit integer, frame "space" or "body", finite numbers) and throws InputError naming
 /// the field. Ordering rules (seq increasing, stamps) are the integrator's, not checked here.
 
@@ -12,11 +12,9 @@
 
 #include "dualpose/integrator.hpp"
 #include "json/json_fwd.hpp"
+#include "wire/limits.hpp"
 
 namespace dualpose::json {
-
-/// The longest body name, in bytes (the IDL's string<63>).
-inline constexpr std::size_t kMaxBodyBytes = 63;
 
 /// A twist sample with the body it belongs to.
 struct BodyTwistSample {

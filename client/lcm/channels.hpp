@@ -1,9 +1,10 @@
 #pragma once
 /// @file channels.hpp
-/// LCM channel names and the default URL (CONTRACT section 5), and which wire type each carries.
+/// LCM channel names (CONTRACT section 5), and which wire type each carries.
 
 #include <cstddef>
 #include <string_view>
+#include <tuple>
 #include <type_traits>
 
 #include <dualpose/dual_quaternion_pose_t.hpp>
@@ -14,10 +15,10 @@
 #include <dualpose/service_status_t.hpp>
 #include <dualpose/twist_t.hpp>
 
-namespace dualpose::lcm {
+#include "wire/limits.hpp"
+#include "wire/pose_kinds.hpp"
 
-/// Multicast on the LCM default group; ttl=0 keeps every packet on this host.
-inline constexpr std::string_view kDefaultUrl = "udpm://239.255.76.67:7667?ttl=0";
+namespace dualpose::lcm {
 
 inline constexpr std::string_view kTwistChannel = "DUALPOSE_TWIST";
 inline constexpr std::string_view kDualQuaternionChannel = "DUALPOSE_POSE_DUAL_QUATERNION";
@@ -27,8 +28,13 @@ inline constexpr std::string_view kRodriguesChannel = "DUALPOSE_POSE_RODRIGUES";
 inline constexpr std::string_view kScrewChannel = "DUALPOSE_POSE_SCREW";
 inline constexpr std::string_view kStatusChannel = "DUALPOSE_STATUS";
 
-/// The longest body (or instance) name in bytes, CONTRACT section 3 (DDS `string<63>`).
-inline constexpr std::size_t kMaxNameBytes = 63;
+/// The message of each pose kind, in wire::PoseKind order.
+using PoseMessageTypes =
+    std::tuple<dual_quaternion_pose_t, dual_tensor_pose_t, position_quaternion_pose_t, rodrigues_pose_t, screw_pose_t>;
+static_assert(std::tuple_size_v<PoseMessageTypes> == wire::kAllPoseKinds.size());
+/// Pose kind -> the message that carries it.
+template <wire::PoseKind K>
+using PoseMessage = std::tuple_element_t<static_cast<std::size_t>(K), PoseMessageTypes>;
 
 /// The messages that travel on a channel of their own (the nested structs never do).
 template <class Msg>

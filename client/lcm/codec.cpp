@@ -45,10 +45,10 @@ WireError check_envelope(std::span<const std::uint8_t> bytes, std::int64_t finge
   if (len < 1) return WireError::kBadString;
   const std::size_t text = static_cast<std::size_t>(len) - 1;
   if (bytes.size() - kHash - kLen < static_cast<std::size_t>(len))
-    return text > kMaxNameBytes ? WireError::kNameTooLong : WireError::kTruncated;
+    return text > wire::kMaxNameBytes ? WireError::kNameTooLong : WireError::kTruncated;
   const std::uint8_t* s = bytes.data() + kHash + kLen;
   if (s[text] != 0 || std::memchr(s, 0, text) != nullptr) return WireError::kBadString;
-  if (text > kMaxNameBytes) return WireError::kNameTooLong;
+  if (text > wire::kMaxNameBytes) return WireError::kNameTooLong;
   // No valid message is longer (and so the size fits the int the generated decoder takes).
   if (bytes.size() > kMaxEncodedSize) return WireError::kTrailingBytes;
   return WireError::kNone;
@@ -82,7 +82,7 @@ bool nullable_ok(const T& v, bool is_null) noexcept {
 
 // Names are checked by check_envelope on receive; this covers messages built locally.
 WireError check_name(const std::string& name) noexcept {
-  if (name.size() > kMaxNameBytes) return WireError::kNameTooLong;
+  if (name.size() > wire::kMaxNameBytes) return WireError::kNameTooLong;
   if (name.find('\0') != std::string::npos) return WireError::kBadString;
   return WireError::kNone;
 }

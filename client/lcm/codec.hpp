@@ -25,7 +25,7 @@ enum class WireError : std::uint8_t {
   kTruncated,      ///< fewer bytes than the type needs
   kFingerprint,    ///< the first 8 bytes are another type's fingerprint
   kBadString,      ///< the name's length prefix or terminator is malformed
-  kNameTooLong,    ///< body/instance longer than kMaxNameBytes
+  kNameTooLong,    ///< body/instance longer than wire::kMaxNameBytes
   kTrailingBytes,  ///< bytes left over after the message
   kNonFinite,      ///< NaN or Inf where a number is required (or a null without its flag)
   kBadFrame,       ///< frame other than 0 (space) or 1 (body)
@@ -38,7 +38,7 @@ inline constexpr std::size_t kWireErrorCount = static_cast<std::size_t>(WireErro
 /// A short stable name ("truncated", "fingerprint", ...), for logs and status.
 std::string_view to_string(WireError e) noexcept;
 
-/// Large enough for every dualpose message with a 63-byte name (the largest, dual_tensor_pose_t,
+/// Large enough for every dualpose message with the longest name (the largest, dual_tensor_pose_t,
 /// takes 8 + 68 + 16 + 144 = 236 bytes; a test checks every type).
 inline constexpr std::size_t kMaxEncodedSize = 256;
 using EncodeBuffer = std::array<std::uint8_t, kMaxEncodedSize>;

@@ -55,9 +55,8 @@ std::uint64_t Lcm::Subscription::handler_exceptions() const noexcept {
 Lcm::Lcm(std::string_view url) : url_(url) {
   lcm_ = lcm_create(url_.c_str());
   if (!lcm_)
-    throw std::runtime_error("lcm: cannot open '" + url_ +
-                             "' (expected e.g. udpm://239.255.76.67:7667?ttl=0 or memq://; for udpm "
-                             "the host needs a multicast route)");
+    throw std::runtime_error("lcm: cannot open '" + url_ + "' (expected e.g. " + std::string(wire::kDefaultLcmUrl) +
+                             " or memq://; for udpm the host needs a multicast route)");
 }
 
 Lcm::~Lcm() { lcm_destroy(lcm_); }

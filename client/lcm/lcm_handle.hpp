@@ -51,7 +51,7 @@ class Lcm {
 
   /// @throws std::runtime_error naming the URL when liblcm cannot create the instance (bad URL,
   /// unknown provider, no multicast route).
-  explicit Lcm(std::string_view url = kDefaultUrl);
+  explicit Lcm(std::string_view url = wire::kDefaultLcmUrl);
   ~Lcm();
   Lcm(const Lcm&) = delete;
   Lcm& operator=(const Lcm&) = delete;

@@ -8,7 +8,7 @@ TwistPublisher::TwistPublisher(Lcm& lcm, std::string channel) : lcm_(lcm), chann
 
 WireError TwistPublisher::publish(std::string_view body, const TwistSample& s) noexcept {
   WireError e = WireError::kNone;
-  if (body.size() > kMaxNameBytes) {
+  if (body.size() > wire::kMaxNameBytes) {
     e = WireError::kNameTooLong;  // checked before the copy into msg_
   } else {
     to_wire(body, s, msg_);

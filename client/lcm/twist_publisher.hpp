@@ -18,7 +18,7 @@ class TwistPublisher {
  public:
   explicit TwistPublisher(Lcm& lcm, std::string channel = std::string(kTwistChannel));
 
-  /// Validates (name <= 63 bytes, finite twist), encodes and sends. Returns kNone on success;
+  /// Validates (name <= wire::kMaxNameBytes, finite twist), encodes and sends. Returns kNone on success;
   /// every failure is also counted. Not thread-safe (one encode buffer): one publisher a thread.
   WireError publish(std::string_view body, const TwistSample& s) noexcept;
 

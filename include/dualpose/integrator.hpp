@@ -14,8 +14,10 @@
 /// constant per substep.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -31,10 +33,28 @@
 namespace dualpose {
 
 enum class Method : std::uint8_t { CayleyRk4, CayleyExact, RodriguesRk4 };
+template <>
+struct EnumTable<Method> {
+  static constexpr std::array<EnumEntry<Method>, 3> entries{{
+      {Method::CayleyRk4, "cayley-rk4", "RK4 on the local Cayley chart of the pose (RKMK)"},
+      {Method::CayleyExact, "cayley-exact", "the closed-form step of a twist held constant over the step"},
+      {Method::RodriguesRk4, "rodrigues-rk4", "RK4 on the global Rodrigues vector of order n"},
+  }};
+};
+inline const char* to_string(Method m) noexcept { return enum_name(m); }
+
 /// What a gap longer than `max_gap_ns` does: Reset restarts the body's hold at the new sample
 /// (the pose is kept, nothing is integrated across the gap); Hold integrates across it with the
 /// last twist held constant (an exact screw motion, in constant time).
 enum class GapPolicy : std::uint8_t { Reset, Hold };
+template <>
+struct EnumTable<GapPolicy> {
+  static constexpr std::array<EnumEntry<GapPolicy>, 2> entries{{
+      {GapPolicy::Reset, "reset", "restart the hold at the new sample, keep the pose"},
+      {GapPolicy::Hold, "hold", "integrate the last twist across the gap"},
+  }};
+};
+inline const char* to_string(GapPolicy g) noexcept { return enum_name(g); }
 
 /// The outcome of one sample. The first four are acceptances.
 enum class SampleStatus : std::uint8_t {
@@ -50,49 +70,27 @@ enum class SampleStatus : std::uint8_t {
   FrameChanged,
   IntegrationFailed,
 };
-inline constexpr int kSampleStatusCount = 11;
+template <>
+struct EnumTable<SampleStatus> {
+  static constexpr std::array<EnumEntry<SampleStatus>, 11> entries{{
+      {SampleStatus::Accepted, "accepted", "integrated up to the sample's stamp"},
+      {SampleStatus::AcceptedGapReset, "accepted_gap_reset", "after a gap: the hold restarted, the pose kept"},
+      {SampleStatus::FirstSample, "first_sample", "the body's first sample: its pose is the initial pose"},
+      {SampleStatus::AcceptedGapHeld, "accepted_gap_held", "after a gap: the last twist held across it"},
+      {SampleStatus::NonFinite, "non_finite", "a NaN or infinity in the twist"},
+      {SampleStatus::StampNotAfterLast, "stamp_not_after_last", "stamp_ns not after the body's last one"},
+      {SampleStatus::SeqNotIncreasing, "seq_not_increasing", "seq not above the body's last one"},
+      {SampleStatus::AngularRateTooLarge, "angular_rate_too_large", "|w| above max_angular_rate"},
+      {SampleStatus::LinearRateTooLarge, "linear_rate_too_large", "|v| above max_linear_rate"},
+      {SampleStatus::FrameChanged, "frame_changed", "a frame other than the body's first sample's"},
+      {SampleStatus::IntegrationFailed, "integration_failed", "a step gave a non-finite pose"},
+  }};
+};
+inline const char* to_string(SampleStatus s) noexcept { return enum_name(s); }
 
 constexpr bool accepted(SampleStatus s) noexcept {
   return s == SampleStatus::Accepted || s == SampleStatus::AcceptedGapReset || s == SampleStatus::FirstSample ||
          s == SampleStatus::AcceptedGapHeld;
-}
-
-inline const char* to_string(SampleStatus s) noexcept {
-  switch (s) {
-    case SampleStatus::Accepted: return "accepted";
-    case SampleStatus::AcceptedGapReset: return "accepted_gap_reset";
-    case SampleStatus::FirstSample: return "first_sample";
-    case SampleStatus::AcceptedGapHeld: return "accepted_gap_held";
-    case SampleStatus::NonFinite: return "non_finite";
-    case SampleStatus::StampNotAfterLast: return "stamp_not_after_last";
-    case SampleStatus::SeqNotIncreasing: return "seq_not_increasing";
-    case SampleStatus::AngularRateTooLarge: return "angular_rate_too_large";
-    case SampleStatus::LinearRateTooLarge: return "linear_rate_too_large";
-    case SampleStatus::FrameChanged: return "frame_changed";
-    case SampleStatus::IntegrationFailed: return "integration_failed";
-  }
-  return "?";
-}
-
-inline const char* to_string(Method m) noexcept {
-  switch (m) {
-    case Method::CayleyRk4: return "cayley-rk4";
-    case Method::CayleyExact: return "cayley-exact";
-    case Method::RodriguesRk4: return "rodrigues-rk4";
-  }
-  return "?";
-}
-inline std::optional<Method> parse_method(std::string_view name) noexcept {
-  for (Method m : {Method::CayleyRk4, Method::CayleyExact, Method::RodriguesRk4})
-    if (name == to_string(m)) return m;
-  return std::nullopt;
-}
-inline const char* to_string(Frame f) noexcept { return f == Frame::Space ? "space" : "body"; }
-inline const char* to_string(GapPolicy g) noexcept { return g == GapPolicy::Reset ? "reset" : "hold"; }
-inline std::optional<GapPolicy> parse_gap_policy(std::string_view name) noexcept {
-  if (name == "reset") return GapPolicy::Reset;
-  if (name == "hold") return GapPolicy::Hold;
-  return std::nullopt;
 }
 
 /// One twist sample of one body.
@@ -102,6 +100,14 @@ struct TwistSample {
   Frame frame = Frame::Space;
   DualVector twist;  ///< w + eps v (rad/s, m/s), in `frame`
 };
+
+/// The most substeps one sample may take. IntegratorConfig::validate() bounds the worst case (an
+/// interval of max_gap_ns at max_angular_rate) by it, so that no sample holds the receive thread
+/// for long: about 20 ms at 20 ns a substep.
+inline constexpr double kMaxSubstepsPerSample = 1e6;
+/// The shortest max_step_s (s) and the smallest max_step_angle (rad).
+inline constexpr double kMinStepS = 1e-6;
+inline constexpr double kMinStepAngle = 1e-6;
 
 struct IntegratorConfig {
   Method method = Method::CayleyRk4;
@@ -115,19 +121,60 @@ struct IntegratorConfig {
   double max_linear_rate = 1e9;   ///< m/s; |v| above is rejected (v0 grows with |w| |rho|)
   Pose initial = Pose::identity();
 
-  /// @throws std::invalid_argument with a message naming the bad field.
+  /// What makes a configuration unusable: the member at fault, the other members the fault
+  /// involves (nullptr when none), and what is wrong, in words that name no source (a caller
+  /// prefixes the file position or the flag it has for `field`).
+  struct Fault {
+    const char* field;
+    std::array<const char*, 2> also{};
+    std::string message;
+  };
+
+  /// The first fault; nullopt for a usable configuration.
+  std::optional<Fault> fault() const {
+    if (order < 1 || order > CayleyOrder::kMaxOrder)
+      return Fault{"order", {}, "must be in 1.." + std::to_string(CayleyOrder::kMaxOrder) + ", got " + text(order)};
+    if (!(max_step_s >= kMinStepS) || !std::isfinite(max_step_s))
+      return Fault{"max_step_s", {}, "must be finite and at least " + text(kMinStepS) + " s, got " + text(max_step_s)};
+    if (!(max_step_angle >= kMinStepAngle) || !std::isfinite(max_step_angle))
+      return Fault{"max_step_angle",
+                   {},
+                   "must be finite and at least " + text(kMinStepAngle) + " rad, got " + text(max_step_angle)};
+    if (!(max_angular_rate > 0.0) || !std::isfinite(max_angular_rate))
+      return Fault{"max_angular_rate", {}, "must be positive and finite, got " + text(max_angular_rate)};
+    if (!(max_linear_rate > 0.0) || !std::isfinite(max_linear_rate))
+      return Fault{"max_linear_rate", {}, "must be positive and finite, got " + text(max_linear_rate)};
+    if (max_gap_ns <= 0) return Fault{"max_gap_ns", {}, "must be positive, got " + text(max_gap_ns) + " ns"};
+    if (!initial.allFinite()) return Fault{"initial", {}, "the initial pose must be finite"};
+    // The longest interval integrated in substeps is max_gap_ns (a longer gap is gap_policy's).
+    const double gap_s = static_cast<double>(max_gap_ns) * 1e-9;
+    const double by_time = gap_s / max_step_s, by_angle = gap_s * max_angular_rate / max_step_angle;
+    const std::string gap = "an interval of up to " + text(gap_s) + " s (the gap limit) ";
+    const std::string limit = " substeps per sample, more than the " + text(kMaxSubstepsPerSample) + " allowed";
+    if (by_time > kMaxSubstepsPerSample)
+      return Fault{"max_step_s",
+                   {"max_gap_ns", nullptr},
+                   gap + "in substeps of max_step_s = " + text(max_step_s) + " s takes " + text(by_time) + limit};
+    if (by_angle > kMaxSubstepsPerSample)
+      return Fault{"max_step_angle",
+                   {"max_gap_ns", "max_angular_rate"},
+                   gap + "at max_angular_rate = " + text(max_angular_rate) + " rad/s in substeps of max_step_angle = " +
+                       text(max_step_angle) + " rad takes " + text(by_angle) + limit};
+    return std::nullopt;
+  }
+
+  /// @throws std::invalid_argument "<field>: <message>" for the first fault.
   void validate() const {
-    CayleyOrder::check(order);
-    auto positive = [](double x, const char* name) {
-      if (!(x > 0.0) || !std::isfinite(x))
-        throw std::invalid_argument(std::string(name) + " must be positive and finite");
-    };
-    positive(max_step_s, "max_step_s");
-    positive(max_step_angle, "max_step_angle");
-    positive(max_angular_rate, "max_angular_rate");
-    positive(max_linear_rate, "max_linear_rate");
-    if (max_gap_ns <= 0) throw std::invalid_argument("max_gap_ns must be positive");
-    if (!initial.allFinite()) throw std::invalid_argument("initial pose must be finite");
+    if (const auto f = fault()) throw std::invalid_argument(std::string(f->field) + ": " + f->message);
+  }
+
+ private:
+  /// A number in messages, shortest form ("1e-06", "0.25", "40000").
+  template <class T>
+  static std::string text(T x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", static_cast<double>(x));
+    return buf;
   }
 };
 
@@ -285,7 +332,7 @@ class BodyIntegrator {
     std::int64_t count = 1;
     if (!(span <= config_->max_step_s && span * span * max_rate2 <= (1.0 - 1e-12) * (angle * angle))) {
       const double needed = std::ceil(std::max(span / config_->max_step_s, span * std::sqrt(max_rate2) / angle));
-      count = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(needed, 1e12)));
+      count = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(needed, kMaxSubstepsPerSample)));
     }
     const Substeps substeps =
         count == 1 ? Substeps{1, span, 1.0}

@@ -14,12 +14,21 @@
 #include "dualpose/cayley.hpp"
 #include "dualpose/detail/inline.hpp"
 #include "dualpose/detail/tan_series.hpp"
+#include "dualpose/enum_names.hpp"
 #include "dualpose/tangent.hpp"
 #include "dualpose/twist_hold.hpp"
 
 namespace dualpose {
 
 enum class Frame : std::uint8_t { Space = 0, Body = 1 };
+template <>
+struct EnumTable<Frame> {
+  static constexpr std::array<EnumEntry<Frame>, 2> entries{{
+      {Frame::Space, "space", "w + eps v0 in world coordinates (v0: the velocity of the point at the origin)"},
+      {Frame::Body, "body", "the twist in body coordinates"},
+  }};
+};
+inline const char* to_string(Frame f) noexcept { return enum_name(f); }
 
 namespace detail {
 /// dv_dot = S(dv) w (space) or S(dv)^T w (body); empty at the chart singularity.

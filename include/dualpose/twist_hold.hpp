@@ -14,31 +14,24 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
-#include <optional>
-#include <string_view>
 
 #include "dualpose/detail/inline.hpp"
 #include "dualpose/dual_vector.hpp"
+#include "dualpose/enum_names.hpp"
 
 namespace dualpose {
 
 enum class Hold : std::uint8_t { Forward, Backward, Linear, Cubic };
-
-inline const char* to_string(Hold h) noexcept {
-  switch (h) {
-    case Hold::Forward: return "forward";
-    case Hold::Backward: return "backward";
-    case Hold::Linear: return "linear";
-    case Hold::Cubic: return "cubic";
-  }
-  return "?";
-}
-
-inline std::optional<Hold> parse_hold(std::string_view name) noexcept {
-  for (Hold h : {Hold::Forward, Hold::Backward, Hold::Linear, Hold::Cubic})
-    if (name == to_string(h)) return h;
-  return std::nullopt;
-}
+template <>
+struct EnumTable<Hold> {
+  static constexpr std::array<EnumEntry<Hold>, 4> entries{{
+      {Hold::Forward, "forward", "the older sample's twist over the interval"},
+      {Hold::Backward, "backward", "the newer sample's twist over the interval"},
+      {Hold::Linear, "linear", "linear between the two samples"},
+      {Hold::Cubic, "cubic", "the cubic through the last four samples (linear until four exist)"},
+  }};
+};
+inline const char* to_string(Hold h) noexcept { return enum_name(h); }
 
 /// The held twist on one interval of `span` seconds, as a polynomial in the interval fraction
 /// sigma = tau / span in [0, 1]: w = c0 + c1 sigma + c2 sigma^2 + c3 sigma^3. In that form the

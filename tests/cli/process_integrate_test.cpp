@@ -211,6 +211,18 @@ TEST(Integrate, BadOptionsFailBeforeReading) {
   }
 }
 
+TEST(Integrate, ABadIntegratorConfigurationNamesTheFlag) {
+  // A step below the lower bound, and a gap limit that would take 1e8 substeps of the default
+  // step: each message names the flag the user gave.
+  const Result step = integrate({}, "--max-step 1e-9");
+  EXPECT_NE(step.status, 0);
+  EXPECT_NE(step.err.find("--max-step: must be finite and at least 1e-06 s, got 1e-09"), std::string::npos) << step.err;
+  const Result gap = integrate({}, "--max-gap-ns 100000000000000");
+  EXPECT_NE(gap.status, 0);
+  EXPECT_NE(gap.err.find("--max-gap-ns: an interval of up to 100000 s"), std::string::npos) << gap.err;
+  EXPECT_NE(gap.err.find("1e+08 substeps per sample, more than the 1e+06 allowed"), std::string::npos) << gap.err;
+}
+
 TEST(Integrate, GapPolicyAndMaxStepMapToTheIntegrator) {
   const Json twist{{"primal", {0.0, 0.0, 1.0}}, {"dual", {1.0, 0.0, 0.0}}};
   const std::vector<std::string> input{sample_line("g", 0, 1, "space", twist),

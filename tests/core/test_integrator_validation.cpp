@@ -331,6 +331,16 @@ TEST(IntegratorValidation, BadConfigurationThrowsNamingTheField) {
       {"max_step_s", [](IntegratorConfig& c) { c.max_step_s = kInf; }},
       {"max_step_angle", [](IntegratorConfig& c) { c.max_step_angle = 0.0; }},
       {"max_step_angle", [](IntegratorConfig& c) { c.max_step_angle = kNaN; }},
+      // Lower bounds: a tiny step would let one sample take ~10^12 substeps.
+      {"max_step_s", [](IntegratorConfig& c) { c.max_step_s = 0.5 * kMinStepS; }},
+      {"max_step_angle", [](IntegratorConfig& c) { c.max_step_angle = 0.5 * kMinStepAngle; }},
+      // The worst case per sample (an interval of max_gap_ns at max_angular_rate) is bounded.
+      {"max_step_s",
+       [](IntegratorConfig& c) {
+         c.max_step_s = 1e-5;
+         c.max_gap_ns = 20'000'000'000;  // 2e6 substeps of 10 us
+       }},
+      {"max_step_angle", [](IntegratorConfig& c) { c.max_angular_rate = 1e6; }},  // 4e6 substeps of 0.25 rad
       {"max_angular_rate", [](IntegratorConfig& c) { c.max_angular_rate = -1.0; }},
       {"max_angular_rate", [](IntegratorConfig& c) { c.max_angular_rate = kInf; }},
       {"max_linear_rate", [](IntegratorConfig& c) { c.max_linear_rate = 0.0; }},
@@ -371,6 +381,39 @@ TEST(IntegratorValidation, BadConfigurationThrowsNamingTheField) {
     good.order = n;
     EXPECT_NO_THROW(BodyIntegrator body(good)) << "n = " << n;
   }
+}
+
+TEST(IntegratorValidation, AFaultNamesTheOtherFieldsItInvolves) {
+  IntegratorConfig gap;
+  gap.max_gap_ns = 10'000'000'000'000;  // 1e4 s in 1 ms substeps
+  const auto by_time = gap.fault();
+  ASSERT_TRUE(by_time);
+  EXPECT_STREQ(by_time->field, "max_step_s");
+  EXPECT_STREQ(by_time->also[0], "max_gap_ns");
+  EXPECT_EQ(by_time->also[1], nullptr);
+  EXPECT_NE(by_time->message.find("takes 1e+07 substeps per sample, more than the 1e+06 allowed"), std::string::npos)
+      << by_time->message;
+  IntegratorConfig rate;
+  rate.max_angular_rate = 1e7;
+  const auto by_angle = rate.fault();
+  ASSERT_TRUE(by_angle);
+  EXPECT_STREQ(by_angle->field, "max_step_angle");
+  EXPECT_STREQ(by_angle->also[0], "max_gap_ns");
+  EXPECT_STREQ(by_angle->also[1], "max_angular_rate");
+  // At the bound: 1e6 substeps of 1 us over a 1 s gap is allowed, and integrates.
+  IntegratorConfig edge;
+  edge.max_step_s = kMinStepS;
+  edge.max_gap_ns = 999'999'999;
+  edge.method = Method::CayleyExact;
+  edge.hold = Hold::Forward;
+  ASSERT_FALSE(edge.fault()) << edge.fault()->message;
+  BodyIntegrator body(edge);
+  const DualVector w{Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d(0.5, 0.0, 0.0)};
+  ASSERT_TRUE(accepted(body.push(TwistSample{0, 1, Frame::Space, w})));
+  ASSERT_EQ(body.push(TwistSample{999'999'999, 2, Frame::Space, w}), SampleStatus::Accepted);
+  // A constant twist: the exact screw motion, to the rounding of 1e6 exact steps.
+  const Pose exact = exp(0.999999999 * w);
+  EXPECT_LT((body.pose().dual_quaternion().real.coeffs() - exact.dual_quaternion().real.coeffs()).norm(), 1e-9);
 }
 
 // ---- stamps at the ends of the int64 range ----------------------------------------------------------

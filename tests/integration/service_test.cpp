@@ -40,7 +40,7 @@ TEST(DomainIds, AreDistinctAndValid) {
   for (const std::string& name : all_test_names()) {
     const std::uint32_t d = domain_for(name);
     EXPECT_TRUE(seen.insert(d).second) << name << " shares domain " << d;
-    EXPECT_LE(d, 232u) << name;  // Cyclone's port mapping allows domain ids up to 232
+    EXPECT_LE(d, dualpose::wire::kMaxDomainId) << name;
   }
 }
 

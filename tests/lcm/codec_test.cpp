@@ -17,7 +17,7 @@ using dl::WireError;
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const std::string kLongest(dl::kMaxNameBytes, 'b');
+const std::string kLongest(dualpose::wire::kMaxNameBytes, 'b');
 
 dualpose::twist_t twist(std::string body = "arm") {
   dualpose::twist_t m{};

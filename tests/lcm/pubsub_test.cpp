@@ -138,7 +138,8 @@ TEST_P(LcmPubSub, PoseSubscriberGetsTheChannelsItAsksFor) {
   EXPECT_EQ(sub.rejected_for(dl::WireError::kNonFinite), 1u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Providers, LcmPubSub, ::testing::Values(std::string("memq://"), std::string(dl::kDefaultUrl)),
+INSTANTIATE_TEST_SUITE_P(Providers, LcmPubSub,
+                         ::testing::Values(std::string("memq://"), std::string(dualpose::wire::kDefaultLcmUrl)),
                          [](const auto& p) { return p.param.rfind("udpm", 0) == 0 ? "udpm" : "memq"; });
 
 TEST(LcmHandle, BadUrlThrowsWithTheUrl) {

@@ -76,8 +76,8 @@ TEST(Loopback, PosesMatchOfflineIntegrationAndLateSubscriberAndShutdown) {
   Service service({"--domain", domain, "--instance", "loopback-test", "--log-level", "warn"});
   const dds::Participant participant(17);
   dds::TwistPublisher pub(participant);
-  dds::PoseSubscriber dq(participant, dds::PoseKind::DualQuaternion);
-  dds::PoseSubscriber rod(participant, dds::PoseKind::Rodrigues);
+  dds::PoseSubscriber dq(participant, wire::PoseKind::DualQuaternion);
+  dds::PoseSubscriber rod(participant, wire::PoseKind::Rodrigues);
   ASSERT_TRUE(pub.wait_for_readers(1, 10s));
   ASSERT_TRUE(dq.wait_for_writers(1, 10s));
   ASSERT_TRUE(rod.wait_for_writers(1, 10s));
@@ -107,7 +107,7 @@ TEST(Loopback, PosesMatchOfflineIntegrationAndLateSubscriberAndShutdown) {
   EXPECT_EQ(std::get<dualpose_msg_RodriguesPose>(r.back()).seq, static_cast<std::uint64_t>(kSamples));
 
   // A late subscriber to a topic nobody read so far gets the latest pose at once.
-  dds::PoseSubscriber late(participant, dds::PoseKind::Screw);
+  dds::PoseSubscriber late(participant, wire::PoseKind::Screw);
   const auto latest = late.wait(5s);
   ASSERT_TRUE(latest.has_value());
   EXPECT_EQ(dds::seq_of(*latest), static_cast<std::uint64_t>(kSamples));

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <set>
+#include <string>
 #include <vector>
 
 // Counts heap allocations of the whole test binary, to check the hot path makes none. GCC's
@@ -90,7 +92,7 @@ TEST_F(PipelineTest, RejectionsAreCountedByReasonAndPublishNothing) {
   TwistSample nan = sample(7);
   nan.twist.primal.x() = std::nan("");
   pipeline.on_twist("arm", nan, steady_ns());
-  pipeline.on_undecodable("arm", 8, Reject::BadFrame);
+  pipeline.on_undecodable("arm", 8, slot(Reject::BadFrame));
   EXPECT_EQ(sink.calls, 1);
   EXPECT_EQ(rejected(slot(SampleStatus::StampNotAfterLast)), 1u);
   EXPECT_EQ(rejected(slot(SampleStatus::NonFinite)), 1u);
@@ -111,6 +113,38 @@ TEST_F(PipelineTest, BodiesBeyondTheLimitAreRefused) {
   std::vector<std::string> seen;
   pipeline.for_each_pose([&](const PoseUpdate& u) { seen.emplace_back(u.body.view()); });
   EXPECT_EQ(seen, (std::vector<std::string>{"a", "b"}));
+}
+
+// Regression: an over-long name was counted as too_many_bodies.
+TEST_F(PipelineTest, AnOverLongBodyNameHasItsOwnReason) {
+  const std::string longest(wire::kMaxNameBytes, 'n'), too_long(wire::kMaxNameBytes + 1, 'n');
+  pipeline.on_twist(too_long, sample(1), steady_ns());
+  pipeline.on_twist(std::string(1000, 'n'), sample(1), steady_ns());
+  EXPECT_EQ(rejected(slot(Reject::BodyTooLong)), 2u);
+  EXPECT_EQ(rejected(slot(Reject::TooManyBodies)), 0u);
+  EXPECT_EQ(pipeline.bodies(), 0u);
+  pipeline.on_twist(longest, sample(1), steady_ns());
+  EXPECT_EQ(sink.calls, 1);
+  EXPECT_EQ(sink.last_body, longest);
+  EXPECT_EQ(pipeline.stats().twists_rejected.load(), 2u);
+  EXPECT_STREQ(slot_name(slot(Reject::BodyTooLong)), "body_too_long");
+}
+
+TEST(RejectSlots, EveryReasonHasItsOwnSlotAndName) {
+  std::set<std::string> names;
+  for (std::size_t s = 0; s < kRejectSlots; ++s) EXPECT_TRUE(names.insert(slot_name(s)).second) << slot_name(s);
+  EXPECT_EQ(names.count("?"), 0u);
+  EXPECT_EQ(slot(SampleStatus::NonFinite), static_cast<std::size_t>(SampleStatus::NonFinite));
+  EXPECT_EQ(slot(Reject::BadFrame), kEnumCount<SampleStatus>);
+  EXPECT_EQ(slot(Reject::Malformed), kRejectSlots - 1);
+}
+
+// Regression: the status log printed "p50=nanus" for a period without samples.
+TEST(StatusLog, ALatencyOfAnEmptyPeriodIsNotANumberPrintedAsNan) {
+  EXPECT_EQ(latency_text(std::nan("")), "n/a");
+  EXPECT_EQ(latency_text(LatencyHistogram::quantile({}, {}, 0.5) * 1e-3), "n/a");
+  EXPECT_EQ(latency_text(12.34), "12.3us");
+  EXPECT_EQ(latency_text(0.0), "0.0us");
 }
 
 TEST_F(PipelineTest, KnownBodyAllocatesNothingPerSample) {

@@ -226,7 +226,7 @@ TEST_F(BridgeOverUdpm, TwistsInPosesOutOnEveryChannelAsTheCoreComputesThem) {
 
 TEST_F(BridgeOverUdpm, OnlyTheConfiguredParameterizationsAndOrdersAreSent) {
   ds::LcmBridgeOptions o;
-  o.kinds = {dualpose::dds::PoseKind::Rodrigues};
+  o.kinds = {dualpose::wire::PoseKind::Rodrigues};
   o.rodrigues_orders = {3};
   open(7302, o);
   if (IsSkipped()) return;
@@ -267,16 +267,24 @@ TEST_F(BridgeOverUdpm, RefusedMessagesAreCountedByReasonAndTheBridgeGoesOn) {
   std::vector<std::uint8_t> bad_frame = b;
   bad_frame[8 + 4 + 4 + 8 + 8] = 7;  // hash, length, "arm\0", stamp, seq, then the frame byte
   ASSERT_TRUE(client_->publish(channel, bad_frame));
+  // A name one byte too long, encoded by lcm-gen's own encoder (ours refuses to).
+  dl::to_wire(std::string(dualpose::wire::kMaxNameBytes + 1, 'n'), twist(1), t);
+  std::vector<std::uint8_t> long_name(static_cast<std::size_t>(t.getEncodedSize()));
+  ASSERT_EQ(t.encode(long_name.data(), 0, static_cast<int>(long_name.size())), static_cast<int>(long_name.size()));
+  ASSERT_TRUE(client_->publish(channel, long_name));
   dl::TwistPublisher pub(*client_);
   for (std::uint64_t i = 1; i <= 3; ++i) ASSERT_EQ(pub.publish("arm", twist(i)), dl::WireError::kNone);
 
   ASSERT_TRUE(spin([&] { return seqs.size() == 3; }));
   EXPECT_EQ(seqs, (std::vector<std::int64_t>{1, 2, 3}));
   const ds::Stats& s = pipeline_->stats();
-  EXPECT_EQ(s.twists_received, 7u);
-  EXPECT_EQ(s.twists_rejected, 4u);
+  EXPECT_EQ(s.twists_received, 8u);
+  EXPECT_EQ(s.twists_rejected, 5u);
   EXPECT_EQ(s.rejected[ds::slot(ds::Reject::Malformed)], 3u);
   EXPECT_EQ(s.rejected[ds::slot(ds::Reject::BadFrame)], 1u);
+  EXPECT_EQ(s.rejected[ds::slot(ds::Reject::BodyTooLong)], 1u);  // as on DDS, not malformed nor too_many_bodies
+  EXPECT_EQ(s.rejected[ds::slot(ds::Reject::TooManyBodies)], 0u);
+  EXPECT_EQ(bridge_->twists_refused(dl::WireError::kNameTooLong), 1u);
   EXPECT_EQ(bridge_->twists_refused(dl::WireError::kFingerprint), 1u);
   EXPECT_EQ(bridge_->twists_refused(dl::WireError::kTruncated), 2u);
   EXPECT_EQ(bridge_->twists_refused(dl::WireError::kBadFrame), 1u);
@@ -286,7 +294,7 @@ TEST_F(BridgeOverUdpm, RefusedMessagesAreCountedByReasonAndTheBridgeGoesOn) {
 TEST_F(BridgeOverUdpm, AFullRingDropsAndCountsWithoutWaiting) {
   ds::LcmBridgeOptions o;
   o.ring_capacity = 4;
-  o.kinds = {dualpose::dds::PoseKind::DualQuaternion};
+  o.kinds = {dualpose::wire::PoseKind::DualQuaternion};
   open(7304, o);
   if (IsSkipped()) return;
   std::vector<std::int64_t> seqs;
@@ -333,7 +341,7 @@ TEST_F(BridgeOverUdpm, StatusGoesOutOnItsChannel) {
 
 TEST_F(BridgeOverUdpm, StopSendsThePosesStillInTheRing) {
   ds::LcmBridgeOptions o;
-  o.kinds = {dualpose::dds::PoseKind::DualQuaternion};
+  o.kinds = {dualpose::wire::PoseKind::DualQuaternion};
   open(7306, o);
   if (IsSkipped()) return;
   std::vector<std::int64_t> seqs;

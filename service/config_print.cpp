@@ -1,0 +1,60 @@
+// The configuration as TOML (`dualposed --print-config`): every key, so that the output documents
+// the effective values and parse_config() of it gives them back.
+#include "config.hpp"
+
+#include <toml++/toml.h>
+
+#include <sstream>
+
+namespace dualpose::service {
+namespace {
+
+toml::table dds_table(const ServiceConfig& c) {
+  toml::array topics, orders;
+  for (wire::PoseKind k : c.topics) topics.push_back(enum_name(k));
+  for (int n : c.rodrigues_orders) orders.push_back(n);
+  toml::table d{{"prefix", c.prefix},
+                {"instance", c.instance},
+                {"twist_depth", c.twist_depth},
+                {"twist_durability", enum_name(c.twist_durability)},
+                {"topics", topics},
+                {"rodrigues_orders", orders},
+                {"coalesce_us", c.coalesce_us}};
+  if (c.domain) d.insert("domain", static_cast<std::int64_t>(*c.domain));
+  return d;
+}
+
+toml::table integrator_table(const IntegratorConfig& ic) {
+  const Eigen::Vector3d p = ic.initial.position();
+  const Eigen::Quaterniond q = ic.initial.rotation();
+  return toml::table{{"method", enum_name(ic.method)},
+                     {"hold", enum_name(ic.hold)},
+                     {"order", ic.order},
+                     {"max_step_s", ic.max_step_s},
+                     {"max_step_angle", ic.max_step_angle},
+                     {"max_gap_s", static_cast<double>(ic.max_gap_ns) * 1e-9},
+                     {"gap_policy", enum_name(ic.gap_policy)},
+                     {"max_angular_rate", ic.max_angular_rate},
+                     {"max_linear_rate", ic.max_linear_rate},
+                     {"initial", toml::table{{"position", toml::array{p.x(), p.y(), p.z()}},
+                                             {"orientation", toml::array{q.w(), q.x(), q.y(), q.z()}}}}};
+}
+
+}  // namespace
+
+std::string to_toml(const ServiceConfig& c) {
+  toml::table root{{"dds", dds_table(c)},
+                   {"integrator", integrator_table(c.integrator)},
+                   {"service", toml::table{{"max_bodies", static_cast<std::int64_t>(c.max_bodies)},
+                                           {"status_period_s", c.status_period_s},
+                                           {"shutdown_ack_timeout_s", c.shutdown_ack_timeout_s}}},
+                   {"log", toml::table{{"level", enum_name(c.log_level)},
+                                       {"queue_size", static_cast<std::int64_t>(c.log_queue_size)},
+                                       {"reject_interval_s", c.reject_log_interval_s}}},
+                   {"lcm", toml::table{{"enabled", c.lcm_enabled}, {"url", c.lcm_url}}}};
+  std::ostringstream os;
+  os << root << '\n';
+  return os.str();
+}
+
+}  // namespace dualpose::service

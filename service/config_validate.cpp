@@ -1,0 +1,87 @@
+// Checking a configuration: the ranges of every key, the keys that depend on each other, and the
+// integrator's own checks, each error naming where the value at fault came from.
+#include "config.hpp"
+
+#include "pipeline.hpp"
+
+#include <spdlog/fmt/fmt.h>
+
+#include <algorithm>
+#include <array>
+
+namespace dualpose::service {
+
+void ConfigSources::from_file(std::string_view key, std::string position) {
+  names_.insert_or_assign(std::string(key), std::move(position) + ": " + std::string(key));
+}
+
+void ConfigSources::from_flag(std::string_view key, std::string flag) {
+  names_.insert_or_assign(std::string(key), std::move(flag));
+}
+
+bool ConfigSources::set(std::string_view key) const { return names_.find(key) != names_.end(); }
+
+std::string ConfigSources::name(std::string_view key) const {
+  const auto it = names_.find(key);
+  return it == names_.end() ? std::string(key) : it->second;
+}
+
+namespace {
+
+[[noreturn]] void fail(const ServiceConfig& c, std::string_view key, const std::string& what) {
+  throw ConfigError(c.sources.name(key) + ": " + what);
+}
+
+/// lo <= value <= hi (NaN is out of every range).
+template <class T>
+void check_range(const ServiceConfig& c, std::string_view key, T value, T lo, T hi) {
+  if (!(value >= lo && value <= hi)) fail(c, key, fmt::format("must be in [{}, {}], got {}", lo, hi, value));
+}
+
+/// The configuration key of an IntegratorConfig member.
+std::string integrator_key(std::string_view field) {
+  return "integrator." + std::string(field == "max_gap_ns" ? "max_gap_s" : field);
+}
+
+/// The integrator checks its own configuration; the key blamed is the first of the fault's that
+/// was set (a default alone is never at fault), with its source.
+void validate_integrator(const ServiceConfig& c) {
+  const std::optional<IntegratorConfig::Fault> fault = c.integrator.fault();
+  if (!fault) return;
+  std::string key = integrator_key(fault->field);
+  for (const char* field : {fault->field, fault->also[0], fault->also[1]})
+    if (field != nullptr && c.sources.set(integrator_key(field))) {
+      key = integrator_key(field);
+      break;
+    }
+  fail(c, key, fault->message);
+}
+
+void validate_dds(const ServiceConfig& c) {
+  if (c.domain) check_range(c, "dds.domain", *c.domain, 0u, wire::kMaxDomainId);
+  if (c.prefix.empty()) fail(c, "dds.prefix", "must not be empty");
+  if (c.instance.size() > wire::kMaxNameBytes)
+    fail(c, "dds.instance", fmt::format("at most {} bytes, got {}", wire::kMaxNameBytes, c.instance.size()));
+  if (c.twist_depth < 1) fail(c, "dds.twist_depth", fmt::format("must be >= 1, got {}", c.twist_depth));
+  if (c.topics.empty()) fail(c, "dds.topics", "at least one pose topic is needed");
+  check_range(c, "dds.coalesce_us", c.coalesce_us, 0.0, 100000.0);
+  const bool rodrigues = std::find(c.topics.begin(), c.topics.end(), wire::PoseKind::Rodrigues) != c.topics.end();
+  if (rodrigues && c.rodrigues_orders.empty())
+    fail(c, "dds.rodrigues_orders", "at least one order when the rodrigues topic is on");
+  for (int n : c.rodrigues_orders) check_range(c, "dds.rodrigues_orders", n, 1, CayleyOrder::kMaxOrder);
+}
+
+}  // namespace
+
+void validate(const ServiceConfig& c) {
+  validate_dds(c);
+  validate_integrator(c);
+  if (c.max_bodies < 1) fail(c, "service.max_bodies", "must be >= 1");
+  check_range(c, "service.status_period_s", c.status_period_s, 0.01, 3600.0);
+  check_range(c, "service.shutdown_ack_timeout_s", c.shutdown_ack_timeout_s, 0.0, 60.0);
+  if (c.log_queue_size < 16) fail(c, "log.queue_size", fmt::format("must be >= 16, got {}", c.log_queue_size));
+  check_range(c, "log.reject_interval_s", c.reject_log_interval_s, 0.0, kMaxRejectLogInterval);
+  if (c.lcm_url.empty()) fail(c, "lcm.url", "must not be empty");
+}
+
+}  // namespace dualpose::service
