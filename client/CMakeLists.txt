@@ -17,12 +17,19 @@ function(dualpose_client_library folder)
   dualpose_set_warnings(dualpose_${folder})
 endfunction()
 
+# Wire limits, defaults and the names of enumerations (header-only): shared by every library below,
+# the CLI and the service.
+add_library(dualpose_wire INTERFACE)
+add_library(dualpose::wire ALIAS dualpose_wire)
+target_include_directories(dualpose_wire INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dualpose_wire INTERFACE dualpose::core)
+
 # JSON forms of docs/protocol.md §JSON forms and §Twist samples (poses, twists), with input validation.
 file(GLOB DUALPOSE_JSON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/json/*.cpp)
 add_library(dualpose_json STATIC ${DUALPOSE_JSON_SOURCES})
 add_library(dualpose::json ALIAS dualpose_json)
 target_include_directories(dualpose_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dualpose_json PUBLIC dualpose::core nlohmann_json::nlohmann_json)
+target_link_libraries(dualpose_json PUBLIC dualpose::wire nlohmann_json::nlohmann_json)
 dualpose_set_warnings(dualpose_json)
 
 # Reference motions with closed-form twists and poses: `dualpose send --motion`, and bench/'s twist
@@ -35,9 +42,9 @@ dualpose_client_library(process Threads::Threads)
 
 if(DUALPOSE_BUILD_SERVICE)
   # DDS adapters (RAII wrappers, wire <-> core conversions, twist publisher, pose subscriber).
-  dualpose_client_library(dds dualpose::core dualpose::idl_dds)
+  dualpose_client_library(dds dualpose::wire dualpose::idl_dds)
   # LCM adapters (RAII lcm_t, wire <-> core conversions).
-  dualpose_client_library(lcm dualpose::core dualpose::idl_lcm)
+  dualpose_client_library(lcm dualpose::wire dualpose::idl_lcm)
 endif()
 
 # The CLI: cli/main.cpp dispatches to one cli/cmd_<name>.cpp per subcommand. Everything but main()

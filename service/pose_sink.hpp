@@ -5,15 +5,17 @@
 #include <dualpose/integrator_steps.hpp>
 #include <dualpose/pose.hpp>
 
+#include "wire/limits.hpp"
+
 #include <cstdint>
 #include <cstring>
 #include <string_view>
 
 namespace dualpose::service {
 
-/// A body name as on the wire: NUL-terminated in 64 bytes (IDL string<63>), trivially copyable.
+/// A body name as on the wire: at most wire::kMaxNameBytes and a NUL, trivially copyable.
 struct BodyName {
-  char data[64];
+  char data[wire::kMaxNameBytes + 1];
   std::string_view view() const noexcept { return {data, ::strnlen(data, sizeof(data))}; }
 };
 

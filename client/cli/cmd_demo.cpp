@@ -19,6 +19,7 @@
 #include "cli/commands.hpp"
 #include "process/child_process.hpp"
 #include "process/stop_signal.hpp"
+#include "cli/transport.hpp"
 
 namespace dualpose::cli {
 
@@ -90,7 +91,7 @@ int run_demo(const DemoOptions& options) {
   process::ChildProcess source(source_argv, source_child);
 
   EchoOptions view;
-  view.topic = "position_quaternion";
+  view.topic = wire::to_string(wire::PoseKind::PositionQuaternion);
   view.live = true;
   view.duration_s = options.duration_s;
   view.transport.domain = options.domain;
@@ -119,8 +120,7 @@ void register_demo(CLI::App& app) {
   sub->add_option("--rate", options->rate_hz, "Samples per second per body")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  sub->add_option("--domain", options->domain, "DDS domain id (default: CYCLONEDDS_URI's domain, else 0)")
-      ->check(CLI::Range(0u, 232u));
+  add_domain_option(*sub, options->domain);
   sub->add_option("--log", options->log, "dualposed's log file")->capture_default_str();
   sub->add_option("--web-port", options->web_port, "Port of dualposed's web view and Foxglove server (0: off)")
       ->check(CLI::Range(0, 65535))

@@ -16,6 +16,7 @@
 #include "dualpose/detail/inline.hpp"
 #include "dualpose/detail/precondition.hpp"
 #include "dualpose/detail/tan_series.hpp"
+#include "dualpose/enum_names.hpp"
 #include "dualpose/tangent.hpp"
 #include "dualpose/twist_hold.hpp"
 
@@ -24,6 +25,14 @@ namespace dualpose {
 /// The frame of a twist (docs/math.md §Conventions): Space, Rh_dot = skew(w_hat) Rh; Body,
 /// Rh_dot = Rh skew(wB_hat).
 enum class Frame : std::uint8_t { Space = 0, Body = 1 };
+template <>
+struct EnumTable<Frame> {
+  static constexpr std::array<EnumEntry<Frame>, 2> entries{{
+      {Frame::Space, "space", "w + eps v0 in world coordinates (v0: the velocity of the point at the origin)"},
+      {Frame::Body, "body", "the twist in body coordinates"},
+  }};
+};
+inline const char* to_string(Frame f) noexcept { return enum_name(f); }
 
 namespace detail {
 /// The substep [sigma0, sigma0 + fraction] lies in the interval [0, 1] (to rounding) and h > 0.
