@@ -39,6 +39,8 @@
 #include "dds/convert.hpp"
 #include "dds/pose_subscriber.hpp"
 #include "lcm/subscriber.hpp"
+#include "wire/limits.hpp"
+#include "wire/pose_kinds.hpp"
 #include "stats.hpp"  // service/stats.hpp: the service's own latency histogram
 
 namespace {
@@ -179,9 +181,9 @@ struct Options {
   double max_rss_growth_mib = 16;
   double drain_s = 10;
   std::vector<int> orders{1, 2};
-  std::string lcm_url{lcm::kDefaultUrl};
+  std::string lcm_url{wire::kDefaultLcmUrl};
   std::optional<std::uint32_t> domain;
-  std::string prefix{dds::kDefaultPrefix};
+  std::string prefix{wire::kDefaultTopicPrefix};
 };
 
 std::vector<Group> parse_groups(const std::vector<std::string>& specs) {
@@ -206,9 +208,9 @@ int run(const Options& o) {
   std::vector<std::unique_ptr<Stream>> streams;
   auto add_streams = [&](Transport t) {
     const std::size_t first = streams.size();
-    for (dds::PoseKind k : dds::kAllPoseKinds) {
-      const std::string name = std::string(kTransportNames[static_cast<std::size_t>(t)]) + "/" + dds::to_string(k);
-      if (k != dds::PoseKind::Rodrigues) {
+    for (wire::PoseKind k : wire::kAllPoseKinds) {
+      const std::string name = std::string(kTransportNames[static_cast<std::size_t>(t)]) + "/" + wire::to_string(k);
+      if (k != wire::PoseKind::Rodrigues) {
         streams.push_back(std::make_unique<Stream>(t, name, bodies));
         continue;
       }
@@ -218,11 +220,11 @@ int run(const Options& o) {
   };
   const std::size_t dds_first = add_streams(Transport::Dds), lcm_first = add_streams(Transport::Lcm);
   // Stream of (kind, Rodrigues order) within a transport's block.
-  auto stream_of = [&](std::size_t first, dds::PoseKind kind, int order) -> Stream* {
+  auto stream_of = [&](std::size_t first, wire::PoseKind kind, int order) -> Stream* {
     std::size_t i = first;
-    for (dds::PoseKind k : dds::kAllPoseKinds) {
-      if (k == kind && k != dds::PoseKind::Rodrigues) return streams[i].get();
-      if (k != dds::PoseKind::Rodrigues) {
+    for (wire::PoseKind k : wire::kAllPoseKinds) {
+      if (k == kind && k != wire::PoseKind::Rodrigues) return streams[i].get();
+      if (k != wire::PoseKind::Rodrigues) {
         ++i;
         continue;
       }
@@ -250,10 +252,10 @@ int run(const Options& o) {
   dds::PoseSubscriberOptions sub_options;
   sub_options.names = dds::TopicNames{o.prefix};
   std::vector<std::unique_ptr<dds::PoseSubscriber>> dds_subs;
-  for (dds::PoseKind k : dds::kAllPoseKinds)
+  for (wire::PoseKind k : wire::kAllPoseKinds)
     dds_subs.push_back(
         std::make_unique<dds::PoseSubscriber>(participant, k, sub_options, [&, k](const dds::PoseMessage& m) {
-          const int order = k == dds::PoseKind::Rodrigues ? std::get<dualpose_msg_RodriguesPose>(m).order : 0;
+          const int order = k == wire::PoseKind::Rodrigues ? std::get<dualpose_msg_RodriguesPose>(m).order : 0;
           on_pose(Transport::Dds, stream_of(dds_first, k, order), dds::body_of(m), dds::stamp_of(m), dds::seq_of(m));
         }));
   std::atomic<std::uint64_t> twists_received{0}, twists_rejected{0};
@@ -266,7 +268,7 @@ int run(const Options& o) {
   // dispatched on a thread of its own.
   lcm::Lcm lcm_handle(o.lcm_url);
   constexpr int kQueue = 1 << 16;
-  auto lcm_pose = [&](dds::PoseKind k) {
+  auto lcm_pose = [&](wire::PoseKind k) {
     return [&, k](const auto& m, std::int64_t) {
       int order = 0;
       if constexpr (requires { m.order; }) order = m.order;
@@ -276,14 +278,14 @@ int run(const Options& o) {
   std::atomic<std::uint64_t> lcm_refused{0};
   auto refused = [&](lcm::WireError, std::string_view) { lcm_refused.fetch_add(1, std::memory_order_relaxed); };
   lcm::Subscriber<dual_quaternion_pose_t> l1(lcm_handle, std::string(lcm::kDualQuaternionChannel),
-                                             lcm_pose(dds::PoseKind::DualQuaternion), refused, kQueue);
+                                             lcm_pose(wire::PoseKind::DualQuaternion), refused, kQueue);
   lcm::Subscriber<dual_tensor_pose_t> l2(lcm_handle, std::string(lcm::kDualTensorChannel),
-                                         lcm_pose(dds::PoseKind::DualTensor), refused, kQueue);
+                                         lcm_pose(wire::PoseKind::DualTensor), refused, kQueue);
   lcm::Subscriber<position_quaternion_pose_t> l3(lcm_handle, std::string(lcm::kPositionQuaternionChannel),
-                                                 lcm_pose(dds::PoseKind::PositionQuaternion), refused, kQueue);
+                                                 lcm_pose(wire::PoseKind::PositionQuaternion), refused, kQueue);
   lcm::Subscriber<rodrigues_pose_t> l4(lcm_handle, std::string(lcm::kRodriguesChannel),
-                                       lcm_pose(dds::PoseKind::Rodrigues), refused, kQueue);
-  lcm::Subscriber<screw_pose_t> l5(lcm_handle, std::string(lcm::kScrewChannel), lcm_pose(dds::PoseKind::Screw), refused,
+                                       lcm_pose(wire::PoseKind::Rodrigues), refused, kQueue);
+  lcm::Subscriber<screw_pose_t> l5(lcm_handle, std::string(lcm::kScrewChannel), lcm_pose(wire::PoseKind::Screw), refused,
                                    kQueue);
   std::atomic<bool> lcm_stop{false};
   std::thread lcm_thread([&] {

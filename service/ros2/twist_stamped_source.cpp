@@ -5,6 +5,7 @@
 #include "ros2/types.hpp"
 
 #include "dds/topics.hpp"
+#include "wire/limits.hpp"
 
 #include <array>
 #include <cstring>
@@ -34,12 +35,12 @@ void TwistStampedSource::on_data(dds_entity_t reader, void* arg) {
       if (!infos[i].valid_data) continue;
       const auto& msg = *static_cast<const TwistStamped*>(ptrs[i]);
       const char* frame_id = msg.header.frame_id != nullptr ? msg.header.frame_id : "";
-      const std::string_view body(frame_id, ::strnlen(frame_id, dds::kMaxBodyLength + 1));
+      const std::string_view body(frame_id, ::strnlen(frame_id, wire::kMaxNameBytes + 1));
       TwistSample sample;
-      if (body.size() > dds::kMaxBodyLength)  // the log shows the name's first 63 bytes
-        self.pipeline_.on_undecodable(body.substr(0, dds::kMaxBodyLength), 0, Reject::Malformed);
+      if (body.size() > wire::kMaxNameBytes)  // the log shows the name's first 63 bytes
+        self.pipeline_.on_undecodable(body.substr(0, wire::kMaxNameBytes), 0, slot(Reject::BodyTooLong));
       else if (!to_core(msg, sample))
-        self.pipeline_.on_undecodable(body, 0, Reject::Malformed);
+        self.pipeline_.on_undecodable(body, 0, slot(Reject::Malformed));
       else
         self.pipeline_.on_twist(body, sample, arrival, Pipeline::SeqFrom::NextOfBody);
     }

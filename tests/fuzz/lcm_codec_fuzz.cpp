@@ -11,6 +11,7 @@
 #include "fuzz_support.hpp"
 #include "lcm/codec.hpp"
 #include "lcm/convert.hpp"
+#include "wire/limits.hpp"
 
 using namespace dualpose;
 
@@ -33,7 +34,7 @@ void decode_as(std::span<const std::uint8_t> bytes) {
              std::string(lcm::default_channel<Msg>()).c_str(), bytes.size(), n);
   if constexpr (std::is_same_v<Msg, twist_t>) {
     const TwistSample sample = lcm::to_core(msg);
-    FUZZ_CHECK(msg.body.size() <= lcm::kMaxNameBytes, "body of %zu bytes", msg.body.size());
+    FUZZ_CHECK(msg.body.size() <= wire::kMaxNameBytes, "body of %zu bytes", msg.body.size());
     FUZZ_CHECK(sample.frame == Frame::Space || sample.frame == Frame::Body, "frame %d", static_cast<int>(sample.frame));
     FUZZ_CHECK(sample.twist.allFinite(), "a non-finite twist was accepted");
     FUZZ_CHECK(sample.stamp_ns == msg.stamp_ns && static_cast<std::int64_t>(sample.seq) == msg.seq,

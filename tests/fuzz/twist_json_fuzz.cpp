@@ -9,6 +9,7 @@
 
 #include "fuzz_support.hpp"
 #include "json/twist_json.hpp"
+#include "wire/limits.hpp"
 
 using namespace dualpose;
 using json::Json;
@@ -38,7 +39,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const json::InputError&) {
     return 0;  // refused, with a message: what bad input must get
   }
-  FUZZ_CHECK(decoded.body.size() <= json::kMaxBodyBytes, "body of %zu bytes", decoded.body.size());
+  FUZZ_CHECK(decoded.body.size() <= wire::kMaxNameBytes, "body of %zu bytes", decoded.body.size());
   // The wire's body is a C string (DDS string<63>, LCM's NUL-terminated string): a NUL inside
   // would cut it short there, and `integrate` and the service would see two different bodies.
   FUZZ_CHECK(decoded.body.find('\0') == std::string::npos, "a body with a NUL byte was accepted");

@@ -462,7 +462,7 @@ TEST_F(Ros2Wire, BadMessagesAreRejectedAndCounted) {
   send(samples[0]);
   send(samples[1]);
   ASSERT_TRUE(node_->send("", 5, 0, v, v));                            // empty_body
-  ASSERT_TRUE(node_->send(std::string(64, 'x').c_str(), 5, 0, v, v));  // malformed (name over 63 bytes)
+  ASSERT_TRUE(node_->send(std::string(64, 'x').c_str(), 5, 0, v, v));  // body_too_long (name over 63 bytes)
   ASSERT_TRUE(node_->send("arm", 5, 1'000'000'000, v, v));             // malformed (nanosec)
   const RosTwist stale = ros_twist(samples[0]);
   ASSERT_TRUE(node_->send("arm", stale.sec, stale.nanosec, v, v));  // stamp_not_after_last
@@ -487,7 +487,8 @@ TEST_F(Ros2Wire, BadMessagesAreRejectedAndCounted) {
 
   const std::string log = scratch_.path("dualposed.log");
   EXPECT_TRUE(wait_for_text(log, "empty_body=1", 5s)) << read_text(log);
-  EXPECT_TRUE(wait_for_text(log, "malformed=2", 5s)) << read_text(log);
+  EXPECT_TRUE(wait_for_text(log, "body_too_long=1", 5s)) << read_text(log);
+  EXPECT_TRUE(wait_for_text(log, "malformed=1", 5s)) << read_text(log);
   EXPECT_TRUE(wait_for_text(log, "stamp_not_after_last=1", 5s)) << read_text(log);
   EXPECT_TRUE(wait_for_text(log, "body \"arm-1\" gets no odometry topic", 5s)) << read_text(log);
   EXPECT_TRUE(wait_for_text(log, "body \"/lead\" gets no transform on /tf", 5s)) << read_text(log);

@@ -89,7 +89,7 @@ TEST_F(StopSignalsTest, RunThatThrowsLeavesNoHandlerBehind) {
   ds::ServiceConfig config;
   config.domain = 18;  // tests/service/loopback_test uses 17, tests/integration 20 and up
   config.instance = std::string(100, 'x');
-  config.log_level = "off";
+  config.log_level = spdlog::level::off;
   EXPECT_THROW(ds::run(config), std::invalid_argument);
   EXPECT_EQ(handler_of(SIGINT), &test_handler);
   EXPECT_EQ(handler_of(SIGTERM), &test_handler);
