@@ -39,9 +39,9 @@
 #include "dds/convert.hpp"
 #include "dds/pose_subscriber.hpp"
 #include "lcm/subscriber.hpp"
+#include "stats.hpp"  // service/stats.hpp: the service's own latency histogram
 #include "wire/limits.hpp"
 #include "wire/pose_kinds.hpp"
-#include "stats.hpp"  // service/stats.hpp: the service's own latency histogram
 
 namespace {
 
@@ -285,8 +285,8 @@ int run(const Options& o) {
                                                  lcm_pose(wire::PoseKind::PositionQuaternion), refused, kQueue);
   lcm::Subscriber<rodrigues_pose_t> l4(lcm_handle, std::string(lcm::kRodriguesChannel),
                                        lcm_pose(wire::PoseKind::Rodrigues), refused, kQueue);
-  lcm::Subscriber<screw_pose_t> l5(lcm_handle, std::string(lcm::kScrewChannel), lcm_pose(wire::PoseKind::Screw), refused,
-                                   kQueue);
+  lcm::Subscriber<screw_pose_t> l5(lcm_handle, std::string(lcm::kScrewChannel), lcm_pose(wire::PoseKind::Screw),
+                                   refused, kQueue);
   std::atomic<bool> lcm_stop{false};
   std::thread lcm_thread([&] {
     while (!lcm_stop.load(std::memory_order_relaxed)) lcm_handle.handle(100ms);

@@ -43,22 +43,22 @@ toml::table integrator_table(const IntegratorConfig& ic) {
 }  // namespace
 
 std::string to_toml(const ServiceConfig& c) {
-  toml::table root{{"dds", dds_table(c)},
-                   {"integrator", integrator_table(c.integrator)},
-                   {"service", toml::table{{"max_bodies", static_cast<std::int64_t>(c.max_bodies)},
-                                           {"status_period_s", c.status_period_s},
-                                           {"shutdown_ack_timeout_s", c.shutdown_ack_timeout_s}}},
-                   {"log", toml::table{{"level", enum_name(c.log_level)},
-                                       {"queue_size", static_cast<std::int64_t>(c.log_queue_size)},
-                                       {"reject_interval_s", c.reject_log_interval_s}}},
-                   {"lcm", toml::table{{"enabled", c.lcm_enabled}, {"url", c.lcm_url}}},
-                   {"ros2", toml::table{{"enabled", c.ros2_enabled},
-                                        {"namespace", c.ros2_namespace},
-                                        {"world_frame", c.ros2_world_frame}}},
-                   {"foxglove", toml::table{{"enabled", c.foxglove_enabled},
-                                            {"bind", c.foxglove_bind},
-                                            {"port", static_cast<std::int64_t>(c.foxglove_port)},
-                                            {"client_queue", static_cast<std::int64_t>(c.foxglove_client_queue)}}}};
+  toml::table root{
+      {"dds", dds_table(c)},
+      {"integrator", integrator_table(c.integrator)},
+      {"service", toml::table{{"max_bodies", static_cast<std::int64_t>(c.max_bodies)},
+                              {"status_period_s", c.status_period_s},
+                              {"shutdown_ack_timeout_s", c.shutdown_ack_timeout_s}}},
+      {"log", toml::table{{"level", enum_name(c.log_level)},
+                          {"queue_size", static_cast<std::int64_t>(c.log_queue_size)},
+                          {"reject_interval_s", c.reject_log_interval_s}}},
+      {"lcm", toml::table{{"enabled", c.lcm_enabled}, {"url", c.lcm_url}}},
+      {"ros2",
+       toml::table{{"enabled", c.ros2_enabled}, {"namespace", c.ros2_namespace}, {"world_frame", c.ros2_world_frame}}},
+      {"foxglove", toml::table{{"enabled", c.foxglove_enabled},
+                               {"bind", c.foxglove_bind},
+                               {"port", static_cast<std::int64_t>(c.foxglove_port)},
+                               {"client_queue", static_cast<std::int64_t>(c.foxglove_client_queue)}}}};
   std::ostringstream os;
   os << root << '\n';
   return os.str();

@@ -76,9 +76,11 @@ void validate_dds(const ServiceConfig& c) {
 void validate_ros2(const ServiceConfig& c) {
   if (const char* why = ros2::topic_path_error(c.ros2_namespace))
     fail(c, "ros2.namespace",
-         "\"" + c.ros2_namespace + "\" " + why + " (a ROS 2 namespace without its leading '/', e.g. \"dualpose\" or \"lab/arm\")");
+         "\"" + c.ros2_namespace + "\" " + why +
+             " (a ROS 2 namespace without its leading '/', e.g. \"dualpose\" or \"lab/arm\")");
   if (ros2::ros_topic(ros2::TopicNames(c.ros2_namespace).twist()).size() > ros2::kMaxTopicName)
-    fail(c, "ros2.namespace", "too long for ROS 2 topic names (" + std::to_string(ros2::kMaxTopicName) + " characters)");
+    fail(c, "ros2.namespace",
+         "too long for ROS 2 topic names (" + std::to_string(ros2::kMaxTopicName) + " characters)");
   if (const char* why = ros2::frame_id_error(c.ros2_world_frame))
     fail(c, "ros2.world_frame", "\"" + c.ros2_world_frame + "\" " + why + " (a tf frame id, e.g. \"world\")");
 }

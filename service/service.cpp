@@ -5,10 +5,10 @@
 #include "foxglove/server.hpp"
 #include "lcm_bridge.hpp"
 #include "pipeline.hpp"
-#include "signals.hpp"
 #include "ros2/qos.hpp"
 #include "ros2/tf_odom_sink.hpp"
 #include "ros2/twist_stamped_source.hpp"
+#include "signals.hpp"
 #include "twist_source.hpp"
 
 #include "dds/convert.hpp"

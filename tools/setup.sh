@@ -36,7 +36,11 @@ if command -v npm >/dev/null 2>&1 && command -v node >/dev/null 2>&1; then
     (cd "$ros2_js" && npm ci --no-audit --no-fund) ||
       echo "setup: npm ci in $ros2_js failed: the ROS 2 serializer tests will skip" >&2
   fi
-  libboost-dev chromium
+fi
+
+# The Foxglove tests' npm packages, exactly as locked (tests/foxglove/package-lock.json).
+if ! cmp -s tests/foxglove/package-lock.json tests/foxglove/node_modules/.installed-from-lock; then
+  (cd tests/foxglove && npm ci --no-audit --no-fund && cp package-lock.json node_modules/.installed-from-lock)
 fi
 
 if [ "${1:-}" != "--no-build" ]; then

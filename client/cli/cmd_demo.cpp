@@ -17,9 +17,9 @@
 
 #include "cli/cmd_echo.hpp"
 #include "cli/commands.hpp"
+#include "cli/transport.hpp"
 #include "process/child_process.hpp"
 #include "process/stop_signal.hpp"
-#include "cli/transport.hpp"
 
 namespace dualpose::cli {
 

@@ -100,7 +100,8 @@ void run_integrate(const IntegrateOptions& options) {
 void register_integrate(CLI::App& app) {
   auto options = std::make_shared<IntegrateOptions>();
   CLI::App* sub = app.add_subcommand(
-      "integrate", "Integrate twist samples (one JSON object a line, docs/protocol.md §Twist samples) into poses, per body");
+      "integrate",
+      "Integrate twist samples (one JSON object a line, docs/protocol.md §Twist samples) into poses, per body");
   sub->add_option("--method", options->method, "Integration method: " + wire::enum_help_text<Method>())
       ->check(CLI::IsMember(wire::enum_name_list<Method>()))
       ->capture_default_str();

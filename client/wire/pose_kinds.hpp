@@ -1,7 +1,7 @@
 #pragma once
 /// @file wire/pose_kinds.hpp
 /// The pose parameterizations the service publishes, one table for every transport: their names
-/// (CONTRACT section 1; the DDS topic <prefix>pose/<name>, the LCM channel DUALPOSE_POSE_<NAME>),
+/// (docs/protocol.md §JSON forms; the DDS topic <prefix>pose/<name>, the LCM channel DUALPOSE_POSE_<NAME>),
 /// the values a pose is published as for each, and the compile-time iteration that lets a
 /// transport keep one writer (or message) per kind without listing the kinds again.
 

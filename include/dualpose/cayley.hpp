@@ -170,8 +170,13 @@ inline RodriguesVector rodrigues(const Pose& pose, const CayleyOrder& order, int
   }
   const double x_du = -dq.dual.w() / sin_x;  // cos(x_hat) = w + eps w_d
   const DualNumber tan_y{t, (1.0 + t * t) * x_du / n};
-  const DualNumber sin_x_hat{sin_x, w * x_du};
-  out.vector = (tan_y / sin_x_hat) * dq.vector();
+  // v_k = tan(y_hat) u_hat with the unit screw axis u_hat = r_hat / sin(x_hat) = u + eps u_du,
+  // u_du = (r_d - u cos(x) x_du) / sin(x), dividing by sin x once: r_hat / sin(x_hat) as a dual
+  // quotient divides by sin(x)^2, which underflows for rotations below ~1e-154 rad and made v_k
+  // NaN (found by tests/fuzz/pose_json).
+  const Eigen::Vector3d u = dq.real.vec() / sin_x;
+  const Eigen::Vector3d u_du = (dq.dual.vec() - (w * x_du) * u) / sin_x;
+  out.vector = tan_y * DualVector{u, u_du};
   return out;
 }
 

@@ -20,3 +20,6 @@ foreach(name channels slow_client bad_input page)
   set_tests_properties(foxglove.${name} PROPERTIES LABELS "foxglove;network" TIMEOUT 240
     ENVIRONMENT "${foxglove_env}")
 endforeach()
+# Chromium takes both cores for a while: the page test gets them to itself (it timed out beside
+# other tests under ctest -j2).
+set_tests_properties(foxglove.page PROPERTIES PROCESSORS 2)

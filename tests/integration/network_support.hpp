@@ -15,9 +15,9 @@
 #include <utility>
 #include <vector>
 
-#include "process/child_process.hpp"
 #include "dds/convert.hpp"
 #include "dds/pose_subscriber.hpp"
+#include "process/child_process.hpp"
 
 namespace dualpose::it {
 

@@ -298,11 +298,18 @@ TEST(Ros2Config, BadNamesAreConfigErrors) {
     }
     return std::string();
   };
-  EXPECT_NE(error_of({"--ros2-namespace", "/dualpose"}).find("ros2.namespace"), std::string::npos);
-  EXPECT_NE(error_of({"--ros2-namespace", "my-robot"}).find("ros2.namespace"), std::string::npos);
-  EXPECT_NE(error_of({"--ros2-namespace", ""}).find("ros2.namespace"), std::string::npos);
+  // A flag's error names the flag (it is where the value came from), a file's its position and key.
+  EXPECT_EQ(error_of({"--ros2-namespace", "/dualpose"}).rfind("--ros2-namespace: ", 0), 0u);
+  EXPECT_EQ(error_of({"--ros2-namespace", "my-robot"}).rfind("--ros2-namespace: ", 0), 0u);
+  EXPECT_EQ(error_of({"--ros2-namespace", ""}).rfind("--ros2-namespace: ", 0), 0u);
   EXPECT_NE(error_of({"--ros2-namespace", std::string(250, 'n').c_str()}).find("too long"), std::string::npos);
-  EXPECT_NE(error_of({"--ros2-world-frame", "/world"}).find("ros2.world_frame"), std::string::npos);
+  EXPECT_EQ(error_of({"--ros2-world-frame", "/world"}).rfind("--ros2-world-frame: ", 0), 0u);
+  try {
+    validate(parse_config("[ros2]\nnamespace = \"my-robot\"\n", "t.toml"));
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("t.toml:2:13: ros2.namespace: ", 0), 0u) << e.what();
+  }
   EXPECT_THROW(parse_config("[ros2]\nenable = true\n"), ConfigError);  // a typo is an error
   EXPECT_THROW(parse_config("[ros2]\nenabled = 1\n"), ConfigError);
 }

@@ -30,7 +30,7 @@ TEST(ConfigFuzzRegressions, MaxGapBelowOneNanosecondNamesTheKey) {
     parse_config(gap_file("1e-10"), "t.toml");
     FAIL() << "accepted";
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "integrator.max_gap_s: must be at least 1e-9 (1 ns) and below 9e9");
+    EXPECT_STREQ(e.what(), "t.toml:2:13: integrator.max_gap_s must be at least 1e-9 (1 ns) and below 9e9");
   }
 }
 
