@@ -15,39 +15,23 @@ dualpose_set_warnings(dualpose_core_tests)
 gtest_discover_tests(dualpose_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(repo)  # the repository stands alone; every vector file is used
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
-  add_subdirectory(cli)
-endif()
+add_subdirectory(cli)
 add_subdirectory(client)
 add_subdirectory(lint)  # formatting, layering and naming of the tree itself
-if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
-  add_subdirectory(integration)
-endif()
-if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lcm/CMakeLists.txt)
-  add_subdirectory(lcm)
-endif()
-if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/service/CMakeLists.txt)
-  add_subdirectory(service)
-endif()
-# A test binary that runs dualposed and dualpose as processes with tests/integration's harness.
-function(dualpose_add_process_tests target)
-  add_executable(${target} ${ARGN})
-  target_link_libraries(${target} PRIVATE dualpose_test_harness dualpose::dds dualpose::json GTest::gtest GTest::gtest_main)
-  target_compile_definitions(${target} PRIVATE
-    DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>"
-    DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(${target} dualposed dualpose)
-  dualpose_set_warnings(${target})
-endfunction()
-if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/security/CMakeLists.txt)
-  add_subdirectory(security)
-endif()
-if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hosts/CMakeLists.txt)
-  add_subdirectory(hosts)
-endif()
-if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ros2/CMakeLists.txt)
-  add_subdirectory(ros2)
-endif()
-if(DUALPOSE_BUILD_SERVICE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/foxglove/CMakeLists.txt)
-  add_subdirectory(foxglove)
+if(DUALPOSE_BUILD_SERVICE)
+  # A test binary that runs dualposed and dualpose as processes with tests/integration's harness.
+  function(dualpose_add_process_tests target)
+    add_executable(${target} ${ARGN})
+    target_link_libraries(${target} PRIVATE dualpose_test_harness dualpose::dds dualpose::json GTest::gtest
+                                            GTest::gtest_main)
+    target_compile_definitions(${target} PRIVATE
+      DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>"
+      DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_dependencies(${target} dualposed dualpose)
+    dualpose_set_warnings(${target})
+  endfunction()
+  # The suites of the service, its transports and the processes (each folder says how to run it).
+  foreach(suite integration lcm service security hosts ros2 foxglove)
+    add_subdirectory(${suite})
+  endforeach()
 endif()
