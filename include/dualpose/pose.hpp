@@ -83,6 +83,13 @@ class Pose {
     return Pose(dq);
   }
 
+  /// The same without the precondition, for values that are checked after they are read (a decoded
+  /// record, a set-pose request from the wire): the caller refuses the pose unless it is a finite
+  /// unit dual quaternion (body_timeline.hpp's set_pose and state_codec.hpp's decode do).
+  /// @param dq any dual quaternion
+  /// @return a Pose holding dq as it is
+  static Pose from_unchecked_dual_quaternion(const DualQuaternion& dq) noexcept { return Pose(dq); }
+
   /// @param rotation the rotation body -> world as a unit quaternion (either sign)
   /// @param rho the world position of the body origin, m
   /// @return the pose

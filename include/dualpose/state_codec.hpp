@@ -150,7 +150,7 @@ class StateReader {
   Pose pose() noexcept {
     const Eigen::Quaterniond real = quaternion();
     const Eigen::Quaterniond dual = quaternion();
-    return Pose::from_dual_quaternion({real, dual});
+    return Pose::from_unchecked_dual_quaternion({real, dual});  // validated by the caller
   }
   DualVector vector() noexcept {
     DualVector v;

@@ -153,7 +153,8 @@ TEST(StateCodec, GoldenRecordLayout) {
   TimelineSnapshot s;
   s.method = Method::RodriguesRk4;
   s.order = 3;
-  s.core.pose = Pose::from_dual_quaternion({Eigen::Quaterniond(0.0, 1.0, 0.0, 0.0), Eigen::Quaterniond(-0.5, 0, 0, 0)});
+  s.core.pose =
+      Pose::from_unchecked_dual_quaternion({Eigen::Quaterniond(0.0, 1.0, 0.0, 0.0), Eigen::Quaterniond(-0.5, 0, 0, 0)});
   s.core.stamp_ns[0] = -2;
   s.core.stamp_ns[1] = 0x0102030405060708;
   s.core.seq = 0x1122334455667788u;

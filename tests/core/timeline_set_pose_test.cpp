@@ -212,14 +212,15 @@ TEST(TimelineSetPose, ABadPoseIsRejected) {
     }
     const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
     const Pose bad[] = {
-        Pose::from_dual_quaternion({Eigen::Quaterniond(1, 0, 0, 0), Eigen::Quaterniond(0, nan, 0, 0)}),
-        Pose::from_dual_quaternion({Eigen::Quaterniond(inf, 0, 0, 0), Eigen::Quaterniond(0, 0, 0, 0)}),
+        Pose::from_unchecked_dual_quaternion({Eigen::Quaterniond(1, 0, 0, 0), Eigen::Quaterniond(0, nan, 0, 0)}),
+        Pose::from_unchecked_dual_quaternion({Eigen::Quaterniond(inf, 0, 0, 0), Eigen::Quaterniond(0, 0, 0, 0)}),
     };
     for (const Pose& p : bad) EXPECT_TRUE(set_pose_rejected(*body, body->stamp_ns(), p, SetPoseStatus::NonFinite));
     const Pose not_unit[] = {
-        Pose::from_dual_quaternion({Eigen::Quaterniond(1.01, 0, 0, 0), Eigen::Quaterniond(0, 0, 0, 0)}),
-        Pose::from_dual_quaternion({Eigen::Quaterniond(1, 0, 0, 0), Eigen::Quaterniond(0.1, 0, 0, 0)}),  // q_r . q_d
-        Pose::from_dual_quaternion({Eigen::Quaterniond(0, 0, 0, 0), Eigen::Quaterniond(0, 0, 0, 0)}),
+        Pose::from_unchecked_dual_quaternion({Eigen::Quaterniond(1.01, 0, 0, 0), Eigen::Quaterniond(0, 0, 0, 0)}),
+        Pose::from_unchecked_dual_quaternion(
+            {Eigen::Quaterniond(1, 0, 0, 0), Eigen::Quaterniond(0.1, 0, 0, 0)}),  // q_r . q_d
+        Pose::from_unchecked_dual_quaternion({Eigen::Quaterniond(0, 0, 0, 0), Eigen::Quaterniond(0, 0, 0, 0)}),
     };
     for (const Pose& p : not_unit) EXPECT_TRUE(set_pose_rejected(*body, body->stamp_ns(), p, SetPoseStatus::NotUnit));
   }
