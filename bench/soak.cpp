@@ -9,13 +9,23 @@
 //                 [--rodrigues-orders 1,2] [--lcm-url URL] [--domain D] [--prefix P]
 //
 // A group NAME:N is the bodies NAME-0 .. NAME-(N-1) (what `dualpose send --name NAME --bodies N`
-// names them), each expected with seq 1..K on every stream. Prints "ready" on stderr once every
-// DDS pose topic is matched (start the senders then), one JSON line per interval and a summary
-// line on stdout; exits 1 if any pose is missing or out of order, if dualposed rejected a twist,
-// or if its RSS grew by more than the bound between the end of the warm-up and the end.
+// names them), each sent with seq 1..K. Prints "ready" on stderr once every DDS pose topic is
+// matched (start the senders then); SIGUSR1 says the senders are done: from then on it waits until
+// every stream has every body's last pose and the service has integrated every twist, at most
+// --drain s. One JSON line per interval and a summary line on stdout.
 //
-// Latency uses the sample's stamp_ns, the wall clock of `dualpose send` (same host, same clock):
-// the time from the twist's scheduled instant to the pose's arrival here, sender lateness included.
+// Loss (exit 1 if any, or if dualposed rejected a twist, or its RSS grew by more than the bound
+// between the end of the warm-up and the end):
+//   - twists: K x bodies sent minus what dualposed integrated (its status: received - rejected);
+//   - DDS poses: the pose topics are reliable and keep-last 1 per body (docs/protocol.md, QoS), so
+//     a reader is owed every body's latest pose, never a stale one, but not every intermediate pose
+//     (the next pose of the body may replace it in the writer's or the reader's history first). A
+//     loss is a body whose last pose (seq K) never arrived on a topic, or a pose that arrived after
+//     a later one of its body (or twice). The skipped intermediate poses are reported apart,
+//     "superseded", and are not loss;
+//   - LCM poses: the bridge sends every pose (no history to replace one), so every pose of seq
+//     1..K that never arrived on a channel is a loss, as is a stale or repeated one.
+//
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -33,6 +43,8 @@
 #include <string_view>
 #include <thread>
 #include <vector>
+
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 
@@ -56,7 +68,9 @@ std::int64_t wall_ns() {
 }
 
 std::atomic<bool> g_stop{false};
+std::atomic<bool> g_senders_done{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
+extern "C" void on_senders_done(int) { g_senders_done.store(true); }
 
 /// Bodies NAME-0 .. NAME-(count-1).
 struct Group {
@@ -93,7 +107,8 @@ enum class Transport : std::uint8_t { Dds, Lcm };
 constexpr std::array<const char*, 2> kTransportNames{"dds", "lcm"};
 
 /// One pose stream of one transport (a kind; Rodrigues once per order): per body, how many poses
-/// arrived in seq order and how many out of it. Written by one receive thread, read at the end.
+/// arrived in seq order, how many out of it (a seq at or below one already received), and the
+/// highest seq. Written by one receive thread, read by the main thread.
 class Stream {
  public:
   Stream(Transport transport, std::string name, std::size_t bodies)
@@ -109,12 +124,28 @@ class Stream {
   Transport transport() const noexcept { return transport_; }
   const std::string& name() const noexcept { return name_; }
   std::uint64_t received() const noexcept { return sum(in_order_) + sum(out_of_order_); }
-  std::uint64_t lost(std::uint64_t per_body) const noexcept {
+  /// Poses of seq 1..per_body that never arrived (in order).
+  std::uint64_t missed(std::uint64_t per_body) const noexcept {
     std::uint64_t n = 0;
     for (const auto& c : in_order_) n += per_body - std::min<std::uint64_t>(per_body, c.load());
     return n;
   }
+  /// Bodies whose last pose (seq per_body) has not arrived.
+  std::uint64_t without_last(std::uint64_t per_body) const noexcept {
+    std::uint64_t n = 0;
+    for (const auto& s : last_seq_) n += s.load(std::memory_order_relaxed) < per_body ? 1 : 0;
+    return n;
+  }
   std::uint64_t out_of_order() const noexcept { return sum(out_of_order_); }
+  /// The loss of this stream (see the header): over DDS (keep-last 1) a body whose last pose never
+  /// came, over LCM (every pose is sent) every pose that never came; and any stale or repeated one.
+  std::uint64_t lost(std::uint64_t per_body) const noexcept {
+    return (transport_ == Transport::Dds ? without_last(per_body) : missed(per_body)) + out_of_order();
+  }
+  /// DDS only: intermediate poses a keep-last-1 reader may skip (replaced by the body's next one).
+  std::uint64_t superseded(std::uint64_t per_body) const noexcept {
+    return transport_ == Transport::Dds ? missed(per_body) - without_last(per_body) : 0;
+  }
 
  private:
   static std::uint64_t sum(const std::vector<std::atomic<std::uint64_t>>& v) noexcept {
@@ -169,6 +200,34 @@ std::uint64_t rss_kb(int pid) {
   for (std::string line; std::getline(in, line);)
     if (line.rfind("VmRSS:", 0) == 0) return std::stoull(line.substr(6));
   return 0;
+}
+
+/// The datagrams the kernel dropped on the UDP sockets of a process (its receive buffer was full):
+/// the drops column of /proc/net/udp and udp6 for the socket inodes among /proc/PID/fd.
+std::uint64_t udp_drops(int pid) {
+  std::vector<std::string> inodes;
+  const std::string fd_dir = "/proc/" + std::to_string(pid) + "/fd/";
+  for (int fd = 0; fd < 4096; ++fd) {
+    char target[64];
+    const ssize_t n = ::readlink((fd_dir + std::to_string(fd)).c_str(), target, sizeof target - 1);
+    if (n <= 0) continue;
+    const std::string_view t(target, static_cast<std::size_t>(n));
+    if (t.rfind("socket:[", 0) == 0) inodes.emplace_back(t.substr(8, t.size() - 9));
+  }
+  std::uint64_t drops = 0;
+  for (const char* table : {"/proc/net/udp", "/proc/net/udp6"}) {
+    std::ifstream in(table);
+    std::string line;
+    std::getline(in, line);  // the header
+    while (std::getline(in, line)) {
+      std::istringstream fields(line);
+      std::vector<std::string> f;
+      for (std::string x; fields >> x;) f.push_back(x);
+      if (f.size() >= 13 && std::find(inodes.begin(), inodes.end(), f[9]) != inodes.end())
+        drops += std::stoull(f.back());
+    }
+  }
+  return drops;
 }
 
 struct Options {
@@ -263,6 +322,7 @@ int run(const Options& o) {
     twists_received.store(s.twists_received, std::memory_order_relaxed);
     twists_rejected.store(s.twists_rejected, std::memory_order_relaxed);
   });
+  auto twists_integrated = [&] { return twists_received.load() - std::min(twists_received.load(), twists_rejected.load()); };
 
   // LCM: one subscription per channel with a deep liblcm queue (its default of 30 drops bursts),
   // dispatched on a thread of its own.
@@ -294,6 +354,7 @@ int run(const Options& o) {
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGUSR1, on_senders_done);
   for (const auto& s : dds_subs)
     if (!s->wait_for_writers(1, 30s)) {
       std::fprintf(stderr, "soak: no pose writer matched in 30 s (is dualposed running?)\n");
@@ -303,12 +364,13 @@ int run(const Options& o) {
     }
   std::fprintf(stderr, "ready: %zu bodies, %zu streams\n", bodies, streams.size());
 
-  // Until every stream has every pose (or the duration, or SIGINT); RSS once a second.
-  const std::uint64_t expected_per_stream = o.count * bodies;
+  // Until the senders are done (SIGUSR1) and then every stream has every body's last pose and the
+  // service has integrated every twist, or --drain s more; RSS and the service's count once a second.
+  const std::uint64_t expected_twists = o.count * bodies;
   auto complete = [&] {
     for (const auto& s : streams)
-      if (s->received() < expected_per_stream) return false;
-    return true;
+      if (s->without_last(o.count) > 0) return false;
+    return twists_integrated() >= expected_twists;
   };
   auto any_pose = [&] {
     for (const auto& s : streams)
@@ -318,32 +380,47 @@ int run(const Options& o) {
   while (!g_stop && !any_pose()) std::this_thread::sleep_for(1ms);
   const auto start = Clock::now();
   latency.start(wall_ns());
-  std::vector<std::uint64_t> rss_by_second;
+  std::vector<std::uint64_t> rss_by_second, twists_by_second;
   std::uint64_t rss_warm = 0;
-  const auto deadline =
-      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(expected_s + o.drain_s));
+  // Senders that never finish (killed, or far behind): the run ends anyway, at twice the duration.
+  const auto hard_deadline = start + std::chrono::duration_cast<Clock::duration>(
+                                         std::chrono::duration<double>(2 * expected_s + o.drain_s));
+  std::optional<Clock::time_point> drain_deadline;
   auto next_sample = start;
-  while (!g_stop && !complete() && Clock::now() < deadline) {
-    std::this_thread::sleep_until(next_sample += 1s);
+  while (!g_stop && Clock::now() < hard_deadline) {
+    if (g_senders_done && !drain_deadline)
+      drain_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.drain_s));
+    if (drain_deadline && (complete() || Clock::now() >= *drain_deadline)) break;
+    std::this_thread::sleep_until(std::min(next_sample + 1s, drain_deadline.value_or(hard_deadline)));
+    if (Clock::now() < next_sample + 1s) continue;
+    next_sample += 1s;
     rss_by_second.push_back(rss_kb(o.service_pid));
+    twists_by_second.push_back(twists_integrated());
     if (rss_warm == 0 && std::chrono::duration<double>(Clock::now() - start).count() >= o.warmup_s)
       rss_warm = rss_by_second.back();
   }
   const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
   const std::uint64_t rss_end = rss_kb(o.service_pid);
   std::this_thread::sleep_for(1500ms);  // the service's next status, with its final counters
+  const std::uint64_t service_udp_drops = udp_drops(o.service_pid), meter_udp_drops = udp_drops(::getpid());
   lcm_stop = true;
   lcm_thread.join();
   if (rss_warm == 0 && !rss_by_second.empty()) rss_warm = rss_by_second.front();
 
-  // Per interval: latency per transport and the RSS at its end.
+  // Per interval: latency per transport, the twists the service integrated in it, the RSS at its end.
   const std::size_t intervals = std::min(max_intervals, static_cast<std::size_t>(std::ceil(elapsed / o.interval_s)));
   for (std::size_t i = 0; i < intervals; ++i) {
     const double from_s = static_cast<double>(i) * o.interval_s;
     const double to_s = std::min(elapsed, from_s + o.interval_s);
-    const std::size_t second = std::min(rss_by_second.size(), static_cast<std::size_t>(to_s));
-    std::printf("{\"mode\":\"soak_interval\",\"interval\":%zu,\"from_s\":%.1f,\"to_s\":%.1f,\"rss_kb\":%llu", i, from_s,
-                to_s, static_cast<unsigned long long>(second ? rss_by_second[second - 1] : 0));
+    auto at = [&](const std::vector<std::uint64_t>& v, double t) -> std::uint64_t {
+      const std::size_t k = std::min(v.size(), static_cast<std::size_t>(t));
+      return k ? v[k - 1] : 0;
+    };
+    const std::uint64_t twists = (i + 1 == intervals ? twists_integrated() : at(twists_by_second, to_s)) -
+                                 at(twists_by_second, from_s);
+    std::printf(
+        "{\"mode\":\"soak_interval\",\"interval\":%zu,\"from_s\":%.1f,\"to_s\":%.1f,\"rss_kb\":%llu,\"twists\":%llu", i,
+        from_s, to_s, static_cast<unsigned long long>(at(rss_by_second, to_s)), static_cast<unsigned long long>(twists));
     for (Transport t : {Transport::Dds, Transport::Lcm}) {
       const auto s = latency.summary(i, t);
       std::printf(",\"%s\":{\"poses\":%.0f,\"p50_us\":%s,\"p99_us\":%s,\"p999_us\":%s}",
@@ -352,32 +429,44 @@ int run(const Options& o) {
     }
     std::printf("}\n");
   }
-  std::uint64_t lost = 0, disordered = 0;
+  std::array<std::uint64_t, 2> lost{}, superseded{};
+  std::uint64_t disordered = 0;
   std::string per_stream;
   for (const auto& s : streams) {
-    lost += s->lost(o.count);
+    lost[static_cast<std::size_t>(s->transport())] += s->lost(o.count);
+    superseded[static_cast<std::size_t>(s->transport())] += s->superseded(o.count);
     disordered += s->out_of_order();
-    char line[256];
-    std::snprintf(line, sizeof line, "%s{\"stream\":\"%s\",\"received\":%llu,\"lost\":%llu,\"out_of_order\":%llu}",
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "%s{\"stream\":\"%s\",\"received\":%llu,\"lost\":%llu,\"superseded\":%llu,"
+                  "\"without_last\":%llu,\"out_of_order\":%llu}",
                   per_stream.empty() ? "" : ",", s->name().c_str(), static_cast<unsigned long long>(s->received()),
                   static_cast<unsigned long long>(s->lost(o.count)),
+                  static_cast<unsigned long long>(s->superseded(o.count)),
+                  static_cast<unsigned long long>(s->without_last(o.count)),
                   static_cast<unsigned long long>(s->out_of_order()));
     per_stream += line;
   }
+  const std::uint64_t integrated = twists_integrated();
+  const std::uint64_t twists_lost = expected_twists - std::min(expected_twists, integrated);
   const double growth_mib = (static_cast<double>(rss_end) - static_cast<double>(rss_warm)) / 1024.0;
-  const bool pass = lost == 0 && disordered == 0 && twists_rejected.load() == 0 && lcm_refused.load() == 0 &&
-                    growth_mib <= o.max_rss_growth_mib;
+  const bool pass = twists_lost == 0 && lost[0] == 0 && lost[1] == 0 && twists_rejected.load() == 0 &&
+                    lcm_refused.load() == 0 && growth_mib <= o.max_rss_growth_mib;
   std::printf(
       "{\"mode\":\"soak\",\"bodies\":%zu,\"per_body\":%llu,\"streams\":%zu,\"elapsed_s\":%.1f,"
-      "\"expected_per_stream\":%llu,\"lost\":%llu,\"out_of_order\":%llu,\"foreign\":%llu,\"lcm_refused\":%llu,"
-      "\"service_twists_received\":%llu,\"service_twists_rejected\":%llu,\"rss_warm_kb\":%llu,\"rss_end_kb\":%llu,"
-      "\"rss_growth_mib\":%.2f,\"max_rss_growth_mib\":%.1f,\"pass\":%s,\"per_stream\":[%s]}\n",
+      "\"twists_sent\":%llu,\"twists_integrated\":%llu,\"twists_lost\":%llu,\"dds_poses_lost\":%llu,"
+      "\"dds_poses_superseded\":%llu,\"lcm_poses_lost\":%llu,\"out_of_order\":%llu,\"foreign\":%llu,"
+      "\"lcm_refused\":%llu,\"service_twists_received\":%llu,\"service_twists_rejected\":%llu,\"rss_warm_kb\":%llu,"
+      "\"rss_end_kb\":%llu,\"service_udp_drops\":%llu,\"meter_udp_drops\":%llu,\"rss_growth_mib\":%.2f,\"max_rss_growth_mib\":%.1f,\"pass\":%s,\"per_stream\":[%s]}\n",
       bodies, static_cast<unsigned long long>(o.count), streams.size(), elapsed,
-      static_cast<unsigned long long>(expected_per_stream), static_cast<unsigned long long>(lost),
+      static_cast<unsigned long long>(expected_twists), static_cast<unsigned long long>(integrated),
+      static_cast<unsigned long long>(twists_lost), static_cast<unsigned long long>(lost[0]),
+      static_cast<unsigned long long>(superseded[0]), static_cast<unsigned long long>(lost[1]),
       static_cast<unsigned long long>(disordered), static_cast<unsigned long long>(foreign.load()),
       static_cast<unsigned long long>(lcm_refused.load()), static_cast<unsigned long long>(twists_received.load()),
       static_cast<unsigned long long>(twists_rejected.load()), static_cast<unsigned long long>(rss_warm),
-      static_cast<unsigned long long>(rss_end), growth_mib, o.max_rss_growth_mib, pass ? "true" : "false",
+      static_cast<unsigned long long>(rss_end), static_cast<unsigned long long>(service_udp_drops),
+      static_cast<unsigned long long>(meter_udp_drops), growth_mib, o.max_rss_growth_mib, pass ? "true" : "false",
       per_stream.c_str());
   std::fflush(stdout);
   return pass ? 0 : 1;

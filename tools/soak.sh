@@ -46,7 +46,7 @@ pids=()
 cleanup() { for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done; rm -rf "$out"; }
 trap cleanup EXIT
 
-"$bin/dualposed" --domain "$domain" --lcm "$url" --instance soak --log-level warn >"$out/dualposed.log" 2>&1 &
+"$bin/dualposed" --domain "$domain" --lcm "$url" --instance soak --log-level info >"$out/dualposed.log" 2>&1 &
 svc=$!; pids+=("$svc")
 "$bin/dualpose_soak" --domain "$domain" --lcm-url "$url" --group "soak-dds:$dds_bodies" --group "soak-lcm:$lcm_bodies" \
   --count "$count" --service-pid "$svc" --duration "$seconds" --interval "$interval" --warmup "$warmup" \
@@ -56,46 +56,81 @@ for _ in $(seq 600); do grep -q '^ready' "$out/meter.err" && break; kill -0 "$me
 grep -q '^ready' "$out/meter.err" || { cat "$out/meter.err" "$out/dualposed.log" >&2; echo "soak.sh: the meter never matched dualposed" >&2; exit 1; }
 
 echo "soak: $bodies bodies ($dds_bodies over DDS, $lcm_bodies over LCM) at $rate Hz for $seconds s, $count samples each" >&2
-send() {  # send TRANSPORT NAME BODIES
+send() {  # send TRANSPORT NAME BODIES: the sender, then its wall time in $out/send-TRANSPORT.s
+  local t0 t1
+  t0=$(date +%s.%N)
   "$bin/dualpose" send --transport "$1" --domain "$domain" --lcm-url "$url" --motion screw --name "$2" --bodies "$3" \
-    --rate "$rate" --count "$count" --wait-readers 1 --quiet >"$out/send-$1.log" 2>&1
+    --rate "$rate" --count "$count" --wait-readers 1 --quiet >"$out/send-$1.log" 2>&1 || return 1
+  t1=$(date +%s.%N)
+  awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.2f\n", b - a }' >"$out/send-$1.s"
 }
 send dds soak-dds "$dds_bodies" & sender_dds=$!; pids+=("$sender_dds")
 send lcm soak-lcm "$lcm_bodies" & sender_lcm=$!; pids+=("$sender_lcm")
 status=0
 wait "$sender_dds" || { echo "soak.sh: dualpose send (dds) failed: $(cat "$out/send-dds.log")" >&2; status=1; }
 wait "$sender_lcm" || { echo "soak.sh: dualpose send (lcm) failed: $(cat "$out/send-lcm.log")" >&2; status=1; }
+kill -USR1 "$meter" 2>/dev/null || true  # the senders are done: the meter waits for the last poses
 wait "$meter" || status=1
 kill -INT "$svc" 2>/dev/null || true
 wait "$svc" 2>/dev/null || true
 cat "$out/soak.jsonl" >&2
+# The senders must have offered the load: $count samples a body in at most 2% (and 1 s) over $seconds.
+for t in dds lcm; do
+  [ -f "$out/send-$t.s" ] || continue
+  if ! awk -v s="$(cat "$out/send-$t.s")" -v d="$seconds" 'BEGIN { exit !(s <= d * 1.02 + 1) }'; then
+    echo "soak.sh: the $t sender took $(cat "$out/send-$t.s") s for $seconds s of samples: the load was not offered" >&2
+    status=1
+  fi
+done
+# The service's own LCM account (its info line at stop): poses it dropped (the bridge's ring full)
+# or failed to send are lost on LCM whatever a subscriber does.
+bridge=$(grep -o 'lcm: bridge stopped: .*' "$out/dualposed.log" || true)
+ring_dropped=$(sed -n 's/.* \([0-9]*\) pose updates dropped.*/\1/p' <<<"$bridge")
+publish_failed=$(sed -n 's/.* \([0-9]*\) publish failures.*/\1/p' <<<"$bridge")
+if [ -z "$bridge" ]; then
+  echo "soak.sh: dualposed did not log its LCM bridge's final counts" >&2; status=1
+elif [ "${ring_dropped:-0}" != 0 ] || [ "${publish_failed:-0}" != 0 ]; then
+  status=1
+fi
 if [ "$status" != 0 ]; then
   echo "soak.sh: FAILED; the meter and dualposed said:" >&2
   cat "$out/meter.err" >&2
-  tail -20 "$out/dualposed.log" >&2
+  grep -v '\] \[info\]' "$out/dualposed.log" | tail -20 >&2
 fi
+[ -z "$bridge" ] || echo "dualposed: $bridge" >&2
 
+SEND_DDS_S=$(cat "$out/send-dds.s" 2>/dev/null || echo nan) SEND_LCM_S=$(cat "$out/send-lcm.s" 2>/dev/null || echo nan) \
+RING_DROPPED=${ring_dropped:-?} PUBLISH_FAILED=${publish_failed:-?} RATE=$rate SECONDS_=$seconds \
 python3 - "$out/soak.jsonl" <<'PY'
-import json, sys
+import json, os, sys
 rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 summary = next((r for r in rows if r["mode"] == "soak"), None)
-print("| interval | DDS poses | DDS p50 us | DDS p99 us | DDS p99.9 us | LCM poses | LCM p50 us | LCM p99 us | LCM p99.9 us | dualposed RSS MiB |")
-print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+print("| interval | twists integrated | DDS poses | DDS p50 us | DDS p99 us | DDS p99.9 us | LCM poses | LCM p50 us | LCM p99 us | LCM p99.9 us | dualposed RSS MiB |")
+print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
 us = lambda x: "-" if x is None else f"{x:.0f}"
 for r in rows:
     if r["mode"] != "soak_interval": continue
     d, l = r["dds"], r["lcm"]
-    print(f"| {r['from_s']:.0f}-{r['to_s']:.0f} s | {d['poses']:.0f} | {us(d['p50_us'])} | {us(d['p99_us'])} | {us(d['p999_us'])} | "
+    print(f"| {r['from_s']:.0f}-{r['to_s']:.0f} s | {r['twists']} | {d['poses']:.0f} | {us(d['p50_us'])} | {us(d['p99_us'])} | {us(d['p999_us'])} | "
           f"{l['poses']:.0f} | {us(l['p50_us'])} | {us(l['p99_us'])} | {us(l['p999_us'])} | {r['rss_kb'] / 1024:.1f} |")
 if summary:
-    s = summary
-    print(f"\n{s['bodies']} bodies x {s['per_body']} samples, {s['streams']} streams ({s['expected_per_stream']} poses each): "
-          f"lost {s['lost']}, out of order {s['out_of_order']}, twists rejected {s['service_twists_rejected']} "
-          f"(of {s['service_twists_received']} received); dualposed RSS {s['rss_warm_kb'] / 1024:.1f} MiB after the warm-up, "
-          f"{s['rss_end_kb'] / 1024:.1f} MiB at the end ({s['rss_growth_mib']:+.2f} MiB, bound {s['max_rss_growth_mib']:.0f}): "
-          f"{'PASS' if s['pass'] else 'FAIL'}")
+    s, e = summary, os.environ
+    offered = lambda t: float(e[t]) if e[t] != "nan" else float("nan")
+    print(f"\n{s['bodies']} bodies x {s['per_body']} samples at {e['RATE']} Hz, {s['streams']} streams; senders took "
+          f"{offered('SEND_DDS_S'):.1f} s (DDS) and {offered('SEND_LCM_S'):.1f} s (LCM) for {e['SECONDS_']} s of samples.")
+    print(f"Twists: {s['twists_sent']} sent, {s['twists_integrated']} integrated, lost {s['twists_lost']}, "
+          f"rejected {s['service_twists_rejected']}.")
+    print(f"Poses: DDS lost {s['dds_poses_lost']} (a body's last pose missing, or a stale one), superseded "
+          f"{s['dds_poses_superseded']} (keep-last 1, not loss); LCM lost {s['lcm_poses_lost']}; out of order "
+          f"{s['out_of_order']}; the LCM bridge dropped {e['RING_DROPPED']} updates (ring full), "
+          f"{e['PUBLISH_FAILED']} publish failures.")
+    print(f"Kernel UDP drops (receive buffer full): dualposed {s['service_udp_drops']}, meter {s['meter_udp_drops']}.")
+    print(f"dualposed RSS {s['rss_warm_kb'] / 1024:.1f} MiB after the warm-up, {s['rss_end_kb'] / 1024:.1f} MiB at the end "
+          f"({s['rss_growth_mib']:+.2f} MiB, bound {s['max_rss_growth_mib']:.0f}).")
     for p in s["per_stream"]:
         if p["lost"] or p["out_of_order"]:
-            print(f"- {p['stream']}: received {p['received']}, lost {p['lost']}, out of order {p['out_of_order']}")
+            print(f"- {p['stream']}: received {p['received']}, lost {p['lost']}, superseded {p['superseded']}, "
+                  f"without the last pose {p['without_last']} bodies, out of order {p['out_of_order']}")
 PY
+echo "soak: $([ "$status" = 0 ] && echo PASS || echo FAIL)"
 exit "$status"
