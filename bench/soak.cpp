@@ -322,7 +322,9 @@ int run(const Options& o) {
     twists_received.store(s.twists_received, std::memory_order_relaxed);
     twists_rejected.store(s.twists_rejected, std::memory_order_relaxed);
   });
-  auto twists_integrated = [&] { return twists_received.load() - std::min(twists_received.load(), twists_rejected.load()); };
+  auto twists_integrated = [&] {
+    return twists_received.load() - std::min(twists_received.load(), twists_rejected.load());
+  };
 
   // LCM: one subscription per channel with a deep liblcm queue (its default of 30 drops bursts),
   // dispatched on a thread of its own.
@@ -383,13 +385,14 @@ int run(const Options& o) {
   std::vector<std::uint64_t> rss_by_second, twists_by_second;
   std::uint64_t rss_warm = 0;
   // Senders that never finish (killed, or far behind): the run ends anyway, at twice the duration.
-  const auto hard_deadline = start + std::chrono::duration_cast<Clock::duration>(
-                                         std::chrono::duration<double>(2 * expected_s + o.drain_s));
+  const auto hard_deadline =
+      start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(2 * expected_s + o.drain_s));
   std::optional<Clock::time_point> drain_deadline;
   auto next_sample = start;
   while (!g_stop && Clock::now() < hard_deadline) {
     if (g_senders_done && !drain_deadline)
-      drain_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.drain_s));
+      drain_deadline =
+          Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.drain_s));
     if (drain_deadline && (complete() || Clock::now() >= *drain_deadline)) break;
     std::this_thread::sleep_until(std::min(next_sample + 1s, drain_deadline.value_or(hard_deadline)));
     if (Clock::now() < next_sample + 1s) continue;
@@ -416,11 +419,12 @@ int run(const Options& o) {
       const std::size_t k = std::min(v.size(), static_cast<std::size_t>(t));
       return k ? v[k - 1] : 0;
     };
-    const std::uint64_t twists = (i + 1 == intervals ? twists_integrated() : at(twists_by_second, to_s)) -
-                                 at(twists_by_second, from_s);
+    const std::uint64_t twists =
+        (i + 1 == intervals ? twists_integrated() : at(twists_by_second, to_s)) - at(twists_by_second, from_s);
     std::printf(
         "{\"mode\":\"soak_interval\",\"interval\":%zu,\"from_s\":%.1f,\"to_s\":%.1f,\"rss_kb\":%llu,\"twists\":%llu", i,
-        from_s, to_s, static_cast<unsigned long long>(at(rss_by_second, to_s)), static_cast<unsigned long long>(twists));
+        from_s, to_s, static_cast<unsigned long long>(at(rss_by_second, to_s)),
+        static_cast<unsigned long long>(twists));
     for (Transport t : {Transport::Dds, Transport::Lcm}) {
       const auto s = latency.summary(i, t);
       std::printf(",\"%s\":{\"poses\":%.0f,\"p50_us\":%s,\"p99_us\":%s,\"p999_us\":%s}",
@@ -437,14 +441,13 @@ int run(const Options& o) {
     superseded[static_cast<std::size_t>(s->transport())] += s->superseded(o.count);
     disordered += s->out_of_order();
     char line[320];
-    std::snprintf(line, sizeof line,
-                  "%s{\"stream\":\"%s\",\"received\":%llu,\"lost\":%llu,\"superseded\":%llu,"
-                  "\"without_last\":%llu,\"out_of_order\":%llu}",
-                  per_stream.empty() ? "" : ",", s->name().c_str(), static_cast<unsigned long long>(s->received()),
-                  static_cast<unsigned long long>(s->lost(o.count)),
-                  static_cast<unsigned long long>(s->superseded(o.count)),
-                  static_cast<unsigned long long>(s->without_last(o.count)),
-                  static_cast<unsigned long long>(s->out_of_order()));
+    std::snprintf(
+        line, sizeof line,
+        "%s{\"stream\":\"%s\",\"received\":%llu,\"lost\":%llu,\"superseded\":%llu,"
+        "\"without_last\":%llu,\"out_of_order\":%llu}",
+        per_stream.empty() ? "" : ",", s->name().c_str(), static_cast<unsigned long long>(s->received()),
+        static_cast<unsigned long long>(s->lost(o.count)), static_cast<unsigned long long>(s->superseded(o.count)),
+        static_cast<unsigned long long>(s->without_last(o.count)), static_cast<unsigned long long>(s->out_of_order()));
     per_stream += line;
   }
   const std::uint64_t integrated = twists_integrated();
@@ -457,7 +460,8 @@ int run(const Options& o) {
       "\"twists_sent\":%llu,\"twists_integrated\":%llu,\"twists_lost\":%llu,\"dds_poses_lost\":%llu,"
       "\"dds_poses_superseded\":%llu,\"lcm_poses_lost\":%llu,\"out_of_order\":%llu,\"foreign\":%llu,"
       "\"lcm_refused\":%llu,\"service_twists_received\":%llu,\"service_twists_rejected\":%llu,\"rss_warm_kb\":%llu,"
-      "\"rss_end_kb\":%llu,\"service_udp_drops\":%llu,\"meter_udp_drops\":%llu,\"rss_growth_mib\":%.2f,\"max_rss_growth_mib\":%.1f,\"pass\":%s,\"per_stream\":[%s]}\n",
+      "\"rss_end_kb\":%llu,\"service_udp_drops\":%llu,\"meter_udp_drops\":%llu,\"rss_growth_mib\":%.2f,\"max_rss_"
+      "growth_mib\":%.1f,\"pass\":%s,\"per_stream\":[%s]}\n",
       bodies, static_cast<unsigned long long>(o.count), streams.size(), elapsed,
       static_cast<unsigned long long>(expected_twists), static_cast<unsigned long long>(integrated),
       static_cast<unsigned long long>(twists_lost), static_cast<unsigned long long>(lost[0]),
