@@ -78,10 +78,12 @@ if(TARGET dualposed_lib AND TARGET dualpose_dds AND TARGET dualpose_lcm)
   target_link_libraries(dualpose_soak PRIVATE dualposed_lib dualpose::dds dualpose::lcm CLI11::CLI11)
   dualpose_set_warnings(dualpose_soak)
   if(DUALPOSE_BUILD_TESTS)
-    # The CI form: 60 s (tools/test.sh runs ctest inside tools/netns.sh); alone, as it loads both cores.
-    add_test(NAME soak.short COMMAND bash ${PROJECT_SOURCE_DIR}/tools/soak.sh --seconds 60
+    # The CI form: 60 s of 10 bodies at 100 Hz (1000 twists/s, 12 000 poses/s to the meter), half
+    # the load this 2-core machine held loss-free while shared (BENCHMARKS.md, "Soak"); it takes
+    # both cores of the ctest -j budget, so at most light tests run beside it.
+    add_test(NAME soak.short COMMAND bash ${PROJECT_SOURCE_DIR}/tools/soak.sh --seconds 60 --bodies 10 --rate 100
                                      --build-dir ${PROJECT_BINARY_DIR})
-    set_tests_properties(soak.short PROPERTIES LABELS soak RUN_SERIAL TRUE TIMEOUT 300)
+    set_tests_properties(soak.short PROPERTIES LABELS soak PROCESSORS 2 TIMEOUT 300)
   endif()
 endif()
 # ---- end dualpose_soak ----------------------------------------------------------------------------

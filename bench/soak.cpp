@@ -36,6 +36,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -200,6 +201,20 @@ std::uint64_t rss_kb(int pid) {
   for (std::string line; std::getline(in, line);)
     if (line.rfind("VmRSS:", 0) == 0) return std::stoull(line.substr(6));
   return 0;
+}
+
+/// CPU seconds (user + system) a process used so far, from /proc/PID/stat (0 if it is gone).
+double cpu_s(int pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t paren = stat.rfind(')');  // the command name may hold spaces
+  if (paren == std::string::npos) return 0;
+  std::istringstream fields(stat.substr(paren + 2));
+  std::string f;
+  double ticks = 0;
+  for (int i = 3; i <= 15 && fields >> f; ++i)
+    if (i >= 14) ticks += std::stod(f);  // utime, stime
+  return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
 }
 
 /// The datagrams the kernel dropped on the UDP sockets of a process (its receive buffer was full):
@@ -406,6 +421,7 @@ int run(const Options& o) {
   const std::uint64_t rss_end = rss_kb(o.service_pid);
   std::this_thread::sleep_for(1500ms);  // the service's next status, with its final counters
   const std::uint64_t service_udp_drops = udp_drops(o.service_pid), meter_udp_drops = udp_drops(::getpid());
+  const double service_cpu = cpu_s(o.service_pid), meter_cpu = cpu_s(::getpid());
   lcm_stop = true;
   lcm_thread.join();
   if (rss_warm == 0 && !rss_by_second.empty()) rss_warm = rss_by_second.front();
@@ -460,7 +476,8 @@ int run(const Options& o) {
       "\"twists_sent\":%llu,\"twists_integrated\":%llu,\"twists_lost\":%llu,\"dds_poses_lost\":%llu,"
       "\"dds_poses_superseded\":%llu,\"lcm_poses_lost\":%llu,\"out_of_order\":%llu,\"foreign\":%llu,"
       "\"lcm_refused\":%llu,\"service_twists_received\":%llu,\"service_twists_rejected\":%llu,\"rss_warm_kb\":%llu,"
-      "\"rss_end_kb\":%llu,\"service_udp_drops\":%llu,\"meter_udp_drops\":%llu,\"rss_growth_mib\":%.2f,\"max_rss_"
+      "\"rss_end_kb\":%llu,\"service_cpu_s\":%.1f,\"meter_cpu_s\":%.1f,\"service_udp_drops\":%llu,\"meter_udp_drops\":%"
+      "llu,\"rss_growth_mib\":%.2f,\"max_rss_"
       "growth_mib\":%.1f,\"pass\":%s,\"per_stream\":[%s]}\n",
       bodies, static_cast<unsigned long long>(o.count), streams.size(), elapsed,
       static_cast<unsigned long long>(expected_twists), static_cast<unsigned long long>(integrated),
@@ -469,9 +486,9 @@ int run(const Options& o) {
       static_cast<unsigned long long>(disordered), static_cast<unsigned long long>(foreign.load()),
       static_cast<unsigned long long>(lcm_refused.load()), static_cast<unsigned long long>(twists_received.load()),
       static_cast<unsigned long long>(twists_rejected.load()), static_cast<unsigned long long>(rss_warm),
-      static_cast<unsigned long long>(rss_end), static_cast<unsigned long long>(service_udp_drops),
-      static_cast<unsigned long long>(meter_udp_drops), growth_mib, o.max_rss_growth_mib, pass ? "true" : "false",
-      per_stream.c_str());
+      static_cast<unsigned long long>(rss_end), service_cpu, meter_cpu,
+      static_cast<unsigned long long>(service_udp_drops), static_cast<unsigned long long>(meter_udp_drops), growth_mib,
+      o.max_rss_growth_mib, pass ? "true" : "false", per_stream.c_str());
   std::fflush(stdout);
   return pass ? 0 : 1;
 }

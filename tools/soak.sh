@@ -2,12 +2,14 @@
 # The soak (issue 10, item 4; BENCHMARKS.md "Soak"): dualposed with DDS and LCM both on, N bodies at
 # R Hz each for S seconds, half of them sent over DDS and half over LCM (`dualpose send --motion
 # screw`), and a meter (bench/soak.cpp) subscribed to every DDS pose topic and every LCM pose
-# channel. Fails (exit 1) on any lost or out-of-order pose, any rejected twist, or dualposed's RSS
-# growing by more than --max-rss-growth-mib between the end of the warm-up and the end.
-# Runs itself inside tools/netns.sh (private loopback only).
+# channel. Fails (exit 1) on any loss (twists sent but not integrated; a DDS body's last pose
+# missing; any LCM pose missing; a stale pose; updates the LCM bridge dropped), any rejected twist,
+# dualposed's RSS growing by more than --max-rss-growth-mib between the end of the warm-up and the
+# end, or a sender that could not keep its rate (took over 2% + 1 s longer than S: the load was not
+# offered). Runs itself inside tools/netns.sh (private loopback only).
 # Usage: bash tools/soak.sh [--seconds S] [--bodies N] [--rate HZ] [--interval S] [--warmup S]
 #                           [--max-rss-growth-mib M] [--build-dir DIR]
-#   defaults: 600 s, 100 bodies, 500 Hz, 60 s rows (the long form); CI: --seconds 60 (ctest soak.short)
+#   defaults: 600 s, 100 bodies, 500 Hz, 60 s rows (the issue's long form); CI: ctest soak.short
 # Prints a Markdown table of the rows and the totals on stdout; the meter's JSON lines on stderr.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,7 +24,7 @@ while [ $# -gt 0 ]; do
     --warmup) warmup=$2; shift 2 ;;
     --max-rss-growth-mib) growth=$2; shift 2 ;;
     --build-dir) build=$2; shift 2 ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
     *) echo "soak.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -124,7 +126,8 @@ if summary:
           f"{s['dds_poses_superseded']} (keep-last 1, not loss); LCM lost {s['lcm_poses_lost']}; out of order "
           f"{s['out_of_order']}; the LCM bridge dropped {e['RING_DROPPED']} updates (ring full), "
           f"{e['PUBLISH_FAILED']} publish failures.")
-    print(f"Kernel UDP drops (receive buffer full): dualposed {s['service_udp_drops']}, meter {s['meter_udp_drops']}.")
+    print(f"Kernel UDP drops (receive buffer full): dualposed {s['service_udp_drops']}, meter {s['meter_udp_drops']}. "
+          f"CPU over {s['elapsed_s']:.0f} s: dualposed {s['service_cpu_s']:.1f} s, meter {s['meter_cpu_s']:.1f} s.")
     print(f"dualposed RSS {s['rss_warm_kb'] / 1024:.1f} MiB after the warm-up, {s['rss_end_kb'] / 1024:.1f} MiB at the end "
           f"({s['rss_growth_mib']:+.2f} MiB, bound {s['max_rss_growth_mib']:.0f}).")
     for p in s["per_stream"]:
