@@ -166,6 +166,9 @@ void LcmBridge::run() noexcept {
   pollfd fds[2] = {{lcm_.fileno(), POLLIN, 0}, {wake_fd_, POLLIN, 0}};
   while (!stop_.load(std::memory_order_acquire)) {
     drain();
+    // Twists waiting too, every round: under a DDS load that keeps the ring from ever emptying the
+    // loop below never polls, and LCM twists would pile up in liblcm's queue until it drops them.
+    handle_pending(256);
     report_refused(false);
     sleeping_.store(true, std::memory_order_relaxed);
     std::atomic_thread_fence(std::memory_order_seq_cst);
