@@ -40,6 +40,8 @@ fi
 domain=9
 url='udpm://239.255.76.67:7399?ttl=0&recv_buf_size=8388608'
 count=$(awk -v s="$seconds" -v r="$rate" 'BEGIN { printf "%d", s * r }')
+# A sender that has not sent its $count samples a body by then stops: it could not offer the load.
+send_limit=$(awk -v s="$seconds" 'BEGIN { printf "%.1f", s * 1.02 + 1 }')
 dds_bodies=$((bodies / 2))
 lcm_bodies=$((bodies - dds_bodies))
 
@@ -62,7 +64,7 @@ send() {  # send TRANSPORT NAME BODIES: the sender, then its wall time in $out/s
   local t0 t1
   t0=$(date +%s.%N)
   "$bin/dualpose" send --transport "$1" --domain "$domain" --lcm-url "$url" --motion screw --name "$2" --bodies "$3" \
-    --rate "$rate" --count "$count" --wait-readers 1 --quiet >"$out/send-$1.log" 2>&1 || return 1
+    --rate "$rate" --count "$count" --duration "$send_limit" --wait-readers 1 >"$out/send-$1.log" 2>&1 || return 1
   t1=$(date +%s.%N)
   awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.2f\n", b - a }' >"$out/send-$1.s"
 }
@@ -76,11 +78,15 @@ wait "$meter" || status=1
 kill -INT "$svc" 2>/dev/null || true
 wait "$svc" 2>/dev/null || true
 cat "$out/soak.jsonl" >&2
-# The senders must have offered the load: $count samples a body in at most 2% (and 1 s) over $seconds.
+# The senders must have offered the load: $count samples a body within $send_limit s (their last
+# progress line says how many they sent).
+sent_total=0
 for t in dds lcm; do
-  [ -f "$out/send-$t.s" ] || continue
-  if ! awk -v s="$(cat "$out/send-$t.s")" -v d="$seconds" 'BEGIN { exit !(s <= d * 1.02 + 1) }'; then
-    echo "soak.sh: the $t sender took $(cat "$out/send-$t.s") s for $seconds s of samples: the load was not offered" >&2
+  sent=$(sed -n 's/^dualpose send: \([0-9]*\) samples.*/\1/p' "$out/send-$t.log" | tail -1)
+  sent_total=$((sent_total + ${sent:-0}))
+  if [ "$t" = dds ]; then planned=$((dds_bodies * count)); else planned=$((lcm_bodies * count)); fi
+  if [ "${sent:-0}" != "$planned" ]; then
+    echo "soak.sh: the $t sender sent ${sent:-0} of $planned samples in $send_limit s: the load was not offered" >&2
     status=1
   fi
 done
@@ -102,7 +108,7 @@ fi
 [ -z "$bridge" ] || echo "dualposed: $bridge" >&2
 
 SEND_DDS_S=$(cat "$out/send-dds.s" 2>/dev/null || echo nan) SEND_LCM_S=$(cat "$out/send-lcm.s" 2>/dev/null || echo nan) \
-RING_DROPPED=${ring_dropped:-?} PUBLISH_FAILED=${publish_failed:-?} RATE=$rate SECONDS_=$seconds \
+SENT_TOTAL=$sent_total RING_DROPPED=${ring_dropped:-?} PUBLISH_FAILED=${publish_failed:-?} RATE=$rate SECONDS_=$seconds \
 python3 - "$out/soak.jsonl" <<'PY'
 import json, os, sys
 rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
@@ -120,8 +126,10 @@ if summary:
     offered = lambda t: float(e[t]) if e[t] != "nan" else float("nan")
     print(f"\n{s['bodies']} bodies x {s['per_body']} samples at {e['RATE']} Hz, {s['streams']} streams; senders took "
           f"{offered('SEND_DDS_S'):.1f} s (DDS) and {offered('SEND_LCM_S'):.1f} s (LCM) for {e['SECONDS_']} s of samples.")
-    print(f"Twists: {s['twists_sent']} sent, {s['twists_integrated']} integrated, lost {s['twists_lost']}, "
-          f"rejected {s['service_twists_rejected']}.")
+    sent = int(e["SENT_TOTAL"])
+    print(f"Twists: {s['twists_sent']} planned, {sent} sent, {s['twists_integrated']} integrated, lost "
+          f"{sent - s['twists_integrated']}, rejected {s['service_twists_rejected']}."
+          + ("" if sent == s["twists_sent"] else " The senders stopped early: the pose counts below are against the plan."))
     print(f"Poses: DDS lost {s['dds_poses_lost']} (a body's last pose missing, or a stale one), superseded "
           f"{s['dds_poses_superseded']} (keep-last 1, not loss); LCM lost {s['lcm_poses_lost']}; out of order "
           f"{s['out_of_order']}; the LCM bridge dropped {e['RING_DROPPED']} updates (ring full), "
