@@ -12,6 +12,7 @@
 /// Dimensionless primal part; the dual part has units of metres (like rho).
 
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "dualpose/cayley_order.hpp"
@@ -44,6 +45,12 @@ namespace detail {
 /// overflow long before w and c do: the scaled polynomials. Kept apart, off the step's path.
 inline CayleyCoefficients cayley_coefficients_large(DualNumber s, const CayleyOrder& order) noexcept {
   const DualNumber b = DualNumber(1.0) / (DualNumber(1.0) + s), a = s * b;
+  // v.v overflowed (|v| beyond ~1e154): b is 0, outside sqrt's domain, and no pose is finite. NaN,
+  // as for any overflow, which every caller's finiteness check refuses.
+  if (!(b.re > 0.0)) {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    return {DualNumber(nan, nan), DualNumber(nan, nan)};
+  }
   const DualNumber root_b = sqrt(b);
   const bool odd = order.n() % 2;
   return {order.p_scaled(a, b) * (odd ? root_b : DualNumber(1.0)), order.q_scaled(a, b) * (odd ? root_b : b)};

@@ -99,5 +99,13 @@ TEST(CoreFuzzRegressions, ExponentialOfAHugeRotationVectorIsOnSE3) {
   }
 }
 
+// pose_json, in the fuzz build (preconditions on): cay_n of a Rodrigues vector whose v.v overflows
+// took the square root of 1 / (1 + v.v) = 0 and failed sqrt's precondition (a release build gave
+// NaN silently, which the decoder refused). The pose is NaN, for the callers' finiteness checks.
+TEST(CoreFuzzRegressions, CayleyOfAVectorWhoseSquareOverflowsIsNotFinite) {
+  const DualVector v{Eigen::Vector3d(1e300, 0.0, 0.0), Eigen::Vector3d(0.0, 1e300, 0.0)};
+  for (int n : {1, 2, 3, 4}) EXPECT_FALSE(cayley(v, CayleyOrder(n)).allFinite()) << n;
+}
+
 }  // namespace
 }  // namespace dualpose
