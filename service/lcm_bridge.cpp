@@ -51,7 +51,15 @@ LcmBridge::LcmBridge(LcmBridgeOptions options, std::shared_ptr<spdlog::logger> l
       log_(std::move(log)),
       kinds_(wire::mask_of(options_.kinds)),
       lcm_(options_.url),
-      ring_(options_.ring_capacity) {
+      ring_(options_.ring_capacity),
+      twists_(
+          std::string(lcm::kTwistChannel),
+          [this](const twist_t& m, std::int64_t) {
+            // Arrival is the handler's entry: the twist's latency covers decode, step and the LCM sends.
+            pipeline_->on_twist(m.body, lcm::to_core(m), steady_ns());
+            pipeline_->end_of_writes(steady_ns());
+          },
+          [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable({}, 0, reject_of(why)); }) {
   for (int n : options_.rodrigues_orders) orders_.push_back(&cayley_order(n));
   // Names up to wire::kMaxNameBytes then never allocate on the bridge thread.
   wire::for_each_pose_kind(
@@ -69,18 +77,16 @@ LcmBridge::~LcmBridge() {
 void LcmBridge::start(Pipeline& pipeline) {
   if (thread_.joinable()) return;
   pipeline_ = &pipeline;
-  input_.emplace(
-      lcm_, std::string(lcm::kTwistChannel),
-      [this](const twist_t& m, std::int64_t) {
-        // Arrival is the handler's entry: the twist's latency covers decode, step and the LCM sends.
-        pipeline_->on_twist(m.body, lcm::to_core(m), steady_ns());
-        pipeline_->end_of_writes(steady_ns());
-      },
-      [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable({}, 0, reject_of(why)); },
-      options_.twist_queue);
+  if (const std::optional<UdpmEndpoint> endpoint = parse_udpm_url(lcm_.url()); endpoint && options_.udpm_own_socket)
+    udpm_input_.emplace(*endpoint, lcm::kTwistChannel);
+  else
+    liblcm_input_ = lcm_.subscribe(
+        std::string(lcm::kTwistChannel),
+        [this](std::span<const std::uint8_t> bytes, std::int64_t t) { twists_(bytes, t); }, options_.twist_queue);
   stop_.store(false, std::memory_order_relaxed);
   thread_ = std::thread([this] { run(); });
-  log_->info("lcm: bridge on {}: {} -> pose channels, {}", lcm_.url(), lcm::kTwistChannel, lcm::kStatusChannel);
+  log_->info("lcm: bridge on {}: {} ({}) -> pose channels, {}", lcm_.url(), lcm::kTwistChannel,
+             udpm_input_ ? "own socket" : "liblcm", lcm::kStatusChannel);
 }
 
 void LcmBridge::stop() noexcept {
@@ -88,11 +94,9 @@ void LcmBridge::stop() noexcept {
   stop_.store(true, std::memory_order_release);
   wake();
   thread_.join();
-  // Its thread is gone: unsubscribing here is the dispatcher's own business. Its counts stay.
-  counts_at_stop_.decoded = input_->counters().accepted.load(std::memory_order_relaxed);
-  for (std::size_t i = 0; i < lcm::kWireErrorCount; ++i)
-    counts_at_stop_.refused[i] = input_->counters().rejected[i].load(std::memory_order_relaxed);
-  input_.reset();
+  // Its thread is gone: closing the input here is the dispatcher's own business. Its counts stay.
+  udpm_input_.reset();
+  liblcm_input_.reset();
   log_->info(
       "lcm: bridge stopped: {} twists decoded, {} refused, {} messages published, {} publish failures, "
       "{} pose updates dropped (ring full)",
@@ -153,7 +157,28 @@ void LcmBridge::drain() noexcept {
   while (ring_.pop(e)) send(e);
 }
 
+void LcmBridge::on_datagram(const UdpmChannelInput::Message& m) noexcept {
+  try {  // the handlers do not throw; the decoder's std::function could, in principle
+    if (!m.partial) {
+      twists_(m.bytes, 0);
+    } else {
+      // Longer than any twist: what liblcm would have reassembled is refused for the first fault
+      // its start shows, or for its surplus.
+      const lcm::WireError e = lcm::decode(m.bytes, oversized_);
+      twists_.refuse(e == lcm::WireError::kNone || e == lcm::WireError::kTruncated ? lcm::WireError::kTrailingBytes
+                                                                                   : e);
+    }
+  } catch (...) {
+    counters_.handler_errors.fetch_add(1, std::memory_order_relaxed);
+  }
+  drain();  // an LCM twist's poses leave before the next twist is taken
+}
+
 void LcmBridge::handle_pending(int budget) noexcept {
+  if (udpm_input_) {
+    udpm_input_->receive(budget, [this](const UdpmChannelInput::Message& m) { on_datagram(m); });
+    return;
+  }
   for (int i = 0; i < budget; ++i) {
     const int r = lcm_.handle(std::chrono::milliseconds(0));
     if (r < 0) counters_.handler_errors.fetch_add(1, std::memory_order_relaxed);
@@ -163,7 +188,7 @@ void LcmBridge::handle_pending(int budget) noexcept {
 }
 
 void LcmBridge::run() noexcept {
-  pollfd fds[2] = {{lcm_.fileno(), POLLIN, 0}, {wake_fd_, POLLIN, 0}};
+  pollfd fds[2] = {{udpm_input_ ? udpm_input_->fd() : lcm_.fileno(), POLLIN, 0}, {wake_fd_, POLLIN, 0}};
   while (!stop_.load(std::memory_order_acquire)) {
     drain();
     report_refused(false);
@@ -200,12 +225,12 @@ void LcmBridge::report_refused(bool force) noexcept {
   } catch (...) {
   }
   const std::uint64_t total = twists_refused();
-  if (total == refused_logged_ || !input_) return;
+  if (total == refused_logged_) return;
   refused_logged_ = total;
   try {
     std::string by_reason;
     for (std::size_t i = 1; i < lcm::kWireErrorCount; ++i)
-      if (const std::uint64_t k = input_->counters().rejected[i].load(std::memory_order_relaxed))
+      if (const std::uint64_t k = twists_.counters().rejected[i].load(std::memory_order_relaxed))
         by_reason += fmt::format(" {}={}", lcm::to_string(static_cast<lcm::WireError>(i)), k);
     log_->warn("lcm: refused on {} so far:{}", lcm::kTwistChannel, by_reason);
   } catch (...) {
@@ -213,16 +238,11 @@ void LcmBridge::report_refused(bool force) noexcept {
 }
 
 std::uint64_t LcmBridge::twists_refused(lcm::WireError why) const noexcept {
-  return input_ ? input_->counters().rejected_for(why) : counts_at_stop_.refused[static_cast<std::size_t>(why)];
+  return twists_.counters().rejected_for(why);
 }
-std::uint64_t LcmBridge::twists_refused() const noexcept {
-  if (input_) return input_->counters().rejected_total();
-  std::uint64_t n = 0;
-  for (const std::uint64_t k : counts_at_stop_.refused) n += k;
-  return n;
-}
+std::uint64_t LcmBridge::twists_refused() const noexcept { return twists_.counters().rejected_total(); }
 std::uint64_t LcmBridge::twists_decoded() const noexcept {
-  return input_ ? input_->counters().accepted.load(std::memory_order_relaxed) : counts_at_stop_.decoded;
+  return twists_.counters().accepted.load(std::memory_order_relaxed);
 }
 
 void LcmBridge::publish_status(const lcm::StatusSample& s) noexcept {

@@ -5,6 +5,11 @@
 //   the service's status, once a period --> DUALPOSE_STATUS
 // The DDS side never waits for LCM: the sink only copies the update into a fixed ring (a full ring
 // drops the update and counts it) and, when the bridge thread sleeps, writes one eventfd.
+// On udpm:// the bridge thread reads DUALPOSE_TWIST from a socket of its own, filtered to that
+// channel in the kernel (service/lcm_udpm_input.hpp): a twist wakes one thread, the one that
+// integrates it and sends its poses, and the poses it sends do not wake it. On any other provider
+// liblcm receives (its own thread, then a pipe to the bridge thread).
+#include "lcm_udpm_input.hpp"
 #include "pipeline.hpp"
 #include "pose_ring.hpp"
 #include "pose_sink.hpp"
@@ -45,6 +50,9 @@ struct LcmBridgeOptions {
       wire::kDefaultRodriguesOrders.end()};  ///< one rodrigues_pose_t per order, as on DDS
   std::size_t ring_capacity = 16384;         ///< pose updates in flight to the bridge thread (~150 B each)
   int twist_queue = 4096;                    ///< liblcm's receive queue for DUALPOSE_TWIST (its default is 30)
+  /// On udpm://, read DUALPOSE_TWIST from the bridge's own filtered socket; false lets liblcm
+  /// receive, as on every other provider (the tests run both).
+  bool udpm_own_socket = true;
   double reject_log_interval_s = kDefaultRejectLogInterval;  ///< at most one summary of refused messages per interval
 
   static LcmBridgeOptions from(const ServiceConfig& config);
@@ -107,8 +115,10 @@ class LcmBridge {
   void run() noexcept;
   /// Sends every pose in the ring.
   void drain() noexcept;
-  /// Dispatches the twists liblcm has waiting (at most `budget`), draining the ring after each.
+  /// Dispatches the twists waiting (at most `budget`), draining the ring after each.
   void handle_pending(int budget) noexcept;
+  /// One twist message read from the udpm socket.
+  void on_datagram(const UdpmChannelInput::Message& m) noexcept;
   void send(const PoseRing::Entry& entry) noexcept;
   template <class Msg>
   void send_message(const Msg& msg) noexcept;
@@ -125,13 +135,11 @@ class LcmBridge {
   Sink sink_{*this};
   LcmBridgeCounters counters_;
   Pipeline* pipeline_ = nullptr;
-  std::optional<lcm::Subscriber<twist_t>> input_;  // created by start(), on DUALPOSE_TWIST
-  /// input_'s counts when stop() removed it: they outlive the subscription.
-  struct TwistCounts {
-    std::uint64_t decoded = 0;
-    std::array<std::uint64_t, lcm::kWireErrorCount> refused{};
-  };
-  TwistCounts counts_at_stop_{};
+  lcm::Decoder<twist_t> twists_;  // DUALPOSE_TWIST's bytes -> pipeline_; its counts outlive the input
+  /// The input, opened by start(): udpm:// reads its own socket, any other provider subscribes.
+  std::optional<UdpmChannelInput> udpm_input_;
+  std::optional<lcm::Lcm::Subscription> liblcm_input_;
+  twist_t oversized_{};  // the verdict on the start of a message longer than any twist
 
   int wake_fd_ = -1;
   std::atomic<bool> sleeping_{false};

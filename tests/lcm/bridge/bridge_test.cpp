@@ -6,6 +6,7 @@
 #include <spdlog/sinks/ringbuffer_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -125,12 +126,19 @@ std::vector<std::uint8_t> bytes_of(const Msg& m) {
   return {b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n)};
 }
 
-class BridgeOverUdpm : public ::testing::Test {
+bool in_netns() {
+  const char* in = std::getenv("DUALPOSE_IN_NETNS");
+  return in && std::string(in) == "1";
+}
+
+/// Each test twice: the bridge reading its own udpm socket (true), and liblcm receiving (false).
+class BridgeOverUdpm : public ::testing::TestWithParam<bool> {
  protected:
-  /// `port`: this test's own (7301..7319; tests/lcm/process uses 7320 and up).
+  /// `port`: this test's own (7301..7318, 20 less for the liblcm runs; tests/lcm/process uses 7320 and up).
   void open(int port, ds::LcmBridgeOptions o = {}) {
-    if (const char* in = std::getenv("DUALPOSE_IN_NETNS"); !in || std::string(in) != "1")
-      GTEST_SKIP() << "udpm runs only inside tools/netns.sh (a loopback-only namespace)";
+    if (!in_netns()) GTEST_SKIP() << "udpm runs only inside tools/netns.sh (a loopback-only namespace)";
+    o.udpm_own_socket = GetParam();
+    if (!o.udpm_own_socket) port -= 20;
     url_ = "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
     o.url = url_;
     bridge_ = std::make_unique<ds::LcmBridge>(o, log_);
@@ -169,7 +177,7 @@ class BridgeOverUdpm : public ::testing::Test {
   std::unique_ptr<dl::Lcm> client_;
 };
 
-TEST_F(BridgeOverUdpm, TwistsInPosesOutOnEveryChannelAsTheCoreComputesThem) {
+TEST_P(BridgeOverUdpm, TwistsInPosesOutOnEveryChannelAsTheCoreComputesThem) {
   open(7301);
   if (IsSkipped()) return;
   std::map<std::string, std::vector<std::vector<std::uint8_t>>> got;  // channel -> messages
@@ -225,7 +233,7 @@ TEST_F(BridgeOverUdpm, TwistsInPosesOutOnEveryChannelAsTheCoreComputesThem) {
   EXPECT_EQ(bridge_->poses_dropped(), 0u);
 }
 
-TEST_F(BridgeOverUdpm, OnlyTheConfiguredParameterizationsAndOrdersAreSent) {
+TEST_P(BridgeOverUdpm, OnlyTheConfiguredParameterizationsAndOrdersAreSent) {
   ds::LcmBridgeOptions o;
   o.kinds = {dualpose::wire::PoseKind::Rodrigues};
   o.rodrigues_orders = {3};
@@ -247,7 +255,7 @@ TEST_F(BridgeOverUdpm, OnlyTheConfiguredParameterizationsAndOrdersAreSent) {
   EXPECT_EQ(others, 0);
 }
 
-TEST_F(BridgeOverUdpm, RefusedMessagesAreCountedByReasonAndTheBridgeGoesOn) {
+TEST_P(BridgeOverUdpm, RefusedMessagesAreCountedByReasonAndTheBridgeGoesOn) {
   open(7303);
   if (IsSkipped()) return;
   std::vector<std::int64_t> seqs;
@@ -273,15 +281,22 @@ TEST_F(BridgeOverUdpm, RefusedMessagesAreCountedByReasonAndTheBridgeGoesOn) {
   std::vector<std::uint8_t> long_name(static_cast<std::size_t>(t.getEncodedSize()));
   ASSERT_EQ(t.encode(long_name.data(), 0, static_cast<int>(long_name.size())), static_cast<int>(long_name.size()));
   ASSERT_TRUE(client_->publish(channel, long_name));
+  // Longer than any twist: liblcm sends it in fragments, and reassembles it when it receives.
+  std::vector<std::uint8_t> oversized = b;
+  oversized.resize(3000, 0);
+  ASSERT_TRUE(client_->publish(channel, oversized));
+  // Neighbouring channels are not twists, and are not counted.
+  ASSERT_TRUE(client_->publish("DUALPOSE_TWISTS", b));
+  ASSERT_TRUE(client_->publish("DUALPOSE_TWIS", b));
   dl::TwistPublisher pub(*client_);
   for (std::uint64_t i = 1; i <= 3; ++i) ASSERT_EQ(pub.publish("arm", twist(i)), dl::WireError::kNone);
 
   ASSERT_TRUE(spin([&] { return seqs.size() == 3; }));
   EXPECT_EQ(seqs, (std::vector<std::int64_t>{1, 2, 3}));
   const ds::Stats& s = pipeline_->stats();
-  EXPECT_EQ(s.twists_received, 8u);
-  EXPECT_EQ(s.twists_rejected, 5u);
-  EXPECT_EQ(s.rejected[ds::slot(ds::Reject::Malformed)], 3u);
+  EXPECT_EQ(s.twists_received, 9u);
+  EXPECT_EQ(s.twists_rejected, 6u);
+  EXPECT_EQ(s.rejected[ds::slot(ds::Reject::Malformed)], 4u);
   EXPECT_EQ(s.rejected[ds::slot(ds::Reject::BadFrame)], 1u);
   EXPECT_EQ(s.rejected[ds::slot(ds::Reject::BodyTooLong)], 1u);  // as on DDS, not malformed nor too_many_bodies
   EXPECT_EQ(s.rejected[ds::slot(ds::Reject::TooManyBodies)], 0u);
@@ -289,10 +304,11 @@ TEST_F(BridgeOverUdpm, RefusedMessagesAreCountedByReasonAndTheBridgeGoesOn) {
   EXPECT_EQ(bridge_->twists_refused(dl::WireError::kFingerprint), 1u);
   EXPECT_EQ(bridge_->twists_refused(dl::WireError::kTruncated), 2u);
   EXPECT_EQ(bridge_->twists_refused(dl::WireError::kBadFrame), 1u);
+  EXPECT_EQ(bridge_->twists_refused(dl::WireError::kTrailingBytes), 1u);
   EXPECT_EQ(bridge_->twists_decoded(), 3u);
 }
 
-TEST_F(BridgeOverUdpm, AFullRingDropsAndCountsWithoutWaiting) {
+TEST_P(BridgeOverUdpm, AFullRingDropsAndCountsWithoutWaiting) {
   ds::LcmBridgeOptions o;
   o.ring_capacity = 4;
   o.kinds = {dualpose::wire::PoseKind::DualQuaternion};
@@ -314,7 +330,7 @@ TEST_F(BridgeOverUdpm, AFullRingDropsAndCountsWithoutWaiting) {
   EXPECT_EQ(seqs, (std::vector<std::int64_t>{1, 2, 3, 4}));
 }
 
-TEST_F(BridgeOverUdpm, StatusGoesOutOnItsChannel) {
+TEST_P(BridgeOverUdpm, StatusGoesOutOnItsChannel) {
   open(7305);
   if (IsSkipped()) return;
   std::vector<dualpose::service_status_t> got;
@@ -340,7 +356,7 @@ TEST_F(BridgeOverUdpm, StatusGoesOutOnItsChannel) {
   EXPECT_EQ(got[0].latency_p99_us, 12.5);
 }
 
-TEST_F(BridgeOverUdpm, StopSendsThePosesStillInTheRing) {
+TEST_P(BridgeOverUdpm, StopSendsThePosesStillInTheRing) {
   ds::LcmBridgeOptions o;
   o.kinds = {dualpose::wire::PoseKind::DualQuaternion};
   open(7306, o);
@@ -361,7 +377,7 @@ TEST_F(BridgeOverUdpm, StopSendsThePosesStillInTheRing) {
 
 // Regression: stop() logged its summary after removing the subscription, so it always read
 // "0 twists decoded, 0 refused"; the counts now outlive the subscription.
-TEST_F(BridgeOverUdpm, StopKeepsTheTwistCountsAndLogsThem) {
+TEST_P(BridgeOverUdpm, StopKeepsTheTwistCountsAndLogsThem) {
   auto lines = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
   log_ = std::make_shared<spdlog::logger>("test", lines);
   open(7307);
@@ -380,6 +396,72 @@ TEST_F(BridgeOverUdpm, StopKeepsTheTwistCountsAndLogsThem) {
   for (const std::string& line : lines->last_formatted())
     if (line.find("bridge stopped") != std::string::npos) summary = line;
   EXPECT_NE(summary.find("3 twists decoded, 1 refused"), std::string::npos) << "summary: " << summary;
+}
+
+INSTANTIATE_TEST_SUITE_P(Input, BridgeOverUdpm, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "OwnSocket" : "Liblcm"; });
+
+TEST(UdpmUrl, ReadsGroupPortAndReceiveBufferAsLiblcmDoes) {
+  auto e = ds::parse_udpm_url("udpm://239.255.76.67:7667?ttl=0&recv_buf_size=8388608");
+  ASSERT_TRUE(e);
+  EXPECT_EQ(ntohl(e->group.s_addr), 0xefff4c43u);
+  EXPECT_EQ(e->port, 7667);
+  EXPECT_EQ(e->recv_buf_size, 8388608);
+  e = ds::parse_udpm_url("udpm://");  // liblcm's defaults
+  ASSERT_TRUE(e);
+  EXPECT_EQ(ntohl(e->group.s_addr), 0xefff4c43u);
+  EXPECT_EQ(e->port, 7667);
+  EXPECT_EQ(e->recv_buf_size, 0);
+  e = ds::parse_udpm_url("udpm://239.1.2.3");
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->port, 7667);
+  // Other providers, and what this parser does not read as liblcm would: liblcm receives.
+  for (const char* url : {"memq://", "file:///tmp/x.log?mode=r", "tcpq://localhost:7700", "udpm://host:1",
+                          "udpm://239.1.2.3:x", "udpm://239.1.2.3:70000", "udpm://239.1.2.3:7667?recv_buf_size=big",
+                          "udpm://239.1.2.3:7667?mystery=1", "udpm://239.1.2.3:7667?ttl"})
+    EXPECT_FALSE(ds::parse_udpm_url(url)) << url;
+}
+
+// The kernel filter: only the channel's datagrams reach the socket (none is read and discarded),
+// short ones whole and the first fragment of a long one marked partial.
+TEST(UdpmChannelInput, TheKernelPassesOnlyTheChannel) {
+  if (!in_netns()) GTEST_SKIP() << "udpm runs only inside tools/netns.sh (a loopback-only namespace)";
+  const std::string url = "udpm://239.255.76.67:7319?ttl=0";
+  ds::UdpmChannelInput input(*ds::parse_udpm_url(url), "DUALPOSE_TWIST");
+  dl::Lcm client(url);
+  const std::vector<std::uint8_t> small{1, 2, 3, 4, 5};
+  std::vector<std::uint8_t> large(5000);
+  for (std::size_t i = 0; i < large.size(); ++i) large[i] = static_cast<std::uint8_t>(i);
+  for (const char* other : {"DUALPOSE_POSE_DUAL_QUATERNION", "DUALPOSE_TWISTS", "DUALPOSE_TWIS", "X"}) {
+    ASSERT_TRUE(client.publish(other, small));
+    ASSERT_TRUE(client.publish(other, large));
+  }
+  ASSERT_TRUE(client.publish("DUALPOSE_TWIST", small));
+  ASSERT_TRUE(client.publish("DUALPOSE_TWIST", large));  // 4 fragments: only the first passes
+  ASSERT_TRUE(client.publish("DUALPOSE_TWIST", small));
+  std::vector<ds::UdpmChannelInput::Message> got;
+  std::vector<std::vector<std::uint8_t>> bytes;
+  int read = 0;
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (got.size() < 3 && std::chrono::steady_clock::now() < deadline) {
+    read += input.receive(64, [&](const ds::UdpmChannelInput::Message& m) {
+      got.push_back(m);
+      bytes.emplace_back(m.bytes.begin(), m.bytes.end());
+    });
+    std::this_thread::sleep_for(1ms);
+  }
+  std::this_thread::sleep_for(100ms);  // anything else would have come by now
+  read += input.receive(64, [&](const ds::UdpmChannelInput::Message& m) { got.push_back(m); });
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(read, 3);
+  EXPECT_EQ(input.discarded(), 0u);
+  EXPECT_FALSE(got[0].partial);
+  EXPECT_EQ(bytes[0], small);
+  EXPECT_TRUE(got[1].partial);
+  ASSERT_GT(bytes[1].size(), 1000u);
+  EXPECT_TRUE(std::equal(bytes[1].begin(), bytes[1].end(), large.begin()));
+  EXPECT_FALSE(got[2].partial);
+  EXPECT_EQ(bytes[2], small);
 }
 
 }  // namespace

@@ -27,7 +27,7 @@ namespace {
 namespace dl = dualpose::lcm;
 
 /// Every test of this file, in order: test i gets LCM port 7320+i and DDS domain 220+i (above
-/// tests/integration's 20..219 and below any Cyclone port; tests/lcm/bridge uses 7301..7319).
+/// tests/integration's 20..219 and below any Cyclone port; tests/lcm/bridge uses 7281..7319).
 constexpr std::array<const char*, 7> kTests{"LoggedPosesMatchOfflineIntegration",
                                             "ReplayedTwistLogGivesTheSamePoses",
                                             "DdsBodyOnLcmAndLcmBodyOnDds",
