@@ -150,6 +150,8 @@ inline double percentile_us(std::vector<std::int64_t> v, double p) {
 struct PacedResult {
   std::size_t bytes = 0, sent = 0, received = 0;
   std::uint64_t send_failed = 0, rejected = 0;
+  std::uint64_t lost = 0;  ///< of every message sent, warm-up included
+  double send_per_s = 0;   ///< the rate achieved (the pacing catches up after a late wakeup)
   double p50_us = 0, p90_us = 0, p99_us = 0, max_us = 0;
 };
 
@@ -163,14 +165,17 @@ PacedResult paced_run(const std::string& url, const std::string& in, const std::
   Sender tx(url, in, body);
   std::this_thread::sleep_for(100ms);  // let the receiver's socket join the group
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
-  auto next = Clock::now();
+  const auto t0 = Clock::now();
+  auto next = t0;
   PacedResult r;
   for (std::size_t i = 0; i < total; ++i) {
     r.send_failed += !tx.send(static_cast<std::int64_t>(i));
     next += period;
     std::this_thread::sleep_until(next);
   }
+  r.send_per_s = static_cast<double>(total) / std::chrono::duration<double>(Clock::now() - t0).count();
   rx.wait_for(total, 500ms);
+  r.lost = rx.received() >= total ? 0 : total - rx.received();
   const std::vector<std::int64_t> lat = rx.latencies(static_cast<std::size_t>(warmup));
   r.bytes = tx.size(), r.sent = static_cast<std::size_t>(count), r.received = lat.size(), r.rejected = rx.rejected();
   r.p50_us = percentile_us(lat, 0.5), r.p90_us = percentile_us(lat, 0.9), r.p99_us = percentile_us(lat, 0.99);

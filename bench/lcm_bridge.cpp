@@ -7,13 +7,20 @@
 // per twist, latency to it) and every parameterization (six messages per twist with orders 1, 2;
 // latency to screw, the last one sent). Run it inside tools/netns.sh (multicast stays on lo):
 //   bash tools/netns.sh build/bin/dualpose_lcm_bridge_bench [--url URL] [--count N] [--rate HZ] [--burst N]
+//       [--rounds N] [--baseline PATH] [--sweep HZ,HZ,...] [--sweep-s S]
+// --rounds repeats the latency runs (raw, then each service) in alternating rounds; --baseline
+// adds a second dualposed (e.g. an older build) to every round, as rows "service":"baseline";
+// --sweep runs, after the rounds, paced streams of --sweep-s seconds at each rate, raw and through
+// the service (one parameterization), and reports what was lost: the largest loss-free paced rate.
 // One JSON object a line.
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "lcm_bench.hpp"
 #include "process/child_process.hpp"
@@ -27,8 +34,23 @@ constexpr const char* kRawChannel = "DUALPOSE_BENCH_RAW";  // not a contract cha
 
 struct Options : RunOptions {
   std::string dualposed = dualpose::process::executable_dir() + "/dualposed";
-  int domain = 231;  // the service's DDS domain (nothing reads it)
+  std::string baseline;  // a second dualposed to compare, empty: none
+  int domain = 231;      // the service's DDS domain (nothing reads it)
+  int rounds = 1;
+  std::vector<double> sweep_hz;
+  double sweep_s = 1.0;
 };
+
+std::vector<double> parse_rates(const std::string& list) {
+  std::vector<double> out;
+  std::size_t from = 0;
+  while (from <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', from), list.size());
+    out.push_back(std::stod(list.substr(from, comma - from)));
+    from = comma + 1;
+  }
+  return out;
+}
 
 Options parse(int argc, char** argv) {
   Options o;
@@ -37,42 +59,51 @@ Options parse(int argc, char** argv) {
       o.dualposed = value;
     else if (flag == "--domain")
       o.domain = std::stoi(value);
+    else if (flag == "--baseline")
+      o.baseline = value;
+    else if (flag == "--rounds")
+      o.rounds = std::stoi(value);
+    else if (flag == "--sweep")
+      o.sweep_hz = parse_rates(value);
+    else if (flag == "--sweep-s")
+      o.sweep_s = std::stod(value);
     else
       return false;
     return true;
   });
+  if (o.rounds < 1 || o.sweep_s <= 0) throw std::invalid_argument("bad option value");
   return o;
 }
 
-void print(const char* bench, const Options& o, const char* extra, const PacedResult& r) {
+void print(const char* bench, const Options& o, const std::string& extra, const PacedResult& r, double rate_hz) {
   std::printf(
-      "{\"bench\":\"%s\",%s\"url\":\"%s\",\"bytes\":%zu,\"rate_hz\":%.0f,\"sent\":%zu,\"received\":%zu,"
-      "\"send_failed\":%llu,\"rejected\":%llu,\"p50_us\":%.1f,\"p90_us\":%.1f,\"p99_us\":%.1f,\"max_us\":%.1f}\n",
-      bench, extra, o.url.c_str(), r.bytes, o.rate_hz, r.sent, r.received,
-      static_cast<unsigned long long>(r.send_failed), static_cast<unsigned long long>(r.rejected), r.p50_us, r.p90_us,
-      r.p99_us, r.max_us);
+      "{\"bench\":\"%s\",%s\"url\":\"%s\",\"bytes\":%zu,\"rate_hz\":%.0f,\"send_per_s\":%.0f,\"sent\":%zu,"
+      "\"received\":%zu,\"lost\":%llu,\"send_failed\":%llu,\"rejected\":%llu,\"p50_us\":%.1f,\"p90_us\":%.1f,"
+      "\"p99_us\":%.1f,\"max_us\":%.1f}\n",
+      bench, extra.c_str(), o.url.c_str(), r.bytes, rate_hz, r.send_per_s, r.sent, r.received,
+      static_cast<unsigned long long>(r.lost), static_cast<unsigned long long>(r.send_failed),
+      static_cast<unsigned long long>(r.rejected), r.p50_us, r.p90_us, r.p99_us, r.max_us);
   std::fflush(stdout);
 }
 
-void print(const char* bench, const Options& o, const char* extra, const BurstResult& r) {
+void print(const char* bench, const Options& o, const std::string& extra, const BurstResult& r) {
   std::printf(
       "{\"bench\":\"%s\",%s\"url\":\"%s\",\"bytes\":%zu,\"sent\":%zu,\"received\":%llu,\"send_failed\":%llu,"
       "\"send_msgs_per_s\":%.0f,\"recv_msgs_per_s\":%.0f,\"loss\":%.4f}\n",
-      bench, extra, o.url.c_str(), r.bytes, r.sent, static_cast<unsigned long long>(r.received),
+      bench, extra.c_str(), o.url.c_str(), r.bytes, r.sent, static_cast<unsigned long long>(r.received),
       static_cast<unsigned long long>(r.send_failed), r.send_per_s, r.recv_per_s, r.loss);
   std::fflush(stdout);
 }
 
 /// dualposed --lcm URL publishing `topics`, returned once its status is heard on LCM.
-ChildProcess start_service(const Options& o, const std::string& topics) {
+ChildProcess start_service(const Options& o, const std::string& dualposed, const std::string& topics) {
   ChildProcess::Options po;
   po.stdin_path = "/dev/null";
   po.stderr_path = "/tmp/dualpose_lcm_bridge_bench.dualposed.log";
   if (!std::getenv("CYCLONEDDS_URI"))
     po.env.emplace_back("CYCLONEDDS_URI", "file://" DUALPOSE_SOURCE_DIR "/deploy/cyclonedds-loopback.xml");
   ChildProcess p(
-      {o.dualposed, "--domain", std::to_string(o.domain), "--lcm", o.url, "--topics", topics, "--log-level", "warn"},
-      po);
+      {dualposed, "--domain", std::to_string(o.domain), "--lcm", o.url, "--topics", topics, "--log-level", "warn"}, po);
   dl::Lcm lcm(o.url);
   bool heard = false;
   dl::Subscriber<dualpose::service_status_t> status(
@@ -83,14 +114,39 @@ ChildProcess start_service(const Options& o, const std::string& topics) {
   return p;
 }
 
+constexpr const char* kAllTopics = "dual_quaternion,dual_tensor,position_quaternion,rodrigues,screw";
+
+/// One service variant: which binary, which topics, and the message the latency is measured to.
+struct Variant {
+  std::string label;  // "current" or "baseline"
+  std::string dualposed;
+  bool all_topics = false;
+  std::string extra() const {
+    return "\"service\":\"" + label + "\",\"topics\":\"" + (all_topics ? "all" : "dual_quaternion") +
+           "\",\"measured\":\"" + (all_topics ? "screw" : "dual_quaternion") + "\",";
+  }
+};
+
 template <class Msg>
-void bridge_runs(const Options& o, const std::string& topics, const char* extra) {
-  ChildProcess service = start_service(o, topics);
-  const std::string out(dl::default_channel<Msg>());
-  print("lcm_bridge_latency", o, extra,
-        paced_run<Msg>(o.url, std::string(dl::kTwistChannel), out, "lat", o.warmup, o.count, o.rate_hz));
-  print("lcm_bridge_throughput", o, extra,
-        burst_run<Msg>(o.url, std::string(dl::kTwistChannel), out, "burst", static_cast<std::size_t>(o.burst)));
+PacedResult through(const Options& o, const Variant& v, double rate_hz, int warmup, int count) {
+  ChildProcess service = start_service(o, v.dualposed, v.all_topics ? kAllTopics : "dual_quaternion");
+  const PacedResult r = paced_run<Msg>(o.url, std::string(dl::kTwistChannel), std::string(dl::default_channel<Msg>()),
+                                       "lat", warmup, count, rate_hz);
+  if (service.stop(5s) != 0) std::fprintf(stderr, "dualposed did not exit cleanly\n");
+  return r;
+}
+
+PacedResult through(const Options& o, const Variant& v, double rate_hz, int warmup, int count) {
+  return v.all_topics ? through<dualpose::screw_pose_t>(o, v, rate_hz, warmup, count)
+                      : through<dualpose::dual_quaternion_pose_t>(o, v, rate_hz, warmup, count);
+}
+
+template <class Msg>
+void burst_through(const Options& o, const Variant& v) {
+  ChildProcess service = start_service(o, v.dualposed, v.all_topics ? kAllTopics : "dual_quaternion");
+  print("lcm_bridge_throughput", o, v.extra(),
+        burst_run<Msg>(o.url, std::string(dl::kTwistChannel), std::string(dl::default_channel<Msg>()), "burst",
+                       static_cast<std::size_t>(o.burst)));
   if (service.stop(5s) != 0) std::fprintf(stderr, "dualposed did not exit cleanly\n");
 }
 
@@ -99,14 +155,30 @@ void bridge_runs(const Options& o, const std::string& topics, const char* extra)
 int main(int argc, char** argv) {
   try {
     const Options o = parse(argc, argv);
-    print("lcm_raw_latency", o, "",
-          paced_run<dualpose::twist_t>(o.url, kRawChannel, kRawChannel, "arm", o.warmup, o.count, o.rate_hz));
+    std::vector<Variant> variants;
+    for (const bool all : {false, true}) {
+      variants.push_back({"current", o.dualposed, all});
+      if (!o.baseline.empty()) variants.push_back({"baseline", o.baseline, all});
+    }
+    for (int round = 1; round <= o.rounds; ++round) {
+      const std::string r = "\"round\":" + std::to_string(round) + ",";
+      print("lcm_raw_latency", o, r,
+            paced_run<dualpose::twist_t>(o.url, kRawChannel, kRawChannel, "arm", o.warmup, o.count, o.rate_hz),
+            o.rate_hz);
+      for (const Variant& v : variants)
+        print("lcm_bridge_latency", o, r + v.extra(), through(o, v, o.rate_hz, o.warmup, o.count), o.rate_hz);
+    }
     print("lcm_raw_throughput", o, "",
           burst_run<dualpose::twist_t>(o.url, kRawChannel, kRawChannel, "arm", static_cast<std::size_t>(o.burst)));
-    bridge_runs<dualpose::dual_quaternion_pose_t>(o, "dual_quaternion",
-                                                  "\"topics\":\"dual_quaternion\",\"measured\":\"dual_quaternion\",");
-    bridge_runs<dualpose::screw_pose_t>(o, "dual_quaternion,dual_tensor,position_quaternion,rodrigues,screw",
-                                        "\"topics\":\"all\",\"measured\":\"screw\",");
+    for (const Variant& v : variants)
+      v.all_topics ? burst_through<dualpose::screw_pose_t>(o, v)
+                   : burst_through<dualpose::dual_quaternion_pose_t>(o, v);
+    for (const double hz : o.sweep_hz) {
+      const int n = std::max(1000, static_cast<int>(hz * o.sweep_s));
+      print("lcm_raw_paced", o, "", paced_run<dualpose::twist_t>(o.url, kRawChannel, kRawChannel, "arm", 0, n, hz), hz);
+      for (const Variant& v : variants)
+        if (!v.all_topics) print("lcm_bridge_paced", o, v.extra(), through(o, v, hz, 0, n), hz);
+    }
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dualpose_lcm_bridge_bench: %s\n", e.what());

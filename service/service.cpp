@@ -5,6 +5,7 @@
 #include "foxglove/server.hpp"
 #include "lcm_bridge.hpp"
 #include "pipeline.hpp"
+#include "ros2/foxglove_channels.hpp"
 #include "ros2/qos.hpp"
 #include "ros2/tf_odom_sink.hpp"
 #include "ros2/twist_stamped_source.hpp"
@@ -154,6 +155,9 @@ int run(const ServiceConfig& config) {
     foxglove.emplace(foxglove_options(config), log);
     for (auto& channel : foxglove::json_channels({config.prefix, config.rodrigues_orders, config.ros2_world_frame}))
       foxglove->add_channel(std::move(channel));
+    if (ros2_sink)  // the same messages as ROS 2 CDR (ros2/foxglove_channels.hpp)
+      for (auto& channel : ros2::foxglove_channels({config.ros2_namespace, config.ros2_world_frame}))
+        foxglove->add_channel(std::move(channel));
     sinks.push_back(&foxglove->sink());
   }
 

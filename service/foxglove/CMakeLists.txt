@@ -21,8 +21,21 @@ add_custom_command(OUTPUT ${assets_cpp}
   COMMENT "Embedding the web view and the Foxglove schemas"
   VERBATIM)
 
+# The ROS 2 message definitions (idl/ros2/msg/<pkg>/msg/<Name>.msg): the schemas of the CDR channels.
+set(msg_dir ${PROJECT_SOURCE_DIR}/idl/ros2/msg)
+file(GLOB_RECURSE DUALPOSE_ROS2_MSG_FILES RELATIVE ${msg_dir} CONFIGURE_DEPENDS ${msg_dir}/*.msg)
+set(msgs_cpp ${CMAKE_CURRENT_BINARY_DIR}/ros2_msg_files_data.cpp)
+list(TRANSFORM DUALPOSE_ROS2_MSG_FILES PREPEND ${msg_dir}/ OUTPUT_VARIABLE msg_paths)
+string(REPLACE ";" "|" msg_list "${DUALPOSE_ROS2_MSG_FILES}")
+add_custom_command(OUTPUT ${msgs_cpp}
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${msg_dir} -DOUT=${msgs_cpp} -DFILES=${msg_list} -DFUNCTION=ros2_msg_files
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
+  DEPENDS ${msg_paths} ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
+  COMMENT "Embedding the ROS 2 message definitions"
+  VERBATIM)
+
 add_library(dualpose_foxglove STATIC
-  server.cpp protocol.cpp json_channels.cpp foxglove_assets.cpp ${assets_cpp})
+  server.cpp protocol.cpp json_channels.cpp foxglove_assets.cpp ${assets_cpp} ${msgs_cpp})
 target_include_directories(dualpose_foxglove PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/service)
 target_link_libraries(dualpose_foxglove
   PUBLIC dualpose::dds dualpose::json spdlog::spdlog Threads::Threads

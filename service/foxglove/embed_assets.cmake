@@ -1,7 +1,11 @@
 # Writes OUT, a C++ file holding every file of FILES (paths relative to SOURCE_DIR, separated by
-# "|") as a byte array, and the table assets() of foxglove_assets.hpp. Run at build time
-# (service/foxglove/CMakeLists.txt), so that dualposed serves its page from its own binary.
+# "|") as a byte array, and the table FUNCTION() of foxglove_assets.hpp (default assets()). Run at
+# build time (service/foxglove/CMakeLists.txt), so that dualposed serves its page from its own
+# binary, and advertises the ROS 2 message definitions of idl/ros2/msg (ros2_msg_files()).
 string(REPLACE "|" ";" files "${FILES}")
+if(NOT FUNCTION)
+  set(FUNCTION assets)
+endif()
 set(arrays "")
 set(table "")
 set(i 0)
@@ -33,7 +37,7 @@ const Asset kAssets[] = {
 ${table}};
 }  // namespace
 
-std::span<const Asset> assets() noexcept { return kAssets; }
+std::span<const Asset> ${FUNCTION}() noexcept { return kAssets; }
 
 }  // namespace dualpose::service::foxglove
 ")

@@ -7,7 +7,7 @@ find_program(NODE_EXECUTABLE node)
 set(foxglove_env
   DUALPOSED_PATH=$<TARGET_FILE:dualposed> DUALPOSE_CLI_PATH=$<TARGET_FILE:dualpose>
   DUALPOSE_SOURCE_DIR=${PROJECT_SOURCE_DIR} DUALPOSE_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR})
-foreach(name channels slow_client bad_input page)
+foreach(name channels slow_client bad_input page ros2_cdr)
   if(NOT NODE_EXECUTABLE OR NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node_modules)
     # Not skipped silently: the test fails and says what is missing.
     add_test(NAME foxglove.${name} COMMAND ${CMAKE_COMMAND} -E echo

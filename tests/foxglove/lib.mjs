@@ -91,7 +91,8 @@ export function jsonLines(text) {
 }
 
 /// A user's Foxglove: FoxgloveClient over the `ws` package, every advertised channel recorded and
-/// (optionally) subscribed; every message kept with its raw bytes and parsed JSON.
+/// (optionally) subscribed; every message kept with its text and parsed JSON (json channels) or
+/// its bytes (any other encoding).
 export function connect(url, { subscribe = () => true } = {}) {
   const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
   const client = new FoxgloveClient({ ws });
@@ -109,6 +110,11 @@ export function connect(url, { subscribe = () => true } = {}) {
   });
   client.on("message", ({ subscriptionId, timestamp, data }) => {
     const channel = c.bySubscription.get(subscriptionId);
+    if (channel.encoding !== "json") {
+      // Binary (ROS 2 CDR): the bytes, copied out of the frame.
+      c.messages.get(channel.topic).push({ logTime: timestamp, bytes: new Uint8Array(data.buffer.slice(data.byteOffset, data.byteOffset + data.byteLength)) });
+      return;
+    }
     const text = decoder.decode(data);
     c.messages.get(channel.topic).push({ logTime: timestamp, text, json: JSON.parse(text) });
   });
