@@ -8,8 +8,10 @@
 // latency to screw, the last one sent). Run it inside tools/netns.sh (multicast stays on lo):
 //   bash tools/netns.sh build/bin/dualpose_lcm_bridge_bench [--url URL] [--count N] [--rate HZ] [--burst N]
 //       [--rounds N] [--baseline PATH] [--sweep HZ,HZ,...] [--sweep-s S]
-// --rounds repeats the latency runs (raw, then each service) in alternating rounds; --baseline
-// adds a second dualposed (e.g. an older build) to every round, as rows "service":"baseline";
+// Each service run is made twice: "own socket" (the bridge reads DUALPOSE_TWIST from its own
+// filtered socket, the default) and "liblcm input" (DUALPOSE_LCM_INPUT=liblcm: liblcm's receive
+// thread, as before issue 11). --rounds repeats the latency runs (raw, then each service) in
+// alternating rounds; --baseline adds a second dualposed (e.g. an older build) to every round;
 // --sweep runs, after the rounds, paced streams of --sweep-s seconds at each rate, raw and through
 // the service (one parameterization), and reports what was lost: the largest loss-free paced rate.
 // One JSON object a line.
@@ -96,8 +98,10 @@ void print(const char* bench, const Options& o, const std::string& extra, const 
 }
 
 /// dualposed --lcm URL publishing `topics`, returned once its status is heard on LCM.
-ChildProcess start_service(const Options& o, const std::string& dualposed, const std::string& topics) {
+ChildProcess start_service(const Options& o, const std::string& dualposed, const std::string& topics,
+                           bool liblcm_input) {
   ChildProcess::Options po;
+  if (liblcm_input) po.env.emplace_back("DUALPOSE_LCM_INPUT", "liblcm");
   po.stdin_path = "/dev/null";
   po.stderr_path = "/tmp/dualpose_lcm_bridge_bench.dualposed.log";
   if (!std::getenv("CYCLONEDDS_URI"))
@@ -118,9 +122,10 @@ constexpr const char* kAllTopics = "dual_quaternion,dual_tensor,position_quatern
 
 /// One service variant: which binary, which topics, and the message the latency is measured to.
 struct Variant {
-  std::string label;  // "current" or "baseline"
+  std::string label;  // "own socket", "liblcm input" (DUALPOSE_LCM_INPUT=liblcm) or "baseline"
   std::string dualposed;
   bool all_topics = false;
+  bool liblcm_input = false;
   std::string extra() const {
     return "\"service\":\"" + label + "\",\"topics\":\"" + (all_topics ? "all" : "dual_quaternion") +
            "\",\"measured\":\"" + (all_topics ? "screw" : "dual_quaternion") + "\",";
@@ -129,7 +134,7 @@ struct Variant {
 
 template <class Msg>
 PacedResult through(const Options& o, const Variant& v, double rate_hz, int warmup, int count) {
-  ChildProcess service = start_service(o, v.dualposed, v.all_topics ? kAllTopics : "dual_quaternion");
+  ChildProcess service = start_service(o, v.dualposed, v.all_topics ? kAllTopics : "dual_quaternion", v.liblcm_input);
   const PacedResult r = paced_run<Msg>(o.url, std::string(dl::kTwistChannel), std::string(dl::default_channel<Msg>()),
                                        "lat", warmup, count, rate_hz);
   if (service.stop(5s) != 0) std::fprintf(stderr, "dualposed did not exit cleanly\n");
@@ -143,7 +148,7 @@ PacedResult through(const Options& o, const Variant& v, double rate_hz, int warm
 
 template <class Msg>
 void burst_through(const Options& o, const Variant& v) {
-  ChildProcess service = start_service(o, v.dualposed, v.all_topics ? kAllTopics : "dual_quaternion");
+  ChildProcess service = start_service(o, v.dualposed, v.all_topics ? kAllTopics : "dual_quaternion", v.liblcm_input);
   print("lcm_bridge_throughput", o, v.extra(),
         burst_run<Msg>(o.url, std::string(dl::kTwistChannel), std::string(dl::default_channel<Msg>()), "burst",
                        static_cast<std::size_t>(o.burst)));
@@ -157,8 +162,9 @@ int main(int argc, char** argv) {
     const Options o = parse(argc, argv);
     std::vector<Variant> variants;
     for (const bool all : {false, true}) {
-      variants.push_back({"current", o.dualposed, all});
-      if (!o.baseline.empty()) variants.push_back({"baseline", o.baseline, all});
+      variants.push_back({"own socket", o.dualposed, all, false});
+      variants.push_back({"liblcm input", o.dualposed, all, true});
+      if (!o.baseline.empty()) variants.push_back({"baseline", o.baseline, all, false});
     }
     for (int round = 1; round <= o.rounds; ++round) {
       const std::string r = "\"round\":" + std::to_string(round) + ",";

@@ -12,6 +12,7 @@
 #include <bit>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
@@ -25,6 +26,9 @@ LcmBridgeOptions LcmBridgeOptions::from(const ServiceConfig& config) {
   o.kinds = config.topics;
   o.rodrigues_orders = config.rodrigues_orders;
   o.reject_log_interval_s = config.reject_log_interval_s;
+  // A diagnostic, and the LCM benchmark's baseline (BENCHMARKS.md): liblcm receives on udpm too.
+  if (const char* input = std::getenv("DUALPOSE_LCM_INPUT"); input && std::string_view(input) == "liblcm")
+    o.udpm_own_socket = false;
   return o;
 }
 
@@ -78,7 +82,7 @@ void LcmBridge::start(Pipeline& pipeline) {
   if (thread_.joinable()) return;
   pipeline_ = &pipeline;
   if (const std::optional<UdpmEndpoint> endpoint = parse_udpm_url(lcm_.url()); endpoint && options_.udpm_own_socket)
-    udpm_input_.emplace(*endpoint, lcm::kTwistChannel);
+    udpm_input_.emplace(*endpoint, lcm::kTwistChannel, static_cast<std::size_t>(std::max(options_.twist_queue, 1)));
   else
     liblcm_input_ = lcm_.subscribe(
         std::string(lcm::kTwistChannel),

@@ -49,9 +49,10 @@ struct LcmBridgeOptions {
       wire::kDefaultRodriguesOrders.begin(),
       wire::kDefaultRodriguesOrders.end()};  ///< one rodrigues_pose_t per order, as on DDS
   std::size_t ring_capacity = 16384;         ///< pose updates in flight to the bridge thread (~150 B each)
-  int twist_queue = 4096;                    ///< liblcm's receive queue for DUALPOSE_TWIST (its default is 30)
+  int twist_queue = 4096;  ///< the receive queue for DUALPOSE_TWIST: liblcm's (its default is 30), or the own socket's
   /// On udpm://, read DUALPOSE_TWIST from the bridge's own filtered socket; false lets liblcm
-  /// receive, as on every other provider (the tests run both).
+  /// receive, as on every other provider (the tests run both; from(): false when the environment
+  /// has DUALPOSE_LCM_INPUT=liblcm).
   bool udpm_own_socket = true;
   double reject_log_interval_s = kDefaultRejectLogInterval;  ///< at most one summary of refused messages per interval
 

@@ -5,6 +5,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -25,10 +26,7 @@ constexpr std::size_t kMaxChannel = 63;  // LCM_MAX_CHANNEL_NAME_LENGTH
 // A socket filter sees a UDP datagram from its UDP header on.
 constexpr std::uint32_t kUdpHeader = 8;
 
-constexpr int kBatch = 16;
-// The largest short message liblcm sends is 1400 bytes of channel and payload; anything longer is
-// not a twist, and is reported as partial.
-constexpr std::size_t kSlot = 2048;
+constexpr std::size_t kBatch = 64;  // datagrams a recvmmsg call
 
 std::uint32_t be32(const std::uint8_t* p) noexcept {
   return std::uint32_t{p[0]} << 24 | std::uint32_t{p[1]} << 16 | std::uint32_t{p[2]} << 8 | p[3];
@@ -127,8 +125,8 @@ std::optional<UdpmEndpoint> parse_udpm_url(std::string_view url) {
   return e;
 }
 
-UdpmChannelInput::UdpmChannelInput(const UdpmEndpoint& e, std::string_view channel)
-    : channel_(channel), buffers_(kBatch * kSlot), lengths_(kBatch) {
+UdpmChannelInput::UdpmChannelInput(const UdpmEndpoint& e, std::string_view channel, std::size_t queue)
+    : channel_(channel), buffers_(std::max<std::size_t>(queue, 1) * kSlot), lengths_(std::max<std::size_t>(queue, 1)) {
   if (channel.empty() || channel.size() > kMaxChannel)
     throw std::invalid_argument("lcm: bad channel name '" + std::string(channel) + "'");
   std::vector<sock_filter> prog = channel_filter(channel);
@@ -161,28 +159,34 @@ UdpmChannelInput::UdpmChannelInput(const UdpmEndpoint& e, std::string_view chann
 
 UdpmChannelInput::~UdpmChannelInput() { ::close(fd_); }
 
-int UdpmChannelInput::read_batch(int max) noexcept {
-  const int n = max < kBatch ? max : kBatch;
-  mmsghdr msgs[kBatch];
-  iovec iov[kBatch];
-  for (int i = 0; i < n; ++i) {
-    iov[i] = {buffers_.data() + static_cast<std::size_t>(i) * kSlot, kSlot};
-    msgs[i] = {};
-    msgs[i].msg_hdr.msg_iov = &iov[i];
-    msgs[i].msg_hdr.msg_iovlen = 1;
+void UdpmChannelInput::fill() noexcept {
+  const std::size_t size = lengths_.size();
+  while (count_ < size) {
+    const std::size_t tail = (head_ + count_) % size;
+    // Free slots from the tail on, without wrapping: one recvmmsg fills them in order.
+    const std::size_t n = std::min({size - count_, size - tail, kBatch});
+    mmsghdr msgs[kBatch];
+    iovec iov[kBatch];
+    for (std::size_t i = 0; i < n; ++i) {
+      iov[i] = {buffers_.data() + (tail + i) * kSlot, kSlot};
+      msgs[i] = {};
+      msgs[i].msg_hdr.msg_iov = &iov[i];
+      msgs[i].msg_hdr.msg_iovlen = 1;
+    }
+    const int r = ::recvmmsg(fd_, msgs, static_cast<unsigned>(n), MSG_DONTWAIT | MSG_TRUNC, nullptr);
+    if (r < 0) {
+      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) ++read_errors_;
+      return;
+    }
+    for (int i = 0; i < r; ++i) lengths_[tail + static_cast<std::size_t>(i)] = msgs[i].msg_len;  // MSG_TRUNC: real size
+    count_ += static_cast<std::size_t>(r);
+    if (static_cast<std::size_t>(r) < n) return;  // the kernel holds no more
   }
-  const int r = ::recvmmsg(fd_, msgs, static_cast<unsigned>(n), MSG_DONTWAIT | MSG_TRUNC, nullptr);
-  if (r < 0) {
-    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) ++read_errors_;
-    return 0;
-  }
-  for (int i = 0; i < r; ++i) lengths_[static_cast<std::size_t>(i)] = msgs[i].msg_len;  // MSG_TRUNC: the real size
-  return r;
 }
 
-std::optional<UdpmChannelInput::Message> UdpmChannelInput::parse(int i) noexcept {
-  const std::uint8_t* p = buffers_.data() + static_cast<std::size_t>(i) * kSlot;
-  const std::size_t size = lengths_[static_cast<std::size_t>(i)];
+std::optional<UdpmChannelInput::Message> UdpmChannelInput::parse(std::size_t slot) noexcept {
+  const std::uint8_t* p = buffers_.data() + slot * kSlot;
+  const std::size_t size = lengths_[slot];
   const std::size_t kept = size < kSlot ? size : kSlot;
   const std::uint32_t magic = kept >= 4 ? be32(p) : 0;
   const std::size_t header = magic == kMagicShort ? kShortHeader : magic == kMagicLong ? kLongHeader : 0;

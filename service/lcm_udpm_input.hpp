@@ -31,39 +31,47 @@ struct UdpmEndpoint {
 /// parser does not read the way liblcm does (the bridge then lets liblcm receive).
 std::optional<UdpmEndpoint> parse_udpm_url(std::string_view url);
 
-/// One channel's messages from a udpm group, read on the caller's thread.
+/// One channel's messages from a udpm group, read on the caller's thread into a queue of its own:
+/// between two messages handled, whatever the kernel holds is moved to the queue, so that a burst
+/// waits there (as in liblcm's receive queue) rather than overflowing the socket's buffer while
+/// the caller is busy with one message.
 class UdpmChannelInput {
  public:
   /// One message as it came: a whole short message, or only the start of a larger one (`partial`:
-  /// the first fragment of a long message, or a datagram longer than any twist).
+  /// the first fragment of a long message, or a datagram longer than a slot).
   struct Message {
     std::span<const std::uint8_t> bytes;
     bool partial = false;
   };
+  /// Bytes kept of a datagram: far more than the largest twist (LCM header, channel, ~150 bytes).
+  static constexpr std::size_t kSlot = 512;
 
-  /// Opens the socket, attaches the channel filter, binds and joins the group. Throws
-  /// std::runtime_error naming the group and the failing call.
-  UdpmChannelInput(const UdpmEndpoint& endpoint, std::string_view channel);
+  /// Opens the socket, attaches the channel filter, binds and joins the group; `queue` datagrams
+  /// can wait in the queue (at least 1). Throws std::runtime_error naming the group and the failing
+  /// call.
+  UdpmChannelInput(const UdpmEndpoint& endpoint, std::string_view channel, std::size_t queue = 4096);
   ~UdpmChannelInput();
   UdpmChannelInput(const UdpmChannelInput&) = delete;
   UdpmChannelInput& operator=(const UdpmChannelInput&) = delete;
 
-  /// Readable when a datagram of the channel is waiting (for poll).
+  /// Readable when a datagram of the channel is waiting in the kernel (for poll).
   int fd() const noexcept { return fd_; }
 
-  /// Reads the datagrams waiting, without blocking, at most `budget`; calls f(const Message&) for
-  /// each that is the channel's. Returns how many datagrams were read (0: none waiting).
+  /// Handles at most `budget` datagrams, oldest first, without blocking: f(const Message&) for each
+  /// that is the channel's (the bytes are valid during the call). Returns how many were taken
+  /// (0: none waiting).
   template <class F>
   int receive(int budget, F&& f) {
-    int total = 0;
-    while (total < budget) {
-      const int n = read_batch(budget - total);
-      if (n <= 0) break;
-      for (int i = 0; i < n; ++i)
-        if (const std::optional<Message> m = parse(i)) f(*m);
-      total += n;
+    int taken = 0;
+    fill();
+    while (taken < budget && count_ > 0) {
+      if (const std::optional<Message> m = parse(head_)) f(*m);
+      head_ = (head_ + 1) % lengths_.size();
+      --count_;
+      ++taken;
+      fill();
     }
-    return total;
+    return taken;
   }
 
   /// The datagrams that passed the filter and were still not the channel's (a foreign framing).
@@ -72,13 +80,15 @@ class UdpmChannelInput {
   std::uint64_t read_errors() const noexcept { return read_errors_; }
 
  private:
-  int read_batch(int max) noexcept;
-  std::optional<Message> parse(int i) noexcept;
+  /// Moves what the kernel holds into the free slots.
+  void fill() noexcept;
+  std::optional<Message> parse(std::size_t slot) noexcept;
 
   std::string channel_;
   int fd_ = -1;
-  std::vector<std::uint8_t> buffers_;  // kBatch slots of kSlot bytes
-  std::vector<std::size_t> lengths_;   // per slot: the datagram's size (may exceed kSlot: truncated)
+  std::vector<std::uint8_t> buffers_;  // one kSlot-byte slot per queue entry
+  std::vector<std::size_t> lengths_;   // per slot: the datagram's size (may exceed kSlot: cut)
+  std::size_t head_ = 0, count_ = 0;   // the queue: slots head_ .. head_ + count_ - 1 (mod size)
   std::uint64_t discarded_ = 0;
   std::uint64_t read_errors_ = 0;
 };

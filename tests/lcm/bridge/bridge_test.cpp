@@ -458,7 +458,7 @@ TEST(UdpmChannelInput, TheKernelPassesOnlyTheChannel) {
   EXPECT_FALSE(got[0].partial);
   EXPECT_EQ(bytes[0], small);
   EXPECT_TRUE(got[1].partial);
-  ASSERT_GT(bytes[1].size(), 1000u);
+  ASSERT_GT(bytes[1].size(), 400u);  // the first bytes of the first fragment (a slot)
   EXPECT_TRUE(std::equal(bytes[1].begin(), bytes[1].end(), large.begin()));
   EXPECT_FALSE(got[2].partial);
   EXPECT_EQ(bytes[2], small);
