@@ -68,9 +68,10 @@ struct HistoryEntry {
             DualVector{Eigen::Vector3d(payload[0], payload[1], payload[2]),
                        Eigen::Vector3d(payload[3], payload[4], payload[5])}};
   }
+  /// The set pose held (unchecked: a restored history is validated entry by entry through this).
   Pose pose() const noexcept {
-    return Pose::from_dual_quaternion({Eigen::Quaterniond(payload[0], payload[1], payload[2], payload[3]),
-                                       Eigen::Quaterniond(payload[4], payload[5], payload[6], payload[7])});
+    return Pose::from_unchecked_dual_quaternion({Eigen::Quaterniond(payload[0], payload[1], payload[2], payload[3]),
+                                                 Eigen::Quaterniond(payload[4], payload[5], payload[6], payload[7])});
   }
 };
 
