@@ -30,6 +30,16 @@ class Section {
   Section(const toml::table* table, std::string name, ConfigSources& sources)
       : table_(table), name_(std::move(name)), sources_(sources) {}
 
+  /// An integer node as T, failing with the key when it does not fit.
+  template <class T>
+  T integer_in_range(const toml::node& node, std::string_view key) {
+    const std::int64_t v = *node.value<std::int64_t>();
+    if (v < static_cast<std::int64_t>(std::numeric_limits<T>::min()) ||
+        static_cast<std::uint64_t>(std::max<std::int64_t>(v, 0)) > std::numeric_limits<T>::max())
+      fail(node, key, "is out of range");
+    return static_cast<T>(v);
+  }
+
   template <class T>
   bool get(std::string_view key, T& out) {
     const toml::node* node = find(key);
@@ -45,23 +55,27 @@ class Section {
       out = *node->value<double>();
     } else {
       if (!node->is_integer()) fail(*node, key, "must be an integer");
-      const std::int64_t v = *node->value<std::int64_t>();
-      if (v < static_cast<std::int64_t>(std::numeric_limits<T>::min()) ||
-          static_cast<std::uint64_t>(std::max<std::int64_t>(v, 0)) > std::numeric_limits<T>::max())
-        fail(*node, key, "is out of range");
-      out = static_cast<T>(v);
+      out = integer_in_range<T>(*node, key);
     }
     return true;
   }
 
-  /// An array of strings or integers.
+  /// An array of strings, integers or numbers.
   template <class T>
   bool get_array(std::string_view key, std::vector<T>& out) {
     return for_each_item(key, out, [&](const toml::node& item) {
-      auto v = item.value<T>();
-      if (!v || (std::is_integral_v<T> && !item.is_integer()))
-        fail(item, key, std::is_integral_v<T> ? "must hold integers" : "must hold strings");
-      out.push_back(*v);
+      // The type is checked before value<T>(): toml++ converts a float such as 9e91 to an integer
+      // type without a range check, which is undefined behaviour (found by the config fuzzer).
+      if constexpr (std::is_integral_v<T>) {
+        if (!item.is_integer()) fail(item, key, "must hold integers");
+        out.push_back(integer_in_range<T>(item, key));
+      } else if constexpr (std::is_floating_point_v<T>) {
+        if (!item.is_number()) fail(item, key, "must hold numbers");
+        out.push_back(*item.value<T>());
+      } else {
+        if (!item.is_string()) fail(item, key, "must hold strings");
+        out.push_back(*item.value<T>());
+      }
     });
   }
 

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer harnesses of tests/fuzz with clang (ASan + UBSan, in build-fuzz) and runs
 # each for a while over a scratch copy of its committed corpus, $(nproc) harnesses at a time.
-# Usage: bash tools/fuzz.sh [--seconds N] [--update-corpus] [--build-dir DIR] [HARNESS...]
-#   --seconds N      seconds per harness (default 30: the CI form that tools/test.sh runs);
-#                    the long form is e.g. --seconds 3600
+# Usage: bash tools/fuzz.sh [--seconds N] [--seed S] [--update-corpus] [--build-dir DIR] [HARNESS...]
+#   --seconds N      seconds per harness (default 30); the long form is e.g. --seconds 3600
+#   --seed S         libFuzzer's random seed (default: a new one each run); tools/test.sh, the CI
+#                    form, fixes it so that a CI run explores the same inputs each time
 #   --update-corpus  afterwards, minimize the committed corpus together with the run's new inputs
 #                    (libFuzzer -merge=1) into tests/fuzz/corpus/<harness>; crash-* inputs stay
 #   HARNESS          any of twist_json pose_json lcm_codec config integrator (default: all)
@@ -14,15 +15,17 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=30
+seed=0
 update=0
 build=build-fuzz
 harnesses=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) seconds=$2; shift 2 ;;
+    --seed) seed=$2; shift 2 ;;
     --update-corpus) update=1; shift ;;
     --build-dir) build=$2; shift 2 ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) harnesses+=("$1"); shift ;;
   esac
@@ -56,7 +59,7 @@ run_one() {  # run_one HARNESS: a scratch corpus first (new inputs go there), th
   mkdir -p "$scratch/$h"
   # shellcheck disable=SC2046
   "$build/bin/dualpose_${h}_fuzz" "$scratch/$h" "tests/fuzz/corpus/$h" $(dictionary "$h") -max_total_time="$seconds" \
-    -timeout=10 -rss_limit_mb=2048 -artifact_prefix="$artifacts/$h-" -print_final_stats=1 >"$scratch/$h.log" 2>&1
+    -seed="$seed" -timeout=10 -rss_limit_mb=2048 -artifact_prefix="$artifacts/$h-" -print_final_stats=1 >"$scratch/$h.log" 2>&1
 }
 
 failed=()

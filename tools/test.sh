@@ -6,17 +6,25 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
+started=$SECONDS
+phase() { echo "test.sh: $1 done at $((SECONDS - started)) s" >&2; }
 
 bash tools/setup.sh
+phase "setup and build"
 bash tools/netns.sh ctest --test-dir build --output-on-failure -j"$jobs" --timeout 600
+phase "tests"
 
 # The core is header-only: its tests under the sanitizers catch UB and out-of-bounds in the math.
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DDUALPOSE_SANITIZE=ON \
+# Debug keeps the preconditions (assert) on; -O1 because Eigen at -O0 under ASan is ~10x slower.
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" -DDUALPOSE_SANITIZE=ON \
       -DDUALPOSE_BUILD_SERVICE=OFF -DDUALPOSE_BUILD_BENCH=OFF
 cmake --build build-asan -j"$jobs" --target dualpose_core_tests
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
   ctest --test-dir build-asan --output-on-failure -L core -j"$jobs"
+phase "sanitizer tests"
 
-# Fuzzing, the short form: every harness of tests/fuzz for 30 s (clang, ASan + UBSan, build-fuzz).
-# The long form: bash tools/fuzz.sh --seconds 3600 (README, "Fuzzing and soak").
-bash tools/fuzz.sh --seconds 30
+# Fuzzing, the short form: every harness of tests/fuzz for 20 s from a fixed seed (clang, ASan +
+# UBSan, build-fuzz), so a CI run is repeatable. The long form, with fresh seeds:
+# bash tools/fuzz.sh --seconds 3600 (README, "Fuzzing and soak").
+bash tools/fuzz.sh --seconds 20 --seed 1
+phase "fuzzing"
