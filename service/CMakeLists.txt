@@ -9,7 +9,7 @@ add_subdirectory(foxglove)
 # Everything but main(), so that tests link the same code (tests/service).
 add_library(dualposed_lib STATIC
   config_toml.cpp config_validate.cpp config_print.cpp command_line.cpp
-  stats.cpp registry.cpp pipeline.cpp dds_sink.cpp twist_source.cpp service.cpp lcm_bridge.cpp write_coalescer.cpp)
+  stats.cpp registry.cpp pipeline.cpp checkpoint.cpp state_topic.cpp recovery.cpp dds_sink.cpp twist_source.cpp service.cpp lcm_bridge.cpp write_coalescer.cpp)
 # The ROS 2 profile (issue 11): its own folder, globbed so that a new file needs no edit here.
 file(GLOB DUALPOSE_ROS2_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ros2/*.cpp)
 target_sources(dualposed_lib PRIVATE ${DUALPOSE_ROS2_SOURCES})

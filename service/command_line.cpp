@@ -89,6 +89,13 @@ std::vector<KeyFlag> key_flags() {
        [](C& c, S t) { c.integrator.hold = name_of<Hold>(t); }},
       {"--order", "integrator.order", "INT", "Cayley order n (1.." + std::to_string(CayleyOrder::kMaxOrder) + ")",
        [](C& c, S t) { c.integrator.order = number<int>(t); }},
+      {"--liveliness-lease", "dds.liveliness_lease_s", "FLOAT",
+       "lease (s) of the state writer's liveliness, for a standby (0: no state topic)",
+       [](C& c, S t) { c.liveliness_lease_s = number<double>(t); }},
+      {"--checkpoint", "service.checkpoint", "FILE", "checkpoint file: every body's state, restored at start",
+       [](C& c, S t) { c.checkpoint = t; }},
+      {"--checkpoint-period", "service.checkpoint_period_s", "FLOAT", "seconds between checkpoints",
+       [](C& c, S t) { c.checkpoint_period_s = number<double>(t); }},
       {"--max-bodies", "service.max_bodies", "UINT", "most bodies kept",
        [](C& c, S t) { c.max_bodies = number<std::uint32_t>(t); }},
       {"--ros2-namespace", "ros2.namespace", "TEXT", "ROS 2 namespace of the profile's topics",
@@ -115,6 +122,8 @@ struct Flags {
   CLI::Option* lcm = nullptr;
   CLI::Option* foxglove = nullptr;
   bool ros2 = false;
+  bool standby = false;
+  CLI::Option* standby_option = nullptr;
   CLI::Option* ros2_option = nullptr;
   bool print_config = false;
 };
@@ -133,6 +142,9 @@ void add_flags(CLI::App& app, Flags& f) {
                               "turn the Foxglove WebSocket server and web view on (foxglove.enabled), optionally "
                               "with its port (foxglove.port, default 8765)")
                    ->expected(0, 1);
+  f.standby_option = app.add_flag(
+      "--standby", f.standby,
+      "service.standby: a hot standby, publishing nothing until the active instance's liveliness is lost");
   app.add_flag("--print-config", f.print_config, "print the effective configuration as TOML and exit");
   app.set_version_flag("--version", "dualposed 0.1.0");
 }
@@ -157,6 +169,10 @@ void apply_flags(const Flags& f, ServiceConfig& c) {
   if (f.ros2_option->count()) {
     c.ros2_enabled = f.ros2;
     c.sources.from_flag("ros2.enabled", "--ros2");
+  }
+  if (f.standby_option->count()) {
+    c.standby = f.standby;
+    c.sources.from_flag("service.standby", "--standby");
   }
   if (f.foxglove->count()) {
     c.foxglove_enabled = true;

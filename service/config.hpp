@@ -72,7 +72,12 @@ struct ServiceConfig {
   std::string prefix{wire::kDefaultTopicPrefix};
   std::string instance;  // ServiceStatus key; empty in a file means "dualposed@<hostname>"
   std::int32_t twist_depth = dds::kDefaultTwistDepth;
-  dds::Durability twist_durability = dds::Durability::Volatile;
+  /// Transient-local: the reader also gets each transient-local writer's retained history (a
+  /// restart replays what it missed) and still reads volatile writers (service/twist_source.hpp).
+  dds::Durability twist_durability = dds::Durability::TransientLocal;
+  /// The state writer's liveliness lease (s) for a standby to watch; 0: no state topic (README
+  /// "Hot standby").
+  double liveliness_lease_s = 0.0;
   std::vector<wire::PoseKind> topics{wire::kAllPoseKinds.begin(), wire::kAllPoseKinds.end()};
   std::vector<int> rodrigues_orders{wire::kDefaultRodriguesOrders.begin(), wire::kDefaultRodriguesOrders.end()};
   double coalesce_us = 100.0;  // pose-write coalescing window (service/write_coalescer.hpp); 0: off
@@ -82,6 +87,9 @@ struct ServiceConfig {
   std::uint32_t max_bodies = 100000;
   double status_period_s = 1.0;
   double shutdown_ack_timeout_s = 2.0;
+  std::string checkpoint;              ///< the checkpoint file; empty: none (README "Restart without loss")
+  double checkpoint_period_s = 0.1;    ///< between checkpoint writes, and state topic writes
+  bool standby = false;                ///< a hot standby: publish nothing until the active instance is gone
   // [log]
   spdlog::level::level_enum log_level = spdlog::level::info;
   std::uint32_t log_queue_size = 8192;

@@ -19,7 +19,8 @@ toml::table dds_table(const ServiceConfig& c) {
                 {"twist_durability", enum_name(c.twist_durability)},
                 {"topics", topics},
                 {"rodrigues_orders", orders},
-                {"coalesce_us", c.coalesce_us}};
+                {"coalesce_us", c.coalesce_us},
+                {"liveliness_lease_s", c.liveliness_lease_s}};
   if (c.domain) d.insert("domain", static_cast<std::int64_t>(*c.domain));
   return d;
 }
@@ -48,7 +49,10 @@ std::string to_toml(const ServiceConfig& c) {
       {"integrator", integrator_table(c.integrator)},
       {"service", toml::table{{"max_bodies", static_cast<std::int64_t>(c.max_bodies)},
                               {"status_period_s", c.status_period_s},
-                              {"shutdown_ack_timeout_s", c.shutdown_ack_timeout_s}}},
+                              {"shutdown_ack_timeout_s", c.shutdown_ack_timeout_s},
+                              {"checkpoint", c.checkpoint},
+                              {"checkpoint_period_s", c.checkpoint_period_s},
+                              {"standby", c.standby}}},
       {"log", toml::table{{"level", enum_name(c.log_level)},
                           {"queue_size", static_cast<std::int64_t>(c.log_queue_size)},
                           {"reject_interval_s", c.reject_log_interval_s}}},

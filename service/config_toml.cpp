@@ -167,6 +167,7 @@ void parse_dds(Section s, ServiceConfig& c) {
   s.get_enum_array("topics", c.topics);
   s.get_array("rodrigues_orders", c.rodrigues_orders);
   s.get("coalesce_us", c.coalesce_us);
+  s.get("liveliness_lease_s", c.liveliness_lease_s);
   s.finish();
 }
 
@@ -199,6 +200,9 @@ void parse_into(const toml::table& root, ServiceConfig& c) {
     s.get("max_bodies", c.max_bodies);
     s.get("status_period_s", c.status_period_s);
     s.get("shutdown_ack_timeout_s", c.shutdown_ack_timeout_s);
+    s.get("checkpoint", c.checkpoint);
+    s.get("checkpoint_period_s", c.checkpoint_period_s);
+    s.get("standby", c.standby);
     s.finish();
   }
   {

@@ -67,6 +67,9 @@ void validate_dds(const ServiceConfig& c) {
   if (c.twist_depth < 1) fail(c, "dds.twist_depth", fmt::format("must be >= 1, got {}", c.twist_depth));
   if (c.topics.empty()) fail(c, "dds.topics", "at least one pose topic is needed");
   check_range(c, "dds.coalesce_us", c.coalesce_us, 0.0, 100000.0);
+  check_range(c, "dds.liveliness_lease_s", c.liveliness_lease_s, 0.0, 3600.0);
+  if (c.liveliness_lease_s > 0.0 && c.liveliness_lease_s < 0.01)
+    fail(c, "dds.liveliness_lease_s", fmt::format("must be 0 (off) or at least 0.01 s, got {}", c.liveliness_lease_s));
   const bool rodrigues = std::find(c.topics.begin(), c.topics.end(), wire::PoseKind::Rodrigues) != c.topics.end();
   if (rodrigues && c.rodrigues_orders.empty())
     fail(c, "dds.rodrigues_orders", "at least one order when the rodrigues topic is on");
@@ -101,6 +104,9 @@ void validate(const ServiceConfig& c) {
   if (c.max_bodies < 1) fail(c, "service.max_bodies", "must be >= 1");
   check_range(c, "service.status_period_s", c.status_period_s, 0.01, 3600.0);
   check_range(c, "service.shutdown_ack_timeout_s", c.shutdown_ack_timeout_s, 0.0, 60.0);
+  check_range(c, "service.checkpoint_period_s", c.checkpoint_period_s, 0.001, 3600.0);
+  if (c.standby && c.liveliness_lease_s <= 0.0)
+    fail(c, "service.standby", "needs dds.liveliness_lease_s > 0 (the active instance's lease it watches)");
   if (c.log_queue_size < 16) fail(c, "log.queue_size", fmt::format("must be >= 16, got {}", c.log_queue_size));
   check_range(c, "log.reject_interval_s", c.reject_log_interval_s, 0.0, kMaxRejectLogInterval);
   if (c.lcm_url.empty()) fail(c, "lcm.url", "must not be empty");

@@ -6,6 +6,8 @@
 #include "registry.hpp"
 #include "stats.hpp"
 
+#include <dualpose/body_timeline.hpp>
+
 #include <spdlog/logger.h>
 
 #include <array>
@@ -14,6 +16,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -71,6 +74,31 @@ class Pipeline {
     registry_.for_each([&](const BodyEntry& b) {
       if (b.integrator.started()) f(update_of(b));
     });
+  }
+
+  /// f(std::string_view name, const TimelineSnapshot&) for every body, under the lock
+  /// (checkpoints, state sync: the shared API of issue 9).
+  template <class F>
+  void for_each_state(F&& f, bool with_history = false) {
+    (void)with_history;
+    std::lock_guard lock(mutex_);
+    registry_.for_each([&](const BodyEntry& b) {
+      TimelineSnapshot s;
+      s.method = b.integrator.config().method;
+      s.order = static_cast<std::uint8_t>(b.integrator.config().order);
+      s.core = b.integrator.state();
+      f(b.name.view(), s);
+    });
+  }
+  /// Gives body `body` the state `snapshot` under the lock; publishes nothing. nullopt: the
+  /// registry is full.
+  std::optional<RestoreStatus> restore(std::string_view body, const TimelineSnapshot& snapshot) {
+    if (snapshot_problem(snapshot) != nullptr) return RestoreStatus::Invalid;
+    std::lock_guard lock(mutex_);
+    BodyEntry* b = registry_.find_or_add(body);
+    if (b == nullptr) return std::nullopt;
+    b->integrator.restore(snapshot.core);
+    return RestoreStatus::Restored;
   }
 
   std::size_t bodies() noexcept {

@@ -5,6 +5,7 @@
 #include "foxglove/server.hpp"
 #include "lcm_bridge.hpp"
 #include "pipeline.hpp"
+#include "recovery.hpp"
 #include "ros2/qos.hpp"
 #include "ros2/tf_odom_sink.hpp"
 #include "ros2/twist_stamped_source.hpp"
@@ -157,9 +158,24 @@ int run(const ServiceConfig& config) {
     sinks.push_back(&foxglove->sink());
   }
 
+  // A standby's sinks stay closed until it takes over (service/standby_gate.hpp).
+  std::vector<PoseSink*> open_sinks = sinks;
+  StandbyGate standby_gate(!config.standby);
+  std::vector<std::unique_ptr<GatedSink>> gated;
+  if (config.standby) {
+    for (PoseSink*& s : sinks) s = gated.emplace_back(std::make_unique<GatedSink>(*s, standby_gate)).get();
+  }
   Pipeline pipeline(config.integrator, config.max_bodies, sinks, log, config.reject_log_interval_s);
   StatusReporter status(participant, config, pipeline, log);
-  DdsTwistSource source(participant, names, dds::twist_qos(config.twist_depth, config.twist_durability), pipeline, log);
+  Recovery recovery(config, participant, names, pipeline, standby_gate, log, waker);
+  recovery.start();  // bodies from the checkpoint or the active instance, before any twist
+  DdsTwistSource source(participant, names, dds::twist_qos(config.twist_depth, config.twist_durability), pipeline, log,
+                        Writers::All, &recovery.replay());
+  // A transient-local reader does not match volatile writers: a second reader takes theirs.
+  std::optional<DdsTwistSource> volatile_source;
+  if (config.twist_durability == dds::Durability::TransientLocal)
+    volatile_source.emplace(participant, names, dds::twist_qos(config.twist_depth, dds::Durability::Volatile), pipeline,
+                            log, Writers::VolatileOnly, &recovery.replay());
   std::optional<ros2::TwistStampedSource> ros2_source;  // ros2.enabled: rt/<ns>/twist
   if (config.ros2_enabled) {
     // The reader keeps at least ROS's default depth, and as many samples as the dualpose twist reader.
@@ -193,6 +209,17 @@ int run(const ServiceConfig& config) {
       std::chrono::duration<double>(config.status_period_s));
   auto next_status = std::chrono::steady_clock::now();
   while (!signals.stop_requested()) {
+    if (recovery.tick(std::chrono::steady_clock::now())) {
+      // Taken over: every body's latest pose at once, on every transport.
+      std::size_t written = 0;
+      pipeline.for_each_pose([&](const PoseUpdate& u) {
+        for (PoseSink* s : open_sinks) written += s->publish(u).written;
+      });
+      pipeline.end_of_writes(steady_ns());
+      dds_sink.flush();
+      pipeline.stats().poses_published.fetch_add(written, std::memory_order_relaxed);
+    }
+    if (!standby_gate.open()) catch_up.store(0, std::memory_order_relaxed), foxglove_catch_up.store(false);
     if (const wire::PoseKindMask kinds = catch_up.exchange(0, std::memory_order_relaxed)) {
       PublishCount total;
       pipeline.for_each_pose([&](const PoseUpdate& u) {
@@ -212,16 +239,18 @@ int run(const ServiceConfig& config) {
       next_status += period;
       if (next_status < now) next_status = now + period;  // after a stall, do not burst
     }
-    const auto wait =
-        std::chrono::duration_cast<std::chrono::milliseconds>(next_status - std::chrono::steady_clock::now());
+    const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(std::min(next_status, recovery.next_tick()) -
+                                                                            std::chrono::steady_clock::now());
     waker.wait(static_cast<int>(std::max<std::int64_t>(wait.count() + 1, 0)));
   }
 
   log->info("stopping");
   source.stop();  // no more samples; the last poses are written
+  if (volatile_source) volatile_source->stop();
   if (ros2_source) ros2_source->stop();
   if (lcm) lcm->stop();  // LCM input too; the poses left in its ring are sent
   dds_sink.flush();
+  recovery.shutdown();  // the last checkpoint, every sample in
   status.report();
   // One bound for all the waiting: the ROS 2 writers get what the DDS writers left of it.
   const auto ack_deadline =
@@ -229,8 +258,9 @@ int run(const ServiceConfig& config) {
                                              std::chrono::duration<double>(config.shutdown_ack_timeout_s));
   dds_sink.wait_for_acks(ack_deadline - std::chrono::steady_clock::now());
   if (ros2_sink) ros2_sink->wait_for_acks(ack_deadline - std::chrono::steady_clock::now());
-  log->info("stopped: {} twists received, {} rejected, {} poses published", pipeline.stats().twists_received.load(),
-            pipeline.stats().twists_rejected.load(), pipeline.stats().poses_published.load());
+  log->info("stopped: {} twists received, {} rejected, {} poses published, {} replayed samples skipped",
+            pipeline.stats().twists_received.load(), pipeline.stats().twists_rejected.load(),
+            pipeline.stats().poses_published.load(), recovery.replay().skipped());
   log->info("pose writes: {} bursts flushed at once, {} coalesced flushes (window {} us)",
             dds_sink.coalescer().immediate_flushes(), dds_sink.coalescer().deferred_flushes(), config.coalesce_us);
   if (foxglove) foxglove->stop();

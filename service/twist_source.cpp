@@ -18,9 +18,12 @@ dds::Entity create_twist_reader(const dds::Participant& participant, const dds::
 }  // namespace
 
 DdsTwistSource::DdsTwistSource(const dds::Participant& participant, const dds::TopicNames& names, const dds::Qos& qos,
-                               Pipeline& pipeline, std::shared_ptr<spdlog::logger> log)
+                               Pipeline& pipeline, std::shared_ptr<spdlog::logger> log, Writers writers,
+                               ReplayFilter* replay)
     : pipeline_(pipeline),
       log_(std::move(log)),
+      writers_(writers),
+      replay_(replay),
       topic_(dds::detail::create_topic(participant, dds::Wire<dualpose_msg_Twist>::descriptor(), names.twist())),
       reader_(
           create_twist_reader(participant, topic_, qos, &DdsTwistSource::on_data, &DdsTwistSource::on_matched, this)) {}
@@ -29,6 +32,23 @@ void DdsTwistSource::stop() noexcept {
   reader_.reset();
   if (const auto gone = publishers_gone_.load(std::memory_order_relaxed))
     log_->info("twist publishers gone while running: {}", gone);
+}
+
+bool DdsTwistSource::transient_local_writer(dds_entity_t reader, dds_instance_handle_t writer) {
+  std::lock_guard lock(durability_mutex_);
+  if (const auto it = writer_is_transient_local_.find(writer); it != writer_is_transient_local_.end())
+    return it->second;
+  bool transient_local = false;
+  if (dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, writer)) {
+    dds_durability_kind_t kind = DDS_DURABILITY_VOLATILE;
+    transient_local = dds_qget_durability(e->qos, &kind) && kind != DDS_DURABILITY_VOLATILE;
+    dds_builtintopic_free_endpoint(e);
+  }
+  try {
+    writer_is_transient_local_.emplace(writer, transient_local);  // once per writer
+  } catch (...) {
+  }
+  return transient_local;
 }
 
 void DdsTwistSource::on_matched(dds_entity_t, const dds_subscription_matched_status_t status, void* arg) {
@@ -60,10 +80,14 @@ void DdsTwistSource::on_data(dds_entity_t reader, void* arg) {
     if (n <= 0) break;
     for (dds_return_t i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;  // instance state change, not a sample
+      if (self.writers_ == Writers::VolatileOnly && self.transient_local_writer(reader, infos[i].publication_handle))
+        continue;  // the transient-local reader has it
       const dualpose_msg_Twist& msg = samples[i];
       const std::string_view body = dds::key_view(msg.body);
       TwistSample sample;
-      if (dds::to_core(msg, sample))
+      const bool decoded = dds::to_core(msg, sample);
+      if (decoded && self.replay_ && self.replay_->already_integrated(body, sample)) continue;
+      if (decoded)
         self.pipeline_.on_twist(body, sample, arrival);
       else
         self.pipeline_.on_undecodable(body, msg.seq, slot(Reject::BadFrame));

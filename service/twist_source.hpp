@@ -3,6 +3,7 @@
 // (docs/design.md §Threads: the lowest-latency handoff; the whole path is well under a microsecond plus the
 // writes).
 #include "pipeline.hpp"
+#include "replay_filter.hpp"
 
 #include "dds/pubsub.hpp"
 
@@ -11,15 +12,25 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <mutex>
+#include <unordered_map>
 
 namespace dualpose::service {
+
+/// Which writers a reader takes samples from. A transient-local reader matches only
+/// transient-local writers (DDS's request-offer rule), so dds.twist_durability = transient-local
+/// runs two sources: a transient-local one (Writers::All: every writer it matches) and a volatile
+/// one for the volatile writers only (Writers::VolatileOnly: a transient-local writer's samples
+/// come through the other reader), so that no sample is delivered twice.
+enum class Writers : std::uint8_t { All, VolatileOnly };
 
 class DdsTwistSource {
  public:
   /// Starts delivering at once; `pipeline` must outlive this object (or stop()). `log` gets a
   /// line each time a twist publisher is matched or goes away (README "Several hosts").
   DdsTwistSource(const dds::Participant& participant, const dds::TopicNames& names, const dds::Qos& qos,
-                 Pipeline& pipeline, std::shared_ptr<spdlog::logger> log);
+                 Pipeline& pipeline, std::shared_ptr<spdlog::logger> log, Writers writers = Writers::All,
+                 ReplayFilter* replay = nullptr);
   /// Deletes the reader; Cyclone waits for a listener call in progress, so after stop() the
   /// pipeline receives nothing more.
   void stop() noexcept;
@@ -27,12 +38,19 @@ class DdsTwistSource {
  private:
   static void on_data(dds_entity_t reader, void* arg);
   static void on_matched(dds_entity_t reader, dds_subscription_matched_status_t status, void* arg);
+  /// Writers::VolatileOnly: whether the writer of a sample offers transient-local (looked up once
+  /// per writer, in discovery data).
+  bool transient_local_writer(dds_entity_t reader, dds_instance_handle_t writer);
 
   Pipeline& pipeline_;
   std::shared_ptr<spdlog::logger> log_;
   // Publishers that went away while matched: left by themselves or, on a network, lost when
   // their participant's lease expired (a cut longer than the lease).
   std::atomic<std::uint32_t> publishers_gone_{0};
+  Writers writers_;
+  ReplayFilter* replay_;
+  std::mutex durability_mutex_;
+  std::unordered_map<dds_instance_handle_t, bool> writer_is_transient_local_;
   dds::Entity topic_;
   dds::Entity reader_;
 };

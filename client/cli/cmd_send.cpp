@@ -1,5 +1,5 @@
 // dualpose send [--motion screw|coning|two-screw --rate HZ --bodies N --duration S | < twists.jsonl]
-//               [--wait-readers N] [--transport dds] [--domain D] [--prefix P]
+//               [--wait-readers N] [--depth N] [--durability transient-local|volatile] [--transport dds] [--domain D] [--prefix P]
 //
 // Publishes twist samples on <prefix>twist: either the JSON lines of stdin (docs/protocol.md
 // §Twist samples, through the client/json twist codec; a bad line prints {"error":..} and is skipped), or
@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -43,7 +44,8 @@ struct SendOptions {
   std::string name;         // body name (prefix with --bodies > 1); default the motion's name
   int wait_readers = 0;
   double wait_timeout_s = 30.0;
-  std::int32_t depth = 1000;
+  std::int32_t depth = dds::kDefaultTwistDepth;
+  dds::Durability durability = dds::Durability::TransientLocal;
   bool quiet = false;
 };
 
@@ -182,7 +184,7 @@ void run_send(SendOptions options) {
   if (options.motion.empty() && !options.rate_given) options.rate_hz = 0.0;
   if (!options.motion.empty() && !(options.rate_hz > 0))
     throw CLI::ValidationError("--rate", "must be positive with --motion");
-  const std::unique_ptr<TwistOutput> out = open_twist_output(options.transport, options.depth);
+  const std::unique_ptr<TwistOutput> out = open_twist_output(options.transport, options.depth, options.durability);
   wait_for_readers(options, *out);
   if (options.motion.empty())
     send_stdin(options, *out);
@@ -220,6 +222,13 @@ void register_send(CLI::App& app) {
                   "Writer keep-last depth per body; to lose nothing across a network cut, at least the rate per body "
                   "times the cut (README \"Several hosts\")")
       ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  sub->add_option("--durability", options->durability,
+                  "transient-local: a dualposed that restarts (or joins) replays the last --depth samples of each "
+                  "body (README \"Restart without loss\"); volatile: samples sent while it is down are lost")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, dds::Durability>{{"volatile", dds::Durability::Volatile},
+                                                 {"transient-local", dds::Durability::TransientLocal}}))
       ->capture_default_str();
   sub->add_flag("--quiet,-q", options->quiet, "No progress line");
   sub->callback([options, rate] {

@@ -23,8 +23,8 @@ dds::Participant make_participant(const TransportOptions& options) {
 
 class DdsTwistOutput final : public TwistOutput {
  public:
-  DdsTwistOutput(const TransportOptions& options, std::int32_t depth)
-      : participant_(make_participant(options)), publisher_(participant_, make_options(options, depth)) {}
+  DdsTwistOutput(const TransportOptions& options, std::int32_t depth, dds::Durability durability)
+      : participant_(make_participant(options)), publisher_(participant_, make_options(options, depth, durability)) {}
   void publish(std::string_view body, const TwistSample& sample) override { publisher_.publish(body, sample); }
   std::int32_t matched_readers() const override { return publisher_.matched_readers(); }
   bool wait_for_readers(std::int32_t n, std::chrono::nanoseconds timeout) const override {
@@ -32,10 +32,12 @@ class DdsTwistOutput final : public TwistOutput {
   }
 
  private:
-  static dds::TwistPublisherOptions make_options(const TransportOptions& options, std::int32_t depth) {
+  static dds::TwistPublisherOptions make_options(const TransportOptions& options, std::int32_t depth,
+                                                 dds::Durability durability) {
     dds::TwistPublisherOptions o;
     o.names.prefix = options.prefix;
     o.depth = depth;
+    o.durability = durability;
     return o;
   }
   dds::Participant participant_;  // outlives the publisher (declared first)
@@ -116,8 +118,9 @@ CLI::Option* add_domain_option(CLI::App& sub, std::optional<std::uint32_t>& doma
       ->check(CLI::Range(0u, wire::kMaxDomainId));
 }
 
-std::unique_ptr<TwistOutput> open_twist_output(const TransportOptions& options, std::int32_t depth) {
-  if (options.transport == "dds") return std::make_unique<DdsTwistOutput>(options, depth);
+std::unique_ptr<TwistOutput> open_twist_output(const TransportOptions& options, std::int32_t depth,
+                                               dds::Durability durability) {
+  if (options.transport == "dds") return std::make_unique<DdsTwistOutput>(options, depth, durability);
   if (options.transport == "lcm") return open_lcm_twist_output(options);
   unknown_transport(options.transport);
 }

@@ -13,6 +13,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "dds/qos.hpp"
 #include "dds/topics.hpp"
 #include "dualpose/integrator.hpp"
 #include "dualpose/pose.hpp"
@@ -41,8 +42,10 @@ class TwistOutput {
   virtual std::int32_t matched_readers() const = 0;
   virtual bool wait_for_readers(std::int32_t n, std::chrono::nanoseconds timeout) const = 0;
 };
-/// `depth`: the writer's keep-last depth per body.
-std::unique_ptr<TwistOutput> open_twist_output(const TransportOptions& options, std::int32_t depth);
+/// `depth`: the writer's keep-last depth per body; `durability`: whether a (re)joining reader gets
+/// those samples (DDS only).
+std::unique_ptr<TwistOutput> open_twist_output(const TransportOptions& options, std::int32_t depth,
+                                               dds::Durability durability = dds::Durability::TransientLocal);
 
 /// One received pose, transport-neutral: the header and the value in its docs/protocol.md §JSON forms
 /// JSON form, made by the client/json codec from the core value rebuilt from the wire message.

@@ -34,6 +34,13 @@ Qos& Qos::autodispose(bool on) {
   return *this;
 }
 
+Qos& Qos::liveliness_manual_by_topic(double lease_s) {
+  if (!(lease_s > 0.0 && lease_s <= 3600.0))
+    throw std::invalid_argument("liveliness lease must be in (0, 3600] s, got " + std::to_string(lease_s));
+  dds_qset_liveliness(qos_, DDS_LIVELINESS_MANUAL_BY_TOPIC, static_cast<dds_duration_t>(lease_s * 1e9));
+  return *this;
+}
+
 Qos& Qos::xcdr1() {
   const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
   dds_qset_data_representation(qos_, 1, &xcdr1);
@@ -47,6 +54,12 @@ Qos pose_qos() {
 }
 
 Qos status_qos() { return pose_qos(); }
+
+Qos state_qos(double lease_s) {
+  Qos q = pose_qos();
+  q.liveliness_manual_by_topic(lease_s);
+  return q;
+}
 
 Qos twist_qos(std::int32_t depth, Durability durability) {
   Qos q;

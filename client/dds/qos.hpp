@@ -43,6 +43,9 @@ class Qos {
   Qos& durability(Durability d);
   /// Whether deleting a writer disposes its instances (DDS's default: yes; ROS 2's writers: no).
   Qos& autodispose(bool on);
+  /// Liveliness asserted by the writer itself (dds_assert_liveliness() or a write) at least every
+  /// `lease_s`; a reader sees the writer's liveliness lost within the lease after it stops.
+  Qos& liveliness_manual_by_topic(double lease_s);
   /// Plain CDR (XCDR1) only: what ROS 2 writes and reads; writers then announce it in discovery.
   Qos& xcdr1();
 
@@ -55,6 +58,9 @@ class Qos {
 Qos pose_qos();
 /// `dualpose/status`: as the poses.
 Qos status_qos();
+/// `dualpose/state`: as the poses, with the writer's liveliness (manual by topic) leased for
+/// `lease_s` (the standby's signal that the active instance is gone).
+Qos state_qos(double lease_s);
 /// `dualpose/twist`: reliable, keep-last `depth` (per body), volatile or transient-local.
 Qos twist_qos(std::int32_t depth, Durability durability);
 

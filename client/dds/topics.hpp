@@ -23,6 +23,8 @@ struct TopicNames {
   std::string prefix{wire::kDefaultTopicPrefix};
   std::string twist() const { return prefix + "twist"; }
   std::string status() const { return prefix + "status"; }
+  /// Every body's state, from the active dualposed to a standby (docs/protocol.md §State topic).
+  std::string state() const { return prefix + "state"; }
   std::string pose(wire::PoseKind kind) const { return prefix + "pose/" + wire::to_string(kind); }
 };
 
@@ -41,6 +43,7 @@ DUALPOSE_WIRE(PositionQuaternionPose);
 DUALPOSE_WIRE(RodriguesPose);
 DUALPOSE_WIRE(ScrewPose);
 DUALPOSE_WIRE(ServiceStatus);
+DUALPOSE_WIRE(BodyStateRecord);
 #undef DUALPOSE_WIRE
 
 /// The wire type of each pose kind, in wire::PoseKind order.

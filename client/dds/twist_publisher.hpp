@@ -10,12 +10,15 @@
 
 namespace dualpose::dds {
 
-inline constexpr std::int32_t kDefaultTwistDepth = 64;
+/// Per body: 1 s at 1 kHz, what a restarted dualposed can replay (README "Restart without loss").
+inline constexpr std::int32_t kDefaultTwistDepth = 1000;
 
 struct TwistPublisherOptions {
   TopicNames names{};
   std::int32_t depth = kDefaultTwistDepth;  // keep-last depth per body
-  Durability durability = Durability::Volatile;
+  /// Transient-local: the last `depth` samples of each body stay with the writer, for a reader
+  /// that (re)joins, e.g. a restarted dualposed.
+  Durability durability = Durability::TransientLocal;
 };
 
 class TwistPublisher {

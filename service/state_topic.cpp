@@ -1,0 +1,118 @@
+#include "state_topic.hpp"
+
+#include <dualpose/state_codec.hpp>
+
+#include "dds/convert.hpp"
+
+#include <algorithm>
+#include <array>
+
+namespace dualpose::service {
+
+bool to_wire(const NamedState& state, dualpose_msg_BodyStateRecord& msg) noexcept {
+  if (state.state.has_history || !dds::set_key(msg.body, state.body)) return false;
+  msg.stamp_ns = state.state.core.history > 0 ? state.state.core.stamp_ns[state.state.core.history - 1] : 0;
+  msg.seq = state.state.core.seq;
+  const std::size_t n = encode(state.state, msg.record, sizeof msg.record);
+  std::fill(msg.record + n, msg.record + sizeof msg.record, 0);
+  msg.length = static_cast<std::uint32_t>(n);
+  return n != 0;
+}
+
+const char* from_wire(const dualpose_msg_BodyStateRecord& msg, NamedState& out) {
+  if (msg.length > sizeof msg.record) return "length beyond the record array";
+  const DecodeResult d = decode(msg.record, msg.length, out.state);
+  if (d.status != DecodeStatus::Ok) return d.detail;
+  if (d.consumed != msg.length) return "bytes after the record";
+  out.body = std::string(dds::key_view(msg.body));
+  return out.body.empty() ? "empty body name" : nullptr;
+}
+
+StatePublisher::StatePublisher(const dds::Participant& participant, const dds::TopicNames& names, double lease_s)
+    : writer_(participant, names.state(), dds::state_qos(lease_s)) {
+  // Four assertions per lease: a reader sees the writer alive until at most one lease after the
+  // last one, whatever the scheduling of this thread within a quarter lease.
+  const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(lease_s / 4));
+  dds::check(dds_assert_liveliness(writer_.handle()), "dds_assert_liveliness");
+  thread_ = std::thread([this, period] { heartbeat(period); });
+}
+
+StatePublisher::~StatePublisher() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  stop_cv_.notify_all();
+  thread_.join();
+}
+
+void StatePublisher::heartbeat(std::chrono::nanoseconds period) {
+  std::unique_lock lock(mutex_);
+  auto next = std::chrono::steady_clock::now();
+  while (!stop_) {
+    (void)dds_assert_liveliness(writer_.handle());
+    next += period;
+    stop_cv_.wait_until(lock, next, [this] { return stop_; });
+  }
+}
+
+std::size_t StatePublisher::publish(const std::vector<NamedState>& bodies) noexcept {
+  std::size_t failed = 0;
+  dualpose_msg_BodyStateRecord msg{};
+  for (const NamedState& b : bodies)
+    if (!to_wire(b, msg) || writer_.write(msg) < 0) ++failed;
+  return failed;
+}
+
+StateFollower::StateFollower(const dds::Participant& participant, const dds::TopicNames& names, double lease_s,
+                             std::function<void()> on_active_lost)
+    : on_active_lost_(std::move(on_active_lost)),
+      topic_(dds::detail::create_topic(participant, dds::Wire<dualpose_msg_BodyStateRecord>::descriptor(),
+                                       names.state())) {
+  const dds::Listener listener(this);
+  dds_lset_liveliness_changed(listener.get(), &StateFollower::on_liveliness);
+  reader_ = dds::Entity(dds_create_reader(participant.get(), topic_.get(), dds::state_qos(lease_s).get(), listener.get()),
+                        "dds_create_reader (state)");
+}
+
+void StateFollower::on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
+  auto& self = *static_cast<StateFollower*>(arg);
+  const std::int32_t before = self.alive_.exchange(static_cast<std::int32_t>(status.alive_count));
+  if (before > 0 && status.alive_count == 0 && self.on_active_lost_) self.on_active_lost_();
+}
+
+std::optional<std::vector<NamedState>> StateFollower::sync(std::chrono::nanoseconds timeout, std::size_t& bad) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  auto matched = [this] {
+    dds_subscription_matched_status_t s{};
+    return dds_get_subscription_matched_status(reader_.get(), &s) == DDS_RETCODE_OK ? s.current_count : 0u;
+  };
+  while (matched() == 0) {
+    if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const auto left = std::max(deadline - std::chrono::steady_clock::now(), std::chrono::steady_clock::duration::zero());
+  if (dds_reader_wait_for_historical_data(reader_.get(), std::chrono::nanoseconds(left).count()) != DDS_RETCODE_OK)
+    return std::nullopt;
+  std::vector<NamedState> bodies;
+  constexpr std::size_t kBatch = 16;
+  std::vector<dualpose_msg_BodyStateRecord> samples(kBatch);
+  std::array<dds_sample_info_t, kBatch> infos{};
+  std::array<void*, kBatch> ptrs{};
+  for (std::size_t i = 0; i < kBatch; ++i) ptrs[i] = &samples[i];
+  for (;;) {
+    const dds_return_t n = dds_take(reader_.get(), ptrs.data(), infos.data(), kBatch, kBatch);
+    if (n <= 0) break;
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!infos[static_cast<std::size_t>(i)].valid_data) continue;
+      NamedState s;
+      if (from_wire(samples[static_cast<std::size_t>(i)], s) == nullptr)
+        bodies.push_back(std::move(s));
+      else
+        ++bad;
+    }
+  }
+  return bodies;
+}
+
+}  // namespace dualpose::service

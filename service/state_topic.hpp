@@ -1,0 +1,75 @@
+#pragma once
+// Hot standby over DDS (README "Hot standby", docs/protocol.md §State topic): the active dualposed
+// writes every body's state on `<prefix>state` (BodyStateRecord; reliable, keep-last 1 per body,
+// transient-local) and keeps that writer's liveliness (manual by topic, lease
+// dds.liveliness_lease_s) asserted from a thread of its own. A standby reads the topic: once at
+// start, to take every body's state from the active instance, and then only for the writer's
+// liveliness, whose loss is its signal to take over. Neither side changes what pose subscribers
+// see or need: pose topics keep the contract's QoS (shared ownership).
+#include "checkpoint.hpp"
+
+#include "dds/pubsub.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+namespace dualpose::service {
+
+/// A body's state as a BodyStateRecord (the record without history); false if it does not fit.
+bool to_wire(const NamedState& state, dualpose_msg_BodyStateRecord& msg) noexcept;
+/// The state in a BodyStateRecord; nullptr, or why it is not one (the record's decode error).
+const char* from_wire(const dualpose_msg_BodyStateRecord& msg, NamedState& out);
+
+/// The active instance's side.
+class StatePublisher {
+ public:
+  /// @throws std::runtime_error if the writer cannot be created.
+  StatePublisher(const dds::Participant& participant, const dds::TopicNames& names, double lease_s);
+  ~StatePublisher();
+  StatePublisher(const StatePublisher&) = delete;
+  StatePublisher& operator=(const StatePublisher&) = delete;
+
+  /// Writes every body's state; returns how many writes failed.
+  std::size_t publish(const std::vector<NamedState>& bodies) noexcept;
+
+ private:
+  void heartbeat(std::chrono::nanoseconds period);
+
+  dds::Writer<dualpose_msg_BodyStateRecord> writer_;
+  std::mutex mutex_;
+  std::condition_variable stop_cv_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+/// The standby's side.
+class StateFollower {
+ public:
+  /// `on_active_lost` is called on a Cyclone thread when the active instance's liveliness is lost
+  /// (killed, hung, or stopped); it must not block.
+  StateFollower(const dds::Participant& participant, const dds::TopicNames& names, double lease_s,
+                std::function<void()> on_active_lost);
+  /// Waits at most `timeout` for an active instance and then for its history (every body's last
+  /// state). nullopt: no active instance appeared. Bodies whose record does not decode are
+  /// counted in `bad` and left out.
+  std::optional<std::vector<NamedState>> sync(std::chrono::nanoseconds timeout, std::size_t& bad);
+  /// An active instance's state writer is alive now.
+  bool active_alive() const noexcept { return alive_.load(std::memory_order_relaxed) > 0; }
+
+ private:
+  static void on_liveliness(dds_entity_t reader, dds_liveliness_changed_status_t status, void* arg);
+
+  std::function<void()> on_active_lost_;
+  std::atomic<std::int32_t> alive_{0};
+  dds::Entity topic_;
+  dds::Entity reader_;
+};
+
+}  // namespace dualpose::service

@@ -1,0 +1,136 @@
+#include "recovery_support.hpp"
+
+#include <fstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "dds/convert.hpp"
+#include "json/twist_json.hpp"
+
+namespace dualpose::it {
+
+namespace {
+dds::Qos recorder_qos() {
+  dds::Qos q;
+  // Keep-last deep enough that the listener's takes lose nothing; volatile: only what is sent
+  // while the test runs (it starts before the sender).
+  q.reliable().keep_last(100000).durability(dds::Durability::Volatile);
+  return q;
+}
+bool is_identity(const dualpose_msg_DualQuaternion& q) {
+  return std::abs(q.real.w) == 1.0 && q.real.x == 0.0 && q.real.y == 0.0 && q.real.z == 0.0 && q.dual.w == 0.0 &&
+         q.dual.x == 0.0 && q.dual.y == 0.0 && q.dual.z == 0.0;
+}
+}  // namespace
+
+TwistRecorder::TwistRecorder(const dds::Participant& participant)
+    : reader_(participant, dds::TopicNames{}.twist(), recorder_qos(), [this](const dualpose_msg_Twist& m) {
+        std::lock_guard lock(mutex_);
+        samples_.push_back(m);
+      }) {
+  samples_.reserve(1'100'000);
+}
+
+std::size_t TwistRecorder::count() {
+  std::lock_guard lock(mutex_);
+  return samples_.size();
+}
+
+std::size_t TwistRecorder::write(const std::string& path) {
+  std::lock_guard lock(mutex_);
+  std::ofstream out(path);
+  for (const dualpose_msg_Twist& m : samples_) {
+    TwistSample s;
+    if (!dds::to_core(m, s)) throw std::runtime_error("recorded an undecodable twist");
+    out << json::twist_sample_to_json(dds::key_view(m.body), s).dump() << '\n';
+  }
+  return samples_.size();
+}
+
+PoseWatcher::PoseWatcher(const dds::Participant& participant)
+    : subscriber_(participant, wire::PoseKind::DualQuaternion, {},
+                  [this](const dds::PoseMessage& m) { on_pose(m); }) {}
+
+void PoseWatcher::on_pose(const dds::PoseMessage& m) {
+  const auto& pose = std::get<dualpose_msg_DualQuaternionPose>(m);
+  const auto now = std::chrono::steady_clock::now();
+  std::lock_guard lock(mutex_);
+  Body& b = bodies_[std::string(dds::key_view(pose.body))];
+  if (b.poses > 0) {
+    if (is_identity(pose.pose) && !is_identity(b.last.pose)) ++b.identity;
+    if (pose.seq > b.last_seq) b.max_seq_gap = std::max(b.max_seq_gap, pose.seq - b.last_seq);
+  } else if (is_identity(pose.pose) && pose.seq > 1) {
+    ++b.identity;  // a first pose at the identity after the body's first sample: a lost state
+  }
+  ++b.poses;
+  b.last_seq = std::max(b.last_seq, pose.seq);
+  if (pose.seq >= b.last.seq) b.last = pose;
+  b.last_arrival = now;
+  arrivals_.push_back(now);
+  ++total_;
+}
+
+std::map<std::string, PoseWatcher::Body> PoseWatcher::bodies() {
+  std::lock_guard lock(mutex_);
+  return bodies_;
+}
+
+std::uint64_t PoseWatcher::total() {
+  std::lock_guard lock(mutex_);
+  return total_;
+}
+
+std::optional<std::chrono::steady_clock::time_point> PoseWatcher::first_after(std::chrono::steady_clock::time_point t) {
+  std::lock_guard lock(mutex_);
+  const auto it = std::upper_bound(arrivals_.begin(), arrivals_.end(), t);
+  if (it == arrivals_.end()) return std::nullopt;
+  return *it;
+}
+
+void PoseWatcher::wait_quiet(std::chrono::milliseconds quiet, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  std::uint64_t seen = total();
+  auto since = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const std::uint64_t now_seen = total();
+    if (now_seen != seen) {
+      seen = now_seen;
+      since = std::chrono::steady_clock::now();
+    } else if (std::chrono::steady_clock::now() - since >= quiet) {
+      return;
+    }
+  }
+}
+
+std::map<std::string, Json> last_pose_per_body(const std::string& integrate_output) {
+  std::map<std::string, Json> last;
+  std::ifstream in(integrate_output);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    Json j = Json::parse(line);
+    if (j.contains("error")) throw std::runtime_error("dualpose integrate: " + line);
+    last[j.at("body").get<std::string>()] = std::move(j);
+  }
+  return last;
+}
+
+void expect_final_poses(const std::map<std::string, PoseWatcher::Body>& watched,
+                        const std::map<std::string, Json>& expected, double tolerance) {
+  ASSERT_EQ(watched.size(), expected.size());
+  for (const auto& [body, line] : expected) {
+    ASSERT_TRUE(watched.count(body)) << body;
+    const PoseWatcher::Body& b = watched.at(body);
+    EXPECT_EQ(b.last.seq, line.at("seq").get<std::uint64_t>()) << body;
+    const Json& dq = line.at("dual_quaternion");
+    const dualpose_msg_DualQuaternion& got = b.last.pose;
+    const double want[8] = {dq["real"][0], dq["real"][1], dq["real"][2], dq["real"][3],
+                            dq["dual"][0], dq["dual"][1], dq["dual"][2], dq["dual"][3]};
+    const double have[8] = {got.real.w, got.real.x, got.real.y, got.real.z,
+                            got.dual.w, got.dual.x, got.dual.y, got.dual.z};
+    for (int i = 0; i < 8; ++i) EXPECT_NEAR(have[i], want[i], tolerance) << body << " component " << i;
+  }
+}
+
+}  // namespace dualpose::it

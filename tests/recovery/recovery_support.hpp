@@ -1,0 +1,73 @@
+#pragma once
+/// @file recovery/recovery_support.hpp
+/// What the recovery tests watch from inside the test process: every twist sample on the wire
+/// (the input an uninterrupted `dualpose integrate` gets) and every dual-quaternion pose a
+/// contract subscriber receives (the identity check, seq gaps, the last pose of each body).
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dds/pose_subscriber.hpp"
+#include "dds/pubsub.hpp"
+#include "harness.hpp"
+
+namespace dualpose::it {
+
+/// Every twist sample on `<prefix>twist`, as JSON lines in arrival order (per body that is send
+/// order: one reliable writer per body).
+class TwistRecorder {
+ public:
+  explicit TwistRecorder(const dds::Participant& participant);
+  /// The samples so far, written as JSON lines to `path`; how many.
+  std::size_t write(const std::string& path);
+  std::size_t count();
+  std::int32_t matched() const { return reader_.matched_writers(); }
+
+ private:
+  std::mutex mutex_;
+  std::vector<dualpose_msg_Twist> samples_;
+  dds::Reader<dualpose_msg_Twist> reader_;
+};
+
+/// A contract subscriber of `<prefix>pose/dual_quaternion` (reliable, keep-last, transient-local).
+class PoseWatcher {
+ public:
+  explicit PoseWatcher(const dds::Participant& participant);
+  struct Body {
+    std::uint64_t poses = 0;
+    std::uint64_t identity = 0;  ///< poses at the identity after a pose that was not
+    std::uint64_t last_seq = 0;
+    std::uint64_t max_seq_gap = 0;  ///< the largest seq step between two consecutive poses
+    std::chrono::steady_clock::time_point last_arrival{};
+    dualpose_msg_DualQuaternionPose last{};
+  };
+  std::map<std::string, Body> bodies();
+  /// The steady time of the first pose after `t` of any body (a standby's first), if any.
+  std::optional<std::chrono::steady_clock::time_point> first_after(std::chrono::steady_clock::time_point t);
+  std::uint64_t total();
+  /// Waits until no pose arrived for `quiet` (at most `timeout`).
+  void wait_quiet(std::chrono::milliseconds quiet, std::chrono::milliseconds timeout);
+
+ private:
+  void on_pose(const dds::PoseMessage& m);
+  std::mutex mutex_;
+  std::map<std::string, Body> bodies_;
+  std::vector<std::chrono::steady_clock::time_point> arrivals_;  ///< of every pose (for the failover gap)
+  std::uint64_t total_ = 0;
+  dds::PoseSubscriber subscriber_;
+};
+
+/// The last `dual_quaternion` of each body in `dualpose integrate`'s output file, read line by line.
+std::map<std::string, Json> last_pose_per_body(const std::string& integrate_output);
+
+/// Expects the last pose of each body watched to equal `expected` to `tolerance` (each of the 8
+/// numbers) and its seq to be the last seq integrated.
+void expect_final_poses(const std::map<std::string, PoseWatcher::Body>& watched,
+                        const std::map<std::string, Json>& expected, double tolerance);
+
+}  // namespace dualpose::it

@@ -1,0 +1,116 @@
+// Hot standby (README "Hot standby"): a standby started later syncs every body's state from the
+// active dualposed over the state topic, publishes nothing while the active one is alive, and takes
+// over within the liveliness lease after a kill -9; a contract subscriber sees poses equal to
+// `dualpose integrate` over the samples sent, with no gap beyond the lease.
+#include <signal.h>
+
+#include <algorithm>
+#include <iostream>
+#include <random>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "recovery_support.hpp"
+
+namespace dualpose::it {
+namespace {
+
+constexpr std::uint32_t kFirstStandbyDomain = 170;  // apart from recovery_test.cpp's 160 and up
+constexpr double kLease = 0.2;
+constexpr int kRate = 1000;
+
+class Standby : public ProcessTest {
+ protected:
+  void SetUp() override {
+    ProcessTest::SetUp();
+    domain_ = domain_ - kFirstDomain + kFirstStandbyDomain;
+  }
+};
+
+TEST_F(Standby, TakesOverWithinTheLeaseAfterKillNine) {
+  const dds::Participant participant(domain_);
+  TwistRecorder recorder(participant);
+  PoseWatcher watcher(participant);
+  const std::string lease = std::to_string(kLease);
+  ChildProcess primary = start_service(
+      {"--liveliness-lease", lease, "--topics", "dual_quaternion", "--instance", "primary"}, "primary");
+  ASSERT_TRUE(wait_for_text(scratch_.path("primary.log"), "running:", 20s));
+  ChildProcess send = start_cli({"send", "--motion", "coning", "--bodies", "10", "--rate", std::to_string(kRate),
+                                 "--duration", "6", "--wait-readers", "3", "--quiet"},
+                                "send");
+  std::this_thread::sleep_for(1000ms);
+  // Started later: it takes the bodies' states from the primary, not from a file.
+  ChildProcess standby = start_service(
+      {"--standby", "--liveliness-lease", lease, "--topics", "dual_quaternion", "--instance", "standby"}, "standby");
+  ASSERT_TRUE(wait_for_text(scratch_.path("standby.log"), "bodies synced from the active instance", 20s))
+      << read_text(scratch_.path("standby.log"));
+  std::mt19937 rng(std::random_device{}());
+  std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(800, 2000)(rng)));
+  const auto killed = std::chrono::steady_clock::now();
+  primary.signal(SIGKILL);
+  primary.wait_for(5s);
+  ASSERT_EQ(wait_exit(send, 60s, "send"), 0) << read_text(scratch_.path("send.err"));
+  watcher.wait_quiet(1000ms, 20s);
+  EXPECT_EQ(standby.stop(10s), 0);
+  const std::string log = read_text(scratch_.path("standby.log"));
+  EXPECT_NE(log.find("taking over"), std::string::npos) << log;
+
+  // The failover gap: from the kill to the first pose after it that is not the primary's last
+  // in flight (a pose more than 5 ms after the kill).
+  const auto first = watcher.first_after(killed + 5ms);
+  ASSERT_TRUE(first.has_value());
+  const double gap_ms = std::chrono::duration<double, std::milli>(*first - killed).count();
+  std::cout << "failover_gap_ms=" << gap_ms << '\n';
+  ::testing::Test::RecordProperty("failover_gap_ms", std::to_string(gap_ms));
+  // The lease, a quarter lease of heartbeat phase at worst is within it; tolerance for a shared CI machine.
+  EXPECT_LT(gap_ms, kLease * 1e3 + 60.0);
+
+  const std::map<std::string, Json> expected = [&] {
+    const std::string input = scratch_.path("recorded.jsonl");
+    recorder.write(input);
+    ChildProcess::Options o = child_env_;
+    o.stdin_path = input;
+    o.stdout_path = scratch_.path("integrate.out");
+    o.stderr_path = scratch_.path("integrate.err");
+    ChildProcess integrate({DUALPOSE_CLI_PATH, "integrate", "--to", "dual_quaternion"}, o);
+    EXPECT_EQ(wait_exit(integrate, 120s, "integrate"), 0);
+    return last_pose_per_body(scratch_.path("integrate.out"));
+  }();
+  ASSERT_EQ(expected.size(), 10u);
+  const auto watched = watcher.bodies();
+  expect_final_poses(watched, expected, 1e-12);
+  const auto max_gap = static_cast<std::uint64_t>((kLease + 0.06) * kRate);
+  for (const auto& [body, b] : watched) {
+    EXPECT_EQ(b.identity, 0u) << body;
+    EXPECT_LE(b.max_seq_gap, max_gap) << body << ": seqs missed beyond the lease";
+  }
+}
+
+// Before the primary is gone the standby publishes nothing: with the primary alive, the pose
+// count of a subscriber equals one per sample (not two).
+TEST_F(Standby, PublishesNothingWhileTheActiveInstanceIsAlive) {
+  const dds::Participant participant(domain_);
+  PoseWatcher watcher(participant);
+  const std::string lease = std::to_string(kLease);
+  ChildProcess primary = start_service({"--liveliness-lease", lease, "--topics", "dual_quaternion"}, "primary");
+  ChildProcess standby =
+      start_service({"--standby", "--liveliness-lease", lease, "--topics", "dual_quaternion"}, "standby");
+  ASSERT_TRUE(wait_for_text(scratch_.path("standby.log"), "bodies synced from the active instance", 20s))
+      << read_text(scratch_.path("standby.log"));
+  const std::string input = scratch_.path("twists.jsonl");
+  write_json_lines(input, twist_stream({"a", "b"}, 500));
+  ChildProcess send = start_cli({"send", "--wait-readers", "4", "--rate", "5000", "--quiet"}, "send", input);
+  ASSERT_EQ(wait_exit(send, 60s, "send"), 0) << read_text(scratch_.path("send.err"));
+  watcher.wait_quiet(500ms, 20s);
+  EXPECT_EQ(watcher.total(), 1000u);
+  EXPECT_EQ(primary.stop(10s), 0);
+  // Stopped cleanly, the primary's writer goes: the standby takes over and republishes.
+  ASSERT_TRUE(wait_for_text(scratch_.path("standby.log"), "taking over", 5s)) << read_text(scratch_.path("standby.log"));
+  watcher.wait_quiet(500ms, 20s);
+  EXPECT_EQ(watcher.total(), 1002u);
+  EXPECT_EQ(standby.stop(10s), 0);
+}
+
+}  // namespace
+}  // namespace dualpose::it
