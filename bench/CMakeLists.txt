@@ -85,3 +85,12 @@ if(TARGET dualposed_lib AND TARGET dualpose_dds AND TARGET dualpose_lcm)
   endif()
 endif()
 # ---- end dualpose_soak ----------------------------------------------------------------------------
+
+# ---- dualpose_checkpoint_bench: the checkpoint file (issue 9, item 4) ---------------------------
+# Encoding and atomically writing 10^4 bodies' states, beside a plain write of the same bytes.
+if(TARGET dualposed_lib)
+  add_executable(dualpose_checkpoint_bench checkpoint_bench.cpp)
+  target_link_libraries(dualpose_checkpoint_bench PRIVATE dualposed_lib benchmark::benchmark)
+  dualpose_set_warnings(dualpose_checkpoint_bench)
+endif()
+# ---- end dualpose_checkpoint_bench --------------------------------------------------------------

@@ -46,6 +46,7 @@ bool DdsTwistSource::transient_local_writer(dds_entity_t reader, dds_instance_ha
   }
   try {
     writer_is_transient_local_.emplace(writer, transient_local);  // once per writer
+    log_->debug("twist writer {:x}: {}", writer, transient_local ? "transient-local" : "volatile");
   } catch (...) {
   }
   return transient_local;

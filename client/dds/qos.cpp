@@ -64,6 +64,11 @@ Qos state_qos(double lease_s) {
 Qos twist_qos(std::int32_t depth, Durability durability) {
   Qos q;
   q.reliable().keep_last(depth).durability(durability);
+  // What a transient-local writer keeps for a reader that joins later is the durability service's
+  // history (default keep-last 1): the same depth, so that a restarted dualposed gets all of it.
+  if (durability == Durability::TransientLocal)
+    dds_qset_durability_service(q.raw(), 0, DDS_HISTORY_KEEP_LAST, depth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED,
+                                DDS_LENGTH_UNLIMITED);
   return q;
 }
 

@@ -34,6 +34,7 @@ class Qos {
   Qos(Qos&& other) noexcept;
   Qos& operator=(Qos&&) = delete;
   const dds_qos_t* get() const noexcept { return qos_; }
+  dds_qos_t* raw() noexcept { return qos_; }  ///< for the policies without a setter here
 
   /// Reliable; a write blocks at most `max_blocking` when the history would overflow (only a
   /// keep-all or resource-limited writer ever does).

@@ -111,7 +111,8 @@ std::map<std::string, Json> last_pose_per_body(const std::string& integrate_outp
     if (line.empty()) continue;
     Json j = Json::parse(line);
     if (j.contains("error")) throw std::runtime_error("dualpose integrate: " + line);
-    last[j.at("body").get<std::string>()] = std::move(j);
+    std::string body = j.at("body").get<std::string>();  // before j is moved from
+    last[std::move(body)] = std::move(j);
   }
   return last;
 }

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <iostream>
 #include <random>
 #include <thread>
 
@@ -83,6 +84,7 @@ TEST_F(Recovery, KillNineAndRestartLosesNoSample) {
   EXPECT_EQ(restarted.stop(10s), 0);
   const std::string log = log_of("dualposed-2");
   EXPECT_NE(log.find("100 bodies restored"), std::string::npos) << log;
+  std::cout << "kill at " << kill_at.count() << " ms, down " << down_for.count() << " ms\n" << log_of("dualposed-1") << "\n---\n" << log << read_text(scratch_.path("send.err"));
 
   const std::map<std::string, Json> expected = integrate_recorded(recorder);
   ASSERT_EQ(expected.size(), 100u);
@@ -90,7 +92,7 @@ TEST_F(Recovery, KillNineAndRestartLosesNoSample) {
   expect_final_poses(watched, expected, 1e-12);
   for (const auto& [body, b] : watched) EXPECT_EQ(b.identity, 0u) << body << " published at the identity";
   // No sample was rejected: the replayed ones were recognised as integrated already.
-  EXPECT_GT(number_after(log, "poses published, "), 0u) << "the replay held samples integrated already";
+  EXPECT_GT(number_after(log, "poses published, "), 0u) << "the replay held samples integrated already\n" << log;
   EXPECT_NE(log.find(" 0 rejected"), std::string::npos) << log;
   ::testing::Test::RecordProperty("kill_at_ms", static_cast<int>(kill_at.count()));
   ::testing::Test::RecordProperty("down_ms", static_cast<int>(down_for.count()));
