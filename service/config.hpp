@@ -10,6 +10,7 @@
 #include "wire/limits.hpp"
 #include "wire/pose_kinds.hpp"
 
+#include <dualpose/body_timeline.hpp>
 #include <dualpose/enum_names.hpp>
 #include <dualpose/integrator.hpp>
 
@@ -66,6 +67,9 @@ class ConfigSources {
   std::map<std::string, std::string, std::less<>> names_;
 };
 
+/// integrator.history_max_samples at most: some 80 MiB of one body's history.
+inline constexpr std::uint32_t kMaxHistorySamples = 1u << 20;
+
 struct ServiceConfig {
   // [dds]
   std::optional<std::uint32_t> domain;  // nullopt: CYCLONEDDS_URI's domain, else 0
@@ -78,6 +82,7 @@ struct ServiceConfig {
   double coalesce_us = 100.0;  // pose-write coalescing window (service/write_coalescer.hpp); 0: off
   // [integrator]
   IntegratorConfig integrator{};
+  HistoryConfig history{};  // integrator.history_s, .history_max_samples, .reorder_window_s
   // [service]
   std::uint32_t max_bodies = 100000;
   double status_period_s = 1.0;

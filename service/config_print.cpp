@@ -24,7 +24,7 @@ toml::table dds_table(const ServiceConfig& c) {
   return d;
 }
 
-toml::table integrator_table(const IntegratorConfig& ic) {
+toml::table integrator_table(const IntegratorConfig& ic, const HistoryConfig& hc) {
   const Eigen::Vector3d p = ic.initial.position();
   const Eigen::Quaterniond q = ic.initial.rotation();
   return toml::table{{"method", enum_name(ic.method)},
@@ -36,6 +36,9 @@ toml::table integrator_table(const IntegratorConfig& ic) {
                      {"gap_policy", enum_name(ic.gap_policy)},
                      {"max_angular_rate", ic.max_angular_rate},
                      {"max_linear_rate", ic.max_linear_rate},
+                     {"history_s", hc.history_s},
+                     {"history_max_samples", static_cast<std::int64_t>(hc.max_samples)},
+                     {"reorder_window_s", hc.reorder_window_s},
                      {"initial", toml::table{{"position", toml::array{p.x(), p.y(), p.z()}},
                                              {"orientation", toml::array{q.w(), q.x(), q.y(), q.z()}}}}};
 }
@@ -45,7 +48,7 @@ toml::table integrator_table(const IntegratorConfig& ic) {
 std::string to_toml(const ServiceConfig& c) {
   toml::table root{
       {"dds", dds_table(c)},
-      {"integrator", integrator_table(c.integrator)},
+      {"integrator", integrator_table(c.integrator, c.history)},
       {"service", toml::table{{"max_bodies", static_cast<std::int64_t>(c.max_bodies)},
                               {"status_period_s", c.status_period_s},
                               {"shutdown_ack_timeout_s", c.shutdown_ack_timeout_s}}},

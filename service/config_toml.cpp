@@ -170,7 +170,7 @@ void parse_dds(Section s, ServiceConfig& c) {
   s.finish();
 }
 
-void parse_integrator(Section s, IntegratorConfig& ic) {
+void parse_integrator(Section s, IntegratorConfig& ic, HistoryConfig& hc) {
   s.get_enum("method", ic.method);
   s.get_enum("hold", ic.hold);
   s.get_enum("gap_policy", ic.gap_policy);
@@ -186,6 +186,9 @@ void parse_integrator(Section s, IntegratorConfig& ic) {
   }
   s.get("max_angular_rate", ic.max_angular_rate);
   s.get("max_linear_rate", ic.max_linear_rate);
+  s.get("history_s", hc.history_s);
+  s.get("history_max_samples", hc.max_samples);
+  s.get("reorder_window_s", hc.reorder_window_s);
   parse_initial(s.sub("initial"), ic.initial);
   s.finish();
 }
@@ -193,7 +196,7 @@ void parse_integrator(Section s, IntegratorConfig& ic) {
 void parse_into(const toml::table& root, ServiceConfig& c) {
   Section top(&root, "", c.sources);
   parse_dds(top.sub("dds"), c);
-  parse_integrator(top.sub("integrator"), c.integrator);
+  parse_integrator(top.sub("integrator"), c.integrator, c.history);
   {
     Section s = top.sub("service");
     s.get("max_bodies", c.max_bodies);

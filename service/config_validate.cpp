@@ -59,6 +59,17 @@ void validate_integrator(const ServiceConfig& c) {
   fail(c, key, fault->message);
 }
 
+/// The retained history and the reorder window (HistoryConfig::validate's rules, with the keys'
+/// sources); a history beyond an hour is a misconfiguration, not a use.
+void validate_history(const ServiceConfig& c) {
+  const HistoryConfig& h = c.history;
+  check_range(c, "integrator.history_s", h.history_s, 0.0, 3600.0);
+  check_range(c, "integrator.reorder_window_s", h.reorder_window_s, 0.0, h.history_s);
+  if (h.history_s > 0.0)
+    check_range(c, "integrator.history_max_samples", h.max_samples, static_cast<std::uint32_t>(kBlockEntries),
+                kMaxHistorySamples);
+}
+
 void validate_dds(const ServiceConfig& c) {
   if (c.domain) check_range(c, "dds.domain", *c.domain, 0u, wire::kMaxDomainId);
   if (c.prefix.empty()) fail(c, "dds.prefix", "must not be empty");
@@ -98,6 +109,7 @@ void validate_foxglove(const ServiceConfig& c) {
 void validate(const ServiceConfig& c) {
   validate_dds(c);
   validate_integrator(c);
+  validate_history(c);
   if (c.max_bodies < 1) fail(c, "service.max_bodies", "must be >= 1");
   check_range(c, "service.status_period_s", c.status_period_s, 0.01, 3600.0);
   check_range(c, "service.shutdown_ack_timeout_s", c.shutdown_ack_timeout_s, 0.0, 60.0);

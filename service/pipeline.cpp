@@ -10,9 +10,9 @@ std::int64_t log_interval_ns(double seconds) noexcept {
   return static_cast<std::int64_t>(std::llround(s * 1e9));
 }
 
-Pipeline::Pipeline(const IntegratorConfig& config, std::uint32_t max_bodies, std::vector<PoseSink*> sinks,
-                   std::shared_ptr<spdlog::logger> log, double reject_log_interval_s)
-    : registry_(config, max_bodies),
+Pipeline::Pipeline(const IntegratorConfig& config, const HistoryConfig& history, std::uint32_t max_bodies,
+                   std::vector<PoseSink*> sinks, std::shared_ptr<spdlog::logger> log, double reject_log_interval_s)
+    : registry_(config, history, max_bodies),
       sinks_(std::move(sinks)),
       log_(std::move(log)),
       reject_interval_ns_(log_interval_ns(reject_log_interval_s)) {}
@@ -42,8 +42,40 @@ void Pipeline::on_undecodable(std::string_view body, std::uint64_t seq, std::siz
   reject(reason < kRejectSlots ? reason : slot(Reject::Internal), body, seq, steady_ns());
 }
 
-void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::int64_t arrival_ns,
-                        SeqFrom seq_from) noexcept {
+void Pipeline::count(TimelineEvent event, BodyEntry& body) noexcept {
+  switch (event) {
+    case TimelineEvent::None: return;
+    case TimelineEvent::SessionRestart: stats_.session_restarts.fetch_add(1, std::memory_order_relaxed); return;
+    case TimelineEvent::Reordered: stats_.reordered.fetch_add(1, std::memory_order_relaxed); return;
+    case TimelineEvent::ClockReset:
+      stats_.clock_resets.fetch_add(1, std::memory_order_relaxed);
+      if (body.clock_reset_logged) return;
+      body.clock_reset_logged = true;
+      try {
+        log_->warn(
+            "body \"{}\": its stamps or seqs went back (a clock or seq reset); it re-anchored at stamp {} seq {}, "
+            "pose kept (logged once per body; counted clock_resets)",
+            body.name.view(), body.timeline.stamp_ns(), body.timeline.seq());
+      } catch (...) {
+      }
+      return;
+  }
+}
+
+void Pipeline::publish(const BodyEntry& body) noexcept {
+  const PoseUpdate update = update_of(body);
+  PublishCount total;
+  for (PoseSink* sink : sinks_) {
+    const PublishCount c = sink->publish(update);
+    total.written += c.written;
+    total.failed += c.failed;
+  }
+  stats_.poses_published.fetch_add(total.written, std::memory_order_relaxed);
+  if (total.failed != 0) stats_.publish_errors.fetch_add(total.failed, std::memory_order_relaxed);
+}
+
+void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::int64_t arrival_ns, SeqFrom seq_from,
+                        SourceId source) noexcept {
   stats_.twists_received.fetch_add(1, std::memory_order_relaxed);
   if (body.empty()) return reject(slot(Reject::EmptyBody), body, sample.seq, arrival_ns);
   if (body.size() > wire::kMaxNameBytes) return reject(slot(Reject::BodyTooLong), body, sample.seq, arrival_ns);
@@ -62,24 +94,51 @@ void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::i
     // Numbered under the lock, from the body's own state: a rejected sample uses no number, and
     // a body whose state was restored (or was fed by a numbered transport) counts on from there.
     numbered = sample;
-    numbered.seq = state->integrator.seq() + 1;
+    numbered.seq = state->timeline.seq() + 1;
     push = &numbered;
   }
-  const SampleStatus status = state->integrator.push(*push);
-  if (!accepted(status)) return reject(slot(status), body, push->seq, arrival_ns);
-  if (status == SampleStatus::AcceptedGapReset) stats_.gap_resets.fetch_add(1, std::memory_order_relaxed);
+  const PushResult result = state->timeline.push(*push, source);
+  count(result.event, *state);
+  if (!accepted(result.status)) return reject(slot(result.status), body, push->seq, arrival_ns);
+  if (result.status == SampleStatus::AcceptedGapReset) stats_.gap_resets.fetch_add(1, std::memory_order_relaxed);
 
-  const PoseUpdate update = update_of(*state);
-  PublishCount total;
-  for (PoseSink* sink : sinks_) {
-    const PublishCount c = sink->publish(update);
-    total.written += c.written;
-    total.failed += c.failed;
-  }
-  stats_.poses_published.fetch_add(total.written, std::memory_order_relaxed);
-  if (total.failed != 0) stats_.publish_errors.fetch_add(total.failed, std::memory_order_relaxed);
+  publish(*state);
   const std::int64_t done = steady_ns();
   stats_.latency.record(static_cast<std::uint64_t>(done > arrival_ns ? done - arrival_ns : 0));
+}
+
+std::optional<SetPoseStatus> Pipeline::on_set_pose(std::string_view body, std::int64_t stamp_ns,
+                                                   const Pose& pose) noexcept {
+  auto bad_input = [&](const char* why) -> std::optional<SetPoseStatus> {
+    stats_.set_pose_bad_input.fetch_add(1, std::memory_order_relaxed);
+    try {
+      log_->warn("set pose refused: body=\"{}\" stamp_ns={}: {}", body, stamp_ns, why);
+    } catch (...) {
+    }
+    return std::nullopt;
+  };
+  if (body.empty()) return bad_input("empty body name");
+  if (body.size() > wire::kMaxNameBytes) return bad_input("body name longer than the wire's limit");
+  std::lock_guard lock(mutex_);
+  BodyEntry* state = nullptr;
+  try {
+    state = registry_.find_or_add(body);
+  } catch (...) {
+    return bad_input("out of memory adding the body");
+  }
+  if (state == nullptr) return bad_input("a new body when service.max_bodies are known");
+  const SetPoseStatus status = state->timeline.set_pose(stamp_ns, pose);
+  stats_.set_pose[static_cast<std::size_t>(status)].fetch_add(1, std::memory_order_relaxed);
+  try {
+    if (applied(status))
+      log_->debug("set pose: body=\"{}\" stamp_ns={}: {}", body, stamp_ns, to_string(status));
+    else
+      log_->warn("set pose refused: body=\"{}\" stamp_ns={}: {}", body, stamp_ns, to_string(status));
+  } catch (...) {
+  }
+  // A body not started publishes nothing until its first twist (nothing is integrated before it).
+  if (status == SetPoseStatus::Applied || status == SetPoseStatus::Rewound) publish(*state);
+  return status;
 }
 
 }  // namespace dualpose::service

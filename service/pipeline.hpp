@@ -1,5 +1,5 @@
 #pragma once
-// The receive path, transport-agnostic: validate -> registry -> integrator step -> every sink.
+// The receive path, transport-agnostic: validate -> registry -> the body's timeline -> every sink.
 // Called by the DDS twist listener (and later by the LCM bridge, on its own thread: a mutex,
 // uncontended in the common case, serialises them and the catch-up publishing of the main loop).
 #include "pose_sink.hpp"
@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -36,13 +37,16 @@ std::int64_t log_interval_ns(double seconds) noexcept;
 
 class Pipeline {
  public:
-  /// `config` and `sinks` must outlive the pipeline. `reject_log_interval_s`: at most one log
-  /// line per rejection reason per interval (the rest are counted and summarised).
-  Pipeline(const IntegratorConfig& config, std::uint32_t max_bodies, std::vector<PoseSink*> sinks,
-           std::shared_ptr<spdlog::logger> log, double reject_log_interval_s);
+  /// `config`, `history` and `sinks` must outlive the pipeline. `reject_log_interval_s`: at most
+  /// one log line per rejection reason per interval (the rest are counted and summarised).
+  /// @throws std::invalid_argument for a bad history configuration.
+  Pipeline(const IntegratorConfig& config, const HistoryConfig& history, std::uint32_t max_bodies,
+           std::vector<PoseSink*> sinks, std::shared_ptr<spdlog::logger> log, double reject_log_interval_s);
   /// A temporary configuration would dangle (the registry keeps a reference).
-  Pipeline(const IntegratorConfig&& config, std::uint32_t max_bodies, std::vector<PoseSink*> sinks,
-           std::shared_ptr<spdlog::logger> log, double reject_log_interval_s) = delete;
+  Pipeline(const IntegratorConfig&& config, const HistoryConfig& history, std::uint32_t max_bodies,
+           std::vector<PoseSink*> sinks, std::shared_ptr<spdlog::logger> log, double reject_log_interval_s) = delete;
+  Pipeline(const IntegratorConfig& config, const HistoryConfig&& history, std::uint32_t max_bodies,
+           std::vector<PoseSink*> sinks, std::shared_ptr<spdlog::logger> log, double reject_log_interval_s) = delete;
 
   /// Where a sample's seq comes from.
   enum class SeqFrom : std::uint8_t {
@@ -50,10 +54,15 @@ class Pipeline {
     NextOfBody,  ///< the body's last accepted seq + 1: for transports without one (ROS 2 TwistStamped)
   };
 
-  /// One twist sample that arrived at `arrival_ns` (steady_ns()). Never throws, never blocks on
-  /// logging; allocates only for a body seen for the first time.
+  /// One twist sample from writer `source` (kUnknownSource where the transport cannot tell; DDS:
+  /// writer_id()) that arrived at `arrival_ns` (steady_ns()). Never throws, never blocks on
+  /// logging; allocates only for a body seen for the first time (or when the history pool grows).
   void on_twist(std::string_view body, const TwistSample& sample, std::int64_t arrival_ns,
-                SeqFrom seq_from = SeqFrom::Sample) noexcept;
+                SeqFrom seq_from = SeqFrom::Sample, SourceId source = kUnknownSource) noexcept;
+  /// A set pose (`<prefix>set_pose`, DUALPOSE_SET_POSE): body `body`'s pose at `stamp_ns` is
+  /// `pose` (BodyTimeline::set_pose). Counted by outcome; a corrected latest pose is published at
+  /// once. nullopt: the body name is bad or the registry is full (counted set_pose_bad_input).
+  std::optional<SetPoseStatus> on_set_pose(std::string_view body, std::int64_t stamp_ns, const Pose& pose) noexcept;
   /// The end of a burst of on_twist() calls (one listener call), not under the lock: every sink's
   /// end_of_writes().
   void end_of_writes(std::int64_t now_ns) noexcept {
@@ -69,8 +78,21 @@ class Pipeline {
   void for_each_pose(F&& f) {
     std::lock_guard lock(mutex_);
     registry_.for_each([&](const BodyEntry& b) {
-      if (b.integrator.started()) f(update_of(b));
+      if (b.timeline.started()) f(update_of(b));
     });
+  }
+
+  /// Registry::for_each_state under the lock (checkpoints, state sync: the shared API of issue 9).
+  template <class F>
+  void for_each_state(F&& f, bool with_history = false) {
+    std::lock_guard lock(mutex_);
+    registry_.for_each_state(std::forward<F>(f), with_history);
+  }
+  /// Registry::restore under the lock. Publishes nothing: the caller decides when the restored
+  /// poses go out (for_each_pose()).
+  std::optional<RestoreStatus> restore(std::string_view body, const TimelineSnapshot& snapshot) {
+    std::lock_guard lock(mutex_);
+    return registry_.restore(body, snapshot);
   }
 
   std::size_t bodies() noexcept {
@@ -81,9 +103,13 @@ class Pipeline {
 
  private:
   void reject(std::size_t slot, std::string_view body, std::uint64_t seq, std::int64_t now_ns) noexcept;
+  /// Counts a timeline event; a body's first clock reset is logged.
+  void count(TimelineEvent event, BodyEntry& body) noexcept;
+  /// The body's latest pose to every sink, counted.
+  void publish(const BodyEntry& body) noexcept;
   /// A started body's current pose, stamp, seq and last twist.
   static PoseUpdate update_of(const BodyEntry& b) noexcept {
-    const BodyIntegrator& integ = b.integrator;
+    const BodyIntegrator& integ = b.timeline.integrator();
     const BodyState& state = integ.state();
     return PoseUpdate{b.name,     integ.stamp_ns(), integ.seq(), integ.pose(), &state.twist[state.history - 1],
                       state.frame};

@@ -21,13 +21,19 @@ BodyEntry* Registry::find_or_add(std::string_view name) {
   // Index first, then the state: if the deque throws the index entry is rolled back.
   const auto [it, inserted] = index_.emplace(std::string(name), static_cast<std::uint32_t>(bodies_.size()));
   try {
-    bodies_.push_back(BodyEntry{key, BodyIntegrator(config_)});
+    bodies_.push_back(BodyEntry{key, BodyTimeline(config_, history_, pool_)});
   } catch (...) {
     index_.erase(it);
     throw;
   }
   (void)inserted;
   return &bodies_.back();
+}
+
+std::optional<RestoreStatus> Registry::restore(std::string_view name, const TimelineSnapshot& snapshot) {
+  BodyEntry* body = find_or_add(name);
+  if (body == nullptr) return std::nullopt;
+  return body->timeline.restore(snapshot);
 }
 
 }  // namespace dualpose::service

@@ -157,7 +157,7 @@ int run(const ServiceConfig& config) {
     sinks.push_back(&foxglove->sink());
   }
 
-  Pipeline pipeline(config.integrator, config.max_bodies, sinks, log, config.reject_log_interval_s);
+  Pipeline pipeline(config.integrator, config.history, config.max_bodies, sinks, log, config.reject_log_interval_s);
   StatusReporter status(participant, config, pipeline, log);
   DdsTwistSource source(participant, names, dds::twist_qos(config.twist_depth, config.twist_durability), pipeline, log);
   std::optional<ros2::TwistStampedSource> ros2_source;  // ros2.enabled: rt/<ns>/twist

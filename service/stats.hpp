@@ -1,6 +1,7 @@
 #pragma once
 // Counters and the latency histogram: written on the receive path (relaxed atomics, no
 // allocation, no lock), read once a period by the status thread.
+#include <dualpose/body_timeline.hpp>
 #include <dualpose/enum_names.hpp>
 #include <dualpose/integrator.hpp>
 
@@ -85,12 +86,23 @@ class LatencyHistogram {
   std::array<std::atomic<std::uint64_t>, kBuckets> counts_{};
 };
 
+/// One counter per SetPoseStatus (stats' set_pose), in its order.
+inline constexpr std::size_t kSetPoseStatuses = static_cast<std::size_t>(SetPoseStatus::IntegrationFailed) + 1;
+
 struct Stats {
   std::atomic<std::uint64_t> twists_received{0};
   std::atomic<std::uint64_t> twists_rejected{0};
   std::atomic<std::uint64_t> poses_published{0};
   std::atomic<std::uint64_t> publish_errors{0};
   std::atomic<std::uint64_t> gap_resets{0};
+  // Sessions and late data (include/dualpose/body_timeline.hpp; writer_replaced is a rejection).
+  std::atomic<std::uint64_t> session_restarts{0};
+  std::atomic<std::uint64_t> clock_resets{0};
+  std::atomic<std::uint64_t> reordered{0};
+  /// Set poses by outcome (SetPoseStatus), and those refused before a body was found (a bad body
+  /// name, the registry full, a message that did not decode).
+  std::array<std::atomic<std::uint64_t>, kSetPoseStatuses> set_pose{};
+  std::atomic<std::uint64_t> set_pose_bad_input{0};
   std::array<std::atomic<std::uint64_t>, kRejectSlots> rejected{};
   LatencyHistogram latency;
 };

@@ -6,6 +6,27 @@
 
 namespace dualpose::service {
 
+SourceId writer_id(const dds_guid_t& guid) noexcept {
+  std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a, 64 bits
+  for (const std::uint8_t byte : guid.v) {
+    h ^= byte;
+    h *= 0x100000001b3ull;
+  }
+  return h == kUnknownSource ? 1 : h;
+}
+
+SourceId WriterIds::of(dds_entity_t reader, dds_instance_handle_t publication) noexcept {
+  for (const Entry& e : cache_)
+    if (e.handle == publication && e.id != kUnknownSource) return e.id;
+  dds_builtintopic_endpoint_t* endpoint = dds_get_matched_publication_data(reader, publication);
+  if (endpoint == nullptr) return kUnknownSource;
+  const SourceId id = writer_id(endpoint->key);
+  dds_builtintopic_free_endpoint(endpoint);
+  cache_[next_] = Entry{publication, id};
+  next_ = (next_ + 1) % kCached;
+  return id;
+}
+
 namespace {
 dds::Entity create_twist_reader(const dds::Participant& participant, const dds::Entity& topic, const dds::Qos& qos,
                                 dds_on_data_available_fn on_data, dds_on_subscription_matched_fn on_matched,
@@ -64,7 +85,8 @@ void DdsTwistSource::on_data(dds_entity_t reader, void* arg) {
       const std::string_view body = dds::key_view(msg.body);
       TwistSample sample;
       if (dds::to_core(msg, sample))
-        self.pipeline_.on_twist(body, sample, arrival);
+        self.pipeline_.on_twist(body, sample, arrival, Pipeline::SeqFrom::Sample,
+                                self.writers_.of(reader, infos[i].publication_handle));
       else
         self.pipeline_.on_undecodable(body, msg.seq, slot(Reject::BadFrame));
     }

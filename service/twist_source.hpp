@@ -8,11 +8,33 @@
 
 #include <spdlog/logger.h>
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
 
 namespace dualpose::service {
+
+/// A 64-bit identity of a writer's GUID (FNV-1a of its 16 bytes, never kUnknownSource): the same
+/// in every process that sees the writer, so a checkpoint or a standby keeps meaning it.
+SourceId writer_id(const dds_guid_t& guid) noexcept;
+
+/// The writer of a received sample, from its sample info's publication_handle: looked up once per
+/// writer (dds_get_matched_publication_data allocates) and kept in a small cache, so the receive
+/// path allocates nothing for a writer seen recently. kUnknownSource if the writer is gone already.
+class WriterIds {
+ public:
+  SourceId of(dds_entity_t reader, dds_instance_handle_t publication) noexcept;
+
+ private:
+  struct Entry {
+    dds_instance_handle_t handle = 0;
+    SourceId id = kUnknownSource;
+  };
+  static constexpr std::size_t kCached = 16;
+  std::array<Entry, kCached> cache_{};
+  std::size_t next_ = 0;  // the entry a new writer replaces (round robin)
+};
 
 class DdsTwistSource {
  public:
@@ -33,6 +55,7 @@ class DdsTwistSource {
   // Publishers that went away while matched: left by themselves or, on a network, lost when
   // their participant's lease expired (a cut longer than the lease).
   std::atomic<std::uint32_t> publishers_gone_{0};
+  WriterIds writers_;  // the listener's only (Cyclone serialises one reader's listener calls)
   dds::Entity topic_;
   dds::Entity reader_;
 };

@@ -337,7 +337,9 @@ TwistSample body_sample(std::int64_t stamp_ms, std::uint64_t seq = 0) {
 struct SeqTest : ::testing::Test {
   IntegratorConfig config;
   SeqSink sink;
+  HistoryConfig history;
   Pipeline pipeline{config,
+                    history,
                     16,
                     {&sink},
                     std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()),

@@ -57,22 +57,26 @@ TwistSample sample(std::int64_t k) {
 
 // The registry (and so the pipeline) keeps a reference to the integrator configuration: a
 // temporary does not compile.
-static_assert(std::is_constructible_v<Registry, const IntegratorConfig&, std::uint32_t>);
-static_assert(!std::is_constructible_v<Registry, IntegratorConfig, std::uint32_t>);
-static_assert(!std::is_constructible_v<Registry, IntegratorConfig&&, std::uint32_t>);
-static_assert(!std::is_constructible_v<Registry, const IntegratorConfig&&, std::uint32_t>);
-template <class Config>
-constexpr bool kPipelineFrom = std::is_constructible_v<Pipeline, Config, std::uint32_t, std::vector<PoseSink*>,
+static_assert(std::is_constructible_v<Registry, const IntegratorConfig&, const HistoryConfig&, std::uint32_t>);
+static_assert(!std::is_constructible_v<Registry, IntegratorConfig, const HistoryConfig&, std::uint32_t>);
+static_assert(!std::is_constructible_v<Registry, IntegratorConfig&&, const HistoryConfig&, std::uint32_t>);
+static_assert(!std::is_constructible_v<Registry, const IntegratorConfig&&, const HistoryConfig&, std::uint32_t>);
+static_assert(!std::is_constructible_v<Registry, const IntegratorConfig&, HistoryConfig, std::uint32_t>);
+template <class Config, class History = const HistoryConfig&>
+constexpr bool kPipelineFrom = std::is_constructible_v<Pipeline, Config, History, std::uint32_t, std::vector<PoseSink*>,
                                                        std::shared_ptr<spdlog::logger>, double>;
 static_assert(kPipelineFrom<const IntegratorConfig&>);
 static_assert(!kPipelineFrom<IntegratorConfig>);
 static_assert(!kPipelineFrom<IntegratorConfig&&>);
 static_assert(!kPipelineFrom<const IntegratorConfig&&>);
+static_assert(!kPipelineFrom<const IntegratorConfig&, HistoryConfig>);
 
 struct PipelineTest : ::testing::Test {
   IntegratorConfig config;
+  HistoryConfig history;
   FakeSink sink;
   Pipeline pipeline{config,
+                    history,
                     2,
                     {&sink},
                     std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()),
