@@ -165,7 +165,7 @@ int run(const ServiceConfig& config) {
   if (config.standby) {
     for (PoseSink*& s : sinks) s = gated.emplace_back(std::make_unique<GatedSink>(*s, standby_gate)).get();
   }
-  Pipeline pipeline(config.integrator, config.max_bodies, sinks, log, config.reject_log_interval_s);
+  Pipeline pipeline(config.integrator, config.history, config.max_bodies, sinks, log, config.reject_log_interval_s);
   StatusReporter status(participant, config, pipeline, log);
   Recovery recovery(config, participant, names, pipeline, standby_gate, log, waker);
   recovery.start();  // bodies from the checkpoint or the active instance, before any twist
