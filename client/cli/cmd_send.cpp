@@ -190,6 +190,9 @@ void run_send(SendOptions options) {
     send_stdin(options, *out);
   else
     send_motion(options, *out);
+  // Deleting the writer drops what a slow reader has not acknowledged yet.
+  if (!out->wait_for_acks(std::chrono::seconds(10)) && !options.quiet)
+    std::fprintf(stderr, "dualpose send: not every reader acknowledged every sample within 10 s\n");
 }
 
 }  // namespace

@@ -30,6 +30,7 @@ class DdsTwistOutput final : public TwistOutput {
   bool wait_for_readers(std::int32_t n, std::chrono::nanoseconds timeout) const override {
     return publisher_.wait_for_readers(n, timeout);
   }
+  bool wait_for_acks(std::chrono::nanoseconds timeout) override { return publisher_.wait_for_acks(timeout); }
 
  private:
   static dds::TwistPublisherOptions make_options(const TransportOptions& options, std::int32_t depth,

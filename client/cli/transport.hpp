@@ -41,6 +41,9 @@ class TwistOutput {
   virtual void publish(std::string_view body, const TwistSample& sample) = 0;
   virtual std::int32_t matched_readers() const = 0;
   virtual bool wait_for_readers(std::int32_t n, std::chrono::nanoseconds timeout) const = 0;
+  /// Waits until every matched reader acknowledged every sample (DDS: a reader behind, e.g. a
+  /// restarted dualposed replaying, would otherwise lose what is in flight when the writer goes).
+  virtual bool wait_for_acks(std::chrono::nanoseconds timeout) { return timeout.count() >= 0; }
 };
 /// `depth`: the writer's keep-last depth per body; `durability`: whether a (re)joining reader gets
 /// those samples (DDS only).

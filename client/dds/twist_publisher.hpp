@@ -32,6 +32,10 @@ class TwistPublisher {
   bool wait_for_readers(std::int32_t n, std::chrono::nanoseconds timeout) const {
     return writer_.wait_for_readers(n, timeout);
   }
+  /// True once every matched reader acknowledged every sample written, false after `timeout`.
+  bool wait_for_acks(std::chrono::nanoseconds timeout) const {
+    return dds_wait_for_acks(writer_.handle(), timeout.count()) == DDS_RETCODE_OK;
+  }
 
  private:
   Writer<dualpose_msg_Twist> writer_;

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "checkpoint.hpp"
 #include "dds/convert.hpp"
 #include "json/twist_json.hpp"
 
@@ -117,6 +118,29 @@ std::map<std::string, Json> last_pose_per_body(const std::string& integrate_outp
   return last;
 }
 
+namespace {
+void expect_pose_near(const double (&have)[8], const Json& line, double tolerance, const std::string& body) {
+  const Json& dq = line.at("dual_quaternion");
+  const double want[8] = {dq["real"][0], dq["real"][1], dq["real"][2], dq["real"][3],
+                          dq["dual"][0], dq["dual"][1], dq["dual"][2], dq["dual"][3]};
+  for (int i = 0; i < 8; ++i) EXPECT_NEAR(have[i], want[i], tolerance) << body << " component " << i;
+}
+}  // namespace
+
+void expect_checkpointed_poses(const std::string& path, const std::map<std::string, Json>& expected, double tolerance) {
+  const auto states = service::read_checkpoint(path);
+  ASSERT_TRUE(states.has_value()) << path;
+  ASSERT_EQ(states->size(), expected.size());
+  for (const service::NamedState& s : *states) {
+    ASSERT_TRUE(expected.count(s.body)) << s.body;
+    const Json& line = expected.at(s.body);
+    EXPECT_EQ(s.state.core.seq, line.at("seq").get<std::uint64_t>()) << s.body;
+    const DualQuaternion q = s.state.core.pose.dual_quaternion();  // the published form (sign convention)
+    const double have[8] = {q.real.w(), q.real.x(), q.real.y(), q.real.z(), q.dual.w(), q.dual.x(), q.dual.y(), q.dual.z()};
+    expect_pose_near(have, line, tolerance, s.body);
+  }
+}
+
 void expect_final_poses(const std::map<std::string, PoseWatcher::Body>& watched,
                         const std::map<std::string, Json>& expected, double tolerance) {
   ASSERT_EQ(watched.size(), expected.size());
@@ -124,13 +148,10 @@ void expect_final_poses(const std::map<std::string, PoseWatcher::Body>& watched,
     ASSERT_TRUE(watched.count(body)) << body;
     const PoseWatcher::Body& b = watched.at(body);
     EXPECT_EQ(b.last.seq, line.at("seq").get<std::uint64_t>()) << body;
-    const Json& dq = line.at("dual_quaternion");
     const dualpose_msg_DualQuaternion& got = b.last.pose;
-    const double want[8] = {dq["real"][0], dq["real"][1], dq["real"][2], dq["real"][3],
-                            dq["dual"][0], dq["dual"][1], dq["dual"][2], dq["dual"][3]};
     const double have[8] = {got.real.w, got.real.x, got.real.y, got.real.z,
                             got.dual.w, got.dual.x, got.dual.y, got.dual.z};
-    for (int i = 0; i < 8; ++i) EXPECT_NEAR(have[i], want[i], tolerance) << body << " component " << i;
+    expect_pose_near(have, line, tolerance, body);
   }
 }
 

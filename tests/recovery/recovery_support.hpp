@@ -65,6 +65,10 @@ class PoseWatcher {
 /// The last `dual_quaternion` of each body in `dualpose integrate`'s output file, read line by line.
 std::map<std::string, Json> last_pose_per_body(const std::string& integrate_output);
 
+/// Expects every body's state in the checkpoint file `path` (written at shutdown: the service's
+/// final state, bit for bit) to hold the pose and seq of `expected` to `tolerance`.
+void expect_checkpointed_poses(const std::string& path, const std::map<std::string, Json>& expected, double tolerance);
+
 /// Expects the last pose of each body watched to equal `expected` to `tolerance` (each of the 8
 /// numbers) and its seq to be the last seq integrated.
 void expect_final_poses(const std::map<std::string, PoseWatcher::Body>& watched,
