@@ -26,9 +26,10 @@ std::vector<NamedState> bodies(int n) {
   for (int b = 0; b < n; ++b) {
     dualpose::BodyTimeline t(config, history, pool);
     for (int k = 1; k <= 8; ++k)
-      (void)t.push({1'000'000'000 + 1'000'000LL * k, static_cast<std::uint64_t>(k), dualpose::Frame::Body,
-                    dualpose::DualVector{Eigen::Vector3d(u(rng), u(rng), u(rng)), Eigen::Vector3d(u(rng), u(rng), u(rng))}},
-                   1);
+      (void)t.push(
+          {1'000'000'000 + 1'000'000LL * k, static_cast<std::uint64_t>(k), dualpose::Frame::Body,
+           dualpose::DualVector{Eigen::Vector3d(u(rng), u(rng), u(rng)), Eigen::Vector3d(u(rng), u(rng), u(rng))}},
+          1);
     out.push_back({"body-" + std::to_string(b), t.snapshot()});
   }
   return out;

@@ -101,14 +101,15 @@ std::vector<unsigned char> encode_checkpoint(const std::vector<NamedState>& bodi
 }
 
 std::vector<NamedState> decode_checkpoint(const unsigned char* data, std::size_t size, std::string_view source) {
-  if (size < kHeaderBytes + kChecksumBytes) fail(source, "shorter than a checkpoint header (" + std::to_string(size) + " bytes)");
+  if (size < kHeaderBytes + kChecksumBytes)
+    fail(source, "shorter than a checkpoint header (" + std::to_string(size) + " bytes)");
   if (std::memcmp(data, kMagic, sizeof kMagic) != 0) fail(source, "no \"DPCK\" magic");
   detail::StateReader trailer(data + size - kChecksumBytes, data + size);
   if (trailer.u64() != fnv1a64(data, size - kChecksumBytes)) fail(source, "checksum mismatch (truncated or damaged)");
   detail::StateReader r(data + 4, data + size - kChecksumBytes);
   if (const std::uint16_t version = r.u16(); version != kCheckpointVersion)
-    fail(source, "format version " + std::to_string(version) + ", this dualposed reads " +
-                     std::to_string(kCheckpointVersion));
+    fail(source,
+         "format version " + std::to_string(version) + ", this dualposed reads " + std::to_string(kCheckpointVersion));
   if (r.u16() != 0) fail(source, "reserved bytes not zero");
   (void)r.i64();  // when it was written: for people reading the file
   const std::uint32_t count = r.u32();

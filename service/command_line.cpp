@@ -147,9 +147,9 @@ void add_flags(CLI::App& app, Flags& f) {
                               "turn the Foxglove WebSocket server and web view on (foxglove.enabled), optionally "
                               "with its port (foxglove.port, default 8765)")
                    ->expected(0, 1);
-  f.standby_option = app.add_flag(
-      "--standby", f.standby,
-      "service.standby: a hot standby, publishing nothing until the active instance's liveliness is lost");
+  f.standby_option =
+      app.add_flag("--standby", f.standby,
+                   "service.standby: a hot standby, publishing nothing until the active instance's liveliness is lost");
   app.add_flag("--print-config", f.print_config, "print the effective configuration as TOML and exit");
   app.set_version_flag("--version", "dualposed 0.1.0");
 }

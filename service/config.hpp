@@ -92,9 +92,9 @@ struct ServiceConfig {
   std::uint32_t max_bodies = 100000;
   double status_period_s = 1.0;
   double shutdown_ack_timeout_s = 2.0;
-  std::string checkpoint;              ///< the checkpoint file; empty: none (README "Restart without loss")
-  double checkpoint_period_s = 0.1;    ///< between checkpoint writes, and state topic writes
-  bool standby = false;                ///< a hot standby: publish nothing until the active instance is gone
+  std::string checkpoint;            ///< the checkpoint file; empty: none (README "Restart without loss")
+  double checkpoint_period_s = 0.1;  ///< between checkpoint writes, and state topic writes
+  bool standby = false;              ///< a hot standby: publish nothing until the active instance is gone
   // [log]
   spdlog::level::level_enum log_level = spdlog::level::info;
   std::uint32_t log_queue_size = 8192;

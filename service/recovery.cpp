@@ -59,11 +59,14 @@ void Recovery::start() {
     const auto wait = std::chrono::duration_cast<std::chrono::nanoseconds>(
         std::chrono::duration<double>(std::max(2.0, 10 * config_.liveliness_lease_s)));
     std::size_t bad = 0;
-    if (const auto bodies = follower_->sync(wait, bad)) {
+    const auto collect = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double>(2 * config_.checkpoint_period_s + 0.05));
+    if (const auto bodies = follower_->sync(wait, collect, bad)) {
       const std::size_t n = restore(*bodies, "state topic");
-      log_->info("standby: {} bodies synced from the active instance ({} bad records); publishing nothing while it is "
-                 "alive (lease {} s)",
-                 n, bad, config_.liveliness_lease_s);
+      log_->info(
+          "standby: {} bodies synced from the active instance ({} bad records); publishing nothing while it is "
+          "alive (lease {} s)",
+          n, bad, config_.liveliness_lease_s);
     } else {
       log_->warn("standby: no active instance on {} within {:.1f} s: taking over now", names_.state(),
                  std::chrono::duration<double>(wait).count());
@@ -101,9 +104,10 @@ bool Recovery::tick(Clock::time_point now) {
 
 void Recovery::write_checkpoint(const std::vector<NamedState>& bodies) {
   try {
-    write_file_atomically(config_.checkpoint, encode_checkpoint(bodies, std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                                                            std::chrono::system_clock::now().time_since_epoch())
-                                                                            .count()));
+    write_file_atomically(config_.checkpoint,
+                          encode_checkpoint(bodies, std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                        std::chrono::system_clock::now().time_since_epoch())
+                                                        .count()));
   } catch (const std::exception& e) {
     // The previous checkpoint stays whole; say so once in a while, not at every period.
     if (checkpoint_failures_++ % 100 == 0)

@@ -239,8 +239,8 @@ int run(const ServiceConfig& config) {
       next_status += period;
       if (next_status < now) next_status = now + period;  // after a stall, do not burst
     }
-    const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(std::min(next_status, recovery.next_tick()) -
-                                                                            std::chrono::steady_clock::now());
+    const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(
+        std::min(next_status, recovery.next_tick()) - std::chrono::steady_clock::now());
     waker.wait(static_cast<int>(std::max<std::int64_t>(wait.count() + 1, 0)));
   }
 

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <map>
 
 namespace dualpose::service {
 
@@ -71,8 +72,9 @@ StateFollower::StateFollower(const dds::Participant& participant, const dds::Top
                                        names.state())) {
   const dds::Listener listener(this);
   dds_lset_liveliness_changed(listener.get(), &StateFollower::on_liveliness);
-  reader_ = dds::Entity(dds_create_reader(participant.get(), topic_.get(), dds::state_qos(lease_s).get(), listener.get()),
-                        "dds_create_reader (state)");
+  reader_ =
+      dds::Entity(dds_create_reader(participant.get(), topic_.get(), dds::state_qos(lease_s).get(), listener.get()),
+                  "dds_create_reader (state)");
 }
 
 void StateFollower::on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
@@ -81,7 +83,8 @@ void StateFollower::on_liveliness(dds_entity_t, const dds_liveliness_changed_sta
   if (before > 0 && status.alive_count == 0 && self.on_active_lost_) self.on_active_lost_();
 }
 
-std::optional<std::vector<NamedState>> StateFollower::sync(std::chrono::nanoseconds timeout, std::size_t& bad) {
+std::optional<std::vector<NamedState>> StateFollower::sync(std::chrono::nanoseconds timeout,
+                                                           std::chrono::nanoseconds collect, std::size_t& bad) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   auto matched = [this] {
     dds_subscription_matched_status_t s{};
@@ -91,27 +94,35 @@ std::optional<std::vector<NamedState>> StateFollower::sync(std::chrono::nanoseco
     if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  const auto left = std::max(deadline - std::chrono::steady_clock::now(), std::chrono::steady_clock::duration::zero());
-  if (dds_reader_wait_for_historical_data(reader_.get(), std::chrono::nanoseconds(left).count()) != DDS_RETCODE_OK)
-    return std::nullopt;
-  std::vector<NamedState> bodies;
+  // Cyclone's wait_for_historical_data returns before a transient-local writer's history is in:
+  // read for `collect` instead, keeping the latest state of each body.
+  const auto until = std::chrono::steady_clock::now() + collect;
+  std::map<std::string, NamedState> latest;
   constexpr std::size_t kBatch = 16;
   std::vector<dualpose_msg_BodyStateRecord> samples(kBatch);
   std::array<dds_sample_info_t, kBatch> infos{};
   std::array<void*, kBatch> ptrs{};
   for (std::size_t i = 0; i < kBatch; ++i) ptrs[i] = &samples[i];
-  for (;;) {
+  while (std::chrono::steady_clock::now() < until) {
     const dds_return_t n = dds_take(reader_.get(), ptrs.data(), infos.data(), kBatch, kBatch);
-    if (n <= 0) break;
+    if (n <= 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      continue;
+    }
     for (dds_return_t i = 0; i < n; ++i) {
       if (!infos[static_cast<std::size_t>(i)].valid_data) continue;
       NamedState s;
-      if (from_wire(samples[static_cast<std::size_t>(i)], s) == nullptr)
-        bodies.push_back(std::move(s));
-      else
+      if (from_wire(samples[static_cast<std::size_t>(i)], s) != nullptr) {
         ++bad;
+        continue;
+      }
+      NamedState& slot = latest[s.body];
+      if (slot.body.empty() || s.state.core.seq >= slot.state.core.seq) slot = std::move(s);
     }
   }
+  std::vector<NamedState> bodies;
+  bodies.reserve(latest.size());
+  for (auto& [name, s] : latest) bodies.push_back(std::move(s));
   return bodies;
 }
 

@@ -56,10 +56,12 @@ class StateFollower {
   /// (killed, hung, or stopped); it must not block.
   StateFollower(const dds::Participant& participant, const dds::TopicNames& names, double lease_s,
                 std::function<void()> on_active_lost);
-  /// Waits at most `timeout` for an active instance and then for its history (every body's last
-  /// state). nullopt: no active instance appeared. Bodies whose record does not decode are
-  /// counted in `bad` and left out.
-  std::optional<std::vector<NamedState>> sync(std::chrono::nanoseconds timeout, std::size_t& bad);
+  /// Waits at most `timeout` for an active instance, then reads the topic for `collect` (its
+  /// history, and at least one full write of every body: the active instance writes them all each
+  /// period). The latest state of each body; nullopt: no active instance appeared. Records that do
+  /// not decode are counted in `bad` and left out.
+  std::optional<std::vector<NamedState>> sync(std::chrono::nanoseconds timeout, std::chrono::nanoseconds collect,
+                                              std::size_t& bad);
   /// An active instance's state writer is alive now.
   bool active_alive() const noexcept { return alive_.load(std::memory_order_relaxed) > 0; }
 

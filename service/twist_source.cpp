@@ -102,7 +102,8 @@ void DdsTwistSource::on_data(dds_entity_t reader, void* arg) {
     if (n <= 0) break;
     for (dds_return_t i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;  // instance state change, not a sample
-      if (self.accepted_writers_ == Writers::VolatileOnly && self.transient_local_writer(reader, infos[i].publication_handle))
+      if (self.accepted_writers_ == Writers::VolatileOnly &&
+          self.transient_local_writer(reader, infos[i].publication_handle))
         continue;  // the transient-local reader has it
       const dualpose_msg_Twist& msg = samples[i];
       const std::string_view body = dds::key_view(msg.body);

@@ -1,5 +1,6 @@
 // dualpose send [--motion screw|coning|two-screw --rate HZ --bodies N --duration S | < twists.jsonl]
-//               [--wait-readers N] [--depth N] [--durability transient-local|volatile] [--transport dds] [--domain D] [--prefix P]
+//               [--wait-readers N] [--depth N] [--durability transient-local|volatile] [--transport dds] [--domain D]
+//               [--prefix P]
 //
 // Publishes twist samples on <prefix>twist: either the JSON lines of stdin (docs/protocol.md
 // §Twist samples, through the client/json twist codec; a bad line prints {"error":..} and is skipped), or
@@ -229,9 +230,8 @@ void register_send(CLI::App& app) {
   sub->add_option("--durability", options->durability,
                   "transient-local: a dualposed that restarts (or joins) replays the last --depth samples of each "
                   "body (README \"Restart without loss\"); volatile: samples sent while it is down are lost")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, dds::Durability>{{"volatile", dds::Durability::Volatile},
-                                                 {"transient-local", dds::Durability::TransientLocal}}))
+      ->transform(CLI::CheckedTransformer(std::map<std::string, dds::Durability>{
+          {"volatile", dds::Durability::Volatile}, {"transient-local", dds::Durability::TransientLocal}}))
       ->capture_default_str();
   sub->add_flag("--quiet,-q", options->quiet, "No progress line");
   sub->callback([options, rate] {

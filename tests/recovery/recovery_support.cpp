@@ -50,8 +50,7 @@ std::size_t TwistRecorder::write(const std::string& path) {
 }
 
 PoseWatcher::PoseWatcher(const dds::Participant& participant)
-    : subscriber_(participant, wire::PoseKind::DualQuaternion, {},
-                  [this](const dds::PoseMessage& m) { on_pose(m); }) {}
+    : subscriber_(participant, wire::PoseKind::DualQuaternion, {}, [this](const dds::PoseMessage& m) { on_pose(m); }) {}
 
 void PoseWatcher::on_pose(const dds::PoseMessage& m) {
   const auto& pose = std::get<dualpose_msg_DualQuaternionPose>(m);
@@ -136,7 +135,8 @@ void expect_checkpointed_poses(const std::string& path, const std::map<std::stri
     const Json& line = expected.at(s.body);
     EXPECT_EQ(s.state.core.seq, line.at("seq").get<std::uint64_t>()) << s.body;
     const DualQuaternion q = s.state.core.pose.dual_quaternion();  // the published form (sign convention)
-    const double have[8] = {q.real.w(), q.real.x(), q.real.y(), q.real.z(), q.dual.w(), q.dual.x(), q.dual.y(), q.dual.z()};
+    const double have[8] = {q.real.w(), q.real.x(), q.real.y(), q.real.z(),
+                            q.dual.w(), q.dual.x(), q.dual.y(), q.dual.z()};
     expect_pose_near(have, line, tolerance, s.body);
   }
 }

@@ -152,7 +152,8 @@ TEST_F(Recovery, CorruptCheckpointIsAClearError) {
   const std::vector<svc::NamedState> one{{"arm", TimelineSnapshot{}}};
   std::vector<unsigned char> bytes = svc::encode_checkpoint(one, 0);
   bytes[bytes.size() / 2] ^= 0x40;
-  std::ofstream(checkpoint, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(checkpoint, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   ChildProcess service = start_service({"--checkpoint", checkpoint});
   EXPECT_EQ(wait_exit(service, 20s, "dualposed"), 1);
   const std::string log = log_of("dualposed");

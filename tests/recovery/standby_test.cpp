@@ -33,16 +33,19 @@ TEST_F(Standby, TakesOverWithinTheLeaseAfterKillNine) {
   TwistRecorder recorder(participant);
   PoseWatcher watcher(participant);
   const std::string lease = std::to_string(kLease);
-  ChildProcess primary = start_service(
-      {"--liveliness-lease", lease, "--topics", "dual_quaternion", "--instance", "primary"}, "primary");
+  ChildProcess primary =
+      start_service({"--liveliness-lease", lease, "--topics", "dual_quaternion", "--instance", "primary"}, "primary");
   ASSERT_TRUE(wait_for_text(scratch_.path("primary.log"), "running:", 20s));
   ChildProcess send = start_cli({"send", "--motion", "coning", "--bodies", "10", "--rate", std::to_string(kRate),
                                  "--duration", "6", "--wait-readers", "3", "--quiet"},
                                 "send");
   std::this_thread::sleep_for(1000ms);
   // Started later: it takes the bodies' states from the primary, not from a file.
-  ChildProcess standby = start_service(
-      {"--standby", "--liveliness-lease", lease, "--topics", "dual_quaternion", "--instance", "standby"}, "standby");
+  // Its checkpoint at shutdown is its final state, bit for bit what it last published.
+  const std::string final_state = scratch_.path("standby.dpck");
+  ChildProcess standby = start_service({"--standby", "--liveliness-lease", lease, "--topics", "dual_quaternion",
+                                        "--instance", "standby", "--checkpoint", final_state},
+                                       "standby");
   ASSERT_TRUE(wait_for_text(scratch_.path("standby.log"), "bodies synced from the active instance", 20s))
       << read_text(scratch_.path("standby.log"));
   std::mt19937 rng(std::random_device{}());
@@ -55,6 +58,7 @@ TEST_F(Standby, TakesOverWithinTheLeaseAfterKillNine) {
   EXPECT_EQ(standby.stop(10s), 0);
   const std::string log = read_text(scratch_.path("standby.log"));
   EXPECT_NE(log.find("taking over"), std::string::npos) << log;
+  EXPECT_NE(log.find("standby: 10 bodies synced"), std::string::npos) << log;
 
   // The failover gap: from the kill to the first pose after it that is not the primary's last
   // in flight (a pose more than 5 ms after the kill).
@@ -78,8 +82,9 @@ TEST_F(Standby, TakesOverWithinTheLeaseAfterKillNine) {
     return last_pose_per_body(scratch_.path("integrate.out"));
   }();
   ASSERT_EQ(expected.size(), 10u);
+  expect_checkpointed_poses(final_state, expected, 1e-12);
   const auto watched = watcher.bodies();
-  expect_final_poses(watched, expected, 1e-12);
+  EXPECT_EQ(watched.size(), 10u);
   const auto max_gap = static_cast<std::uint64_t>((kLease + 0.06) * kRate);
   for (const auto& [body, b] : watched) {
     EXPECT_EQ(b.identity, 0u) << body;
@@ -106,7 +111,8 @@ TEST_F(Standby, PublishesNothingWhileTheActiveInstanceIsAlive) {
   EXPECT_EQ(watcher.total(), 1000u);
   EXPECT_EQ(primary.stop(10s), 0);
   // Stopped cleanly, the primary's writer goes: the standby takes over and republishes.
-  ASSERT_TRUE(wait_for_text(scratch_.path("standby.log"), "taking over", 5s)) << read_text(scratch_.path("standby.log"));
+  ASSERT_TRUE(wait_for_text(scratch_.path("standby.log"), "taking over", 5s))
+      << read_text(scratch_.path("standby.log"));
   watcher.wait_quiet(500ms, 20s);
   EXPECT_EQ(watcher.total(), 1002u);
   EXPECT_EQ(standby.stop(10s), 0);
