@@ -57,6 +57,7 @@ LcmBridge::LcmBridge(LcmBridgeOptions options, std::shared_ptr<spdlog::logger> l
   wire::for_each_pose_kind(
       [&](auto kind) { messages_.get<decltype(kind)::value>().body.reserve(wire::kMaxNameBytes + 1); });
   status_msg_.instance.reserve(wire::kMaxNameBytes + 1);
+  status2_msg_.instance.reserve(wire::kMaxNameBytes + 1);
   wake_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (wake_fd_ < 0) throw std::runtime_error(std::string("lcm bridge: eventfd: ") + std::strerror(errno));
 }
@@ -78,6 +79,13 @@ void LcmBridge::start(Pipeline& pipeline) {
       },
       [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable({}, 0, reject_of(why)); },
       options_.twist_queue);
+  set_pose_input_.emplace(
+      lcm_, std::string(lcm::kSetPoseChannel),
+      [this](const dual_quaternion_pose_t& m, std::int64_t) {
+        pipeline_->on_set_pose(m.body, m.stamp_ns, lcm::to_core(m.pose));
+        pipeline_->end_of_writes(steady_ns());
+      },
+      [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable_set_pose(lcm::to_string(why)); });
   stop_.store(false, std::memory_order_relaxed);
   thread_ = std::thread([this] { run(); });
   log_->info("lcm: bridge on {}: {} -> pose channels, {}", lcm_.url(), lcm::kTwistChannel, lcm::kStatusChannel);
@@ -93,6 +101,7 @@ void LcmBridge::stop() noexcept {
   for (std::size_t i = 0; i < lcm::kWireErrorCount; ++i)
     counts_at_stop_.refused[i] = input_->counters().rejected[i].load(std::memory_order_relaxed);
   input_.reset();
+  set_pose_input_.reset();
   log_->info(
       "lcm: bridge stopped: {} twists decoded, {} refused, {} messages published, {} publish failures, "
       "{} pose updates dropped (ring full)",
@@ -251,6 +260,44 @@ void LcmBridge::publish_status(const dualpose_msg_ServiceStatus& m) noexcept {
   s.latency_p50_us = m.latency_p50_us;
   s.latency_p99_us = m.latency_p99_us;
   publish_status(s);
+}
+
+}  // namespace dualpose::service
+
+namespace dualpose::service {
+
+void LcmBridge::publish_status(const dualpose_msg_ServiceStatus2& m) noexcept {
+  // LCM has no unsigned integers: each counter's bits as an int64_t (docs/protocol.md §LCM).
+  const auto wire = [](std::uint64_t n) { return static_cast<std::int64_t>(n); };
+  std::lock_guard lock(status_mutex_);
+  service_status2_t& out = status2_msg_;
+  lcm::WireError error = lcm::WireError::kNone;
+  std::size_t n = 0;
+  try {
+    out.instance.assign(dds::key_view(m.instance));
+    out.stamp_ns = m.stamp_ns;
+    out.bodies = static_cast<std::int32_t>(m.bodies);
+    out.twists_received = wire(m.twists_received);
+    out.twists_rejected = wire(m.twists_rejected);
+    out.poses_published = wire(m.poses_published);
+    out.latency_p50_us = m.latency_p50_us;
+    out.latency_p99_us = m.latency_p99_us;
+    out.gap_resets = wire(m.gap_resets);
+    out.session_restarts = wire(m.session_restarts);
+    out.clock_resets = wire(m.clock_resets);
+    out.reordered = wire(m.reordered);
+    out.writer_replaced = wire(m.writer_replaced);
+    out.set_pose_applied = wire(m.set_pose_applied);
+    out.set_pose_rewound = wire(m.set_pose_rewound);
+    out.set_pose_too_old = wire(m.set_pose_too_old);
+    out.set_pose_rejected = wire(m.set_pose_rejected);
+    n = lcm::encode(out, status_buffer_, &error);
+  } catch (...) {
+    error = lcm::WireError::kEncodeFailed;
+  }
+  const bool ok = error == lcm::WireError::kNone &&
+                  lcm_.publish(lcm::kStatus2Channel.data(), std::span<const std::uint8_t>(status_buffer_.data(), n));
+  (ok ? counters_.messages_published : counters_.publish_failed).fetch_add(1, std::memory_order_relaxed);
 }
 
 }  // namespace dualpose::service

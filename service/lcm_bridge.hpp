@@ -1,8 +1,9 @@
 #pragma once
 // The LCM bridge (docs/protocol.md §LCM, issue 5). Its own thread and its own lcm_t:
 //   DUALPOSE_TWIST --decode (client/lcm)--> Pipeline::on_twist (the same integrators as DDS)
+//   DUALPOSE_SET_POSE --decode--> Pipeline::on_set_pose
 //   every pose update --LcmPoseSink: copy into a ring--> bridge thread --> DUALPOSE_POSE_* channels
-//   the service's status, once a period --> DUALPOSE_STATUS
+//   the service's status, once a period --> DUALPOSE_STATUS and DUALPOSE_STATUS2
 // The DDS side never waits for LCM: the sink only copies the update into a fixed ring (a full ring
 // drops the update and counts it) and, when the bridge thread sleeps, writes one eventfd.
 #include "pipeline.hpp"
@@ -31,6 +32,7 @@
 #include <vector>
 
 struct dualpose_msg_ServiceStatus;
+struct dualpose_msg_ServiceStatus2;
 
 namespace dualpose::service {
 
@@ -83,6 +85,8 @@ class LcmBridge {
   void publish_status(const lcm::StatusSample& status) noexcept;
   /// The same, from the DDS status message the service just wrote (so both carry the same numbers).
   void publish_status(const dualpose_msg_ServiceStatus& status) noexcept;
+  /// The DDS status2 message on DUALPOSE_STATUS2 (service_status2_t, the same numbers).
+  void publish_status(const dualpose_msg_ServiceStatus2& status) noexcept;
 
   const std::string& url() const noexcept { return lcm_.url(); }
   std::uint64_t poses_dropped() const noexcept { return ring_.dropped(); }
@@ -125,7 +129,8 @@ class LcmBridge {
   Sink sink_{*this};
   LcmBridgeCounters counters_;
   Pipeline* pipeline_ = nullptr;
-  std::optional<lcm::Subscriber<twist_t>> input_;  // created by start(), on DUALPOSE_TWIST
+  std::optional<lcm::Subscriber<twist_t>> input_;                          // created by start(), on DUALPOSE_TWIST
+  std::optional<lcm::Subscriber<dual_quaternion_pose_t>> set_pose_input_;  // DUALPOSE_SET_POSE
   /// input_'s counts when stop() removed it: they outlive the subscription.
   struct TwistCounts {
     std::uint64_t decoded = 0;
@@ -145,6 +150,7 @@ class LcmBridge {
   // Status is published from the status loop's thread: its own message and buffer.
   std::mutex status_mutex_;
   service_status_t status_msg_{};
+  service_status2_t status2_msg_{};
   lcm::EncodeBuffer status_buffer_{};
 
   // The summaries of refused twists and dropped updates (bridge thread only).

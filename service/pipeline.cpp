@@ -107,6 +107,29 @@ void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::i
   stats_.latency.record(static_cast<std::uint64_t>(done > arrival_ns ? done - arrival_ns : 0));
 }
 
+void Pipeline::on_undecodable_set_pose(std::string_view why) noexcept {
+  stats_.set_pose_bad_input.fetch_add(1, std::memory_order_relaxed);
+  try {
+    log_->warn("set pose refused: the message did not decode: {}", why);
+  } catch (...) {
+  }
+}
+
+std::optional<SetPoseStatus> Pipeline::on_set_pose(std::string_view body, std::int64_t stamp_ns,
+                                                   const DualQuaternion& pose) noexcept {
+  SetPoseStatus refused = SetPoseStatus::NonFinite;
+  if (pose.allFinite()) {
+    if (dualpose::detail::near_unit(pose)) return on_set_pose(body, stamp_ns, Pose::from_dual_quaternion(pose));
+    refused = SetPoseStatus::NotUnit;
+  }
+  stats_.set_pose[static_cast<std::size_t>(refused)].fetch_add(1, std::memory_order_relaxed);
+  try {
+    log_->warn("set pose refused: body=\"{}\" stamp_ns={}: {}", body, stamp_ns, to_string(refused));
+  } catch (...) {
+  }
+  return refused;
+}
+
 std::optional<SetPoseStatus> Pipeline::on_set_pose(std::string_view body, std::int64_t stamp_ns,
                                                    const Pose& pose) noexcept {
   auto bad_input = [&](const char* why) -> std::optional<SetPoseStatus> {

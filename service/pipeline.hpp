@@ -63,11 +63,18 @@ class Pipeline {
   /// `pose` (BodyTimeline::set_pose). Counted by outcome; a corrected latest pose is published at
   /// once. nullopt: the body name is bad or the registry is full (counted set_pose_bad_input).
   std::optional<SetPoseStatus> on_set_pose(std::string_view body, std::int64_t stamp_ns, const Pose& pose) noexcept;
+  /// The same from a transport's dual quaternion, used as it is (a sender's pose is projected onto
+  /// SE(3) where it was made: re-projecting here could change its last bits): NaN or infinity is
+  /// set_pose_non_finite, a quaternion not unit to the core's tolerance set_pose_not_unit.
+  std::optional<SetPoseStatus> on_set_pose(std::string_view body, std::int64_t stamp_ns,
+                                           const DualQuaternion& pose) noexcept;
   /// The end of a burst of on_twist() calls (one listener call), not under the lock: every sink's
   /// end_of_writes().
   void end_of_writes(std::int64_t now_ns) noexcept {
     for (PoseSink* sink : sinks_) sink->end_of_writes(now_ns);
   }
+  /// A set pose the transport could not decode (counted set_pose_bad_input); `why` is logged.
+  void on_undecodable_set_pose(std::string_view why) noexcept;
   /// A sample the transport could not even decode (e.g. a bad frame enumerator); `reason` is the
   /// slot() of the verdict it gets.
   void on_undecodable(std::string_view body, std::uint64_t seq, std::size_t reason) noexcept;

@@ -18,8 +18,10 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace dualpose::service {
@@ -45,10 +47,12 @@ class StatusReporter {
   StatusReporter(const dds::Participant& participant, const ServiceConfig& config, Pipeline& pipeline,
                  std::shared_ptr<spdlog::logger> log)
       : writer_(participant, dds::TopicNames{config.prefix}.status(), dds::status_qos()),
+        writer2_(participant, dds::TopicNames{config.prefix}.status2(), dds::status_qos()),
         pipeline_(pipeline),
         log_(std::move(log)) {
     if (!dds::set_key(msg_.instance, config.instance))
       throw std::invalid_argument("instance name longer than " + std::to_string(wire::kMaxNameBytes) + " bytes");
+    std::memcpy(msg2_.instance, msg_.instance, sizeof(msg2_.instance));
     pipeline_.stats().latency.snapshot(before_);
   }
 
@@ -71,14 +75,36 @@ class StatusReporter {
     msg_.latency_p50_us = LatencyHistogram::quantile(now_, before_, 0.50) * 1e-3;
     msg_.latency_p99_us = LatencyHistogram::quantile(now_, before_, 0.99) * 1e-3;
     before_ = now_;
+    fill_status2(s);
     if (writer_.write(msg_) < 0) log_->warn("writing the status failed");
-    dds_write_flush(writer_.handle());     // writers batch when pose writes are coalesced (DdsPoseSink)
-    if (lcm_) lcm_->publish_status(msg_);  // the same numbers on DUALPOSE_STATUS
+    if (writer2_.write(msg2_) < 0) log_->warn("writing the status2 failed");
+    dds_write_flush(writer_.handle());  // writers batch when pose writes are coalesced (DdsPoseSink)
+    dds_write_flush(writer2_.handle());
+    if (lcm_) {
+      lcm_->publish_status(msg_);  // the same numbers on DUALPOSE_STATUS
+      lcm_->publish_status(msg2_);
+    }
     if (foxglove_) foxglove_->publish_status(msg_);
-    log_->debug("status: bodies={} received={} rejected={} published={} publish_errors={} gap_resets={} p50={} p99={}",
-                msg_.bodies, msg_.twists_received, msg_.twists_rejected, msg_.poses_published,
-                s.publish_errors.load(std::memory_order_relaxed), s.gap_resets.load(std::memory_order_relaxed),
-                latency_text(msg_.latency_p50_us), latency_text(msg_.latency_p99_us));
+    log_->debug(
+        "status: bodies={} received={} rejected={} published={} publish_errors={} gap_resets={} session_restarts={} "
+        "clock_resets={} reordered={} writer_replaced={} set_pose_applied={} set_pose_rewound={} set_pose_too_old={} "
+        "set_pose_rejected={} p50={} p99={}",
+        msg_.bodies, msg_.twists_received, msg_.twists_rejected, msg_.poses_published,
+        s.publish_errors.load(std::memory_order_relaxed), msg2_.gap_resets, msg2_.session_restarts, msg2_.clock_resets,
+        msg2_.reordered, msg2_.writer_replaced, msg2_.set_pose_applied, msg2_.set_pose_rewound, msg2_.set_pose_too_old,
+        msg2_.set_pose_rejected, latency_text(msg_.latency_p50_us), latency_text(msg_.latency_p99_us));
+    // Sessions, resets, reorders and set poses are rare: each change is worth an info line.
+    const std::array<std::uint64_t, 7> events{msg2_.session_restarts, msg2_.clock_resets,     msg2_.reordered,
+                                              msg2_.writer_replaced,  msg2_.set_pose_applied, msg2_.set_pose_too_old,
+                                              msg2_.set_pose_rejected};
+    if (events != last_events_) {
+      last_events_ = events;
+      log_->info(
+          "state so far: session_restarts={} clock_resets={} reordered={} writer_replaced={} set_pose_applied={} "
+          "(rewound {}) set_pose_too_old={} set_pose_rejected={}",
+          msg2_.session_restarts, msg2_.clock_resets, msg2_.reordered, msg2_.writer_replaced, msg2_.set_pose_applied,
+          msg2_.set_pose_rewound, msg2_.set_pose_too_old, msg2_.set_pose_rejected);
+    }
     if (msg_.twists_rejected != last_rejected_) {
       last_rejected_ = msg_.twists_rejected;
       std::string by_reason;
@@ -91,10 +117,37 @@ class StatusReporter {
   }
 
  private:
+  /// ServiceStatus2: msg_'s numbers and the counters of sessions, late data and set poses.
+  void fill_status2(const Stats& s) noexcept {
+    const auto n = [](const std::atomic<std::uint64_t>& a) { return a.load(std::memory_order_relaxed); };
+    const auto set_pose = [&](SetPoseStatus k) { return n(s.set_pose[static_cast<std::size_t>(k)]); };
+    msg2_.stamp_ns = msg_.stamp_ns;
+    msg2_.bodies = msg_.bodies;
+    msg2_.twists_received = msg_.twists_received;
+    msg2_.twists_rejected = msg_.twists_rejected;
+    msg2_.poses_published = msg_.poses_published;
+    msg2_.latency_p50_us = msg_.latency_p50_us;
+    msg2_.latency_p99_us = msg_.latency_p99_us;
+    msg2_.gap_resets = n(s.gap_resets);
+    msg2_.session_restarts = n(s.session_restarts);
+    msg2_.clock_resets = n(s.clock_resets);
+    msg2_.reordered = n(s.reordered);
+    msg2_.writer_replaced = n(s.rejected[slot(SampleStatus::WriterReplaced)]);
+    msg2_.set_pose_rewound = set_pose(SetPoseStatus::Rewound);
+    msg2_.set_pose_applied =
+        set_pose(SetPoseStatus::Started) + set_pose(SetPoseStatus::Applied) + msg2_.set_pose_rewound;
+    msg2_.set_pose_too_old = set_pose(SetPoseStatus::TooOld);
+    msg2_.set_pose_rejected = set_pose(SetPoseStatus::NonFinite) + set_pose(SetPoseStatus::NotUnit) +
+                              set_pose(SetPoseStatus::IntegrationFailed) + n(s.set_pose_bad_input);
+  }
+
   dds::Writer<dualpose_msg_ServiceStatus> writer_;
+  dds::Writer<dualpose_msg_ServiceStatus2> writer2_;
   Pipeline& pipeline_;
   std::shared_ptr<spdlog::logger> log_;
   dualpose_msg_ServiceStatus msg_{};
+  dualpose_msg_ServiceStatus2 msg2_{};
+  std::array<std::uint64_t, 7> last_events_{};
   LatencyHistogram::Snapshot before_{}, now_{};
   std::uint64_t last_rejected_ = 0;
   LcmBridge* lcm_ = nullptr;
@@ -160,6 +213,13 @@ int run(const ServiceConfig& config) {
   Pipeline pipeline(config.integrator, config.history, config.max_bodies, sinks, log, config.reject_log_interval_s);
   StatusReporter status(participant, config, pipeline, log);
   DdsTwistSource source(participant, names, dds::twist_qos(config.twist_depth, config.twist_durability), pipeline, log);
+  // <prefix>set_pose: on Cyclone's receive thread, as the twists (the pipeline's lock orders them).
+  std::optional<dds::Reader<dualpose_msg_DualQuaternionPose>> set_pose_reader;
+  set_pose_reader.emplace(participant, names.set_pose(), dds::set_pose_qos(),
+                          [&pipeline](const dualpose_msg_DualQuaternionPose& m) {
+                            pipeline.on_set_pose(dds::key_view(m.body), m.stamp_ns, dds::to_core(m.pose));
+                            pipeline.end_of_writes(steady_ns());
+                          });
   std::optional<ros2::TwistStampedSource> ros2_source;  // ros2.enabled: rt/<ns>/twist
   if (config.ros2_enabled) {
     // The reader keeps at least ROS's default depth, and as many samples as the dualpose twist reader.
@@ -219,6 +279,7 @@ int run(const ServiceConfig& config) {
 
   log->info("stopping");
   source.stop();  // no more samples; the last poses are written
+  set_pose_reader.reset();
   if (ros2_source) ros2_source->stop();
   if (lcm) lcm->stop();  // LCM input too; the poses left in its ring are sent
   dds_sink.flush();

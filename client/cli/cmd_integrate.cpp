@@ -1,10 +1,15 @@
 // dualpose integrate [--method M] [--hold H] [--order n] [--to NAME,...] [--initial POSE_JSON]
-//                    [--max-step S] [--gap-policy reset|hold] [--max-gap-ns N]   (docs/protocol.md §CLI)
+//                    [--max-step S] [--gap-policy reset|hold] [--max-gap-ns N]
+//                    [--history-s S] [--reorder-window-s S]                       (docs/protocol.md §CLI)
 //
 // Twist samples in (docs/protocol.md §Twist samples), one pose out after each accepted sample:
-// {"body":..,"stamp_ns":..,"seq":..,NAME:..}. Each body has its own BodyIntegrator, the very code
-// the service runs on a live stream; bodies are independent and may be interleaved. A sample the
-// integrator rejects fails its line ({"error":"<body>: <reason>"}) and changes nothing.
+// {"body":..,"stamp_ns":..,"seq":..,NAME:..}. Each body has its own BodyTimeline, the very code
+// the service runs on a live stream (sessions, retained history, reorder window; every sample
+// from one unknown writer, as on LCM); bodies are independent and may be interleaved. A sample
+// the body rejects fails its line ({"error":"<body>: <reason>"}) and changes nothing (but may
+// count towards a take-over, README "State and recovery"). A line
+// {"body":..,"stamp_ns":..,"set_pose":POSE_OBJECT} sets the body's pose at that stamp as
+// `dualpose set-pose` does; it prints the corrected latest pose when the body had started.
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -16,6 +21,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/jsonl.hpp"
+#include "dualpose/body_timeline.hpp"
 #include "dualpose/integrator.hpp"
 #include "json/pose_json.hpp"
 #include "json/twist_json.hpp"
@@ -34,6 +40,7 @@ struct IntegrateOptions {
   double max_step_s = IntegratorConfig{}.max_step_s;
   std::string gap_policy = to_string(IntegratorConfig{}.gap_policy);
   std::int64_t max_gap_ns = IntegratorConfig{}.max_gap_ns;
+  HistoryConfig history;
   std::set<std::string> given;  // the flags on the command line ("--order", ...)
 };
 
@@ -76,17 +83,58 @@ IntegratorConfig make_config(const IntegrateOptions& options) {
   return config;
 }
 
+/// A set-pose line: {"body":..,"stamp_ns":..,"set_pose":POSE_OBJECT}.
+struct SetPoseLine {
+  std::string body;
+  std::int64_t stamp_ns = 0;
+  Pose pose;
+};
+std::optional<SetPoseLine> set_pose_from_json(const json::Json& input) {
+  if (!input.is_object() || !input.contains("set_pose")) return std::nullopt;
+  for (const auto& [key, value] : input.items())
+    if (key != "body" && key != "stamp_ns" && key != "set_pose")
+      throw json::InputError("set_pose line: unknown member \"" + key + "\"");
+  SetPoseLine line;
+  if (!input.contains("body") || !input.at("body").is_string() || input.at("body").get<std::string>().empty())
+    throw json::InputError("set_pose line: \"body\" must be a non-empty string");
+  line.body = input.at("body").get<std::string>();
+  if (!input.contains("stamp_ns") || !input.at("stamp_ns").is_number_integer())
+    throw json::InputError("set_pose line: \"stamp_ns\" must be an integer");
+  line.stamp_ns = input.at("stamp_ns").get<std::int64_t>();
+  line.pose = json::pose_from_json(input.at("set_pose"));
+  return line;
+}
+
 void run_integrate(const IntegrateOptions& options) {
-  const IntegratorConfig config = make_config(options);  // outlives every BodyIntegrator below
+  const IntegratorConfig config = make_config(options);  // outlives every body below
+  try {
+    options.history.validate();
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError("--history-s/--reorder-window-s", e.what());
+  }
   const CayleyOrder& order = cayley_order(config.order);
   std::vector<json::Form> forms;
   for (const std::string& name : options.to) forms.push_back(*json::form_from_name(name));
-  std::unordered_map<std::string, BodyIntegrator> bodies;
+  HistoryPool pool;  // declared before the bodies: they give their blocks back to it
+  std::unordered_map<std::string, BodyTimeline> bodies;
+  auto body_of = [&](const std::string& name) -> BodyTimeline& {
+    return bodies.try_emplace(name, config, options.history, pool).first->second;
+  };
 
   run_json_lines_or_fail("integrate", [&](const json::Json& input) -> std::optional<json::Json> {
+    if (const std::optional<SetPoseLine> set = set_pose_from_json(input)) {
+      BodyTimeline& body = body_of(set->body);
+      const SetPoseStatus status = body.set_pose(set->stamp_ns, set->pose);
+      if (!applied(status)) throw json::InputError(set->body + ": " + to_string(status));
+      if (status == SetPoseStatus::Started) return std::nullopt;  // nothing before the first twist
+      json::Json out{{"body", set->body}, {"stamp_ns", body.stamp_ns()}, {"seq", body.seq()}};
+      for (json::Form form : forms)
+        out[std::string(json::form_name(form))] = json::pose_to_json(body.pose(), form, order);
+      return out;
+    }
     const json::BodyTwistSample in = json::twist_sample_from_json(input);
-    BodyIntegrator& body = bodies.try_emplace(in.body, config).first->second;
-    const SampleStatus status = body.push(in.sample);
+    BodyTimeline& body = body_of(in.body);
+    const SampleStatus status = body.push(in.sample).status;
     if (!accepted(status)) throw json::InputError(in.body + ": " + to_string(status));
     json::Json out{{"body", in.body}, {"stamp_ns", body.stamp_ns()}, {"seq", body.seq()}};
     for (json::Form form : forms)
@@ -124,6 +172,12 @@ void register_integrate(CLI::App& app) {
       ->check(CLI::IsMember(wire::enum_name_list<GapPolicy>()))
       ->capture_default_str();
   sub->add_option("--max-gap-ns", options->max_gap_ns, "Longest gap between two samples of a body, ns")
+      ->capture_default_str();
+  sub->add_option("--history-s", options->history.history_s,
+                  "Retained history per body, s (set poses inside it rewind; 0: none)")
+      ->capture_default_str();
+  sub->add_option("--reorder-window-s", options->history.reorder_window_s,
+                  "A sample this late (s) is put in stamp order (0: off)")
       ->capture_default_str();
   sub->callback([options, sub] {
     for (const CLI::Option* o : sub->get_options())

@@ -16,6 +16,7 @@
   X(integrate)                   \
   X(send)                        \
   X(echo)                        \
+  X(set_pose)                    \
   X(demo)
 
 namespace dualpose::cli {

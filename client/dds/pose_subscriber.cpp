@@ -77,4 +77,9 @@ Reader<dualpose_msg_ServiceStatus> make_status_reader(const Participant& partici
   return Reader<dualpose_msg_ServiceStatus>(participant, names.status(), pose_reader_qos(16), std::move(callback));
 }
 
+Reader<dualpose_msg_ServiceStatus2> make_status2_reader(const Participant& participant, const TopicNames& names,
+                                                        Reader<dualpose_msg_ServiceStatus2>::Callback callback) {
+  return Reader<dualpose_msg_ServiceStatus2>(participant, names.status2(), pose_reader_qos(16), std::move(callback));
+}
+
 }  // namespace dualpose::dds

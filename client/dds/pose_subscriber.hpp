@@ -67,5 +67,8 @@ Qos pose_reader_qos(std::int32_t depth);
 /// `<prefix>status` (ServiceStatus), polled or with a callback.
 Reader<dualpose_msg_ServiceStatus> make_status_reader(const Participant&, const TopicNames& names = {},
                                                       Reader<dualpose_msg_ServiceStatus>::Callback callback = {});
+/// `<prefix>status2` (ServiceStatus2), polled or with a callback.
+Reader<dualpose_msg_ServiceStatus2> make_status2_reader(const Participant&, const TopicNames& names = {},
+                                                        Reader<dualpose_msg_ServiceStatus2>::Callback callback = {});
 
 }  // namespace dualpose::dds

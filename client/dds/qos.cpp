@@ -48,6 +48,12 @@ Qos pose_qos() {
 
 Qos status_qos() { return pose_qos(); }
 
+Qos set_pose_qos() {
+  Qos q;
+  q.reliable().keep_last(16).durability(Durability::Volatile);
+  return q;
+}
+
 Qos twist_qos(std::int32_t depth, Durability durability) {
   Qos q;
   q.reliable().keep_last(depth).durability(durability);

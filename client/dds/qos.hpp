@@ -55,6 +55,8 @@ class Qos {
 Qos pose_qos();
 /// `dualpose/status`: as the poses.
 Qos status_qos();
+/// `dualpose/set_pose`: reliable, volatile, keep-last 16 (per body).
+Qos set_pose_qos();
 /// `dualpose/twist`: reliable, keep-last `depth` (per body), volatile or transient-local.
 Qos twist_qos(std::int32_t depth, Durability durability);
 

@@ -23,6 +23,9 @@ struct TopicNames {
   std::string prefix{wire::kDefaultTopicPrefix};
   std::string twist() const { return prefix + "twist"; }
   std::string status() const { return prefix + "status"; }
+  /// ServiceStatus2: the status with the counters of sessions, late data and set poses.
+  std::string status2() const { return prefix + "status2"; }
+  std::string set_pose() const { return prefix + "set_pose"; }
   std::string pose(wire::PoseKind kind) const { return prefix + "pose/" + wire::to_string(kind); }
 };
 
@@ -41,6 +44,7 @@ DUALPOSE_WIRE(PositionQuaternionPose);
 DUALPOSE_WIRE(RodriguesPose);
 DUALPOSE_WIRE(ScrewPose);
 DUALPOSE_WIRE(ServiceStatus);
+DUALPOSE_WIRE(ServiceStatus2);
 #undef DUALPOSE_WIRE
 
 /// The wire type of each pose kind, in wire::PoseKind order.

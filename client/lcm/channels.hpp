@@ -12,6 +12,7 @@
 #include <dualpose/position_quaternion_pose_t.hpp>
 #include <dualpose/rodrigues_pose_t.hpp>
 #include <dualpose/screw_pose_t.hpp>
+#include <dualpose/service_status2_t.hpp>
 #include <dualpose/service_status_t.hpp>
 #include <dualpose/twist_t.hpp>
 
@@ -27,6 +28,10 @@ inline constexpr std::string_view kPositionQuaternionChannel = "DUALPOSE_POSE_PO
 inline constexpr std::string_view kRodriguesChannel = "DUALPOSE_POSE_RODRIGUES";
 inline constexpr std::string_view kScrewChannel = "DUALPOSE_POSE_SCREW";
 inline constexpr std::string_view kStatusChannel = "DUALPOSE_STATUS";
+/// service_status2_t: the status with the counters of sessions, late data and set poses.
+inline constexpr std::string_view kStatus2Channel = "DUALPOSE_STATUS2";
+/// In: dual_quaternion_pose_t, seq ignored (README "State and recovery").
+inline constexpr std::string_view kSetPoseChannel = "DUALPOSE_SET_POSE";
 
 /// The message of each pose kind, in wire::PoseKind order.
 using PoseMessageTypes =
@@ -53,6 +58,8 @@ template <>
 inline constexpr bool kIsTopLevel<screw_pose_t> = true;
 template <>
 inline constexpr bool kIsTopLevel<service_status_t> = true;
+template <>
+inline constexpr bool kIsTopLevel<service_status2_t> = true;
 
 template <class Msg>
 concept TopLevelMessage = kIsTopLevel<Msg>;
@@ -72,6 +79,8 @@ constexpr std::string_view default_channel() noexcept {
     return kRodriguesChannel;
   else if constexpr (std::is_same_v<Msg, screw_pose_t>)
     return kScrewChannel;
+  else if constexpr (std::is_same_v<Msg, service_status2_t>)
+    return kStatus2Channel;
   else
     return kStatusChannel;
 }

@@ -128,12 +128,18 @@ WireError validate(const screw_pose_t& m) noexcept {
   return ok ? WireError::kNone : WireError::kNonFinite;
 }
 
-WireError validate(const service_status_t& m) noexcept {
+namespace {
+template <class Status>
+WireError validate_status(const Status& m) noexcept {
   if (auto e = check_name(m.instance); e != WireError::kNone) return e;
   // Latencies are NaN until the first pose; never infinite or negative.
   for (double x : {m.latency_p50_us, m.latency_p99_us})
     if (std::isinf(x) || x < 0.0) return WireError::kNonFinite;
   return WireError::kNone;
 }
+}  // namespace
+
+WireError validate(const service_status_t& m) noexcept { return validate_status(m); }
+WireError validate(const service_status2_t& m) noexcept { return validate_status(m); }
 
 }  // namespace dualpose::lcm

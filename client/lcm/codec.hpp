@@ -51,6 +51,7 @@ WireError validate(const position_quaternion_pose_t& m) noexcept;
 WireError validate(const rodrigues_pose_t& m) noexcept;
 WireError validate(const screw_pose_t& m) noexcept;
 WireError validate(const service_status_t& m) noexcept;
+WireError validate(const service_status2_t& m) noexcept;
 
 namespace detail {
 /// Checks what the generated decoder takes on trust: size, fingerprint, and the name string that

@@ -7,8 +7,9 @@
 #   bash deploy/security/make-pki.sh DIR issue NAME ROLE     # one more identity in DIR/NAME, signed
 #                                                            # by DIR's CAs; ROLE: service | client | reader
 #
-# Roles (README "Security"): `service` publishes <prefix>pose/* and <prefix>status and reads
-# <prefix>twist; `client` publishes <prefix>twist and reads poses and status; `reader` only reads
+# Roles (README "Security"): `service` publishes <prefix>pose/*, <prefix>status and <prefix>status2
+# and reads <prefix>twist and <prefix>set_pose; `client` publishes <prefix>twist and
+# <prefix>set_pose and reads poses and status; `reader` only reads
 # poses and status. Anything not granted is denied.
 # Env: DUALPOSE_PREFIX (topic prefix, default "dualpose/"), DUALPOSE_DOMAINS (domain ids the
 # documents cover, "MIN-MAX" within 0-230, Cyclone's limit; default 0-230), DAYS (validity of
@@ -96,9 +97,9 @@ topics() {  # topics NAME...: <topic> elements, each NAME after the prefix
 write_permissions() {  # write_permissions NAME ROLE SUBJECT
   local name=$1 role=$2 subject=$3 publish subscribe
   case "$role" in
-    service) publish=$(topics 'pose/*' status) subscribe=$(topics twist) ;;
-    client) publish=$(topics twist) subscribe=$(topics 'pose/*' status) ;;
-    reader) publish="" subscribe=$(topics 'pose/*' status) ;;
+    service) publish=$(topics 'pose/*' status status2) subscribe=$(topics twist set_pose) ;;
+    client) publish=$(topics twist set_pose) subscribe=$(topics 'pose/*' status status2) ;;
+    reader) publish="" subscribe=$(topics 'pose/*' status status2) ;;
   esac
   local from until
   from=$(date -u +%Y-%m-%dT%H:%M:%S -d '-1 day')

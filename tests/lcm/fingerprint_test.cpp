@@ -124,13 +124,14 @@ const std::map<std::string, std::uint64_t>& generated_fingerprints() {
       {"rodrigues_pose_t", generated<dualpose::rodrigues_pose_t>()},
       {"screw_pose_t", generated<dualpose::screw_pose_t>()},
       {"service_status_t", generated<dualpose::service_status_t>()},
+      {"service_status2_t", generated<dualpose::service_status2_t>()},
   };
   return m;
 }
 
 TEST(LcmFingerprint, GeneratedCppMatchesContract) {
   const Structs contract = parse(contract_lcm_text());
-  ASSERT_EQ(contract.size(), 11u);
+  ASSERT_EQ(contract.size(), 12u);
   for (const auto& [name, members] : contract) {
     ASSERT_TRUE(generated_fingerprints().count(name)) << name << " is in the contract but not generated";
     EXPECT_EQ(generated_fingerprints().at(name), fingerprint(contract, name)) << name;
@@ -159,6 +160,7 @@ TEST(LcmFingerprint, ContractFingerprintsAreTheRecordedOnes) {
       {"rodrigues_pose_t", 0x9a52019084ab32faULL},
       {"screw_pose_t", 0x3e206f23b33b9a53ULL},
       {"service_status_t", 0x8f4e86c86af7f1ccULL},
+      {"service_status2_t", 0xb00c428ba9f64b1bULL},
   };
   const Structs contract = parse(contract_lcm_text());
   std::map<std::string, std::uint64_t> computed;

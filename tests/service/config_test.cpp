@@ -89,6 +89,9 @@ TEST(Config, RoundTripsThroughToml) {
   c.integrator.max_gap_ns = 250'000'000;
   c.integrator.gap_policy = GapPolicy::Hold;
   c.integrator.initial = Pose::from_rotation_position(Eigen::Quaterniond(0, 1, 0, 0), Eigen::Vector3d(1, 2, 3));
+  c.history.history_s = 2.0;
+  c.history.max_samples = 4096;
+  c.history.reorder_window_s = 0.05;
   c.lcm_enabled = true;
   c.log_level = spdlog::level::debug;
   const std::string text = to_toml(c);
@@ -110,6 +113,11 @@ TEST(Config, ErrorsNameTheKeyAndPlace) {
   EXPECT_NE(error_of("[dds]\ncoalesce_us = -1.0\n").find("dds.coalesce_us"), std::string::npos);
   EXPECT_NE(error_of("[dds]\ncoalesce_us = 2e5\n").find("dds.coalesce_us"), std::string::npos);
   EXPECT_NE(error_of("[log]\nlevel = \"loud\"\n").find("log.level"), std::string::npos);
+  EXPECT_NE(error_of("[integrator]\nhistory_s = -1.0\n").find("t.toml:2:13: integrator.history_s"), std::string::npos);
+  EXPECT_NE(error_of("[integrator]\nhistory_s = 0.1\nreorder_window_s = 0.2\n").find("integrator.reorder_window_s"),
+            std::string::npos);
+  EXPECT_NE(error_of("[integrator]\nhistory_max_samples = 8\n").find("integrator.history_max_samples"),
+            std::string::npos);
   EXPECT_NE(error_of("[integrator.initial]\norientation = [2.0, 0.0, 0.0, 0.0]\n").find("unit quaternion"),
             std::string::npos);
   // Every message is one line.

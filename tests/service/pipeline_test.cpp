@@ -177,6 +177,88 @@ TEST_F(PipelineTest, KnownBodyAllocatesNothingPerSample) {
   EXPECT_EQ(sink.calls, 999);
 }
 
+// A new DDS writer of a body (another source id, seq from 1, stamps forward) starts a new session
+// at once; LCM's unknown writer with a seq that starts over takes over at its third sample.
+TEST_F(PipelineTest, NewWriterStartsASessionAndUnknownWriterTakesOver) {
+  for (int k = 1; k <= 5; ++k) pipeline.on_twist("w", sample(k), steady_ns(), Pipeline::SeqFrom::Sample, 11);
+  TwistSample again = sample(6);
+  again.seq = 1;
+  pipeline.on_twist("w", again, steady_ns(), Pipeline::SeqFrom::Sample, 22);
+  EXPECT_EQ(sink.calls, 6);
+  EXPECT_EQ(sink.last_seq, 1u);
+  EXPECT_EQ(pipeline.stats().session_restarts.load(), 1u);
+  for (int k = 1; k <= 5; ++k) pipeline.on_twist("u", sample(k), steady_ns());
+  for (int k = 6; k <= 8; ++k) {
+    TwistSample s = sample(k);
+    s.seq = static_cast<std::uint64_t>(k - 5);
+    pipeline.on_twist("u", s, steady_ns());
+  }
+  EXPECT_EQ(rejected(slot(SampleStatus::SeqNotIncreasing)), 2u);
+  EXPECT_EQ(pipeline.stats().session_restarts.load(), 2u);
+  EXPECT_EQ(sink.last_seq, 3u);
+  EXPECT_EQ(sink.calls, 6 + 5 + 1);
+}
+
+// Set pose: counted by outcome, the corrected pose published at once (not for a body not started).
+TEST_F(PipelineTest, SetPoseIsCountedAndPublished) {
+  const Pose p = Pose::from_rotation_position(Eigen::Quaterniond(0, 0, 1, 0), Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(pipeline.on_set_pose("s", 0, p), SetPoseStatus::Started);
+  EXPECT_EQ(sink.calls, 0);
+  pipeline.on_twist("s", sample(1), steady_ns());
+  EXPECT_EQ(sink.last_pose.real.coeffs(), p.dual_quaternion().real.coeffs());
+  for (int k = 2; k <= 20; ++k) pipeline.on_twist("s", sample(k), steady_ns());
+  EXPECT_EQ(pipeline.on_set_pose("s", 25'000'000, p), SetPoseStatus::Applied);
+  EXPECT_EQ(sink.calls, 21);
+  EXPECT_EQ(sink.last_stamp, 25'000'000);
+  EXPECT_EQ(pipeline.on_set_pose("s", 10'500'000, p), SetPoseStatus::Rewound);
+  EXPECT_EQ(sink.calls, 22);
+  for (int k = 26; k <= 800; ++k) pipeline.on_twist("s", sample(k), steady_ns());  // 0.5 s of history
+  EXPECT_EQ(pipeline.on_set_pose("s", 2'000'000, p), SetPoseStatus::TooOld);
+  DualQuaternion bad = p.dual_quaternion();
+  bad.real.w() = 2.0;
+  EXPECT_EQ(pipeline.on_set_pose("s", 900'000'000, bad), SetPoseStatus::NotUnit);
+  bad.real.w() = std::nan("");
+  EXPECT_EQ(pipeline.on_set_pose("s", 900'000'000, bad), SetPoseStatus::NonFinite);
+  EXPECT_EQ(pipeline.on_set_pose("", 900'000'000, p), std::nullopt);
+  EXPECT_EQ(sink.calls, 22 + 775);
+  const auto n = [&](SetPoseStatus k) { return pipeline.stats().set_pose[static_cast<std::size_t>(k)].load(); };
+  EXPECT_EQ(n(SetPoseStatus::Started), 1u);
+  EXPECT_EQ(n(SetPoseStatus::Applied), 1u);
+  EXPECT_EQ(n(SetPoseStatus::Rewound), 1u);
+  EXPECT_EQ(n(SetPoseStatus::TooOld), 1u);
+  EXPECT_EQ(n(SetPoseStatus::NotUnit), 1u);
+  EXPECT_EQ(n(SetPoseStatus::NonFinite), 1u);
+  EXPECT_EQ(pipeline.stats().set_pose_bad_input.load(), 1u);
+}
+
+// The shared API of checkpoints and state sync: every body's state out of one pipeline and into
+// another; both then publish the same bits for the same samples.
+TEST_F(PipelineTest, StatesRestoreIntoAnotherPipeline) {
+  for (int k = 1; k <= 30; ++k) pipeline.on_twist(k % 2 ? "a" : "b", sample(k), steady_ns());
+  FakeSink other_sink;
+  Pipeline other{config,
+                 history,
+                 2,
+                 {&other_sink},
+                 std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()),
+                 1.0};
+  int bodies = 0;
+  pipeline.for_each_state(
+      [&](std::string_view name, const TimelineSnapshot& s) {
+        ++bodies;
+        EXPECT_EQ(other.restore(name, s), RestoreStatus::Restored);
+      },
+      true);
+  EXPECT_EQ(bodies, 2);
+  EXPECT_EQ(other.restore("c", TimelineSnapshot{}), std::nullopt);  // full: two bodies at most
+  for (int k = 31; k <= 40; ++k) {
+    pipeline.on_twist("a", sample(k), steady_ns());
+    other.on_twist("a", sample(k), steady_ns());
+    EXPECT_EQ(other_sink.last_pose.real.coeffs(), sink.last_pose.real.coeffs());
+    EXPECT_EQ(other_sink.last_pose.dual.coeffs(), sink.last_pose.dual.coeffs());
+  }
+}
+
 TEST(LatencyHistogram, BucketsAreWithin3Percent) {
   for (std::uint64_t ns : {0ull, 1ull, 31ull, 32ull, 33ull, 100ull, 1000ull, 36'000ull, 123'456'789ull, 1ull << 40}) {
     const double v = LatencyHistogram::value(LatencyHistogram::index(ns));

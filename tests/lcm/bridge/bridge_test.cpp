@@ -134,8 +134,8 @@ class BridgeOverUdpm : public ::testing::Test {
     url_ = "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
     o.url = url_;
     bridge_ = std::make_unique<ds::LcmBridge>(o, log_);
-    pipeline_ = std::make_unique<ds::Pipeline>(config_, 100, std::vector<ds::PoseSink*>{&bridge_->sink(), &recorder_},
-                                               log_, 1.0);
+    pipeline_ = std::make_unique<ds::Pipeline>(config_, history_, 100,
+                                               std::vector<ds::PoseSink*>{&bridge_->sink(), &recorder_}, log_, 1.0);
     client_ = std::make_unique<dl::Lcm>(url_);
   }
   void TearDown() override {
@@ -162,6 +162,7 @@ class BridgeOverUdpm : public ::testing::Test {
 
   std::shared_ptr<spdlog::logger> log_ = quiet_log();
   dualpose::IntegratorConfig config_{};
+  dualpose::HistoryConfig history_{};
   RecordingSink recorder_;
   std::string url_;
   std::unique_ptr<ds::LcmBridge> bridge_;
