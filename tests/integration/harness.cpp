@@ -150,7 +150,7 @@ ChildProcess ProcessTest::start_cli(const std::vector<std::string>& args, const 
   std::vector<std::string> argv = launcher_;
   argv.emplace_back(DUALPOSE_CLI_PATH);
   argv.insert(argv.end(), args.begin(), args.end());
-  if (!args.empty() && (args[0] == "send" || args[0] == "echo" || args[0] == "demo")) {
+  if (!args.empty() && (args[0] == "send" || args[0] == "echo" || args[0] == "demo" || args[0] == "set-pose")) {
     argv.emplace_back("--domain");
     argv.push_back(std::to_string(domain_));
   }

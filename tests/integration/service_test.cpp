@@ -152,17 +152,28 @@ TEST_F(Service, LateSubscriberGetsLatestPoseAtOnce) {
 
 // Restart of both clients: an echo is stopped and a new one started, a sender ends and a new one
 // continues the stream; the service carries the bodies across, the new echo gets the latest pose
-// at once and then the continuation, all equal to one offline integration of the whole stream.
+// at once and then the continuation. The new sender is a new DDS writer, so its first sample starts
+// a new session (README "State and recovery": the pose kept, nothing integrated across the
+// restart): from its third sample on the poses are those of `dualpose integrate` over the two
+// runs with the second renumbered from seq 1 (there the same re-anchor, by take-over).
 TEST_F(Service, ClientRestart) {
   const std::string first = scratch_.path("first.jsonl"), second = scratch_.path("second.jsonl"),
-                    all = scratch_.path("all.jsonl");
+                    restarted = scratch_.path("restarted.jsonl");
   const std::vector<Json> a = twist_stream({"x", "y"}, 50, "space", 1), b = twist_stream({"x", "y"}, 50, "space", 51);
   std::vector<Json> whole = a;
-  whole.insert(whole.end(), b.begin(), b.end());
+  for (Json line : b) {
+    line["seq"] = line.at("seq").get<std::uint64_t>() - 50;
+    whole.push_back(line);
+  }
   write_json_lines(first, a);
   write_json_lines(second, b);
-  write_json_lines(all, whole);
-  const auto expected = by_body(integrate_offline(all, {"--to", "screw"}));
+  write_json_lines(restarted, whole);
+  ChildProcess integrate = start_cli({"integrate", "--to", "screw"}, "integrate", restarted);
+  wait_exit(integrate, 60s, "dualpose integrate");  // exit 1: the lines the take-over waited for
+  std::vector<Json> poses;
+  for (const Json& line : read_json_lines(scratch_.path("integrate.out")))
+    if (!line.contains("error")) poses.push_back(line);
+  const auto expected = by_body(poses);
 
   ChildProcess service = start_service();
   ChildProcess echo1 = start_echo("screw", 2 * 50, "echo1");
@@ -176,9 +187,16 @@ TEST_F(Service, ClientRestart) {
   const auto got2 = by_body(read_json_lines(scratch_.path("echo2.out")));
   for (const std::string body : {"x", "y"}) {
     const std::vector<Json>& e = expected.at(body);
-    ASSERT_EQ(e.size(), 100u);
+    ASSERT_EQ(e.size(), 98u);
     expect_same_lines(got1.at(body), std::vector<Json>(e.begin(), e.begin() + 50), body + " first echo");
-    expect_same_lines(got2.at(body), std::vector<Json>(e.begin() + 49, e.end()), body + " second echo");
+    const std::vector<Json>& g = got2.at(body);
+    ASSERT_EQ(g.size(), 51u);
+    expect_bitwise_equal(g[0], e[49], body + " latest pose");
+    expect_bitwise_equal(g[1].at("screw"), e[49].at("screw"), body + " new session keeps the pose");
+    for (std::size_t i = 3; i < 51; ++i) {
+      expect_bitwise_equal(g[i].at("screw"), e[i + 47].at("screw"), body + " second echo line " + std::to_string(i));
+      EXPECT_EQ(g[i].at("seq").get<std::uint64_t>(), e[i + 47].at("seq").get<std::uint64_t>() + 50);
+    }
   }
   EXPECT_EQ(service.stop(10s), 0);
 }

@@ -129,10 +129,9 @@ TEST_F(State, RestartedDdsSenderContinuesFromThePose) {
   const std::vector<Json> got = read_json_lines(scratch_.path("echo.out"));
   expect_same_lines(got, 0, expected, 0, 50, "first run");
   // The new session's first sample keeps the pose (nothing integrated across the restart).
-  for (std::size_t i = 50; i < 52; ++i) {
-    EXPECT_EQ(got[i].at("seq"), i - 49);
-    expect_bitwise_equal(got[i].at("dual_quaternion"), expected[49].at("dual_quaternion"), "kept pose");
-  }
+  EXPECT_EQ(got[50].at("seq"), 1);
+  expect_bitwise_equal(got[50].at("dual_quaternion"), expected[49].at("dual_quaternion"), "kept pose");
+  EXPECT_EQ(got[51].at("seq"), 2);
   expect_same_lines(got, 52, expected, 50, 48, "second run");
   const auto s = status2([](const auto& m) { return m.session_restarts >= 1 && m.twists_received == 100; });
   ASSERT_TRUE(s.has_value());
@@ -194,12 +193,14 @@ TEST_F(State, FarFutureStampDoesNotFreezeTheBody) {
 
 // Set pose before the body's first twist, at a stamp after its last one, and inside its history
 // (a rewind): every pose published equals `integrate` over the same lines with the same set-pose
-// lines, bit for bit; the rewind also equals the set pose arriving on time.
+// lines, bit for bit; the rewind also equals the set pose arriving on time. The twists go over LCM
+// (one writer of unknown identity for both sends, as in `integrate`; two DDS senders would be two
+// sessions), the set poses over LCM and DDS.
 TEST_F(State, SetPoseStartLaterAndRewind) {
   const std::vector<Json> twists = twist_stream({"p"}, 90, "space", 1);
   const auto stamp = [&](std::size_t i) { return twists[i].at("stamp_ns").get<std::int64_t>(); };
   const Json start = some_pose();
-  const Json later = Json::parse(R"({"matrix":[[0,-1,0,0.5],[1,0,0,0.25],[0,0,1,-1],[0,0,0,1]]})");
+  const Json later = Json::parse(R"({"matrix":[0,-1,0,0.5,1,0,0,0.25,0,0,1,-1,0,0,0,1]})");
   const Json rewind = Json::parse(R"({"dual_quaternion":{"real":[1,0,0,0],"dual":[0,0.5,0.5,0]}})");
   const std::int64_t later_ns = stamp(59) + 400'000, rewind_ns = stamp(79) + 300'000;
 
@@ -217,21 +218,26 @@ TEST_F(State, SetPoseStartLaterAndRewind) {
   const std::vector<Json> in_order = integrate(on_time, history, "on_time");
   expect_bitwise_equal(expected.back(), in_order.back(), "rewind vs on time");
 
-  ChildProcess service = start_service(history);
+  const std::string url = "udpm://239.255.76.67:" + std::to_string(7460 + domain_ % 100) + "?ttl=0";
+  const std::vector<std::string> lcm{"--transport", "lcm", "--lcm-url", url};
+  std::vector<std::string> args = history;
+  args.insert(args.end(), {"--lcm", url});
+  ChildProcess service = start_service(args);
   ChildProcess echo = start_echo("dual_quaternion", expected.size(), "echo");
-  set_pose("p", 0, start, "set1");
-  send(std::vector<Json>(twists.begin(), twists.begin() + 60), "send1");
+  ASSERT_TRUE(wait_for_text(scratch_.path("dualposed.log"), "lcm: bridge on", 10s));
+  set_pose("p", 0, start, "set1", lcm);
+  send(std::vector<Json>(twists.begin(), twists.begin() + 60), "send1", lcm);
   ASSERT_EQ(wait_lines("echo", 60).size(), 60u);
   set_pose("p", later_ns, later, "set2");
   ASSERT_EQ(wait_lines("echo", 61).size(), 61u);
-  send(std::vector<Json>(twists.begin() + 60, twists.end()), "send2");
+  send(std::vector<Json>(twists.begin() + 60, twists.end()), "send2", lcm);
   ASSERT_EQ(wait_lines("echo", 91).size(), 91u);
   set_pose("p", rewind_ns, rewind, "set3");
   ASSERT_EQ(wait_exit(echo, 30s, "echo"), 0) << read_text(scratch_.path("dualposed.log"));
   expect_same_lines(read_json_lines(scratch_.path("echo.out")), 0, expected, 0, expected.size(), "set pose");
 
   // Too old (before the retained history) and not a pose: refused, counted, nothing published.
-  set_pose("p", stamp(0) - 1'000'000'000, rewind, "set4");
+  set_pose("p", stamp(0) - 1'000'000'000, rewind, "set4", lcm);
   std::vector<std::string> bad{"set-pose", "--body", "p", "--pose", R"({"matrix":[[2,0,0,0]]})"};
   ChildProcess p = start_cli(bad, "set5");
   EXPECT_NE(wait_exit(p, 30s, "dualpose set-pose"), 0);
