@@ -61,6 +61,12 @@ Qos state_qos(double lease_s) {
   return q;
 }
 
+Qos set_pose_qos() {
+  Qos q;
+  q.reliable().keep_last(16).durability(Durability::Volatile);
+  return q;
+}
+
 Qos twist_qos(std::int32_t depth, Durability durability) {
   Qos q;
   q.reliable().keep_last(depth).durability(durability);

@@ -62,6 +62,8 @@ Qos status_qos();
 /// `dualpose/state`: as the poses, with the writer's liveliness (manual by topic) leased for
 /// `lease_s` (the standby's signal that the active instance is gone).
 Qos state_qos(double lease_s);
+/// `dualpose/set_pose`: reliable, volatile, keep-last 16 (per body).
+Qos set_pose_qos();
 /// `dualpose/twist`: reliable, keep-last `depth` (per body), volatile or transient-local.
 Qos twist_qos(std::int32_t depth, Durability durability);
 

@@ -25,6 +25,9 @@ struct TopicNames {
   std::string status() const { return prefix + "status"; }
   /// Every body's state, from the active dualposed to a standby (docs/protocol.md §State topic).
   std::string state() const { return prefix + "state"; }
+  /// ServiceStatus2: the status with the counters of sessions, late data and set poses.
+  std::string status2() const { return prefix + "status2"; }
+  std::string set_pose() const { return prefix + "set_pose"; }
   std::string pose(wire::PoseKind kind) const { return prefix + "pose/" + wire::to_string(kind); }
 };
 
@@ -44,6 +47,7 @@ DUALPOSE_WIRE(RodriguesPose);
 DUALPOSE_WIRE(ScrewPose);
 DUALPOSE_WIRE(ServiceStatus);
 DUALPOSE_WIRE(BodyStateRecord);
+DUALPOSE_WIRE(ServiceStatus2);
 #undef DUALPOSE_WIRE
 
 /// The wire type of each pose kind, in wire::PoseKind order.
