@@ -181,10 +181,11 @@ void parse_dds(Section s, ServiceConfig& c) {
   s.get_enum_array("topics", c.topics);
   s.get_array("rodrigues_orders", c.rodrigues_orders);
   s.get("coalesce_us", c.coalesce_us);
+  s.get("liveliness_lease_s", c.liveliness_lease_s);
   s.finish();
 }
 
-void parse_integrator(Section s, IntegratorConfig& ic) {
+void parse_integrator(Section s, IntegratorConfig& ic, HistoryConfig& hc) {
   s.get_enum("method", ic.method);
   s.get_enum("hold", ic.hold);
   s.get_enum("gap_policy", ic.gap_policy);
@@ -200,6 +201,9 @@ void parse_integrator(Section s, IntegratorConfig& ic) {
   }
   s.get("max_angular_rate", ic.max_angular_rate);
   s.get("max_linear_rate", ic.max_linear_rate);
+  s.get("history_s", hc.history_s);
+  s.get("history_max_samples", hc.max_samples);
+  s.get("reorder_window_s", hc.reorder_window_s);
   parse_initial(s.sub("initial"), ic.initial);
   s.finish();
 }
@@ -207,12 +211,15 @@ void parse_integrator(Section s, IntegratorConfig& ic) {
 void parse_into(const toml::table& root, ServiceConfig& c) {
   Section top(&root, "", c.sources);
   parse_dds(top.sub("dds"), c);
-  parse_integrator(top.sub("integrator"), c.integrator);
+  parse_integrator(top.sub("integrator"), c.integrator, c.history);
   {
     Section s = top.sub("service");
     s.get("max_bodies", c.max_bodies);
     s.get("status_period_s", c.status_period_s);
     s.get("shutdown_ack_timeout_s", c.shutdown_ack_timeout_s);
+    s.get("checkpoint", c.checkpoint);
+    s.get("checkpoint_period_s", c.checkpoint_period_s);
+    s.get("standby", c.standby);
     s.finish();
   }
   {

@@ -34,6 +34,9 @@ LcmBridgeOptions LcmBridgeOptions::from(const ServiceConfig& config) {
 
 namespace {
 
+/// Set poses are rare (an operator's correction): a short queue, apart from the twists'.
+constexpr int kSetPoseQueue = 256;
+
 /// The pipeline's reason (its slot()) for a message on DUALPOSE_TWIST that did not decode: a bad
 /// frame, a non-finite twist and an over-long body are the verdicts a DDS sample gets for the same
 /// fault; anything else (foreign fingerprint, truncated, bad string) only LCM can produce.
@@ -56,19 +59,27 @@ LcmBridge::LcmBridge(LcmBridgeOptions options, std::shared_ptr<spdlog::logger> l
       kinds_(wire::mask_of(options_.kinds)),
       lcm_(options_.url),
       ring_(options_.ring_capacity),
-      twists_(
+      twists_(lcm::Decoder<twist_t>(
           std::string(lcm::kTwistChannel),
           [this](const twist_t& m, std::int64_t) {
             // Arrival is the handler's entry: the twist's latency covers decode, step and the LCM sends.
             pipeline_->on_twist(m.body, lcm::to_core(m), steady_ns());
             pipeline_->end_of_writes(steady_ns());
           },
-          [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable({}, 0, reject_of(why)); }) {
+          [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable({}, 0, reject_of(why)); })),
+      set_poses_(lcm::Decoder<dual_quaternion_pose_t>(
+          std::string(lcm::kSetPoseChannel),
+          [this](const dual_quaternion_pose_t& m, std::int64_t) {
+            pipeline_->on_set_pose(m.body, m.stamp_ns, lcm::to_core(m.pose));
+            pipeline_->end_of_writes(steady_ns());
+          },
+          [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable_set_pose(lcm::to_string(why)); })) {
   for (int n : options_.rodrigues_orders) orders_.push_back(&cayley_order(n));
   // Names up to wire::kMaxNameBytes then never allocate on the bridge thread.
   wire::for_each_pose_kind(
       [&](auto kind) { messages_.get<decltype(kind)::value>().body.reserve(wire::kMaxNameBytes + 1); });
   status_msg_.instance.reserve(wire::kMaxNameBytes + 1);
+  status2_msg_.instance.reserve(wire::kMaxNameBytes + 1);
   wake_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (wake_fd_ < 0) throw std::runtime_error(std::string("lcm bridge: eventfd: ") + std::strerror(errno));
 }
@@ -81,16 +92,14 @@ LcmBridge::~LcmBridge() {
 void LcmBridge::start(Pipeline& pipeline) {
   if (thread_.joinable()) return;
   pipeline_ = &pipeline;
-  if (const std::optional<UdpmEndpoint> endpoint = parse_udpm_url(lcm_.url()); endpoint && options_.udpm_own_socket)
-    udpm_input_.emplace(*endpoint, lcm::kTwistChannel, static_cast<std::size_t>(std::max(options_.twist_queue, 1)));
-  else
-    liblcm_input_ = lcm_.subscribe(
-        std::string(lcm::kTwistChannel),
-        [this](std::span<const std::uint8_t> bytes, std::int64_t t) { twists_(bytes, t); }, options_.twist_queue);
+  const std::optional<UdpmEndpoint> endpoint =
+      options_.udpm_own_socket ? parse_udpm_url(lcm_.url()) : std::optional<UdpmEndpoint>{};
+  twists_.open(lcm_, endpoint, options_.twist_queue);
+  set_poses_.open(lcm_, endpoint, kSetPoseQueue);
   stop_.store(false, std::memory_order_relaxed);
   thread_ = std::thread([this] { run(); });
   log_->info("lcm: bridge on {}: {} ({}) -> pose channels, {}", lcm_.url(), lcm::kTwistChannel,
-             udpm_input_ ? "own socket" : "liblcm", lcm::kStatusChannel);
+             twists_.udpm ? "own sockets" : "liblcm", lcm::kStatusChannel);
 }
 
 void LcmBridge::stop() noexcept {
@@ -98,9 +107,9 @@ void LcmBridge::stop() noexcept {
   stop_.store(true, std::memory_order_release);
   wake();
   thread_.join();
-  // Its thread is gone: closing the input here is the dispatcher's own business. Its counts stay.
-  udpm_input_.reset();
-  liblcm_input_.reset();
+  // Its thread is gone: closing the inputs here is the dispatcher's own business. Their counts stay.
+  twists_.close();
+  set_poses_.close();
   log_->info(
       "lcm: bridge stopped: {} twists decoded, {} refused, {} messages published, {} publish failures, "
       "{} pose updates dropped (ring full)",
@@ -161,17 +170,28 @@ void LcmBridge::drain() noexcept {
   while (ring_.pop(e)) send(e);
 }
 
-void LcmBridge::on_datagram(const UdpmChannelInput::Message& m) noexcept {
+template <class Msg>
+void LcmBridge::ChannelInput<Msg>::open(lcm::Lcm& lcm, const std::optional<UdpmEndpoint>& endpoint, int queue) {
+  if (endpoint)
+    udpm.emplace(*endpoint, decoder.channel(), static_cast<std::size_t>(std::max(queue, 1)));
+  else
+    liblcm = lcm.subscribe(
+        decoder.channel(), [this](std::span<const std::uint8_t> bytes, std::int64_t t) { decoder(bytes, t); }, queue);
+}
+
+template <class Msg>
+void LcmBridge::ChannelInput<Msg>::on_datagram(const UdpmChannelInput::Message& m) {
+  if (!m.partial) return decoder(m.bytes, 0);
+  // Longer than a slot: what liblcm would have reassembled is refused for the first fault its
+  // start shows, or for its surplus.
+  const lcm::WireError e = lcm::decode(m.bytes, oversized);
+  decoder.refuse(e == lcm::WireError::kNone || e == lcm::WireError::kTruncated ? lcm::WireError::kTrailingBytes : e);
+}
+
+template <class Msg>
+void LcmBridge::on_datagram(ChannelInput<Msg>& input, const UdpmChannelInput::Message& m) noexcept {
   try {  // the handlers do not throw; the decoder's std::function could, in principle
-    if (!m.partial) {
-      twists_(m.bytes, 0);
-    } else {
-      // Longer than any twist: what liblcm would have reassembled is refused for the first fault
-      // its start shows, or for its surplus.
-      const lcm::WireError e = lcm::decode(m.bytes, oversized_);
-      twists_.refuse(e == lcm::WireError::kNone || e == lcm::WireError::kTruncated ? lcm::WireError::kTrailingBytes
-                                                                                   : e);
-    }
+    input.on_datagram(m);
   } catch (...) {
     counters_.handler_errors.fetch_add(1, std::memory_order_relaxed);
   }
@@ -179,8 +199,9 @@ void LcmBridge::on_datagram(const UdpmChannelInput::Message& m) noexcept {
 }
 
 void LcmBridge::handle_pending(int budget) noexcept {
-  if (udpm_input_) {
-    udpm_input_->receive(budget, [this](const UdpmChannelInput::Message& m) { on_datagram(m); });
+  if (twists_.udpm) {
+    twists_.udpm->receive(budget, [this](const UdpmChannelInput::Message& m) { on_datagram(twists_, m); });
+    set_poses_.udpm->receive(budget, [this](const UdpmChannelInput::Message& m) { on_datagram(set_poses_, m); });
     return;
   }
   for (int i = 0; i < budget; ++i) {
@@ -192,7 +213,10 @@ void LcmBridge::handle_pending(int budget) noexcept {
 }
 
 void LcmBridge::run() noexcept {
-  pollfd fds[2] = {{udpm_input_ ? udpm_input_->fd() : lcm_.fileno(), POLLIN, 0}, {wake_fd_, POLLIN, 0}};
+  // liblcm has one descriptor for both channels; on udpm each input has its own (poll skips a -1).
+  pollfd fds[3] = {{twists_.udpm ? twists_.udpm->fd() : lcm_.fileno(), POLLIN, 0},
+                   {wake_fd_, POLLIN, 0},
+                   {set_poses_.udpm ? set_poses_.udpm->fd() : -1, POLLIN, 0}};
   while (!stop_.load(std::memory_order_acquire)) {
     drain();
     // Twists waiting too, every round: under a DDS load that keeps the ring from ever emptying the
@@ -205,14 +229,14 @@ void LcmBridge::run() noexcept {
       sleeping_.store(false, std::memory_order_relaxed);
       continue;
     }
-    const int n = ::poll(fds, 2, 100);  // the timeout only bounds the refused-summary's delay
+    const int n = ::poll(fds, 3, 100);  // the timeout only bounds the refused-summary's delay
     sleeping_.store(false, std::memory_order_relaxed);
     if (n <= 0) continue;
     if (fds[1].revents & POLLIN) {
       std::uint64_t count;
       [[maybe_unused]] const ssize_t r = ::read(wake_fd_, &count, sizeof(count));
     }
-    if (fds[0].revents & POLLIN) handle_pending(256);
+    if ((fds[0].revents | fds[2].revents) & POLLIN) handle_pending(256);
   }
   // Stopping: the twists already received, then every pose still in the ring.
   handle_pending(1 << 16);
@@ -237,7 +261,7 @@ void LcmBridge::report_refused(bool force) noexcept {
   try {
     std::string by_reason;
     for (std::size_t i = 1; i < lcm::kWireErrorCount; ++i)
-      if (const std::uint64_t k = twists_.counters().rejected[i].load(std::memory_order_relaxed))
+      if (const std::uint64_t k = twists_.decoder.counters().rejected[i].load(std::memory_order_relaxed))
         by_reason += fmt::format(" {}={}", lcm::to_string(static_cast<lcm::WireError>(i)), k);
     log_->warn("lcm: refused on {} so far:{}", lcm::kTwistChannel, by_reason);
   } catch (...) {
@@ -245,11 +269,11 @@ void LcmBridge::report_refused(bool force) noexcept {
 }
 
 std::uint64_t LcmBridge::twists_refused(lcm::WireError why) const noexcept {
-  return twists_.counters().rejected_for(why);
+  return twists_.decoder.counters().rejected_for(why);
 }
-std::uint64_t LcmBridge::twists_refused() const noexcept { return twists_.counters().rejected_total(); }
+std::uint64_t LcmBridge::twists_refused() const noexcept { return twists_.decoder.counters().rejected_total(); }
 std::uint64_t LcmBridge::twists_decoded() const noexcept {
-  return twists_.counters().accepted.load(std::memory_order_relaxed);
+  return twists_.decoder.counters().accepted.load(std::memory_order_relaxed);
 }
 
 void LcmBridge::publish_status(const lcm::StatusSample& s) noexcept {
@@ -278,6 +302,44 @@ void LcmBridge::publish_status(const dualpose_msg_ServiceStatus& m) noexcept {
   s.latency_p50_us = m.latency_p50_us;
   s.latency_p99_us = m.latency_p99_us;
   publish_status(s);
+}
+
+}  // namespace dualpose::service
+
+namespace dualpose::service {
+
+void LcmBridge::publish_status(const dualpose_msg_ServiceStatus2& m) noexcept {
+  // LCM has no unsigned integers: each counter's bits as an int64_t (docs/protocol.md §LCM).
+  const auto wire = [](std::uint64_t n) { return static_cast<std::int64_t>(n); };
+  std::lock_guard lock(status_mutex_);
+  service_status2_t& out = status2_msg_;
+  lcm::WireError error = lcm::WireError::kNone;
+  std::size_t n = 0;
+  try {
+    out.instance.assign(dds::key_view(m.instance));
+    out.stamp_ns = m.stamp_ns;
+    out.bodies = static_cast<std::int32_t>(m.bodies);
+    out.twists_received = wire(m.twists_received);
+    out.twists_rejected = wire(m.twists_rejected);
+    out.poses_published = wire(m.poses_published);
+    out.latency_p50_us = m.latency_p50_us;
+    out.latency_p99_us = m.latency_p99_us;
+    out.gap_resets = wire(m.gap_resets);
+    out.session_restarts = wire(m.session_restarts);
+    out.clock_resets = wire(m.clock_resets);
+    out.reordered = wire(m.reordered);
+    out.writer_replaced = wire(m.writer_replaced);
+    out.set_pose_applied = wire(m.set_pose_applied);
+    out.set_pose_rewound = wire(m.set_pose_rewound);
+    out.set_pose_too_old = wire(m.set_pose_too_old);
+    out.set_pose_rejected = wire(m.set_pose_rejected);
+    n = lcm::encode(out, status_buffer_, &error);
+  } catch (...) {
+    error = lcm::WireError::kEncodeFailed;
+  }
+  const bool ok = error == lcm::WireError::kNone &&
+                  lcm_.publish(lcm::kStatus2Channel.data(), std::span<const std::uint8_t>(status_buffer_.data(), n));
+  (ok ? counters_.messages_published : counters_.publish_failed).fetch_add(1, std::memory_order_relaxed);
 }
 
 }  // namespace dualpose::service

@@ -1,8 +1,9 @@
 #pragma once
 // The LCM bridge (docs/protocol.md §LCM, issue 5). Its own thread and its own lcm_t:
 //   DUALPOSE_TWIST --decode (client/lcm)--> Pipeline::on_twist (the same integrators as DDS)
+//   DUALPOSE_SET_POSE --decode--> Pipeline::on_set_pose
 //   every pose update --LcmPoseSink: copy into a ring--> bridge thread --> DUALPOSE_POSE_* channels
-//   the service's status, once a period --> DUALPOSE_STATUS
+//   the service's status, once a period --> DUALPOSE_STATUS and DUALPOSE_STATUS2
 // The DDS side never waits for LCM: the sink only copies the update into a fixed ring (a full ring
 // drops the update and counts it) and, when the bridge thread sleeps, writes one eventfd.
 // On udpm:// the bridge thread reads DUALPOSE_TWIST from a socket of its own, filtered to that
@@ -33,9 +34,11 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 struct dualpose_msg_ServiceStatus;
+struct dualpose_msg_ServiceStatus2;
 
 namespace dualpose::service {
 
@@ -92,6 +95,8 @@ class LcmBridge {
   void publish_status(const lcm::StatusSample& status) noexcept;
   /// The same, from the DDS status message the service just wrote (so both carry the same numbers).
   void publish_status(const dualpose_msg_ServiceStatus& status) noexcept;
+  /// The DDS status2 message on DUALPOSE_STATUS2 (service_status2_t, the same numbers).
+  void publish_status(const dualpose_msg_ServiceStatus2& status) noexcept;
 
   const std::string& url() const noexcept { return lcm_.url(); }
   std::uint64_t poses_dropped() const noexcept { return ring_.dropped(); }
@@ -103,6 +108,25 @@ class LcmBridge {
   const LcmBridgeCounters& counters() const noexcept { return counters_; }
 
  private:
+  /// One input channel: its decoder, whose counts outlive the input, and once start() opened it
+  /// the input itself: on udpm:// a socket of its own filtered to the channel, on any other
+  /// provider liblcm's subscription.
+  template <class Msg>
+  struct ChannelInput {
+    explicit ChannelInput(lcm::Decoder<Msg> d) : decoder(std::move(d)) {}
+    lcm::Decoder<Msg> decoder;
+    std::optional<UdpmChannelInput> udpm;
+    std::optional<lcm::Lcm::Subscription> liblcm;
+    Msg oversized{};  // the verdict on the start of a message longer than a slot
+
+    void open(lcm::Lcm& lcm, const std::optional<UdpmEndpoint>& endpoint, int queue);
+    void close() noexcept {
+      udpm.reset();
+      liblcm.reset();
+    }
+    /// One message read from the udpm socket.
+    void on_datagram(const UdpmChannelInput::Message& m);
+  };
   class Sink final : public PoseSink {
    public:
     explicit Sink(LcmBridge& bridge) : bridge_(bridge) {}
@@ -116,10 +140,11 @@ class LcmBridge {
   void run() noexcept;
   /// Sends every pose in the ring.
   void drain() noexcept;
-  /// Dispatches the twists waiting (at most `budget`), draining the ring after each.
+  /// Dispatches the messages waiting (at most `budget` of each input), draining the ring after each.
   void handle_pending(int budget) noexcept;
-  /// One twist message read from the udpm socket.
-  void on_datagram(const UdpmChannelInput::Message& m) noexcept;
+  /// One message of `input` read from its udpm socket, then the ring drained.
+  template <class Msg>
+  void on_datagram(ChannelInput<Msg>& input, const UdpmChannelInput::Message& m) noexcept;
   void send(const PoseRing::Entry& entry) noexcept;
   template <class Msg>
   void send_message(const Msg& msg) noexcept;
@@ -136,11 +161,8 @@ class LcmBridge {
   Sink sink_{*this};
   LcmBridgeCounters counters_;
   Pipeline* pipeline_ = nullptr;
-  lcm::Decoder<twist_t> twists_;  // DUALPOSE_TWIST's bytes -> pipeline_; its counts outlive the input
-  /// The input, opened by start(): udpm:// reads its own socket, any other provider subscribes.
-  std::optional<UdpmChannelInput> udpm_input_;
-  std::optional<lcm::Lcm::Subscription> liblcm_input_;
-  twist_t oversized_{};  // the verdict on the start of a message longer than any twist
+  ChannelInput<twist_t> twists_;                       // DUALPOSE_TWIST -> pipeline_->on_twist
+  ChannelInput<dual_quaternion_pose_t> set_poses_;     // DUALPOSE_SET_POSE -> pipeline_->on_set_pose
 
   int wake_fd_ = -1;
   std::atomic<bool> sleeping_{false};
@@ -154,6 +176,7 @@ class LcmBridge {
   // Status is published from the status loop's thread: its own message and buffer.
   std::mutex status_mutex_;
   service_status_t status_msg_{};
+  service_status2_t status2_msg_{};
   lcm::EncodeBuffer status_buffer_{};
 
   // The summaries of refused twists and dropped updates (bridge thread only).

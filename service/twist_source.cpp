@@ -6,6 +6,27 @@
 
 namespace dualpose::service {
 
+SourceId writer_id(const dds_guid_t& guid) noexcept {
+  std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a, 64 bits
+  for (const std::uint8_t byte : guid.v) {
+    h ^= byte;
+    h *= 0x100000001b3ull;
+  }
+  return h == kUnknownSource ? 1 : h;
+}
+
+SourceId WriterIds::of(dds_entity_t reader, dds_instance_handle_t publication) noexcept {
+  for (const Entry& e : cache_)
+    if (e.handle == publication && e.id != kUnknownSource) return e.id;
+  dds_builtintopic_endpoint_t* endpoint = dds_get_matched_publication_data(reader, publication);
+  if (endpoint == nullptr) return kUnknownSource;
+  const SourceId id = writer_id(endpoint->key);
+  dds_builtintopic_free_endpoint(endpoint);
+  cache_[next_] = Entry{publication, id};
+  next_ = (next_ + 1) % kCached;
+  return id;
+}
+
 namespace {
 dds::Entity create_twist_reader(const dds::Participant& participant, const dds::Entity& topic, const dds::Qos& qos,
                                 dds_on_data_available_fn on_data, dds_on_subscription_matched_fn on_matched,
@@ -18,9 +39,12 @@ dds::Entity create_twist_reader(const dds::Participant& participant, const dds::
 }  // namespace
 
 DdsTwistSource::DdsTwistSource(const dds::Participant& participant, const dds::TopicNames& names, const dds::Qos& qos,
-                               Pipeline& pipeline, std::shared_ptr<spdlog::logger> log)
+                               Pipeline& pipeline, std::shared_ptr<spdlog::logger> log, Writers writers,
+                               ReplayFilter* replay)
     : pipeline_(pipeline),
       log_(std::move(log)),
+      accepted_writers_(writers),
+      replay_(replay),
       topic_(dds::detail::create_topic(participant, dds::Wire<dualpose_msg_Twist>::descriptor(), names.twist())),
       reader_(
           create_twist_reader(participant, topic_, qos, &DdsTwistSource::on_data, &DdsTwistSource::on_matched, this)) {}
@@ -29,6 +53,24 @@ void DdsTwistSource::stop() noexcept {
   reader_.reset();
   if (const auto gone = publishers_gone_.load(std::memory_order_relaxed))
     log_->info("twist publishers gone while running: {}", gone);
+}
+
+bool DdsTwistSource::transient_local_writer(dds_entity_t reader, dds_instance_handle_t writer) {
+  std::lock_guard lock(durability_mutex_);
+  if (const auto it = writer_is_transient_local_.find(writer); it != writer_is_transient_local_.end())
+    return it->second;
+  bool transient_local = false;
+  if (dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, writer)) {
+    dds_durability_kind_t kind = DDS_DURABILITY_VOLATILE;
+    transient_local = dds_qget_durability(e->qos, &kind) && kind != DDS_DURABILITY_VOLATILE;
+    dds_builtintopic_free_endpoint(e);
+  }
+  try {
+    writer_is_transient_local_.emplace(writer, transient_local);  // once per writer
+    log_->debug("twist writer {:x}: {}", writer, transient_local ? "transient-local" : "volatile");
+  } catch (...) {
+  }
+  return transient_local;
 }
 
 void DdsTwistSource::on_matched(dds_entity_t, const dds_subscription_matched_status_t status, void* arg) {
@@ -60,11 +102,17 @@ void DdsTwistSource::on_data(dds_entity_t reader, void* arg) {
     if (n <= 0) break;
     for (dds_return_t i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;  // instance state change, not a sample
+      if (self.accepted_writers_ == Writers::VolatileOnly &&
+          self.transient_local_writer(reader, infos[i].publication_handle))
+        continue;  // the transient-local reader has it
       const dualpose_msg_Twist& msg = samples[i];
       const std::string_view body = dds::key_view(msg.body);
       TwistSample sample;
-      if (dds::to_core(msg, sample))
-        self.pipeline_.on_twist(body, sample, arrival);
+      const bool decoded = dds::to_core(msg, sample);
+      if (decoded && self.replay_ && self.replay_->already_integrated(body, sample)) continue;
+      if (decoded)
+        self.pipeline_.on_twist(body, sample, arrival, Pipeline::SeqFrom::Sample,
+                                self.writers_.of(reader, infos[i].publication_handle));
       else
         self.pipeline_.on_undecodable(body, msg.seq, slot(Reject::BadFrame));
     }

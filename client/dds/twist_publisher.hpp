@@ -10,12 +10,15 @@
 
 namespace dualpose::dds {
 
-inline constexpr std::int32_t kDefaultTwistDepth = 64;
+/// Per body: 1 s at 1 kHz, what a restarted dualposed can replay (README "Restart without loss").
+inline constexpr std::int32_t kDefaultTwistDepth = 1000;
 
 struct TwistPublisherOptions {
   TopicNames names{};
   std::int32_t depth = kDefaultTwistDepth;  // keep-last depth per body
-  Durability durability = Durability::Volatile;
+  /// Transient-local: the last `depth` samples of each body stay with the writer, for a reader
+  /// that (re)joins, e.g. a restarted dualposed.
+  Durability durability = Durability::TransientLocal;
 };
 
 class TwistPublisher {
@@ -28,6 +31,10 @@ class TwistPublisher {
   /// True once at least `n` readers (e.g. a started dualposed) are matched.
   bool wait_for_readers(std::int32_t n, std::chrono::nanoseconds timeout) const {
     return writer_.wait_for_readers(n, timeout);
+  }
+  /// True once every matched reader acknowledged every sample written, false after `timeout`.
+  bool wait_for_acks(std::chrono::nanoseconds timeout) const {
+    return dds_wait_for_acks(writer_.handle(), timeout.count()) == DDS_RETCODE_OK;
   }
 
  private:
