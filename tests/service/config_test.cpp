@@ -225,7 +225,8 @@ TEST(ConfigSource, ParseErrorsInTheFileNameItsPositionAndKey) {
       // A float in an integer array is refused before any conversion (9e91 does not fit any integer).
       {"[dds]\nrodrigues_orders = [9e91]\n", "t.toml:2:21: dds.rodrigues_orders must hold integers"},
       {"[dds]\nrodrigues_orders = [99999999999]\n", "t.toml:2:21: dds.rodrigues_orders is out of range"},
-      {"[integrator.initial]\nposition = [\"x\", 0, 0]\n", "t.toml:2:13: integrator.initial.position must hold numbers"},
+      {"[integrator.initial]\nposition = [\"x\", 0, 0]\n",
+       "t.toml:2:13: integrator.initial.position must hold numbers"},
   };
   for (const auto& [toml, want] : cases) EXPECT_EQ(error_of(toml).rfind(want, 0), 0u) << error_of(toml);
 }
