@@ -15,8 +15,9 @@ bash tools/netns.sh ctest --test-dir build --output-on-failure -j"$jobs" --timeo
 phase "tests"
 
 # The core is header-only: its tests under the sanitizers catch UB and out-of-bounds in the math.
-# Debug keeps the preconditions (assert) on; -O1 because Eigen at -O0 under ASan is ~10x slower.
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" -DDUALPOSE_SANITIZE=ON \
+# Debug keeps the preconditions (assert) on; -O1 because Eigen at -O0 under ASan is ~10x slower;
+# -g1: line tables (reports still name file and line), as full debug info of Eigen builds slowly.
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -DDUALPOSE_SANITIZE=ON \
       -DDUALPOSE_BUILD_SERVICE=OFF -DDUALPOSE_BUILD_BENCH=OFF
 cmake --build build-asan -j"$jobs" --target dualpose_core_tests
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \

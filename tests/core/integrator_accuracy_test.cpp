@@ -20,23 +20,12 @@
 namespace dualpose::test {
 namespace {
 
-constexpr std::int64_t kMs = 1'000'000;
-
 /// Long runs: the full 10^7 steps in optimized builds, 10^5 in Debug (and ASan/UBSan) builds.
 #ifdef NDEBUG
 constexpr std::int64_t kDriftSteps = 10'000'000;
 #else
 constexpr std::int64_t kDriftSteps = 100'000;
 #endif
-
-IntegratorConfig config_with(Method m, Hold h, int n, double max_step_s = 1e-3) {
-  IntegratorConfig c;
-  c.method = m;
-  c.hold = h;
-  c.order = n;
-  c.max_step_s = max_step_s;
-  return c;
-}
 
 /// The dual unit vector of a line with direction u through point p: u + eps p x u.
 DualVector line_through(const Eigen::Vector3d& u, const Eigen::Vector3d& p) {

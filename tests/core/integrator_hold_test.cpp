@@ -16,8 +16,6 @@
 namespace dualpose::test {
 namespace {
 
-constexpr std::int64_t kMs = 1'000'000;
-
 /// A twist polynomial in time: c0 + c1 t + c2 t^2 + c3 t^3.
 struct PolyTwist {
   std::array<DualVector, 4> c;

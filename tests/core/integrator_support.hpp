@@ -23,7 +23,18 @@ namespace dualpose::test {
 inline constexpr std::array<Method, 3> kMethods{Method::CayleyRk4, Method::CayleyExact, Method::RodriguesRk4};
 inline constexpr std::array<Hold, 4> kHolds{Hold::Forward, Hold::Backward, Hold::Linear, Hold::Cubic};
 inline constexpr std::array<Frame, 2> kFrames{Frame::Space, Frame::Body};
-inline constexpr int kMaxIntegratorOrder = 6;  ///< n = 1..6 in the accuracy tests
+inline constexpr int kMaxIntegratorOrder = 6;   ///< n = 1..6 in the accuracy tests
+inline constexpr std::int64_t kMs = 1'000'000;  ///< one millisecond in stamp units (ns)
+
+/// A configuration that differs from the default in method, hold, order and step only.
+inline IntegratorConfig config_with(Method m, Hold h, int n = 2, double max_step_s = IntegratorConfig{}.max_step_s) {
+  IntegratorConfig c;
+  c.method = m;
+  c.hold = h;
+  c.order = n;
+  c.max_step_s = max_step_s;
+  return c;
+}
 
 inline std::string describe(Method m, Hold h, int n, Frame f) {
   return std::string(to_string(m)) + " hold=" + to_string(h) + " n=" + std::to_string(n) + " frame=" + to_string(f);

@@ -22,7 +22,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr std::int64_t kMs = 1'000'000;
 constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
 constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
 
@@ -55,14 +54,6 @@ StateBytes bytes_of(const BodyIntegrator& body) {
   if (body.started() != started || body.stamp_ns() != stamp || body.seq() != seq)
     return ::testing::AssertionFailure() << to_string(want) << ": observers changed";
   return ::testing::AssertionSuccess();
-}
-
-IntegratorConfig config_with(Method m, Hold h, int n = 2) {
-  IntegratorConfig c;
-  c.method = m;
-  c.hold = h;
-  c.order = n;
-  return c;
 }
 
 // ---- statuses -----------------------------------------------------------------------------------

@@ -15,7 +15,7 @@
 namespace dualpose::test {
 namespace {
 
-constexpr SourceId kA = 101, kB = 202;
+constexpr SourceId kWriterA = 101, kWriterB = 202;
 
 /// The body after a session start at `samples[0]` from `pose`: a fresh integrator started there.
 BodyIntegrator twin_from(const IntegratorConfig& cfg_in, IntegratorConfig& storage, const Pose& pose,
@@ -60,7 +60,7 @@ TEST(TimelineSessions, InOrderIsBodyIntegratorBitForBit) {
           for (std::size_t k = 40; k < samples.size(); k += 97)  // gaps beyond max_gap_ns
             for (std::size_t j = k; j < samples.size(); ++j) samples[j].stamp_ns += 35 * kMsNs;
           for (const TwistSample& s : samples) {
-            const PushResult r = body->push(s, kA);
+            const PushResult r = body->push(s, kWriterA);
             ASSERT_EQ(r.status, reference.push(s));
             ASSERT_EQ(r.event, TimelineEvent::None);
             ASSERT_TRUE(same_state(body->integrator().state(), reference.state()));
@@ -78,16 +78,16 @@ TEST(TimelineSessions, NewDdsWriterStartsASessionAtOnceKeepingThePose) {
       const IntegratorConfig cfg = integrator_with(method, hold, 2, random_pose(rng));
       BodyUnderTest body(cfg, history_with(0.1));
       StreamMaker stream(rng(), Frame::Body);
-      for (const TwistSample& s : stream.make(50, 0, 100)) ASSERT_TRUE(accepted(body->push(s, kA).status));
+      for (const TwistSample& s : stream.make(50, 0, 100)) ASSERT_TRUE(accepted(body->push(s, kWriterA).status));
       const Pose kept = body->pose();
       // The publisher restarts: a new writer, seq from 1, stamps moving on (0.3 s later).
       const std::vector<TwistSample> restarted = stream.make(40, body->stamp_ns() + 300 * kMsNs, 1);
-      ASSERT_TRUE(pushes(*body, restarted[0], kB, SampleStatus::FirstSample, TimelineEvent::SessionRestart));
+      ASSERT_TRUE(pushes(*body, restarted[0], kWriterB, SampleStatus::FirstSample, TimelineEvent::SessionRestart));
       EXPECT_TRUE(same_bits(body->pose().raw(), kept.raw()));
-      EXPECT_EQ(body->session().source(), kB);
-      EXPECT_EQ(body->session().replaced(), kA);
+      EXPECT_EQ(body->session().source(), kWriterB);
+      EXPECT_EQ(body->session().replaced(), kWriterA);
       for (std::size_t k = 1; k < restarted.size(); ++k)
-        ASSERT_TRUE(pushes(*body, restarted[k], kB, SampleStatus::Accepted));
+        ASSERT_TRUE(pushes(*body, restarted[k], kWriterB, SampleStatus::Accepted));
       IntegratorConfig storage;
       const BodyIntegrator twin = twin_from(cfg, storage, kept, restarted);
       EXPECT_TRUE(same_state(body->integrator().state(), twin.state()));
@@ -101,16 +101,16 @@ TEST(TimelineSessions, ANewWriterSlightlyBehindStartsAtItsFirstSample) {
   for (const bool history : {false, true}) {
     BodyUnderTest body(cfg, history ? history_with(0.5) : history_off());
     StreamMaker a(915), b(916);
-    for (const TwistSample& s : a.make(50, 0, 1)) ASSERT_TRUE(accepted(body->push(s, kA).status));
+    for (const TwistSample& s : a.make(50, 0, 1)) ASSERT_TRUE(accepted(body->push(s, kWriterA).status));
     const Pose kept = body->pose();
     const std::vector<TwistSample> restarted = b.make(20, body->stamp_ns() - 1'500'000, 1);
     ASSERT_LT(restarted[1].stamp_ns, body->stamp_ns());
     ASSERT_GT(restarted[2].stamp_ns, body->stamp_ns());
-    ASSERT_TRUE(pushes(*body, restarted[0], kB, SampleStatus::StampNotAfterLast));
-    ASSERT_TRUE(pushes(*body, restarted[1], kB, SampleStatus::StampNotAfterLast));
-    ASSERT_TRUE(pushes(*body, restarted[2], kB, SampleStatus::Accepted, TimelineEvent::SessionRestart));
+    ASSERT_TRUE(pushes(*body, restarted[0], kWriterB, SampleStatus::StampNotAfterLast));
+    ASSERT_TRUE(pushes(*body, restarted[1], kWriterB, SampleStatus::StampNotAfterLast));
+    ASSERT_TRUE(pushes(*body, restarted[2], kWriterB, SampleStatus::Accepted, TimelineEvent::SessionRestart));
     for (std::size_t k = 3; k < restarted.size(); ++k)
-      ASSERT_TRUE(pushes(*body, restarted[k], kB, SampleStatus::Accepted));
+      ASSERT_TRUE(pushes(*body, restarted[k], kWriterB, SampleStatus::Accepted));
     IntegratorConfig storage;
     EXPECT_TRUE(same_state(body->integrator().state(), twin_from(cfg, storage, kept, restarted).state()));
   }
@@ -122,26 +122,27 @@ TEST(TimelineSessions, ReplacedWriterIsRejectedUntilItAloneSendsAgain) {
   StreamMaker a_stream(903), b_stream(904);
   std::vector<TwistSample> a = a_stream.make(200, 0, 1000);
   std::vector<TwistSample> b = b_stream.make(101, 50 * kMsNs + 300'000, 1);
-  for (int k = 0; k < 50; ++k) ASSERT_TRUE(accepted(body->push(a[k], kA).status));
+  for (int k = 0; k < 50; ++k) ASSERT_TRUE(accepted(body->push(a[k], kWriterA).status));
   // Both writers live, interleaved: B takes over once, A's samples are rejected from then on.
   int restarts = 0;
   for (int k = 0; k < 100; ++k) {
-    const PushResult rb = body->push(b[k], kB);
+    const PushResult rb = body->push(b[k], kWriterB);
     ASSERT_TRUE(accepted(rb.status)) << k;
     restarts += rb.event == TimelineEvent::SessionRestart;
-    ASSERT_TRUE(pushes(*body, a[50 + k], kA, SampleStatus::WriterReplaced)) << k;
+    ASSERT_TRUE(pushes(*body, a[50 + k], kWriterA, SampleStatus::WriterReplaced)) << k;
   }
   EXPECT_EQ(restarts, 1);
-  ASSERT_TRUE(accepted(body->push(b[100], kB).status));  // clears A's candidate of one
+  ASSERT_TRUE(accepted(body->push(b[100], kWriterB).status));  // clears A's candidate of one
   // B stops; A alone: after kTakeoverSamples consistent samples A takes the body back, and the
   // candidate's samples are all integrated (the body equals A's restart at the first of them).
   const Pose kept = body->pose();
   for (int k = 0; k < kTakeoverSamples - 1; ++k)
-    ASSERT_TRUE(pushes(*body, a[150 + k], kA, SampleStatus::WriterReplaced));
-  ASSERT_TRUE(pushes(*body, a[150 + kTakeoverSamples - 1], kA, SampleStatus::Accepted, TimelineEvent::SessionRestart));
-  EXPECT_EQ(body->session().source(), kA);
-  EXPECT_EQ(body->session().replaced(), kB);
-  for (int k = 150 + kTakeoverSamples; k < 200; ++k) ASSERT_TRUE(pushes(*body, a[k], kA, SampleStatus::Accepted));
+    ASSERT_TRUE(pushes(*body, a[150 + k], kWriterA, SampleStatus::WriterReplaced));
+  ASSERT_TRUE(
+      pushes(*body, a[150 + kTakeoverSamples - 1], kWriterA, SampleStatus::Accepted, TimelineEvent::SessionRestart));
+  EXPECT_EQ(body->session().source(), kWriterA);
+  EXPECT_EQ(body->session().replaced(), kWriterB);
+  for (int k = 150 + kTakeoverSamples; k < 200; ++k) ASSERT_TRUE(pushes(*body, a[k], kWriterA, SampleStatus::Accepted));
   IntegratorConfig storage;
   const BodyIntegrator twin = twin_from(cfg, storage, kept, std::vector<TwistSample>(a.begin() + 150, a.end()));
   EXPECT_TRUE(same_state(body->integrator().state(), twin.state()));
@@ -174,7 +175,7 @@ TEST(TimelineSessions, LcmSeqStartingOverWithStampsForwardIsASession) {
 TEST(TimelineSessions, ClockSteppedBackReanchorsKeepingThePose) {
   Rng rng(906);
   for (const Method method : kMethods)
-    for (const SourceId source : {kUnknownSource, kA}) {
+    for (const SourceId source : {kUnknownSource, kWriterA}) {
       const IntegratorConfig cfg = integrator_with(method, Hold::Linear, 2, random_pose(rng));
       BodyUnderTest body(cfg, history_with(0.5));
       StreamMaker stream(rng());
@@ -241,14 +242,14 @@ TEST(TimelineSessions, IsolatedOutOfOrderSamplesAreRejectedWithoutEffect) {
     // to kTakeoverSamples - 1 or alternating with good ones forever: never a take-over.
     std::uint64_t stale_seq = 1;
     for (std::size_t k = 0; k < samples.size(); ++k) {
-      ASSERT_EQ(body->push(samples[k], kA).status, reference.push(samples[k]));
+      ASSERT_EQ(body->push(samples[k], kWriterA).status, reference.push(samples[k]));
       if (k < 10) continue;
       const int run = k % 50 == 0 ? kTakeoverSamples - 1 : 1;
       for (int j = 0; j < run; ++j) {
         TwistSample stale = samples[k - 5 + static_cast<std::size_t>(j)];
         stale.seq = stale_seq++;
         stale.twist.primal.x() += 1.0;
-        ASSERT_TRUE(pushes(*body, stale, kA, SampleStatus::StampNotAfterLast)) << k;
+        ASSERT_TRUE(pushes(*body, stale, kWriterA, SampleStatus::StampNotAfterLast)) << k;
       }
       ASSERT_TRUE(same_state(body->integrator().state(), reference.state())) << k;
     }
@@ -306,17 +307,18 @@ TEST(TimelineSessions, AFrameChangeThatPersistsIsANewSession) {
   const IntegratorConfig cfg;
   BodyUnderTest body(cfg, history_with(0.5));
   StreamMaker space(911, Frame::Space), bodyframe(912, Frame::Body);
-  for (const TwistSample& s : space.make(20, 0, 1)) ASSERT_TRUE(accepted(body->push(s, kA).status));
+  for (const TwistSample& s : space.make(20, 0, 1)) ASSERT_TRUE(accepted(body->push(s, kWriterA).status));
   const Pose kept = body->pose();
   const std::vector<TwistSample> after = bodyframe.make(10, body->stamp_ns() + kMsNs, body->seq() + 1);
   // Rejected until kTakeoverSamples of them say that the stream is in the other frame now.
-  ASSERT_TRUE(pushes(*body, after[0], kA, SampleStatus::FrameChanged));
+  ASSERT_TRUE(pushes(*body, after[0], kWriterA, SampleStatus::FrameChanged));
   for (int k = 0; k < kTakeoverSamples - 2; ++k)
-    ASSERT_TRUE(pushes(*body, after[1 + k], kA, SampleStatus::FrameChanged));
-  ASSERT_TRUE(pushes(*body, after[kTakeoverSamples - 1], kA, SampleStatus::Accepted, TimelineEvent::SessionRestart));
+    ASSERT_TRUE(pushes(*body, after[1 + k], kWriterA, SampleStatus::FrameChanged));
+  ASSERT_TRUE(
+      pushes(*body, after[kTakeoverSamples - 1], kWriterA, SampleStatus::Accepted, TimelineEvent::SessionRestart));
   EXPECT_EQ(body->integrator().state().frame, Frame::Body);
   for (std::size_t k = kTakeoverSamples; k < after.size(); ++k)
-    ASSERT_TRUE(pushes(*body, after[k], kA, SampleStatus::Accepted));
+    ASSERT_TRUE(pushes(*body, after[k], kWriterA, SampleStatus::Accepted));
   IntegratorConfig storage;
   EXPECT_TRUE(same_state(body->integrator().state(), twin_from(cfg, storage, kept, after).state()));
 }

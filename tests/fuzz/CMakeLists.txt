@@ -4,6 +4,11 @@
 #     binary (bash tools/fuzz.sh builds and runs them).
 #   - DUALPOSE_BUILD_TESTS (the normal build): dualpose_<name>_replay, the same harness over its
 #     committed corpus, ctest fuzz_corpus.<name> (label fuzz): each crash once found stays a test.
+if(DUALPOSE_BUILD_TESTS)  # the replays' main(), compiled once for all of them
+  add_library(dualpose_fuzz_replay_main OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp)
+  target_link_libraries(dualpose_fuzz_replay_main PRIVATE dualpose::core)
+  dualpose_set_warnings(dualpose_fuzz_replay_main)
+endif()
 function(dualpose_fuzz_harness name)
   set(source ${CMAKE_CURRENT_SOURCE_DIR}/${name}_fuzz.cpp)
   if(DUALPOSE_BUILD_FUZZ)
@@ -13,8 +18,8 @@ function(dualpose_fuzz_harness name)
     dualpose_set_warnings(dualpose_${name}_fuzz)
   endif()
   if(DUALPOSE_BUILD_TESTS)
-    add_executable(dualpose_${name}_replay ${source} ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp)
-    target_link_libraries(dualpose_${name}_replay PRIVATE ${ARGN})
+    add_executable(dualpose_${name}_replay ${source})
+    target_link_libraries(dualpose_${name}_replay PRIVATE dualpose_fuzz_replay_main ${ARGN})
     dualpose_set_warnings(dualpose_${name}_replay)
     add_test(NAME fuzz_corpus.${name}
              COMMAND dualpose_${name}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
@@ -28,6 +33,6 @@ dualpose_fuzz_harness(integrator dualpose::core)
 if(TARGET dualpose_lcm)
   dualpose_fuzz_harness(lcm_codec dualpose::lcm)
 endif()
-if(TARGET dualposed_lib)
-  dualpose_fuzz_harness(config dualposed_lib)
+if(TARGET dualposed_config)
+  dualpose_fuzz_harness(config dualposed_config)
 endif()
