@@ -59,21 +59,21 @@ LcmBridge::LcmBridge(LcmBridgeOptions options, std::shared_ptr<spdlog::logger> l
       kinds_(wire::mask_of(options_.kinds)),
       lcm_(options_.url),
       ring_(options_.ring_capacity),
-      twists_(lcm::Decoder<twist_t>(
+      twists_(
           std::string(lcm::kTwistChannel),
           [this](const twist_t& m, std::int64_t) {
             // Arrival is the handler's entry: the twist's latency covers decode, step and the LCM sends.
             pipeline_->on_twist(m.body, lcm::to_core(m), steady_ns());
             pipeline_->end_of_writes(steady_ns());
           },
-          [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable({}, 0, reject_of(why)); })),
-      set_poses_(lcm::Decoder<dual_quaternion_pose_t>(
+          [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable({}, 0, reject_of(why)); }),
+      set_poses_(
           std::string(lcm::kSetPoseChannel),
           [this](const dual_quaternion_pose_t& m, std::int64_t) {
             pipeline_->on_set_pose(m.body, m.stamp_ns, lcm::to_core(m.pose));
             pipeline_->end_of_writes(steady_ns());
           },
-          [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable_set_pose(lcm::to_string(why)); })) {
+          [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable_set_pose(lcm::to_string(why)); }) {
   for (int n : options_.rodrigues_orders) orders_.push_back(&cayley_order(n));
   // Names up to wire::kMaxNameBytes then never allocate on the bridge thread.
   wire::for_each_pose_kind(

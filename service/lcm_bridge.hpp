@@ -113,7 +113,9 @@ class LcmBridge {
   /// provider liblcm's subscription.
   template <class Msg>
   struct ChannelInput {
-    explicit ChannelInput(lcm::Decoder<Msg> d) : decoder(std::move(d)) {}
+    /// The decoder's arguments: channel, handler, error handler.
+    template <class... Args>
+    explicit ChannelInput(Args&&... args) : decoder(std::forward<Args>(args)...) {}
     lcm::Decoder<Msg> decoder;
     std::optional<UdpmChannelInput> udpm;
     std::optional<lcm::Lcm::Subscription> liblcm;
