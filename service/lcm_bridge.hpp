@@ -163,8 +163,8 @@ class LcmBridge {
   Sink sink_{*this};
   LcmBridgeCounters counters_;
   Pipeline* pipeline_ = nullptr;
-  ChannelInput<twist_t> twists_;                       // DUALPOSE_TWIST -> pipeline_->on_twist
-  ChannelInput<dual_quaternion_pose_t> set_poses_;     // DUALPOSE_SET_POSE -> pipeline_->on_set_pose
+  ChannelInput<twist_t> twists_;                    // DUALPOSE_TWIST -> pipeline_->on_twist
+  ChannelInput<dual_quaternion_pose_t> set_poses_;  // DUALPOSE_SET_POSE -> pipeline_->on_set_pose
 
   int wake_fd_ = -1;
   std::atomic<bool> sleeping_{false};

@@ -62,8 +62,7 @@ void Recovery::start() {
     // beside it would give every subscriber two writers of each body. It stands by instead.
     if (follow(std::max(0.5, 3 * lease))) {
       gate_.set_closed();
-      log_->warn("an active instance is alive on {}: starting as a standby, not as a second publisher",
-                 names_.state());
+      log_->warn("an active instance is alive on {}: starting as a standby, not as a second publisher", names_.state());
     } else {
       follower_.reset();
       publisher_.emplace(participant_, names_, lease);

@@ -1,7 +1,8 @@
 #pragma once
 // `dualposed --standby` (README "Hot standby"), and a primary that found an active instance alive
-// at its start: the sinks of a standby are closed until it takes over, so that it integrates every twist as the active instance does and publishes nothing.
-// Opening is one relaxed store: the receive path keeps its lock-free, allocation-free shape.
+// at its start: the sinks of a standby are closed until it takes over, so that it integrates every twist as the active
+// instance does and publishes nothing. Opening is one relaxed store: the receive path keeps its lock-free,
+// allocation-free shape.
 #include "pose_sink.hpp"
 
 #include <atomic>
