@@ -73,8 +73,13 @@ bool DdsTwistSource::transient_local_writer(dds_entity_t reader, dds_instance_ha
   return transient_local;
 }
 
-void DdsTwistSource::on_matched(dds_entity_t, const dds_subscription_matched_status_t status, void* arg) {
+void DdsTwistSource::on_matched(dds_entity_t reader, const dds_subscription_matched_status_t status, void* arg) {
   auto& self = *static_cast<DdsTwistSource*>(arg);
+  // A transient-local writer matches both readers; only the transient-local one speaks of it (the
+  // durability is looked up once, while the writer is matched, and remembered for its unmatching).
+  if (self.accepted_writers_ == Writers::VolatileOnly &&
+      self.transient_local_writer(reader, status.last_publication_handle))
+    return;
   // The receive path never waits on logging: the async logger drops rather than blocks.
   if (status.current_count_change > 0) {
     self.log_->info("twist publisher matched ({} now)", status.current_count);

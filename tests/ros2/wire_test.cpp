@@ -505,13 +505,19 @@ TEST_F(Ros2Wire, BodiesFromDualposeTopicsAppearOnRos2) {
   const std::vector<Json> samples = twist_stream({"dds_arm"}, 40, "space");
   const std::string input = scratch_.path("twists.jsonl");
   write_json_lines(input, samples);
-  const auto expected = by_body(integrate_offline(input, {"--to", "position_quaternion"}));
-  start();
+  // Two senders, two DDS writers: the second one's samples are a new session of the body (README
+  // "State and recovery"), which goes on from the body's pose then, integrating nothing across the
+  // boundary. So the poses are the first sample's, then those of the rest integrated on their own.
   write_json_lines(scratch_.path("first.jsonl"), {samples[0]});
+  write_json_lines(scratch_.path("rest.jsonl"), std::vector<Json>(samples.begin() + 1, samples.end()));
+  auto expected = by_body(integrate_offline(scratch_.path("first.jsonl"), {"--to", "position_quaternion"}));
+  auto rest = by_body(integrate_offline(scratch_.path("rest.jsonl"), {"--to", "position_quaternion"}));
+  for (Json& pose : rest["dds_arm"]) expected["dds_arm"].push_back(std::move(pose));
+  ASSERT_EQ(expected["dds_arm"].size(), samples.size());
+  start();
   send_file(scratch_.path("first.jsonl"), 1000.0, "send_first");
   ASSERT_TRUE(node_->subscribe_odometry("dds_arm", 20s));
   std::this_thread::sleep_for(500ms);
-  write_json_lines(scratch_.path("rest.jsonl"), std::vector<Json>(samples.begin() + 1, samples.end()));
   send_file(scratch_.path("rest.jsonl"), 1000.0, "send_rest");
 
   const auto tf = tf_messages(samples.size());
