@@ -48,6 +48,7 @@ class Recovery : public ProcessTest {
     return last_pose_per_body(scratch_.path("integrate.out"));
   }
   std::string log_of(const std::string& name) { return read_text(scratch_.path(name + ".log")); }
+  void kill_nine_and_restart(int bodies, int rate, std::uint64_t& replayed);
 };
 
 std::uint64_t number_after(const std::string& text, const std::string& key) {
@@ -56,9 +57,12 @@ std::uint64_t number_after(const std::string& text, const std::string& key) {
   return std::stoull(text.substr(at + key.size()));
 }
 
-// Item 4's test: kill -9 at a random instant of a 10 s, 100-body, 1 kHz run of `dualpose send`
-// (its defaults: transient-local, depth 1000), restart within 1 s with the same checkpoint.
-TEST_F(Recovery, KillNineAndRestartLosesNoSample) {
+// kill -9 at a random instant of a 10 s run of `dualpose send --bodies N --rate R` (its defaults:
+// transient-local, depth 1000), restart within 1 s with the same checkpoint: every body's final
+// state equals `dualpose integrate` over every sample sent, to 1e-12; no pose at the identity; no
+// sample rejected. `replayed` is the number of samples the restarted service skipped as integrated
+// already (its writer's history replayed to the new reader).
+void Recovery::kill_nine_and_restart(int bodies, int rate, std::uint64_t& replayed) {
   const dds::Participant participant(domain_);
   TwistRecorder recorder(participant);
   PoseWatcher watcher(participant);
@@ -67,14 +71,21 @@ TEST_F(Recovery, KillNineAndRestartLosesNoSample) {
   ChildProcess service = start_service(args, "dualposed-1");
   ASSERT_TRUE(wait_for_text(scratch_.path("dualposed-1.log"), "running:", 20s));
   // dualposed's two twist readers (transient-local and volatile) and the recorder.
-  ChildProcess send = start_cli({"send", "--motion", "screw", "--bodies", "100", "--rate", "1000", "--duration", "10",
-                                 "--wait-readers", "3", "--quiet"},
+  ChildProcess send = start_cli({"send", "--motion", "screw", "--bodies", std::to_string(bodies), "--rate",
+                                 std::to_string(rate), "--duration", "10", "--wait-readers", "3", "--quiet"},
                                 "send");
   std::mt19937 rng(std::random_device{}());
+  // The instant is within the stream: timed from its first sample (send's 10 s), and send must
+  // still be running at the kill (on a loaded machine the stream starts late).
   const auto kill_at = std::chrono::milliseconds(std::uniform_int_distribution<int>(1500, 8500)(rng));
   const auto down_for = std::chrono::milliseconds(std::uniform_int_distribution<int>(100, 900)(rng));
-  ASSERT_TRUE(wait_for_text(scratch_.path("dualposed-1.log"), "twist publisher matched", 20s));
+  const auto waiting = std::chrono::steady_clock::now();
+  while (recorder.count() == 0) {
+    ASSERT_LT(std::chrono::steady_clock::now() - waiting, 30s) << "no sample from send";
+    std::this_thread::sleep_for(2ms);
+  }
   std::this_thread::sleep_for(kill_at);
+  ASSERT_TRUE(send.running()) << "the stream ended before the kill";
   service.signal(SIGKILL);
   service.wait_for(5s);
   std::this_thread::sleep_for(down_for);
@@ -83,21 +94,38 @@ TEST_F(Recovery, KillNineAndRestartLosesNoSample) {
   watcher.wait_quiet(1500ms, 30s);
   EXPECT_EQ(restarted.stop(10s), 0);
   const std::string log = log_of("dualposed-2");
-  EXPECT_NE(log.find("100 bodies restored"), std::string::npos) << log;
-  std::cout << "kill at " << kill_at.count() << " ms, down " << down_for.count() << " ms\n";
+  EXPECT_NE(log.find(std::to_string(bodies) + " bodies restored"), std::string::npos) << log;
+  std::cout << "kill at " << kill_at.count() << " ms of the stream, down " << down_for.count() << " ms\n";
 
   const std::map<std::string, Json> expected = integrate_recorded(recorder);
-  ASSERT_EQ(expected.size(), 100u);
+  ASSERT_EQ(expected.size(), static_cast<std::size_t>(bodies));
   // The service's final state (its checkpoint at shutdown, bit for bit what it last published).
   expect_checkpointed_poses(checkpoint, expected, 1e-12);
   const auto watched = watcher.bodies();
-  EXPECT_EQ(watched.size(), 100u);
+  EXPECT_EQ(watched.size(), static_cast<std::size_t>(bodies));
   for (const auto& [body, b] : watched) EXPECT_EQ(b.identity, 0u) << body << " published at the identity";
   // No sample was rejected: the replayed ones were recognised as integrated already.
-  EXPECT_GT(number_after(log, "poses published, "), 0u) << "the replay held samples integrated already\n" << log;
   EXPECT_NE(log.find(" 0 rejected"), std::string::npos) << log;
+  replayed = number_after(log, "poses published, ");
   ::testing::Test::RecordProperty("kill_at_ms", static_cast<int>(kill_at.count()));
   ::testing::Test::RecordProperty("down_ms", static_cast<int>(down_for.count()));
+}
+
+// Item 4's test: 100 bodies at 1 kHz. Whether the writer's history overlaps the checkpoint depends
+// on the machine: `send` at full load may block on the killed reader's missing acks (reliable), so
+// that nothing was sent in the outage and nothing needs replaying.
+TEST_F(Recovery, KillNineAndRestartLosesNoSample) {
+  std::uint64_t replayed = 0;
+  kill_nine_and_restart(100, 1000, replayed);
+  std::cout << replayed << " replayed samples skipped\n";
+}
+
+// The replay itself: at 2 bodies and 100 Hz `send` never blocks, its history (1000 samples, 5 s)
+// spans the checkpoint, and the restarted service must skip the samples it had integrated.
+TEST_F(Recovery, ReplayedHistoryIsSkippedNotRejected) {
+  std::uint64_t replayed = 0;
+  kill_nine_and_restart(2, 100, replayed);
+  EXPECT_GT(replayed, 0u) << "the writer's history was not replayed";
 }
 
 // A volatile publisher still works: nothing to replay, the outage's samples are lost (the body
