@@ -304,10 +304,6 @@ void LcmBridge::publish_status(const dualpose_msg_ServiceStatus& m) noexcept {
   publish_status(s);
 }
 
-}  // namespace dualpose::service
-
-namespace dualpose::service {
-
 void LcmBridge::publish_status(const dualpose_msg_ServiceStatus2& m) noexcept {
   // LCM has no unsigned integers: each counter's bits as an int64_t (docs/protocol.md §LCM).
   const auto wire = [](std::uint64_t n) { return static_cast<std::int64_t>(n); };
