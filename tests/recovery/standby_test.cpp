@@ -26,6 +26,16 @@ class Standby : public ProcessTest {
     ProcessTest::SetUp();
     domain_ = domain_ - kFirstDomain + kFirstStandbyDomain;
   }
+  /// 500 samples of each of two bodies through `dualpose send` (matched with both instances' two
+  /// twist readers): exactly one pose a sample reaches `watcher`, so only one instance publishes.
+  void send_two_bodies_and_expect_one_pose_per_sample(PoseWatcher& watcher) {
+    const std::string input = scratch_.path("twists.jsonl");
+    write_json_lines(input, twist_stream({"a", "b"}, 500));
+    ChildProcess send = start_cli({"send", "--wait-readers", "4", "--rate", "5000", "--quiet"}, "send", input);
+    ASSERT_EQ(wait_exit(send, 60s, "send"), 0) << read_text(scratch_.path("send.err"));
+    watcher.wait_quiet(500ms, 20s);
+    EXPECT_EQ(watcher.total(), 1000u);
+  }
 };
 
 TEST_F(Standby, TakesOverWithinTheLeaseAfterKillNine) {
@@ -103,12 +113,7 @@ TEST_F(Standby, PublishesNothingWhileTheActiveInstanceIsAlive) {
       start_service({"--standby", "--liveliness-lease", lease, "--topics", "dual_quaternion"}, "standby");
   ASSERT_TRUE(wait_for_text(scratch_.path("standby.log"), "bodies synced from the active instance", 20s))
       << read_text(scratch_.path("standby.log"));
-  const std::string input = scratch_.path("twists.jsonl");
-  write_json_lines(input, twist_stream({"a", "b"}, 500));
-  ChildProcess send = start_cli({"send", "--wait-readers", "4", "--rate", "5000", "--quiet"}, "send", input);
-  ASSERT_EQ(wait_exit(send, 60s, "send"), 0) << read_text(scratch_.path("send.err"));
-  watcher.wait_quiet(500ms, 20s);
-  EXPECT_EQ(watcher.total(), 1000u);
+  send_two_bodies_and_expect_one_pose_per_sample(watcher);
   EXPECT_EQ(primary.stop(10s), 0);
   // Stopped cleanly, the primary's writer goes: the standby takes over and republishes.
   ASSERT_TRUE(wait_for_text(scratch_.path("standby.log"), "taking over", 5s))
@@ -129,12 +134,7 @@ TEST_F(Standby, APrimaryStartedBesideAnActiveInstanceStandsBy) {
   ChildProcess second = start_service({"--liveliness-lease", lease, "--topics", "dual_quaternion"}, "second");
   ASSERT_TRUE(wait_for_text(scratch_.path("second.log"), "starting as a standby", 20s))
       << read_text(scratch_.path("second.log"));
-  const std::string input = scratch_.path("twists.jsonl");
-  write_json_lines(input, twist_stream({"a", "b"}, 500));
-  ChildProcess send = start_cli({"send", "--wait-readers", "4", "--rate", "5000", "--quiet"}, "send", input);
-  ASSERT_EQ(wait_exit(send, 60s, "send"), 0) << read_text(scratch_.path("send.err"));
-  watcher.wait_quiet(500ms, 20s);
-  EXPECT_EQ(watcher.total(), 1000u);
+  send_two_bodies_and_expect_one_pose_per_sample(watcher);
   first.signal(SIGKILL);
   first.wait_for(5s);
   ASSERT_TRUE(wait_for_text(scratch_.path("second.log"), "taking over", 5s)) << read_text(scratch_.path("second.log"));
