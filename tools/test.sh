@@ -24,8 +24,8 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print
   ctest --test-dir build-asan --output-on-failure -L core -j"$jobs"
 phase "sanitizer tests"
 
-# Fuzzing, the short form: every harness of tests/fuzz for 20 s from a fixed seed (clang, ASan +
+# Fuzzing, the short form: every harness of tests/fuzz for 30 s from a fixed seed (clang, ASan +
 # UBSan, build-fuzz), so a CI run is repeatable. The long form, with fresh seeds:
 # bash tools/fuzz.sh --seconds 3600 (README, "Fuzzing and soak").
-bash tools/fuzz.sh --seconds 20 --seed 1
+bash tools/fuzz.sh --seconds 30 --seed 1
 phase "fuzzing"
