@@ -1,5 +1,6 @@
 #include "recovery_support.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <thread>
 
@@ -49,8 +50,9 @@ std::size_t TwistRecorder::write(const std::string& path) {
   return samples_.size();
 }
 
-PoseWatcher::PoseWatcher(const dds::Participant& participant)
-    : subscriber_(participant, wire::PoseKind::DualQuaternion, {}, [this](const dds::PoseMessage& m) { on_pose(m); }) {}
+PoseWatcher::PoseWatcher(const dds::Participant& participant, bool keep_every_pose)
+    : keep_every_pose_(keep_every_pose),
+      subscriber_(participant, wire::PoseKind::DualQuaternion, {}, [this](const dds::PoseMessage& m) { on_pose(m); }) {}
 
 void PoseWatcher::on_pose(const dds::PoseMessage& m) {
   const auto& pose = std::get<dualpose_msg_DualQuaternionPose>(m);
@@ -68,7 +70,13 @@ void PoseWatcher::on_pose(const dds::PoseMessage& m) {
   if (pose.seq >= b.last.seq) b.last = pose;
   b.last_arrival = now;
   arrivals_.push_back(now);
+  if (keep_every_pose_) every_pose_.push_back(pose);
   ++total_;
+}
+
+std::vector<dualpose_msg_DualQuaternionPose> PoseWatcher::every_pose() {
+  std::lock_guard lock(mutex_);
+  return every_pose_;
 }
 
 std::map<std::string, PoseWatcher::Body> PoseWatcher::bodies() {
@@ -139,6 +147,40 @@ void expect_checkpointed_poses(const std::string& path, const std::map<std::stri
                             q.dual.w(), q.dual.x(), q.dual.y(), q.dual.z()};
     expect_pose_near(have, line, tolerance, s.body);
   }
+}
+
+void expect_every_pose(const std::vector<dualpose_msg_DualQuaternionPose>& poses, const std::string& integrate_output,
+                       double tolerance) {
+  std::map<std::pair<std::string, std::uint64_t>, Json> by_seq;
+  std::ifstream in(integrate_output);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    Json j = Json::parse(line);
+    auto key = std::make_pair(j.at("body").get<std::string>(), j.at("seq").get<std::uint64_t>());
+    by_seq.insert_or_assign(std::move(key), std::move(j));
+  }
+  std::size_t unknown = 0, differing = 0;
+  for (const dualpose_msg_DualQuaternionPose& p : poses) {
+    const auto it = by_seq.find({std::string(dds::key_view(p.body)), p.seq});
+    if (it == by_seq.end()) {
+      if (unknown++ < 5) ADD_FAILURE() << dds::key_view(p.body) << " seq " << p.seq << ": no such pose from integrate";
+      continue;
+    }
+    const Json& dq = it->second.at("dual_quaternion");
+    const double want[8] = {dq["real"][0], dq["real"][1], dq["real"][2], dq["real"][3],
+                            dq["dual"][0], dq["dual"][1], dq["dual"][2], dq["dual"][3]};
+    const double have[8] = {p.pose.real.w, p.pose.real.x, p.pose.real.y, p.pose.real.z,
+                            p.pose.dual.w, p.pose.dual.x, p.pose.dual.y, p.pose.dual.z};
+    for (int i = 0; i < 8; ++i) {
+      if (std::abs(have[i] - want[i]) <= tolerance) continue;
+      if (differing++ < 5)
+        ADD_FAILURE() << dds::key_view(p.body) << " seq " << p.seq << " component " << i << ": " << have[i]
+                      << " != " << want[i];
+      break;
+    }
+  }
+  EXPECT_EQ(unknown, 0u) << "of " << poses.size() << " poses";
+  EXPECT_EQ(differing, 0u) << "of " << poses.size() << " poses";
 }
 
 void expect_final_poses(const std::map<std::string, PoseWatcher::Body>& watched,

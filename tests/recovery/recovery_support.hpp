@@ -37,7 +37,8 @@ class TwistRecorder {
 /// A contract subscriber of `<prefix>pose/dual_quaternion` (reliable, keep-last, transient-local).
 class PoseWatcher {
  public:
-  explicit PoseWatcher(const dds::Participant& participant);
+  /// `keep_every_pose`: also keep each pose received, for expect_every_pose (memory: ~150 bytes a pose).
+  explicit PoseWatcher(const dds::Participant& participant, bool keep_every_pose = false);
   struct Body {
     std::uint64_t poses = 0;
     std::uint64_t identity = 0;  ///< poses at the identity after a pose that was not
@@ -50,6 +51,8 @@ class PoseWatcher {
   /// The steady time of the first pose after `t` of any body (a standby's first), if any.
   std::optional<std::chrono::steady_clock::time_point> first_after(std::chrono::steady_clock::time_point t);
   std::uint64_t total();
+  /// Every pose received, in arrival order (only with keep_every_pose).
+  std::vector<dualpose_msg_DualQuaternionPose> every_pose();
   /// Waits until no pose arrived for `quiet` (at most `timeout`).
   void wait_quiet(std::chrono::milliseconds quiet, std::chrono::milliseconds timeout);
 
@@ -59,6 +62,8 @@ class PoseWatcher {
   std::map<std::string, Body> bodies_;
   std::vector<std::chrono::steady_clock::time_point> arrivals_;  ///< of every pose (for the failover gap)
   std::uint64_t total_ = 0;
+  bool keep_every_pose_ = false;
+  std::vector<dualpose_msg_DualQuaternionPose> every_pose_;
   dds::PoseSubscriber subscriber_;
 };
 
@@ -69,6 +74,10 @@ std::map<std::string, Json> last_pose_per_body(const std::string& integrate_outp
 /// final state, bit for bit) to hold the pose and seq of `expected` to `tolerance`.
 void expect_checkpointed_poses(const std::string& path, const std::map<std::string, Json>& expected, double tolerance);
 
+/// Expects each pose of `poses` to equal, to `tolerance`, the pose `dualpose integrate` gave (its
+/// output file `integrate_output`) for the same body and seq, and to have one there.
+void expect_every_pose(const std::vector<dualpose_msg_DualQuaternionPose>& poses, const std::string& integrate_output,
+                       double tolerance);
 /// Expects the last pose of each body watched to equal `expected` to `tolerance` (each of the 8
 /// numbers) and its seq to be the last seq integrated.
 void expect_final_poses(const std::map<std::string, PoseWatcher::Body>& watched,

@@ -41,7 +41,7 @@ class Standby : public ProcessTest {
 TEST_F(Standby, TakesOverWithinTheLeaseAfterKillNine) {
   const dds::Participant participant(domain_);
   TwistRecorder recorder(participant);
-  PoseWatcher watcher(participant);
+  PoseWatcher watcher(participant, /*keep_every_pose=*/true);
   const std::string lease = std::to_string(kLease);
   ChildProcess primary =
       start_service({"--liveliness-lease", lease, "--topics", "dual_quaternion", "--instance", "primary"}, "primary");
@@ -93,6 +93,8 @@ TEST_F(Standby, TakesOverWithinTheLeaseAfterKillNine) {
   }();
   ASSERT_EQ(expected.size(), 10u);
   expect_checkpointed_poses(final_state, expected, 1e-12);
+  // Every pose the subscriber received, the primary's and the standby's, is integrate's for its seq.
+  expect_every_pose(watcher.every_pose(), scratch_.path("integrate.out"), 1e-12);
   const auto watched = watcher.bodies();
   EXPECT_EQ(watched.size(), 10u);
   const auto max_gap = static_cast<std::uint64_t>((kLease + 0.06) * kRate);
