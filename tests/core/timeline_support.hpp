@@ -72,10 +72,7 @@ inline HistoryConfig history_with(double history_s, double reorder_window_s = 0.
 }
 
 inline IntegratorConfig integrator_with(Method m, Hold h, int n = 2, Pose initial = Pose::identity()) {
-  IntegratorConfig c;
-  c.method = m;
-  c.hold = h;
-  c.order = n;
+  IntegratorConfig c = config_with(m, h, n);
   c.initial = initial;
   return c;
 }
