@@ -16,7 +16,7 @@ dualpose_set_warnings(dualposed_config)
 
 # Everything but main(), so that tests link the same code (tests/service).
 add_library(dualposed_lib STATIC
-  stats.cpp registry.cpp pipeline.cpp checkpoint.cpp state_topic.cpp recovery.cpp dds_sink.cpp twist_source.cpp
+  stats.cpp registry.cpp pipeline.cpp checkpoint.cpp state_topic.cpp recovery.cpp shard.cpp dds_sink.cpp twist_source.cpp
   service.cpp lcm_bridge.cpp lcm_udpm_input.cpp write_coalescer.cpp)
 # The ROS 2 profile (issue 11): its own folder, globbed so that a new file needs no edit here.
 file(GLOB DUALPOSE_ROS2_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ros2/*.cpp)

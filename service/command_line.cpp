@@ -131,6 +131,8 @@ struct Flags {
   bool ros2 = false;
   bool standby = false;
   CLI::Option* standby_option = nullptr;
+  bool shard = false;
+  CLI::Option* shard_option = nullptr;
   CLI::Option* ros2_option = nullptr;
   bool print_config = false;
 };
@@ -152,6 +154,9 @@ void add_flags(CLI::App& app, Flags& f) {
   f.standby_option =
       app.add_flag("--standby", f.standby,
                    "service.standby: a hot standby, publishing nothing until the active instance's liveliness is lost");
+  f.shard_option = app.add_flag("--shard", f.shard,
+                                "service.shard = auto: split the bodies with the other shards on the domain "
+                                "(README \"Scaling out\"; needs --liveliness-lease)");
   app.add_flag("--print-config", f.print_config, "print the effective configuration as TOML and exit");
   app.set_version_flag("--version", "dualposed 0.1.0");
 }
@@ -180,6 +185,10 @@ void apply_flags(const Flags& f, ServiceConfig& c) {
   if (f.standby_option->count()) {
     c.standby = f.standby;
     c.sources.from_flag("service.standby", "--standby");
+  }
+  if (f.shard_option->count() && f.shard) {
+    c.shard = ShardMode::Auto;
+    c.sources.from_flag("service.shard", "--shard");
   }
   if (f.foxglove->count()) {
     c.foxglove_enabled = true;

@@ -70,6 +70,22 @@ class ConfigSources {
 /// integrator.history_max_samples at most: some 80 MiB of one body's history.
 inline constexpr std::uint32_t kMaxHistorySamples = 1u << 20;
 
+/// service.shard: whether this instance is one shard of several (README "Scaling out").
+enum class ShardMode : std::uint8_t { Off, Auto };
+
+}  // namespace dualpose::service
+
+template <>
+struct dualpose::EnumTable<dualpose::service::ShardMode> {
+  using M = dualpose::service::ShardMode;
+  static constexpr std::array<EnumEntry<M>, 2> entries{{
+      {M::Off, "off", "this instance integrates and publishes every body"},
+      {M::Auto, "auto", "the bodies are split with the other shards found on the domain"},
+  }};
+};
+
+namespace dualpose::service {
+
 struct ServiceConfig {
   // [dds]
   std::optional<std::uint32_t> domain;  // nullopt: CYCLONEDDS_URI's domain, else 0
@@ -95,6 +111,7 @@ struct ServiceConfig {
   std::string checkpoint;            ///< the checkpoint file; empty: none (README "Restart without loss")
   double checkpoint_period_s = 0.1;  ///< between checkpoint writes, and state topic writes
   bool standby = false;              ///< a hot standby: publish nothing until the active instance is gone
+  ShardMode shard = ShardMode::Off;  ///< split the bodies with the other shards on the domain (README "Scaling out")
   // [log]
   spdlog::level::level_enum log_level = spdlog::level::info;
   std::uint32_t log_queue_size = 8192;

@@ -119,6 +119,10 @@ void validate(const ServiceConfig& c) {
   check_range(c, "service.checkpoint_period_s", c.checkpoint_period_s, 0.001, 3600.0);
   if (c.standby && c.liveliness_lease_s <= 0.0)
     fail(c, "service.standby", "needs dds.liveliness_lease_s > 0 (the active instance's lease it watches)");
+  if (c.shard == ShardMode::Auto && c.liveliness_lease_s <= 0.0)
+    fail(c, "service.shard", "needs dds.liveliness_lease_s > 0 (how the shards notice each other's loss)");
+  if (c.shard == ShardMode::Auto && c.standby)
+    fail(c, "service.shard", "cannot be combined with service.standby (every shard is the others' standby)");
   if (c.log_queue_size < 16) fail(c, "log.queue_size", fmt::format("must be >= 16, got {}", c.log_queue_size));
   check_range(c, "log.reject_interval_s", c.reject_log_interval_s, 0.0, kMaxRejectLogInterval);
   if (c.lcm_url.empty()) fail(c, "lcm.url", "must not be empty");

@@ -80,31 +80,122 @@ void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::i
   if (body.empty()) return reject(slot(Reject::EmptyBody), body, sample.seq, arrival_ns);
   if (body.size() > wire::kMaxNameBytes) return reject(slot(Reject::BodyTooLong), body, sample.seq, arrival_ns);
   std::lock_guard lock(mutex_);
+  if (shard_ != nullptr && !shard_->map.owns(body)) {
+    shard_->backlog.keep(body, KeptTwist{sample, source, arrival_ns, seq_from == SeqFrom::Sample});
+    stats_.shard_twists_kept.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
   BodyEntry* state = nullptr;
   try {
-    state = registry_.find_or_add(body);
+    state = registry_.find(body);
+    if (state == nullptr) state = shard_ != nullptr ? adopt(body) : registry_.find_or_add(body);
   } catch (...) {
     return reject(slot(Reject::Internal), body, sample.seq, arrival_ns);
   }
   if (state == nullptr) return reject(slot(Reject::TooManyBodies), body, sample.seq, arrival_ns);
+  if (!push(*state, sample, seq_from, source, arrival_ns)) return;
+  publish(*state);
+  const std::int64_t done = steady_ns();
+  stats_.latency.record(static_cast<std::uint64_t>(done > arrival_ns ? done - arrival_ns : 0));
+}
 
+bool Pipeline::push(BodyEntry& body, const TwistSample& sample, SeqFrom seq_from, SourceId source,
+                    std::int64_t arrival_ns) noexcept {
   TwistSample numbered;
-  const TwistSample* push = &sample;
+  const TwistSample* pushed = &sample;
   if (seq_from == SeqFrom::NextOfBody) {
     // Numbered under the lock, from the body's own state: a rejected sample uses no number, and
     // a body whose state was restored (or was fed by a numbered transport) counts on from there.
     numbered = sample;
-    numbered.seq = state->timeline.seq() + 1;
-    push = &numbered;
+    numbered.seq = body.timeline.seq() + 1;
+    pushed = &numbered;
   }
-  const PushResult result = state->timeline.push(*push, source);
-  count(result.event, *state);
-  if (!accepted(result.status)) return reject(slot(result.status), body, push->seq, arrival_ns);
+  const PushResult result = body.timeline.push(*pushed, source);
+  count(result.event, body);
+  if (!accepted(result.status)) {
+    reject(slot(result.status), body.name.view(), pushed->seq, arrival_ns);
+    return false;
+  }
   if (result.status == SampleStatus::AcceptedGapReset) stats_.gap_resets.fetch_add(1, std::memory_order_relaxed);
+  return true;
+}
 
-  publish(*state);
-  const std::int64_t done = steady_ns();
-  stats_.latency.record(static_cast<std::uint64_t>(done > arrival_ns ? done - arrival_ns : 0));
+BodyEntry* Pipeline::adopt(std::string_view body) {
+  BodyEntry* entry = registry_.find_or_add(body);
+  if (entry == nullptr) return nullptr;
+  if (std::optional<TimelineSnapshot> mirrored = shard_->mirrored ? shard_->mirrored(body) : std::nullopt) {
+    const RestoreStatus status = entry->timeline.restore(*mirrored);
+    if (status == RestoreStatus::Invalid) {
+      try {
+        log_->warn("shard: body \"{}\": the state another instance published is invalid; starting it afresh", body);
+      } catch (...) {
+      }
+    } else {
+      stats_.shard_bodies_restored.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  // The twists after that state, which its last owner integrated (or would have) after writing it.
+  const std::deque<KeptTwist> backlog = shard_->backlog.take(body);
+  if (entry->timeline.started() || !backlog.empty()) try {
+    log_->debug("shard: taking over body \"{}\" at seq {} ({}), {} twists kept (seqs {}..{})", body,
+                entry->timeline.seq(), entry->timeline.started() ? "from its state record" : "afresh", backlog.size(),
+                backlog.empty() ? 0 : backlog.front().sample.seq, backlog.empty() ? 0 : backlog.back().sample.seq);
+  } catch (...) {
+  }
+  for (const KeptTwist& kept : backlog) {
+    const bool started = entry->timeline.started();
+    const bool newer = kept.numbered ? kept.sample.seq > entry->timeline.seq()
+                                     : kept.sample.stamp_ns > entry->timeline.stamp_ns();
+    if (started && !newer) continue;
+    (void)push(*entry, kept.sample, kept.numbered ? SeqFrom::Sample : SeqFrom::NextOfBody, kept.source,
+               kept.arrival_ns);
+  }
+  return entry;
+}
+
+void Pipeline::forget_locked(std::string_view body, Leave how) noexcept {
+  const BodyEntry* entry = registry_.find(body);
+  if (entry == nullptr) return;
+  for (PoseSink* sink : sinks_) sink->forget(entry->name, how);
+  registry_.remove(body);
+}
+
+Pipeline::Rebalance Pipeline::rebalance(ShardMap map) noexcept {
+  Rebalance r;
+  std::lock_guard lock(mutex_);
+  if (shard_ == nullptr) return r;
+  shard_->map = std::move(map);
+  try {
+    std::vector<std::string> leaving;
+    registry_.for_each([&](const BodyEntry& b) {
+      if (!shard_->map.owns(b.name.view())) leaving.emplace_back(b.name.view());
+    });
+    for (const std::string& body : leaving) forget_locked(body, Leave::Moved);
+    r.moved_out = leaving.size();
+    // Candidates: bodies that sent lately (kept twists) and bodies whose state was published.
+    std::vector<std::string> coming;
+    shard_->backlog.for_each_body([&](std::string_view b) {
+      if (shard_->map.owns(b)) coming.emplace_back(b);
+    });
+    if (shard_->mirrored_bodies)
+      for (std::string& b : shard_->mirrored_bodies())
+        if (shard_->map.owns(b)) coming.push_back(std::move(b));
+    for (const std::string& body : coming) {
+      if (registry_.find(body) != nullptr) continue;  // kept and mirrored both
+      BodyEntry* entry = adopt(body);
+      if (entry == nullptr) continue;
+      ++r.taken;
+      if (entry->timeline.started()) publish(*entry);
+    }
+  } catch (...) {
+    try {
+      log_->error("shard: rebalancing ran out of memory; bodies not yet taken over start at their next twist");
+    } catch (...) {
+    }
+  }
+  stats_.shard_bodies_moved_out.fetch_add(r.moved_out, std::memory_order_relaxed);
+  stats_.shard_bodies_taken.fetch_add(r.taken, std::memory_order_relaxed);
+  return r;
 }
 
 void Pipeline::on_undecodable_set_pose(std::string_view why) noexcept {
@@ -143,9 +234,14 @@ std::optional<SetPoseStatus> Pipeline::on_set_pose(std::string_view body, std::i
   if (body.empty()) return bad_input("empty body name");
   if (body.size() > wire::kMaxNameBytes) return bad_input("body name longer than the wire's limit");
   std::lock_guard lock(mutex_);
+  if (shard_ != nullptr && !shard_->map.owns(body)) {  // its owner applies it (and publishes its state)
+    stats_.shard_set_poses_skipped.fetch_add(1, std::memory_order_relaxed);
+    return std::nullopt;
+  }
   BodyEntry* state = nullptr;
   try {
-    state = registry_.find_or_add(body);
+    state = registry_.find(body);
+    if (state == nullptr) state = shard_ != nullptr ? adopt(body) : registry_.find_or_add(body);
   } catch (...) {
     return bad_input("out of memory adding the body");
   }

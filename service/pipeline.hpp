@@ -4,6 +4,7 @@
 // uncontended in the common case, serialises them and the catch-up publishing of the main loop).
 #include "pose_sink.hpp"
 #include "registry.hpp"
+#include "shard_state.hpp"
 #include "stats.hpp"
 
 #include <dualpose/body_timeline.hpp>
@@ -104,6 +105,29 @@ class Pipeline {
     return registry_.restore(body, snapshot);
   }
 
+  /// Shards (README "Scaling out"): from now on the pipeline integrates only the bodies
+  /// `shard->map` gives this instance and keeps the others' twists in `shard->backlog`; a body it
+  /// comes to own starts from its mirrored state plus the kept twists after it. Before the twist
+  /// readers start; `shard` must outlive the pipeline.
+  void shard_with(ShardState* shard) noexcept { shard_ = shard; }
+  struct Rebalance {
+    std::size_t moved_out = 0;  ///< bodies another instance owns now: forgotten here (Leave::Moved)
+    std::size_t taken = 0;      ///< bodies this instance owns now: restored, replayed, published
+  };
+  /// Under the lock: `map` is the new member set; every body is given up or taken over accordingly.
+  Rebalance rebalance(ShardMap map) noexcept;
+  /// Drops kept twists older than the backlog's window (main loop).
+  void expire_backlog(std::int64_t now_ns) noexcept {
+    std::lock_guard lock(mutex_);
+    if (shard_) shard_->backlog.expire(now_ns);
+  }
+  /// Under the lock: f(const ShardState&).
+  template <class F>
+  void with_shard(F&& f) {
+    std::lock_guard lock(mutex_);
+    if (shard_) f(static_cast<const ShardState&>(*shard_));
+  }
+
   std::size_t bodies() noexcept {
     std::lock_guard lock(mutex_);
     return registry_.size();
@@ -116,6 +140,14 @@ class Pipeline {
   void count(TimelineEvent event, BodyEntry& body) noexcept;
   /// The body's latest pose to every sink, counted.
   void publish(const BodyEntry& body) noexcept;
+  /// Pushes one sample into the body's timeline, numbered per `seq_from`, counted; true if accepted.
+  bool push(BodyEntry& body, const TwistSample& sample, SeqFrom seq_from, SourceId source,
+            std::int64_t arrival_ns) noexcept;
+  /// A body this shard owns and has no state of yet: from the state another instance published of
+  /// it, then every kept twist after that state. Throws as Registry::find_or_add does.
+  BodyEntry* adopt(std::string_view body);
+  /// The body leaves the registry and every sink.
+  void forget_locked(std::string_view body, Leave how) noexcept;
   /// A started body's current pose, stamp, seq and last twist.
   static PoseUpdate update_of(const BodyEntry& b) noexcept {
     const BodyIntegrator& integ = b.timeline.integrator();
@@ -132,6 +164,7 @@ class Pipeline {
 
   std::mutex mutex_;
   Registry registry_;
+  ShardState* shard_ = nullptr;
   std::vector<PoseSink*> sinks_;
   std::shared_ptr<spdlog::logger> log_;
   std::int64_t reject_interval_ns_;

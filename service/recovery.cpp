@@ -42,7 +42,13 @@ std::size_t Recovery::restore(const std::vector<NamedState>& bodies, const char*
 
 void Recovery::start() {
   if (!config_.checkpoint.empty()) {
-    if (const auto bodies = read_checkpoint(config_.checkpoint)) {
+    if (auto bodies = read_checkpoint(config_.checkpoint); bodies && config_.shard == ShardMode::Auto) {
+      // A shard owns only some of these, and another shard may have published a newer state of
+      // them while this one was down: the shard layer decides, body by body (service/shard.hpp).
+      log_->info("checkpoint {}: {} bodies, kept for the shards to resume from", config_.checkpoint, bodies->size());
+      shard_fallback_ = std::move(*bodies);
+      return;
+    } else if (bodies) {
       const std::size_t n = restore(*bodies, config_.checkpoint.c_str());
       log_->info("checkpoint {}: {} bodies restored; samples up to each body's state are skipped as replayed",
                  config_.checkpoint, n);
@@ -51,6 +57,7 @@ void Recovery::start() {
     }
   }
   const double lease = config_.liveliness_lease_s;
+  if (config_.shard == ShardMode::Auto) return;  // shards join each other instead (service/shard.hpp)
   if (config_.standby) {
     // The active instance's discovery and history: a few leases, and at least 2 s.
     if (!follow(std::max(2.0, 10 * lease))) {

@@ -43,6 +43,8 @@ class Recovery {
   void shutdown();
 
   ReplayFilter& replay() noexcept { return replay_; }
+  /// service.shard = auto: the checkpoint's bodies, which start() left to the shard layer.
+  std::vector<NamedState> take_shard_fallback() noexcept { return std::move(shard_fallback_); }
 
  private:
   std::size_t restore(const std::vector<NamedState>& bodies, const char* from);
@@ -67,6 +69,7 @@ class Recovery {
   Clock::time_point next_ = Clock::now();
   std::uint64_t last_received_ = ~std::uint64_t{0};  // twists_received at the last checkpoint
   std::uint64_t checkpoint_failures_ = 0;
+  std::vector<NamedState> shard_fallback_;
 };
 
 }  // namespace dualpose::service

@@ -10,6 +10,7 @@
 #include "ros2/qos.hpp"
 #include "ros2/tf_odom_sink.hpp"
 #include "ros2/twist_stamped_source.hpp"
+#include "shard.hpp"
 #include "signals.hpp"
 #include "twist_source.hpp"
 
@@ -227,6 +228,9 @@ int run(const ServiceConfig& config) {
   StatusReporter status(participant, config, pipeline, log);
   Recovery recovery(config, participant, names, pipeline, standby_gate, log, waker);
   recovery.start();  // bodies from the checkpoint or the active instance, before any twist
+  std::optional<ShardCoordinator> shard;  // service.shard = auto: before any twist too
+  if (config.shard == ShardMode::Auto)
+    shard.emplace(config, participant, names, pipeline, log, waker, recovery.take_shard_fallback());
   DdsTwistSource source(participant, names, dds::twist_qos(config.twist_depth, config.twist_durability), pipeline, log,
                         Writers::All, &recovery.replay());
   // A transient-local reader does not match volatile writers: a second reader takes theirs.
@@ -274,6 +278,7 @@ int run(const ServiceConfig& config) {
       std::chrono::duration<double>(config.status_period_s));
   auto next_status = std::chrono::steady_clock::now();
   while (!signals.stop_requested()) {
+    if (shard) shard->tick(std::chrono::steady_clock::now());
     if (recovery.tick(std::chrono::steady_clock::now())) {
       // Taken over: every body's latest pose at once, on every transport.
       std::size_t written = 0;
@@ -305,7 +310,8 @@ int run(const ServiceConfig& config) {
       if (next_status < now) next_status = now + period;  // after a stall, do not burst
     }
     const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(
-        std::min(next_status, recovery.next_tick()) - std::chrono::steady_clock::now());
+        std::min({next_status, recovery.next_tick(), shard ? shard->next_tick() : next_status}) -
+        std::chrono::steady_clock::now());
     waker.wait(static_cast<int>(std::max<std::int64_t>(wait.count() + 1, 0)));
   }
 
@@ -316,6 +322,7 @@ int run(const ServiceConfig& config) {
   if (ros2_source) ros2_source->stop();
   if (lcm) lcm->stop();  // LCM input too; the poses left in its ring are sent
   dds_sink.flush();
+  if (shard) shard->shutdown();  // the last states, for the shards that inherit these bodies
   recovery.shutdown();  // the last checkpoint, every sample in
   status.report();
   // One bound for all the waiting: the ROS 2 writers get what the DDS writers left of it.

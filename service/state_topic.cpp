@@ -29,8 +29,17 @@ const char* from_wire(const dualpose_msg_BodyStateRecord& msg, NamedState& out) 
   return out.body.empty() ? "empty body name" : nullptr;
 }
 
-StatePublisher::StatePublisher(const dds::Participant& participant, const dds::TopicNames& names, double lease_s)
-    : writer_(participant, names.state(), dds::state_qos(lease_s)) {
+namespace {
+dds::Qos state_writer_qos(double lease_s, std::string_view user_data) {
+  dds::Qos q = dds::state_qos(lease_s);
+  if (!user_data.empty()) q.user_data(user_data);
+  return q;
+}
+}  // namespace
+
+StatePublisher::StatePublisher(const dds::Participant& participant, const dds::TopicNames& names, double lease_s,
+                               std::string_view user_data)
+    : writer_(participant, names.state(), state_writer_qos(lease_s, user_data)) {
   // Four assertions per lease: a reader sees the writer alive until at most one lease after the
   // last one, whatever the scheduling of this thread within a quarter lease.
   const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(lease_s / 4));

@@ -103,6 +103,14 @@ struct Stats {
   /// name, the registry full, a message that did not decode).
   std::array<std::atomic<std::uint64_t>, kSetPoseStatuses> set_pose{};
   std::atomic<std::uint64_t> set_pose_bad_input{0};
+  // Shards (README "Scaling out"): twists of bodies another instance owns, kept for a take-over;
+  // set poses of such bodies (the owner applies them); bodies given up to and taken over from
+  // other instances, and those taken over from a state record.
+  std::atomic<std::uint64_t> shard_twists_kept{0};
+  std::atomic<std::uint64_t> shard_set_poses_skipped{0};
+  std::atomic<std::uint64_t> shard_bodies_moved_out{0};
+  std::atomic<std::uint64_t> shard_bodies_taken{0};
+  std::atomic<std::uint64_t> shard_bodies_restored{0};
   std::array<std::atomic<std::uint64_t>, kRejectSlots> rejected{};
   LatencyHistogram latency;
 };

@@ -34,6 +34,11 @@ Qos& Qos::autodispose(bool on) {
   return *this;
 }
 
+Qos& Qos::user_data(std::string_view bytes) {
+  dds_qset_userdata(qos_, bytes.data(), bytes.size());
+  return *this;
+}
+
 Qos& Qos::liveliness_manual_by_topic(double lease_s) {
   if (!(lease_s > 0.0 && lease_s <= 3600.0))
     throw std::invalid_argument("liveliness lease must be in (0, 3600] s, got " + std::to_string(lease_s));

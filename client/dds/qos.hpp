@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string_view>
 
 namespace dualpose::dds {
 enum class Durability : std::uint8_t { Volatile, TransientLocal };
@@ -47,6 +48,8 @@ class Qos {
   /// Liveliness asserted by the writer itself (dds_assert_liveliness() or a write) at least every
   /// `lease_s`; a reader sees the writer's liveliness lost within the lease after it stops.
   Qos& liveliness_manual_by_topic(double lease_s);
+  /// Discovery's user data of the entity: bytes any matched peer reads (shards name themselves with it).
+  Qos& user_data(std::string_view bytes);
   /// Plain CDR (XCDR1) only: what ROS 2 writes and reads; writers then announce it in discovery.
   Qos& xcdr1();
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <optional>
@@ -16,8 +17,11 @@
 #include <utility>
 #include <vector>
 
+#include <signal.h>
+
 #include "harness.hpp"
 #include "network_support.hpp"
+#include "recovery_support.hpp"
 
 namespace dualpose::it {
 namespace {
@@ -109,7 +113,7 @@ class Hosts : public ProcessTest {
     ::setenv("CYCLONEDDS_URI", uri.c_str(), 1);
   }
   static std::string script() { return std::string(DUALPOSE_SOURCE_DIR) + "/tools/hosts.sh"; }
-  static std::string host(int k) { return "h" + std::to_string(k); }
+  static std::string host(int k) { return std::string(1, 'h').append(std::to_string(k)); }
 
   /// Runs `start` (start_cli, start_echo, ...) with its children on host k instead of h1.
   template <class Start>
@@ -369,6 +373,178 @@ TEST_F(Hosts, RandomLossLosesNoTwistAndEveryPoseIsExact) {
   }
   stop_subscriber(there, "echo-h3");
   EXPECT_EQ(service.stop(10s), 0);
+}
+
+
+/// Every pose on `<prefix>pose/dual_quaternion` with the writer that published it (shards: which
+/// instance owned the body at that moment).
+class PosesByWriter {
+ public:
+  struct Pose {
+    dualpose_msg_DualQuaternionPose msg;
+    dds_instance_handle_t writer;
+    std::chrono::steady_clock::time_point arrival;
+  };
+  explicit PosesByWriter(const dds::Participant& participant)
+      : reader_(participant, dds::TopicNames{}.pose(wire::PoseKind::DualQuaternion), dds::pose_qos()),
+        thread_([this] { run(); }) {}
+  ~PosesByWriter() {
+    stop_ = true;
+    thread_.join();
+  }
+  std::vector<Pose> poses() {
+    std::lock_guard lock(mutex_);
+    return poses_;
+  }
+
+ private:
+  void run() {
+    constexpr std::size_t kBatch = 256;
+    std::vector<dualpose_msg_DualQuaternionPose> samples(kBatch);
+    std::vector<dds_sample_info_t> infos(kBatch);
+    std::vector<void*> ptrs(kBatch);
+    for (std::size_t i = 0; i < kBatch; ++i) ptrs[i] = &samples[i];
+    while (!stop_) {
+      const dds_return_t n = dds_take(reader_.handle(), ptrs.data(), infos.data(), kBatch, kBatch);
+      if (n <= 0) {
+        std::this_thread::sleep_for(1ms);
+        continue;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      std::lock_guard lock(mutex_);
+      for (dds_return_t i = 0; i < n; ++i)
+        if (infos[static_cast<std::size_t>(i)].valid_data)
+          poses_.push_back(Pose{samples[static_cast<std::size_t>(i)],
+                                infos[static_cast<std::size_t>(i)].publication_handle, now});
+    }
+  }
+  dds::Reader<dualpose_msg_DualQuaternionPose> reader_;
+  std::mutex mutex_;
+  std::vector<Pose> poses_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+// Scale out (issue 12, item 2): three shards, one per host, split 3000 bodies; the one on h2 is
+// killed with SIGKILL mid-stream. Before the kill and from one lease after it, every body has
+// exactly one publisher; the killed shard's bodies continue on the survivors from its last state
+// plus the twists after it: every pose a subscriber gets, before and after, equals `dualpose
+// integrate`'s for its seq (1e-12), so none restarts at the identity, and the last ones are the
+// offline integration of every sample.
+TEST_F(Hosts, ThreeShardsKeepOneOwnerPerBodyThroughAKillNine) {
+  constexpr int kBodies = 3000, kRate = 4;  // per body: 12 000 twists/s in all
+  constexpr int kCount = 9 * kRate;  // 9 s
+  constexpr double kLease = 0.5;
+  write_text(scratch_.path("shard.toml"),
+             "[service]\nstatus_period_s = 0.5\ncheckpoint_period_s = 0.2\n[dds]\ntopics = [\"dual_quaternion\"]\n[log]\nlevel = \"debug\"\n");
+  const auto shard_args = [&](int k) {
+    return std::vector<std::string>{"--shard",  "--liveliness-lease", std::to_string(kLease), "--instance",
+                                    "shard-h" + std::to_string(k), "--config", scratch_.path("shard.toml")};
+  };
+  const dds::Participant participant(static_cast<dds_domainid_t>(domain_));
+  TwistRecorder recorder(participant);
+  PosesByWriter poses(participant);
+  std::vector<ChildProcess> shards;
+  shards.push_back(start_service(shard_args(1), "shard-h1"));
+  for (int k : {2, 3}) shards.push_back(on(k, [&] { return start_service(shard_args(k), "shard-h" + std::to_string(k)); }));
+  for (int k : {1, 2, 3}) {
+    const std::string log = scratch_.path("shard-h" + std::to_string(k) + ".log");
+    ASSERT_TRUE(wait_for_text(log, "joined: members [", 30s)) << read_text(log);
+  }
+  // The three see each other before a twist is sent.
+  for (int k : {1, 2, 3}) {
+    const std::string log = scratch_.path("shard-h" + std::to_string(k) + ".log");
+    ASSERT_TRUE(wait_for_text(log, "members [shard-h1,shard-h2,shard-h3]", 20s)) << read_text(log);
+  }
+  ChildProcess send = start_cli({"send", "--motion", "coning", "--bodies", std::to_string(kBodies), "--rate",
+                                 std::to_string(kRate), "--count", std::to_string(kCount), "--wait-readers", "7",
+                                 "--quiet"},
+                                "send");
+  std::this_thread::sleep_for(4s);
+  const auto killed = std::chrono::steady_clock::now();
+  shards[1].signal(SIGKILL);
+  shards[1].wait_for(5s);
+  ASSERT_EQ(wait_exit(send, 60s, "send"), 0) << read_text(scratch_.path("send.err"));
+  std::this_thread::sleep_for(2s);  // the last poses in
+  // A shard that stops hands its bodies over to the others at once: not the kill's doing.
+  const auto stopping = std::chrono::steady_clock::now();
+  for (int k : {0, 2}) EXPECT_EQ(shards[static_cast<std::size_t>(k)].stop(15s), 0);
+  for (int k : {1, 3}) {
+    const std::string log = read_text(scratch_.path("shard-h" + std::to_string(k) + ".log"));
+    EXPECT_NE(log.find("members [shard-h1,shard-h3]"), std::string::npos) << log;
+  }
+
+  const std::vector<PosesByWriter::Pose> got = poses.poses();
+  ASSERT_FALSE(got.empty());
+  {  // what was received, by writer, for a failure's post-mortem (DUALPOSE_KEEP_SCRATCH=1)
+    std::ofstream out(scratch_.path("received.txt"));
+    for (const auto& p : got)
+      out << dds::key_view(p.msg.body) << ' ' << p.msg.seq << ' ' << p.writer << ' '
+          << std::chrono::duration<double>(p.arrival - killed).count() << ' ' << p.msg.pose.real.w << '\n';
+  }
+  // Exactly one publisher per body: before the kill, and from a lease (and a margin for a shared
+  // 2-core machine) after it. In between the killed shard's bodies may have none.
+  const auto settled = killed + std::chrono::milliseconds(static_cast<int>(kLease * 1e3) + 400);
+  std::map<std::string, std::set<dds_instance_handle_t>> before, after;
+  std::set<dds_instance_handle_t> writers_before, writers_after;
+  for (const auto& p : got) {
+    const std::string body(dds::key_view(p.msg.body));
+    if (p.arrival < killed) before[body].insert(p.writer), writers_before.insert(p.writer);
+    if (p.arrival > settled && p.arrival < stopping) after[body].insert(p.writer), writers_after.insert(p.writer);
+  }
+  EXPECT_EQ(writers_before.size(), 3u);
+  EXPECT_EQ(writers_after.size(), 2u);
+  EXPECT_EQ(before.size(), static_cast<std::size_t>(kBodies));
+  EXPECT_EQ(after.size(), static_cast<std::size_t>(kBodies));
+  std::size_t two_before = 0, two_after = 0, moved = 0;
+  for (const auto& [body, w] : before) two_before += w.size() != 1;
+  for (const auto& [body, w] : after) {
+    two_after += w.size() != 1;
+    const auto b = before.find(body);
+    moved += b != before.end() && b->second != w;
+  }
+  EXPECT_EQ(two_before, 0u) << "bodies with more than one publisher before the kill";
+  EXPECT_EQ(two_after, 0u) << "bodies with more than one publisher after the lease";
+  // The killed shard's third moved, and only it (rendezvous hashing: the survivors keep theirs).
+  EXPECT_GT(moved, static_cast<std::size_t>(kBodies) / 5);
+  EXPECT_LT(moved, static_cast<std::size_t>(kBodies) / 2);
+  std::cout << "bodies moved by the kill: " << moved << " of " << kBodies << '\n';
+  // The failover gap: from the kill to the first pose of a moved body from its new owner.
+  std::optional<std::chrono::steady_clock::time_point> first_heir_pose;
+  for (const auto& p : got) {
+    if (p.arrival < killed) continue;
+    const auto b = before.find(std::string(dds::key_view(p.msg.body)));
+    if (b != before.end() && b->second.count(p.writer) == 0 && (!first_heir_pose || p.arrival < *first_heir_pose))
+      first_heir_pose = p.arrival;
+  }
+  ASSERT_TRUE(first_heir_pose.has_value());
+  const double gap_ms = std::chrono::duration<double, std::milli>(*first_heir_pose - killed).count();
+  std::cout << "shard_failover_gap_ms=" << gap_ms << '\n';
+  ::testing::Test::RecordProperty("shard_failover_gap_ms", std::to_string(gap_ms));
+  EXPECT_LT(gap_ms, kLease * 1e3 + 400.0);
+
+  const std::string input = scratch_.path("recorded.jsonl");
+  ASSERT_EQ(recorder.write(input), static_cast<std::size_t>(kBodies) * kCount);
+  ChildProcess::Options o = child_env_;
+  o.stdin_path = input;
+  o.stdout_path = scratch_.path("integrate.out");
+  o.stderr_path = scratch_.path("integrate.err");
+  ChildProcess integrate({DUALPOSE_CLI_PATH, "integrate", "--to", "dual_quaternion"}, o);
+  ASSERT_EQ(wait_exit(integrate, 120s, "integrate"), 0);
+  std::vector<dualpose_msg_DualQuaternionPose> every;
+  every.reserve(got.size());
+  for (const auto& p : got) every.push_back(p.msg);
+  expect_every_pose(every, scratch_.path("integrate.out"), 1e-12);
+  // The last pose of each body is that of its last sample, equal to integrate's.
+  const std::map<std::string, Json> expected = last_pose_per_body(scratch_.path("integrate.out"));
+  std::map<std::string, std::uint64_t> last_seq;
+  for (const auto& p : got) {
+    auto& s = last_seq[std::string(dds::key_view(p.msg.body))];
+    s = std::max(s, p.msg.seq);
+  }
+  std::size_t short_of_last = 0;
+  for (const auto& [body, line] : expected) short_of_last += last_seq[body] != line.at("seq").get<std::uint64_t>();
+  EXPECT_EQ(short_of_last, 0u) << "bodies whose last pose is not that of their last sample";
 }
 
 }  // namespace

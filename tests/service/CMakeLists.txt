@@ -1,7 +1,7 @@
 # dualposed's own tests (issue 4): configuration, wire conversions, latency histogram, the
 # receive pipeline with a fake sink (no network), and a loopback smoke test of the process.
 add_executable(dualpose_service_tests config_test.cpp config_fuzz_regressions_test.cpp convert_test.cpp pipeline_test.cpp
-  write_coalescer_test.cpp)
+  write_coalescer_test.cpp shard_test.cpp)
 target_link_libraries(dualpose_service_tests PRIVATE dualposed_lib GTest::gtest GTest::gtest_main)
 target_compile_definitions(dualpose_service_tests PRIVATE DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dualpose_set_warnings(dualpose_service_tests)

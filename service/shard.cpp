@@ -1,0 +1,215 @@
+#include "shard.hpp"
+
+#include "recovery.hpp"
+
+#include "dds/convert.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+
+namespace dualpose::service {
+namespace {
+
+constexpr std::string_view kUserDataTag = "dualpose-shard:";
+
+std::chrono::nanoseconds seconds(double s) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
+}
+
+/// How long a new instance listens before it joins: the others' discovery and state history
+/// (a few leases), and at least two state periods so that the newest record of every body is
+/// younger than the backlog's oldest twist.
+double warm_up_s(const ServiceConfig& c) {
+  return std::max({1.0, 4 * c.liveliness_lease_s, 3 * c.checkpoint_period_s});
+}
+/// What a take-over can need of the backlog: the twists since its body's newest record, written at
+/// most a state period before the owner died, noticed a lease later; the warm-up, for the first
+/// join; and a second of scheduling margin.
+double backlog_window_s(const ServiceConfig& c) {
+  return warm_up_s(c) + 2 * (c.checkpoint_period_s + c.liveliness_lease_s) + 1.0;
+}
+/// A bound on one body's kept twists whatever its rate (memory: ~100 bytes each).
+constexpr std::size_t kMaxKeptPerBody = 1 << 16;
+
+}  // namespace
+
+std::string shard_user_data(std::string_view instance) {
+  std::string s(kUserDataTag);
+  s += instance;
+  return s;
+}
+
+std::string shard_of_user_data(std::string_view user_data) {
+  if (user_data.size() <= kUserDataTag.size() || user_data.substr(0, kUserDataTag.size()) != kUserDataTag) return {};
+  return std::string(user_data.substr(kUserDataTag.size()));
+}
+
+ShardCoordinator::ShardCoordinator(const ServiceConfig& config, const dds::Participant& participant,
+                                   const dds::TopicNames& names, Pipeline& pipeline,
+                                   std::shared_ptr<spdlog::logger> log, const Waker& waker,
+                                   std::vector<NamedState> fallback)
+    : config_(config),
+      participant_(participant),
+      names_(names),
+      pipeline_(pipeline),
+      log_(std::move(log)),
+      waker_(waker),
+      state_{ShardMap(config.instance, {}), ShardBacklog(seconds(backlog_window_s(config)).count(), kMaxKeptPerBody),
+             {}, {}},
+      topic_(dds::detail::create_topic(participant, dds::Wire<dualpose_msg_BodyStateRecord>::descriptor(),
+                                       names.state())),
+      join_at_(Clock::now() + seconds(warm_up_s(config))),
+      period_(std::chrono::duration_cast<Clock::duration>(seconds(config.checkpoint_period_s))) {
+  for (NamedState& s : fallback) fallback_.emplace(std::move(s.body), std::move(s.state));
+  state_.mirrored = [this](std::string_view body) { return mirrored(body); };
+  state_.mirrored_bodies = [this] { return mirrored_bodies(); };
+  const dds::Listener listener(this);
+  dds_lset_liveliness_changed(listener.get(), &ShardCoordinator::on_liveliness);
+  reader_ = dds::Entity(
+      dds_create_reader(participant.get(), topic_.get(), dds::state_qos(config.liveliness_lease_s).get(),
+                        listener.get()),
+      "dds_create_reader (shard state)");
+  pipeline_.shard_with(&state_);
+  log_->info("shard \"{}\": listening {} s before joining (state of the other shards, and their twists)",
+             config.instance, warm_up_s(config));
+}
+
+ShardCoordinator::~ShardCoordinator() {
+  publisher_.reset();
+  reader_.reset();  // no listener call after this
+}
+
+void ShardCoordinator::on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
+  auto& self = *static_cast<ShardCoordinator*>(arg);
+  {
+    // Cyclone calls this once per change, naming the writer: alive_count_change is +1 when it
+    // became alive, -1 (with or without not_alive_count_change +1) when it stopped or went away.
+    std::lock_guard lock(self.alive_mutex_);
+    if (status.alive_count_change > 0)
+      self.alive_[status.last_publication_handle] = true;
+    else
+      self.alive_[status.last_publication_handle] = false;
+  }
+  self.changed_.store(true, std::memory_order_relaxed);
+  self.waker_.wake();
+}
+
+std::vector<std::string> ShardCoordinator::members() {
+  std::vector<dds_instance_handle_t> alive;
+  {
+    std::lock_guard lock(alive_mutex_);
+    for (auto it = alive_.begin(); it != alive_.end();) {
+      if (it->second) alive.push_back(it->first);
+      it = it->second ? std::next(it) : alive_.erase(it);
+    }
+  }
+  std::vector<std::string> out;
+  if (joined()) out.push_back(config_.instance);
+  for (const dds_instance_handle_t h : alive) {
+    auto known = member_names_.find(h);
+    if (known == member_names_.end()) {
+      std::string name;
+      if (dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader_.get(), h)) {
+        void* data = nullptr;
+        std::size_t size = 0;
+        if (dds_qget_userdata(e->qos, &data, &size) && data != nullptr)
+          name = shard_of_user_data(std::string_view(static_cast<const char*>(data), size));
+        dds_free(data);
+        dds_builtintopic_free_endpoint(e);
+      } else {
+        continue;  // gone already: its loss is the next event
+      }
+      known = member_names_.emplace(h, std::move(name)).first;
+    }
+    // A hot standby's active instance writes the topic without a shard's user data: not a member.
+    if (!known->second.empty() && std::find(out.begin(), out.end(), known->second) == out.end())
+      out.push_back(known->second);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::optional<TimelineSnapshot> ShardCoordinator::mirrored(std::string_view body) {
+  std::optional<TimelineSnapshot> best;
+  dualpose_msg_BodyStateRecord key{};
+  if (dds::set_key(key.body, body)) {
+    const dds_instance_handle_t h = dds_lookup_instance(reader_.get(), &key);
+    if (h != DDS_HANDLE_NIL) {
+      dualpose_msg_BodyStateRecord record{};
+      void* ptr = &record;
+      dds_sample_info_t info{};
+      NamedState s;
+      if (dds_read_instance(reader_.get(), &ptr, &info, 1, 1, h) == 1 && info.valid_data &&
+          from_wire(record, s) == nullptr)
+        best = std::move(s.state);
+    }
+  }
+  if (const auto it = fallback_.find(std::string(body)); it != fallback_.end())
+    if (!best || it->second.core.seq > best->core.seq) best = it->second;
+  return best;
+}
+
+std::vector<std::string> ShardCoordinator::mirrored_bodies() {
+  std::vector<std::string> out;
+  // Every record in the reader's cache, read (not taken: the cache is the mirror) on loan.
+  const std::size_t max = std::max<std::size_t>(config_.max_bodies, 1);
+  std::vector<dds_sample_info_t> infos(max);
+  std::vector<void*> ptrs(max, nullptr);
+  const dds_return_t n =
+      dds_read(reader_.get(), ptrs.data(), infos.data(), max, static_cast<std::uint32_t>(max));
+  for (dds_return_t i = 0; i < n; ++i)
+    if (infos[static_cast<std::size_t>(i)].valid_data)
+      out.emplace_back(dds::key_view(static_cast<const dualpose_msg_BodyStateRecord*>(ptrs[static_cast<std::size_t>(i)])->body));
+  if (n > 0) (void)dds_return_loan(reader_.get(), ptrs.data(), n);
+  for (const auto& [name, s] : fallback_) out.push_back(name);
+  return out;
+}
+
+void ShardCoordinator::rebalance(const char* why) {
+  const std::vector<std::string> now = members();
+  if (now == current_) return;
+  current_ = now;
+  const Pipeline::Rebalance r = pipeline_.rebalance(ShardMap(config_.instance, now));
+  log_->info("shard \"{}\": {}: members [{}]: {} bodies given up, {} taken over", config_.instance, why,
+             fmt::join(now, ","), r.moved_out, r.taken);
+}
+
+void ShardCoordinator::publish_states() {
+  const std::uint64_t received = pipeline_.stats().twists_received.load(std::memory_order_relaxed);
+  if (received == last_received_) return;  // nothing changed
+  last_received_ = received;
+  if (const std::size_t failed = publisher_->publish(snapshot_bodies(pipeline_)))
+    log_->warn("shard state topic: {} writes failed", failed);
+}
+
+void ShardCoordinator::tick(Clock::time_point now) {
+  if (!joined() && now >= join_at_) {
+    for (const std::string& m : members())
+      if (m == config_.instance)
+        log_->error("shard: another live instance is named \"{}\": shard names must be unique (--instance)",
+                    config_.instance);
+    publisher_.emplace(participant_, names_, config_.liveliness_lease_s, shard_user_data(config_.instance));
+    current_.clear();
+    rebalance("joined");
+    publish_states();
+    next_state_ = now + period_;
+  }
+  if (changed_.exchange(false, std::memory_order_relaxed)) rebalance("members changed");
+  if (joined() && now >= next_state_) {
+    publish_states();
+    pipeline_.expire_backlog(steady_ns());
+    next_state_ = std::max(next_state_ + period_, now);
+  }
+  next_ = joined() ? next_state_ : join_at_;
+}
+
+void ShardCoordinator::shutdown() {
+  if (!publisher_) return;
+  last_received_ = ~std::uint64_t{0};
+  publish_states();
+  // Deleting the writer tells the others at once (no lease to wait): they take these bodies over.
+  publisher_.reset();
+}
+
+}  // namespace dualpose::service

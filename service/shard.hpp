@@ -1,0 +1,97 @@
+#pragma once
+// `dualposed --shard` (README "Scaling out"; docs/protocol.md §Shards): several instances on one
+// domain split the bodies between them, with nothing but DDS between them.
+//
+// - Members: every shard writes `<prefix>state` (the state topic of the hot standby) with a writer
+//   whose discovery user data is "dualpose-shard:<instance>" and whose liveliness (manual by
+//   topic, dds.liveliness_lease_s) it asserts from a thread of its own. The live members are the
+//   alive writers of that kind; a kill -9 is noticed within the lease, a clean stop at once.
+// - Owners: rendezvous hashing of the body name over the members' names (shard_map.hpp).
+// - State: each shard writes the state of the bodies it owns every service.checkpoint_period_s;
+//   every shard's reader keeps the latest record of every body (keep-last 1, transient-local:
+//   the reader cache is the mirror, nothing is copied). It receives every twist too, and keeps the
+//   others' recent twists (shard_backlog.hpp). A body it comes to own continues from the record
+//   plus the twists after it: exactly where its last owner was.
+// - Joining: a new instance first listens for a warm-up (its backlog must reach back past the
+//   newest record of every body), then creates its writer: the others see it and give up its bodies.
+#include "checkpoint.hpp"
+#include "config.hpp"
+#include "pipeline.hpp"
+#include "shard_state.hpp"
+#include "signals.hpp"
+#include "state_topic.hpp"
+
+#include "dds/pubsub.hpp"
+
+#include <spdlog/logger.h>
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace dualpose::service {
+
+/// The discovery user data of a shard's state writer.
+std::string shard_user_data(std::string_view instance);
+/// The instance name in such user data; empty if it is not a shard's.
+std::string shard_of_user_data(std::string_view user_data);
+
+class ShardCoordinator {
+ public:
+  using Clock = std::chrono::steady_clock;
+  /// Creates the state reader and gives the pipeline its shard state (before the twist readers
+  /// exist). `fallback`: states from the checkpoint file, used where no shard published a newer one.
+  ShardCoordinator(const ServiceConfig& config, const dds::Participant& participant, const dds::TopicNames& names,
+                   Pipeline& pipeline, std::shared_ptr<spdlog::logger> log, const Waker& waker,
+                   std::vector<NamedState> fallback = {});
+  ~ShardCoordinator();
+  ShardCoordinator(const ShardCoordinator&) = delete;
+  ShardCoordinator& operator=(const ShardCoordinator&) = delete;
+
+  /// Main loop: joins after the warm-up, rebalances when the members change, writes the owned
+  /// bodies' states each period, drops old kept twists.
+  void tick(Clock::time_point now);
+  Clock::time_point next_tick() const noexcept { return next_; }
+  /// The last states, after the twist readers have stopped: the shard that inherits these bodies
+  /// starts from them.
+  void shutdown();
+  bool joined() const noexcept { return publisher_.has_value(); }
+  /// The live members' names, this one's among them once joined.
+  std::vector<std::string> members();
+
+ private:
+  static void on_liveliness(dds_entity_t reader, dds_liveliness_changed_status_t status, void* arg);
+  std::optional<TimelineSnapshot> mirrored(std::string_view body);
+  std::vector<std::string> mirrored_bodies();
+  void rebalance(const char* why);
+  void publish_states();
+
+  const ServiceConfig& config_;
+  const dds::Participant& participant_;
+  const dds::TopicNames& names_;
+  Pipeline& pipeline_;
+  std::shared_ptr<spdlog::logger> log_;
+  const Waker& waker_;
+  ShardState state_;
+  std::unordered_map<std::string, TimelineSnapshot> fallback_;
+  std::mutex alive_mutex_;                          // the listener's writes against members()
+  std::map<dds_instance_handle_t, bool> alive_;     // state writers seen, by publication handle
+  std::map<dds_instance_handle_t, std::string> member_names_;  // main loop's cache of their user data
+  std::atomic<bool> changed_{false};
+  dds::Entity topic_;
+  dds::Entity reader_;
+  std::optional<StatePublisher> publisher_;
+  std::vector<std::string> current_;  // the member set the pipeline's map was built from
+  Clock::time_point join_at_;
+  Clock::duration period_;
+  Clock::time_point next_state_ = Clock::now(), next_ = Clock::now();
+  std::uint64_t last_received_ = ~std::uint64_t{0};
+};
+
+}  // namespace dualpose::service
