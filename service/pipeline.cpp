@@ -63,6 +63,7 @@ void Pipeline::count(TimelineEvent event, BodyEntry& body) noexcept {
 }
 
 void Pipeline::publish(const BodyEntry& body) noexcept {
+  body.state_unwritten = true;  // every change of a body's state publishes its pose
   const PoseUpdate update = update_of(body);
   PublishCount total;
   for (PoseSink* sink : sinks_) {
@@ -88,7 +89,16 @@ void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::i
   BodyEntry* state = nullptr;
   try {
     state = registry_.find(body);
-    if (state == nullptr) state = shard_ != nullptr ? adopt(body) : registry_.find_or_add(body);
+    if (state == nullptr && shard_ != nullptr) {
+      state = adopt(body, &sample, arrival_ns, /*force=*/seq_from == SeqFrom::NextOfBody);
+      if (state == nullptr) {  // its last owner's state is on its way: kept until it comes
+        shard_->backlog.keep(body, KeptTwist{sample, source, arrival_ns, true});
+        stats_.shard_twists_kept.fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
+    } else if (state == nullptr) {
+      state = registry_.find_or_add(body);
+    }
   } catch (...) {
     return reject(slot(Reject::Internal), body, sample.seq, arrival_ns);
   }
@@ -120,35 +130,57 @@ bool Pipeline::push(BodyEntry& body, const TwistSample& sample, SeqFrom seq_from
   return true;
 }
 
-BodyEntry* Pipeline::adopt(std::string_view body) {
+BodyEntry* Pipeline::adopt(std::string_view body, const TwistSample* next, std::int64_t now_ns, bool force) {
+  std::optional<TimelineSnapshot> mirrored = shard_->mirrored ? shard_->mirrored(body) : std::nullopt;
+  if (mirrored && snapshot_problem(*mirrored) != nullptr) {
+    try {
+      log_->warn("shard: body \"{}\": the state another instance published is invalid; not used", body);
+    } catch (...) {
+    }
+    mirrored.reset();
+  }
+  std::deque<KeptTwist>* kept = shard_->backlog.find(body);
+  // The first seq the body needs after that state, and the first one there is to replay.
+  const std::uint64_t needed = mirrored ? mirrored->core.seq + 1 : 1;
+  const bool numbered = kept == nullptr || kept->empty() || kept->front().numbered;
+  const std::uint64_t available = kept != nullptr && !kept->empty() ? kept->front().sample.seq
+                                  : next != nullptr                 ? next->seq
+                                                                    : needed;
+  const bool hole = numbered && available > needed;
+  if (hole && !force) {
+    const auto [it, first] = shard_->waiting.try_emplace(std::string(body), now_ns + shard_->adopt_wait_ns);
+    if (now_ns < it->second) return nullptr;
+  }
+  shard_->waiting.erase(std::string(body));
   BodyEntry* entry = registry_.find_or_add(body);
   if (entry == nullptr) return nullptr;
-  if (std::optional<TimelineSnapshot> mirrored = shard_->mirrored ? shard_->mirrored(body) : std::nullopt) {
-    const RestoreStatus status = entry->timeline.restore(*mirrored);
-    if (status == RestoreStatus::Invalid) {
-      try {
-        log_->warn("shard: body \"{}\": the state another instance published is invalid; starting it afresh", body);
-      } catch (...) {
-      }
-    } else {
-      stats_.shard_bodies_restored.fetch_add(1, std::memory_order_relaxed);
+  if (mirrored && entry->timeline.restore(*mirrored) != RestoreStatus::Invalid)
+    stats_.shard_bodies_restored.fetch_add(1, std::memory_order_relaxed);
+  if (hole) {
+    stats_.shard_gaps.fetch_add(1, std::memory_order_relaxed);
+    try {
+      log_->warn(
+          "shard: body \"{}\" taken over {} with seqs {}..{} missing (no state record reached back to the twists "
+          "kept here in time)",
+          body, mirrored ? "from its state record" : "afresh", needed, available - 1);
+    } catch (...) {
     }
   }
   // The twists after that state, which its last owner integrated (or would have) after writing it.
   const std::deque<KeptTwist> backlog = shard_->backlog.take(body);
   if (entry->timeline.started() || !backlog.empty()) try {
-    log_->debug("shard: taking over body \"{}\" at seq {} ({}), {} twists kept (seqs {}..{})", body,
-                entry->timeline.seq(), entry->timeline.started() ? "from its state record" : "afresh", backlog.size(),
-                backlog.empty() ? 0 : backlog.front().sample.seq, backlog.empty() ? 0 : backlog.back().sample.seq);
-  } catch (...) {
-  }
-  for (const KeptTwist& kept : backlog) {
+      log_->debug("shard: taking over body \"{}\" at seq {} ({}), {} twists kept (seqs {}..{})", body,
+                  entry->timeline.seq(), entry->timeline.started() ? "from its state record" : "afresh",
+                  backlog.size(), backlog.empty() ? 0 : backlog.front().sample.seq,
+                  backlog.empty() ? 0 : backlog.back().sample.seq);
+    } catch (...) {
+    }
+  for (const KeptTwist& k : backlog) {
     const bool started = entry->timeline.started();
-    const bool newer = kept.numbered ? kept.sample.seq > entry->timeline.seq()
-                                     : kept.sample.stamp_ns > entry->timeline.stamp_ns();
+    const bool newer =
+        k.numbered ? k.sample.seq > entry->timeline.seq() : k.sample.stamp_ns > entry->timeline.stamp_ns();
     if (started && !newer) continue;
-    (void)push(*entry, kept.sample, kept.numbered ? SeqFrom::Sample : SeqFrom::NextOfBody, kept.source,
-               kept.arrival_ns);
+    (void)push(*entry, k.sample, k.numbered ? SeqFrom::Sample : SeqFrom::NextOfBody, k.source, k.arrival_ns);
   }
   return entry;
 }
@@ -160,42 +192,81 @@ void Pipeline::forget_locked(std::string_view body, Leave how) noexcept {
   registry_.remove(body);
 }
 
-Pipeline::Rebalance Pipeline::rebalance(ShardMap map) noexcept {
+Pipeline::Rebalance Pipeline::rebalance(ShardMap map, const std::vector<std::string>& mirrored,
+                                        std::size_t chunk) noexcept {
   Rebalance r;
-  std::lock_guard lock(mutex_);
-  if (shard_ == nullptr) return r;
-  shard_->map = std::move(map);
+  std::vector<std::string> leaving, coming;
   try {
-    std::vector<std::string> leaving;
+    std::lock_guard lock(mutex_);
+    if (shard_ == nullptr) return r;
+    shard_->map = std::move(map);
+    // From here on the twist path routes by the new map; a body not handled yet is taken over by
+    // its next twist, or below.
     registry_.for_each([&](const BodyEntry& b) {
       if (!shard_->map.owns(b.name.view())) leaving.emplace_back(b.name.view());
     });
-    for (const std::string& body : leaving) forget_locked(body, Leave::Moved);
-    r.moved_out = leaving.size();
-    // Candidates: bodies that sent lately (kept twists) and bodies whose state was published.
-    std::vector<std::string> coming;
     shard_->backlog.for_each_body([&](std::string_view b) {
       if (shard_->map.owns(b)) coming.emplace_back(b);
     });
-    if (shard_->mirrored_bodies)
-      for (std::string& b : shard_->mirrored_bodies())
-        if (shard_->map.owns(b)) coming.push_back(std::move(b));
-    for (const std::string& body : coming) {
-      if (registry_.find(body) != nullptr) continue;  // kept and mirrored both
-      BodyEntry* entry = adopt(body);
-      if (entry == nullptr) continue;
-      ++r.taken;
-      if (entry->timeline.started()) publish(*entry);
-    }
+    for (const std::string& b : mirrored)
+      if (shard_->map.owns(b)) coming.push_back(b);
   } catch (...) {
     try {
       log_->error("shard: rebalancing ran out of memory; bodies not yet taken over start at their next twist");
     } catch (...) {
     }
   }
+  for (std::size_t i = 0; i < leaving.size(); i += chunk) {
+    std::lock_guard lock(mutex_);
+    for (std::size_t j = i; j < std::min(leaving.size(), i + chunk); ++j) {
+      if (shard_->map.owns(leaving[j]) || registry_.find(leaving[j]) == nullptr) continue;
+      forget_locked(leaving[j], Leave::Moved);
+      ++r.moved_out;
+    }
+  }
+  const std::int64_t now = steady_ns();
+  for (std::size_t i = 0; i < coming.size(); i += chunk) {
+    std::lock_guard lock(mutex_);
+    for (std::size_t j = i; j < std::min(coming.size(), i + chunk); ++j) {
+      if (!shard_->map.owns(coming[j]) || registry_.find(coming[j]) != nullptr) continue;  // kept and mirrored both
+      try {
+        BodyEntry* entry = adopt(coming[j], nullptr, now, false);
+        if (entry == nullptr) continue;
+        ++r.taken;
+        if (entry->timeline.started()) publish(*entry);
+      } catch (...) {
+      }
+    }
+  }
+  {
+    std::lock_guard lock(mutex_);
+    r.waiting = shard_->waiting.size();
+  }
   stats_.shard_bodies_moved_out.fetch_add(r.moved_out, std::memory_order_relaxed);
   stats_.shard_bodies_taken.fetch_add(r.taken, std::memory_order_relaxed);
   return r;
+}
+
+std::size_t Pipeline::adopt_waiting(std::int64_t now_ns) noexcept {
+  std::size_t taken = 0;
+  std::lock_guard lock(mutex_);
+  if (shard_ == nullptr || shard_->waiting.empty()) return 0;
+  try {
+    std::vector<std::pair<std::string, std::int64_t>> waiting(shard_->waiting.begin(), shard_->waiting.end());
+    for (const auto& [body, deadline] : waiting) {
+      if (!shard_->map.owns(body)) {
+        shard_->waiting.erase(body);
+        continue;
+      }
+      BodyEntry* entry = adopt(body, nullptr, now_ns, now_ns >= deadline);
+      if (entry == nullptr) continue;
+      ++taken;
+      if (entry->timeline.started()) publish(*entry);
+    }
+  } catch (...) {
+  }
+  stats_.shard_bodies_taken.fetch_add(taken, std::memory_order_relaxed);
+  return taken;
 }
 
 void Pipeline::on_undecodable_set_pose(std::string_view why) noexcept {
@@ -241,7 +312,7 @@ std::optional<SetPoseStatus> Pipeline::on_set_pose(std::string_view body, std::i
   BodyEntry* state = nullptr;
   try {
     state = registry_.find(body);
-    if (state == nullptr) state = shard_ != nullptr ? adopt(body) : registry_.find_or_add(body);
+    if (state == nullptr) state = shard_ != nullptr ? adopt(body, nullptr, steady_ns(), true) : registry_.find_or_add(body);
   } catch (...) {
     return bad_input("out of memory adding the body");
   }

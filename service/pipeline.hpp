@@ -98,6 +98,17 @@ class Pipeline {
     std::lock_guard lock(mutex_);
     registry_.for_each_state(std::forward<F>(f), with_history);
   }
+  /// f(std::string_view name, const TimelineSnapshot&) for every started body whose state changed
+  /// since the last call (shards' state records), under the lock.
+  template <class F>
+  void for_each_changed_state(F&& f) {
+    std::lock_guard lock(mutex_);
+    registry_.for_each([&](const BodyEntry& b) {
+      if (!b.state_unwritten || !b.timeline.started()) return;
+      b.state_unwritten = false;
+      f(b.name.view(), b.timeline.snapshot(false));
+    });
+  }
   /// Registry::restore under the lock. Publishes nothing: the caller decides when the restored
   /// poses go out (for_each_pose()).
   std::optional<RestoreStatus> restore(std::string_view body, const TimelineSnapshot& snapshot) {
@@ -113,13 +124,36 @@ class Pipeline {
   struct Rebalance {
     std::size_t moved_out = 0;  ///< bodies another instance owns now: forgotten here (Leave::Moved)
     std::size_t taken = 0;      ///< bodies this instance owns now: restored, replayed, published
+    std::size_t waiting = 0;    ///< bodies it owns now whose state record has not come yet
   };
-  /// Under the lock: `map` is the new member set; every body is given up or taken over accordingly.
-  Rebalance rebalance(ShardMap map) noexcept;
+  /// `map` is the new member set; every body is given up or taken over accordingly, `chunk` bodies
+  /// per hold of the lock (the twist path waits at most one chunk). `mirrored`: the bodies with a
+  /// published state (the state topic's reader cache, read by the caller outside the lock).
+  Rebalance rebalance(ShardMap map, const std::vector<std::string>& mirrored = {}, std::size_t chunk = 64) noexcept;
+  /// The waiting bodies (ShardState::waiting) whose record has come, or whose wait is over, are
+  /// taken over now (main loop). How many.
+  std::size_t adopt_waiting(std::int64_t now_ns) noexcept;
   /// Drops kept twists older than the backlog's window (main loop).
   void expire_backlog(std::int64_t now_ns) noexcept {
     std::lock_guard lock(mutex_);
     if (shard_) shard_->backlog.expire(now_ns);
+  }
+  /// The bodies with kept twists (outside the lock the caller finds each one's newest record).
+  std::vector<std::string> kept_bodies() {
+    std::vector<std::string> out;
+    std::lock_guard lock(mutex_);
+    if (shard_) shard_->backlog.for_each_body([&](std::string_view b) { out.emplace_back(b); });
+    return out;
+  }
+  /// Drops each body's kept twists up to the seq of its newest state record (`records`: body,
+  /// seq): that record holds them. `chunk` bodies per hold of the lock.
+  void drop_recorded(const std::vector<std::pair<std::string, std::uint64_t>>& records, std::size_t chunk = 256) noexcept {
+    for (std::size_t i = 0; i < records.size(); i += chunk) {
+      std::lock_guard lock(mutex_);
+      if (!shard_) return;
+      for (std::size_t j = i; j < std::min(records.size(), i + chunk); ++j)
+        shard_->backlog.drop_through(records[j].first, records[j].second);
+    }
   }
   /// Under the lock: f(const ShardState&).
   template <class F>
@@ -143,9 +177,11 @@ class Pipeline {
   /// Pushes one sample into the body's timeline, numbered per `seq_from`, counted; true if accepted.
   bool push(BodyEntry& body, const TwistSample& sample, SeqFrom seq_from, SourceId source,
             std::int64_t arrival_ns) noexcept;
-  /// A body this shard owns and has no state of yet: from the state another instance published of
-  /// it, then every kept twist after that state. Throws as Registry::find_or_add does.
-  BodyEntry* adopt(std::string_view body);
+  /// A body this shard owns and has no state of: from the state another instance published of it,
+  /// then every kept twist after that state. nullptr: that state has not come yet (a twist
+  /// `next` of the body, if any, is then kept for later); `force` takes it over anyway, from what
+  /// there is. Throws as Registry::find_or_add does.
+  BodyEntry* adopt(std::string_view body, const TwistSample* next, std::int64_t now_ns, bool force);
   /// The body leaves the registry and every sink.
   void forget_locked(std::string_view body, Leave how) noexcept;
   /// A started body's current pose, stamp, seq and last twist.

@@ -27,6 +27,9 @@ struct BodyEntry {
   /// expires a body by it (0: never active, e.g. only rejected twists so far).
   std::int64_t last_active_ns = 0;
   bool clock_reset_logged = false;  ///< the log says once per body that its clock was reset
+  /// Changed since its last state record: a shard writes only these (mutable: cleared while the
+  /// registry is visited read-only, under the pipeline's lock).
+  mutable bool state_unwritten = false;
 };
 
 class Registry {

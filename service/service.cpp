@@ -334,6 +334,12 @@ int run(const ServiceConfig& config) {
   log->info("stopped: {} twists received, {} rejected, {} poses published, {} replayed samples skipped",
             pipeline.stats().twists_received.load(), pipeline.stats().twists_rejected.load(),
             pipeline.stats().poses_published.load(), recovery.replay().skipped());
+  if (shard)
+    log->info("shard: {} twists integrated here, {} kept for the other shards' bodies; {} bodies given up, {} taken over "
+              "({} from a state record)",
+              pipeline.stats().twists_received.load() - pipeline.stats().shard_twists_kept.load(),
+              pipeline.stats().shard_twists_kept.load(), pipeline.stats().shard_bodies_moved_out.load(),
+              pipeline.stats().shard_bodies_taken.load(), pipeline.stats().shard_bodies_restored.load());
   log->info("pose writes: {} bursts flushed at once, {} coalesced flushes (window {} us)",
             dds_sink.coalescer().immediate_flushes(), dds_sink.coalescer().deferred_flushes(), config.coalesce_us);
   if (foxglove) foxglove->stop();

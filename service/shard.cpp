@@ -26,9 +26,16 @@ double warm_up_s(const ServiceConfig& c) {
 /// What a take-over can need of the backlog: the twists since its body's newest record, written at
 /// most a state period before the owner died, noticed a lease later; the warm-up, for the first
 /// join; and a second of scheduling margin.
+/// Twists are dropped from the backlog once a state record holds them (drop_recorded()); this
+/// bounds what a body keeps when its records do not come (its owner is overloaded, or writes no
+/// records). 30 s, or more for long periods and leases.
 double backlog_window_s(const ServiceConfig& c) {
-  return warm_up_s(c) + 2 * (c.checkpoint_period_s + c.liveliness_lease_s) + 1.0;
+  return std::max(30.0, warm_up_s(c) + 2 * (c.checkpoint_period_s + c.liveliness_lease_s) + 1.0);
 }
+/// How long an inherited body waits for a state record that reaches back to its oldest kept twist:
+/// a record is written every period and may be a lease late behind the liveliness loss that
+/// started the take-over; and half a second of margin for a loaded machine.
+double adopt_wait_s(const ServiceConfig& c) { return 2 * (c.checkpoint_period_s + c.liveliness_lease_s) + 0.5; }
 /// A bound on one body's kept twists whatever its rate (memory: ~100 bytes each).
 constexpr std::size_t kMaxKeptPerBody = 1 << 16;
 
@@ -56,14 +63,13 @@ ShardCoordinator::ShardCoordinator(const ServiceConfig& config, const dds::Parti
       log_(std::move(log)),
       waker_(waker),
       state_{ShardMap(config.instance, {}), ShardBacklog(seconds(backlog_window_s(config)).count(), kMaxKeptPerBody),
-             {}, {}},
+             {}, seconds(adopt_wait_s(config)).count(), {}},
       topic_(dds::detail::create_topic(participant, dds::Wire<dualpose_msg_BodyStateRecord>::descriptor(),
                                        names.state())),
       join_at_(Clock::now() + seconds(warm_up_s(config))),
       period_(std::chrono::duration_cast<Clock::duration>(seconds(config.checkpoint_period_s))) {
   for (NamedState& s : fallback) fallback_.emplace(std::move(s.body), std::move(s.state));
   state_.mirrored = [this](std::string_view body) { return mirrored(body); };
-  state_.mirrored_bodies = [this] { return mirrored_bodies(); };
   const dds::Listener listener(this);
   dds_lset_liveliness_changed(listener.get(), &ShardCoordinator::on_liveliness);
   reader_ = dds::Entity(
@@ -130,21 +136,22 @@ std::vector<std::string> ShardCoordinator::members() {
   return out;
 }
 
+bool ShardCoordinator::read_record(std::string_view body, dualpose_msg_BodyStateRecord& record) {
+  dualpose_msg_BodyStateRecord key{};
+  if (!dds::set_key(key.body, body)) return false;
+  const dds_instance_handle_t h = dds_lookup_instance(reader_.get(), &key);
+  if (h == DDS_HANDLE_NIL) return false;
+  void* ptr = &record;
+  dds_sample_info_t info{};
+  // Read, not taken: the reader's cache is the mirror.
+  return dds_read_instance(reader_.get(), &ptr, &info, 1, 1, h) == 1 && info.valid_data;
+}
+
 std::optional<TimelineSnapshot> ShardCoordinator::mirrored(std::string_view body) {
   std::optional<TimelineSnapshot> best;
-  dualpose_msg_BodyStateRecord key{};
-  if (dds::set_key(key.body, body)) {
-    const dds_instance_handle_t h = dds_lookup_instance(reader_.get(), &key);
-    if (h != DDS_HANDLE_NIL) {
-      dualpose_msg_BodyStateRecord record{};
-      void* ptr = &record;
-      dds_sample_info_t info{};
-      NamedState s;
-      if (dds_read_instance(reader_.get(), &ptr, &info, 1, 1, h) == 1 && info.valid_data &&
-          from_wire(record, s) == nullptr)
-        best = std::move(s.state);
-    }
-  }
+  dualpose_msg_BodyStateRecord record{};
+  NamedState s;
+  if (read_record(body, record) && from_wire(record, s) == nullptr) best = std::move(s.state);
   if (const auto it = fallback_.find(std::string(body)); it != fallback_.end())
     if (!best || it->second.core.seq > best->core.seq) best = it->second;
   return best;
@@ -170,17 +177,36 @@ void ShardCoordinator::rebalance(const char* why) {
   const std::vector<std::string> now = members();
   if (now == current_) return;
   current_ = now;
-  const Pipeline::Rebalance r = pipeline_.rebalance(ShardMap(config_.instance, now));
-  log_->info("shard \"{}\": {}: members [{}]: {} bodies given up, {} taken over", config_.instance, why,
-             fmt::join(now, ","), r.moved_out, r.taken);
+  const auto started = Clock::now();
+  const Pipeline::Rebalance r = pipeline_.rebalance(ShardMap(config_.instance, now), mirrored_bodies());
+  log_->info("shard \"{}\": {}: members [{}]: {} bodies given up, {} taken over, {} waiting for their state ({:.1f} ms)",
+             config_.instance, why, fmt::join(now, ","), r.moved_out, r.taken, r.waiting,
+             std::chrono::duration<double, std::milli>(Clock::now() - started).count());
 }
 
-void ShardCoordinator::publish_states() {
-  const std::uint64_t received = pipeline_.stats().twists_received.load(std::memory_order_relaxed);
-  if (received == last_received_) return;  // nothing changed
-  last_received_ = received;
-  if (const std::size_t failed = publisher_->publish(snapshot_bodies(pipeline_)))
-    log_->warn("shard state topic: {} writes failed", failed);
+void ShardCoordinator::publish_states(bool all) {
+  std::vector<NamedState> bodies;
+  if (all) {
+    bodies = snapshot_bodies(pipeline_);
+  } else {
+    // Only the bodies that changed: an idle body's last record stays in every reader's cache.
+    pipeline_.for_each_changed_state(
+        [&](std::string_view name, const TimelineSnapshot& s) { bodies.push_back(NamedState{std::string(name), s}); });
+  }
+  if (const std::size_t failed = publisher_->publish(bodies)) log_->warn("shard state topic: {} writes failed", failed);
+}
+
+std::optional<std::uint64_t> ShardCoordinator::recorded_seq(std::string_view body) {
+  dualpose_msg_BodyStateRecord record{};
+  if (!read_record(body, record)) return std::nullopt;
+  return record.seq;
+}
+
+void ShardCoordinator::drop_recorded_twists() {
+  std::vector<std::pair<std::string, std::uint64_t>> records;
+  for (std::string& body : pipeline_.kept_bodies())
+    if (const auto seq = recorded_seq(body)) records.emplace_back(std::move(body), *seq);
+  pipeline_.drop_recorded(records);
 }
 
 void ShardCoordinator::tick(Clock::time_point now) {
@@ -192,22 +218,27 @@ void ShardCoordinator::tick(Clock::time_point now) {
     publisher_.emplace(participant_, names_, config_.liveliness_lease_s, shard_user_data(config_.instance));
     current_.clear();
     rebalance("joined");
-    publish_states();
+    publish_states(false);
     next_state_ = now + period_;
   }
   if (changed_.exchange(false, std::memory_order_relaxed)) rebalance("members changed");
+  if (const std::size_t n = pipeline_.adopt_waiting(steady_ns()))
+    log_->info("shard \"{}\": {} more bodies taken over (their state came, or the wait ended)", config_.instance, n);
   if (joined() && now >= next_state_) {
-    publish_states();
-    pipeline_.expire_backlog(steady_ns());
+    publish_states(false);
     next_state_ = std::max(next_state_ + period_, now);
   }
-  next_ = joined() ? next_state_ : join_at_;
+  if (now >= next_prune_) {  // the twists the others' records hold, and those past the window
+    drop_recorded_twists();
+    pipeline_.expire_backlog(steady_ns());
+    next_prune_ = now + std::chrono::seconds(1);
+  }
+  next_ = joined() ? std::min(next_state_, now + std::chrono::milliseconds(50)) : join_at_;
 }
 
 void ShardCoordinator::shutdown() {
   if (!publisher_) return;
-  last_received_ = ~std::uint64_t{0};
-  publish_states();
+  publish_states(true);
   // Deleting the writer tells the others at once (no lease to wait): they take these bodies over.
   publisher_.reset();
 }

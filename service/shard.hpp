@@ -70,7 +70,13 @@ class ShardCoordinator {
   std::optional<TimelineSnapshot> mirrored(std::string_view body);
   std::vector<std::string> mirrored_bodies();
   void rebalance(const char* why);
-  void publish_states();
+  /// Writes the state of the owned bodies: `all`, or those changed since the last write.
+  void publish_states(bool all);
+  /// Body `body`'s newest state record in the reader's cache; false if none.
+  bool read_record(std::string_view body, dualpose_msg_BodyStateRecord& record);
+  /// The seq of body `body`'s newest state record in the reader's cache.
+  std::optional<std::uint64_t> recorded_seq(std::string_view body);
+  void drop_recorded_twists();
 
   const ServiceConfig& config_;
   const dds::Participant& participant_;
@@ -90,8 +96,7 @@ class ShardCoordinator {
   std::vector<std::string> current_;  // the member set the pipeline's map was built from
   Clock::time_point join_at_;
   Clock::duration period_;
-  Clock::time_point next_state_ = Clock::now(), next_ = Clock::now();
-  std::uint64_t last_received_ = ~std::uint64_t{0};
+  Clock::time_point next_state_ = Clock::now(), next_ = Clock::now(), next_prune_ = Clock::now();
 };
 
 }  // namespace dualpose::service

@@ -49,6 +49,11 @@ class ShardBacklog {
       ++lost_;
     }
   }
+  /// Body `body`'s queue, oldest first; nullptr if none.
+  std::deque<KeptTwist>* find(std::string_view body) noexcept {
+    const auto it = bodies_.find(body);
+    return it == bodies_.end() ? nullptr : &it->second;
+  }
   /// Removes body `body`'s queue and returns it (empty if none).
   std::deque<KeptTwist> take(std::string_view body) {
     const auto it = bodies_.find(body);
@@ -57,6 +62,17 @@ class ShardBacklog {
     kept_ -= q.size();
     bodies_.erase(it);
     return q;
+  }
+  /// Drops body `body`'s kept numbered twists up to seq `seq` (a state record holds them).
+  void drop_through(std::string_view body, std::uint64_t seq) noexcept {
+    const auto it = bodies_.find(body);
+    if (it == bodies_.end()) return;
+    std::deque<KeptTwist>& q = it->second;
+    while (!q.empty() && q.front().numbered && q.front().sample.seq <= seq) {
+      q.pop_front();
+      --kept_;
+    }
+    if (q.empty()) bodies_.erase(it);
   }
   /// Drops what is older than the window at `now_ns`, and the bodies left with nothing.
   void expire(std::int64_t now_ns) noexcept {

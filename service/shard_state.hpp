@@ -7,8 +7,10 @@
 
 #include <dualpose/body_timeline.hpp>
 
+#include <cstdint>
 #include <functional>
 #include <optional>
+#include <unordered_map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,8 +23,12 @@ struct ShardState {
   ShardBacklog backlog;
   /// The latest state another instance published of `body` (the state topic's reader cache), if any.
   std::function<std::optional<TimelineSnapshot>(std::string_view body)> mirrored;
-  /// Every body with a published state (candidates of a take-over that sent nothing lately).
-  std::function<std::vector<std::string>()> mirrored_bodies;
+  /// How long a body this instance now owns may wait for a state record that reaches back to its
+  /// oldest kept twist (the record is on its way, or the twists before it were never kept) before
+  /// it starts from what there is, with a gap (counted shard_gaps, logged).
+  std::int64_t adopt_wait_ns = 0;
+  /// Owned bodies waiting so, with their deadline (steady ns). Under the pipeline's lock.
+  std::unordered_map<std::string, std::int64_t> waiting;
 };
 
 }  // namespace dualpose::service

@@ -111,6 +111,7 @@ struct Stats {
   std::atomic<std::uint64_t> shard_bodies_moved_out{0};
   std::atomic<std::uint64_t> shard_bodies_taken{0};
   std::atomic<std::uint64_t> shard_bodies_restored{0};
+  std::atomic<std::uint64_t> shard_gaps{0};  ///< bodies taken over with seqs missing (no record in time)
   std::array<std::atomic<std::uint64_t>, kRejectSlots> rejected{};
   LatencyHistogram latency;
 };

@@ -434,7 +434,7 @@ class PosesByWriter {
 TEST_F(Hosts, ThreeShardsKeepOneOwnerPerBodyThroughAKillNine) {
   constexpr int kBodies = 3000, kRate = 4;  // per body: 12 000 twists/s in all
   constexpr int kCount = 9 * kRate;  // 9 s
-  constexpr double kLease = 0.5;
+  constexpr double kLease = 0.5;  // s: well above the stalls of 3 shards, a sender and this test on 2 cores
   write_text(scratch_.path("shard.toml"),
              "[service]\nstatus_period_s = 0.5\ncheckpoint_period_s = 0.2\n[dds]\ntopics = [\"dual_quaternion\"]\n[log]\nlevel = \"debug\"\n");
   const auto shard_args = [&](int k) {

@@ -114,8 +114,8 @@ struct ShardedPipelines : ::testing::Test {
   Pipeline alone{config, history, 100, {&alone_sink}, log, 1.0};  // one instance, every sample
   Pipeline dead{config, history, 100, {&dead_sink}, log, 1.0};    // the owner that is killed
   Pipeline heir{config, history, 100, {&heir_sink}, log, 1.0};    // the one that inherits
-  ShardState dead_shard{ShardMap("dead", {"dead", "heir"}), ShardBacklog(1'000'000'000'000, 1 << 16), {}, {}};
-  ShardState heir_shard{ShardMap("heir", {"dead", "heir"}), ShardBacklog(1'000'000'000'000, 1 << 16), {}, {}};
+  ShardState dead_shard{ShardMap("dead", {"dead", "heir"}), ShardBacklog(1'000'000'000'000, 1 << 16), {}, 0, {}};
+  ShardState heir_shard{ShardMap("heir", {"dead", "heir"}), ShardBacklog(1'000'000'000'000, 1 << 16), {}, 0, {}};
   std::map<std::string, NamedState> records;  // what the dead one wrote on the state topic
 
   void SetUp() override {
@@ -203,7 +203,7 @@ TEST_F(ShardedPipelines, AMemberThatLosesABodyForgetsItAsMoved) {
 }
 
 TEST_F(ShardedPipelines, BeforeJoiningAnInstanceOwnsNothingAndReplaysItsBacklogWhenItJoinsAlone) {
-  ShardState joining{ShardMap("solo", {}), ShardBacklog(1'000'000'000'000, 1 << 16), {}, {}};
+  ShardState joining{ShardMap("solo", {}), ShardBacklog(1'000'000'000'000, 1 << 16), {}, 0, {}};
   LastPose sink;
   Pipeline solo{config, history, 100, {&sink}, log, 1.0};
   solo.shard_with(&joining);
@@ -216,6 +216,53 @@ TEST_F(ShardedPipelines, BeforeJoiningAnInstanceOwnsNothingAndReplaysItsBacklogW
   EXPECT_EQ(sink.last["x"].first, 12u);
   EXPECT_EQ(sink.last["x"].second.real.coeffs(), alone_sink.last["x"].second.real.coeffs());
   EXPECT_EQ(sink.last["x"].second.dual.coeffs(), alone_sink.last["x"].second.dual.coeffs());
+}
+
+TEST_F(ShardedPipelines, AnHeirWaitsForAStateRecordThatReachesBackToItsOldestKeptTwist) {
+  // An heir that kept only the last 5 twists of the body, and no record has come yet.
+  ShardState short_memory{ShardMap("heir", {"dead", "heir"}), ShardBacklog(1'000'000'000'000, 5), {},
+                          /*adopt_wait_ns=*/60'000'000'000, {}};
+  short_memory.mirrored = heir_shard.mirrored;
+  LastPose sink;
+  Pipeline late{config, history, 100, {&sink}, log, 1.0};
+  late.shard_with(&short_memory);
+  const std::string body = dead_body();
+  for (std::uint64_t k = 1; k <= 20; ++k) {
+    send(body, k);
+    late.on_twist(body, coning(k), steady_ns());
+  }
+  const Pipeline::Rebalance r = late.rebalance(ShardMap("heir", {"heir"}));
+  EXPECT_EQ(r.taken, 0u);
+  EXPECT_EQ(r.waiting, 1u);
+  // A twist meanwhile is kept, not integrated from a wrong start.
+  alone.on_twist(body, coning(21), steady_ns());
+  late.on_twist(body, coning(21), steady_ns());
+  EXPECT_TRUE(sink.last.empty());
+  EXPECT_EQ(late.adopt_waiting(steady_ns()), 0u);
+  write_records();  // the dead one's record at seq 20 comes: 21 is kept
+  EXPECT_EQ(late.adopt_waiting(steady_ns()), 1u);
+  EXPECT_EQ(late.stats().shard_gaps.load(), 0u);
+  ASSERT_EQ(sink.last[body].first, 21u);
+  EXPECT_EQ(sink.last[body].second.real.coeffs(), alone_sink.last[body].second.real.coeffs());
+  EXPECT_EQ(sink.last[body].second.dual.coeffs(), alone_sink.last[body].second.dual.coeffs());
+}
+
+TEST_F(ShardedPipelines, AnHeirWhoseRecordNeverComesStartsFromWhatItKeptAfterTheWaitAndCountsTheGap) {
+  ShardState short_memory{ShardMap("heir", {"heir"}), ShardBacklog(1'000'000'000'000, 5), {}, /*adopt_wait_ns=*/0, {}};
+  short_memory.mirrored = [](std::string_view) { return std::optional<TimelineSnapshot>{}; };
+  LastPose sink;
+  Pipeline late{config, history, 100, {&sink}, log, 1.0};
+  late.shard_with(&short_memory);
+  // Joined alone, but the twists it kept start at seq 6 (it keeps 5): a body that lived elsewhere.
+  ShardState before{ShardMap("heir", {"dead"}), ShardBacklog(1'000'000'000'000, 5), {}, 0, {}};
+  late.shard_with(&before);
+  for (std::uint64_t k = 1; k <= 10; ++k) late.on_twist("b", coning(k), steady_ns());
+  short_memory.backlog = std::move(before.backlog);
+  late.shard_with(&short_memory);
+  const Pipeline::Rebalance r = late.rebalance(ShardMap("heir", {"heir"}));
+  EXPECT_EQ(r.taken, 1u);
+  EXPECT_EQ(late.stats().shard_gaps.load(), 1u);
+  EXPECT_EQ(sink.last["b"].first, 10u);
 }
 
 }  // namespace
