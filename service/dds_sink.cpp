@@ -39,7 +39,8 @@ wire::PoseKindMask DdsPoseSink::matched_kinds() const noexcept {
   return mask;
 }
 
-PublishCount DdsPoseSink::publish(const PoseUpdate& u, wire::PoseKindMask kinds) noexcept {
+template <class F>
+PublishCount DdsPoseSink::for_each_message(const PoseUpdate& u, wire::PoseKindMask kinds, F&& f) noexcept {
   PublishCount count;
   if (kinds == 0) return count;
   wire::for_each_pose_kind([&](auto kind) {
@@ -51,13 +52,36 @@ PublishCount DdsPoseSink::publish(const PoseUpdate& u, wire::PoseKindMask kinds)
       typename dds::PoseWire<K>::type msg{};
       dds::set_header(msg, u.body.data, u.stamp_ns, u.seq);
       dds::fill(msg, value);
-      if (writer->write(msg) < 0)
+      if (f(*writer, msg) < 0)
         ++count.failed;
       else
         ++count.written;
     });
   });
   return count;
+}
+
+PublishCount DdsPoseSink::publish(const PoseUpdate& u, wire::PoseKindMask kinds) noexcept {
+  return for_each_message(u, kinds, [](auto& writer, const auto& msg) { return writer.write(msg); });
+}
+
+dds_return_t leave_instance(dds_entity_t writer, const void* key_sample, Leave how) noexcept {
+  if (dds_lookup_instance(writer, key_sample) == DDS_HANDLE_NIL) return DDS_RETCODE_OK;
+  // By key, not by instance handle: Cyclone 0.10 finds a handle by walking every instance of the
+  // process (ddsi_tkmap_find_by_id), milliseconds each with 10^5 bodies; a key is a hash lookup.
+  if (how == Leave::Gone)
+    if (const dds_return_t rc = dds_dispose(writer, key_sample); rc < 0) return rc;
+  return dds_unregister_instance(writer, key_sample);
+}
+
+void DdsPoseSink::forget(const BodyName& body, Leave how) noexcept {
+  // Only the key fields matter (body; order for Rodrigues): any pose gives them.
+  const Pose any{};
+  const PoseUpdate key{body, 0, 0, any};
+  const PublishCount c = for_each_message(key, ~wire::PoseKindMask{0}, [how](auto& writer, const auto& msg) {
+    return leave_instance(writer.handle(), &msg, how);
+  });
+  if (c.failed != 0) forget_failures_.fetch_add(c.failed, std::memory_order_relaxed);
 }
 
 void DdsPoseSink::flush() noexcept {

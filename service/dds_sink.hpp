@@ -7,6 +7,7 @@
 
 #include <dualpose/cayley.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -14,6 +15,11 @@
 #include <vector>
 
 namespace dualpose::service {
+
+/// Makes `writer` leave the instance whose key `key_sample` holds: Gone disposes it first, then
+/// both unregister it (the writer frees it). An instance the writer never wrote is left alone (a
+/// dispose would register it first). The first failing return code, or DDS_RETCODE_OK.
+dds_return_t leave_instance(dds_entity_t writer, const void* key_sample, Leave how) noexcept;
 
 class DdsPoseSink final : public PoseSink {
  public:
@@ -32,6 +38,12 @@ class DdsPoseSink final : public PoseSink {
   /// The offered kinds among `kinds` (matched or not).
   PublishCount publish(const PoseUpdate& update, wire::PoseKindMask kinds) noexcept;
   void end_of_writes(std::int64_t now_ns) noexcept override { coalescer_.end_of_writes(now_ns); }
+  /// Gone: disposes, then unregisters, the body's instance on every writer that has it (every kind,
+  /// every Rodrigues order), so that subscribers see NOT_ALIVE_DISPOSED and the writer frees it.
+  /// Moved: unregisters only. A writer that never wrote the body is left alone (a dispose would
+  /// register the instance first). Failures count as publish errors would: in forget_failures().
+  void forget(const BodyName& body, Leave how) noexcept override;
+  std::uint64_t forget_failures() const noexcept { return forget_failures_.load(std::memory_order_relaxed); }
   /// Sends every batched write now (writes outside a listener: catch-up, shutdown).
   void flush() noexcept;
   const WriteCoalescer& coalescer() const noexcept { return coalescer_; }
@@ -46,10 +58,15 @@ class DdsPoseSink final : public PoseSink {
   /// Calls f(kind, writer) for every offered kind.
   template <class Self, class F>
   static void for_each_writer(Self& self, F&& f);
+  /// f(writer, message) for every message (one per value: per order for Rodrigues) of `u` on the
+  /// offered kinds among `kinds`; f returns the writer's return code, counted.
+  template <class F>
+  PublishCount for_each_message(const PoseUpdate& u, wire::PoseKindMask kinds, F&& f) noexcept;
 
   std::function<void(wire::PoseKind)> on_new_reader_;
   std::vector<const CayleyOrder*> orders_;  // the core's shared tables
   wire::PerPoseKind<WriterOf> writers_;
+  std::atomic<std::uint64_t> forget_failures_{0};
   WriteCoalescer coalescer_;  // after the writers: stopped (and a last flush) before they go
 };
 

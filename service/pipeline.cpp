@@ -74,6 +74,32 @@ void Pipeline::publish(const BodyEntry& body) noexcept {
   if (total.failed != 0) stats_.publish_errors.fetch_add(total.failed, std::memory_order_relaxed);
 }
 
+void Pipeline::forget_locked(const BodyEntry& body, Leave how) noexcept {
+  const BodyName name = body.name;  // the entry, and its name, go with remove()
+  for (PoseSink* sink : sinks_) sink->forget(name, how);
+  registry_.remove(name.view());
+}
+
+bool Pipeline::forget(std::string_view body, Leave how) noexcept {
+  std::lock_guard lock(mutex_);
+  const BodyEntry* b = registry_.find(body);
+  if (b == nullptr) return false;
+  forget_locked(*b, how);
+  return true;
+}
+
+Pipeline::Expiry Pipeline::expire_idle(std::size_t cursor, std::size_t max_slots,
+                                       std::int64_t idle_before_ns) noexcept {
+  Expiry e;
+  e.next = visit_chunk(cursor, max_slots, [&](BodyEntry& b) {
+    if (b.last_active_ns >= idle_before_ns) return;
+    forget_locked(b, Leave::Gone);
+    ++e.expired;
+  });
+  if (e.expired != 0) stats_.bodies_expired.fetch_add(e.expired, std::memory_order_relaxed);
+  return e;
+}
+
 void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::int64_t arrival_ns, SeqFrom seq_from,
                         SourceId source) noexcept {
   stats_.twists_received.fetch_add(1, std::memory_order_relaxed);
@@ -102,6 +128,7 @@ void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::i
   if (!accepted(result.status)) return reject(slot(result.status), body, push->seq, arrival_ns);
   if (result.status == SampleStatus::AcceptedGapReset) stats_.gap_resets.fetch_add(1, std::memory_order_relaxed);
 
+  state->last_active_ns = arrival_ns;
   publish(*state);
   const std::int64_t done = steady_ns();
   stats_.latency.record(static_cast<std::uint64_t>(done > arrival_ns ? done - arrival_ns : 0));
@@ -151,6 +178,7 @@ std::optional<SetPoseStatus> Pipeline::on_set_pose(std::string_view body, std::i
   }
   if (state == nullptr) return bad_input("a new body when service.max_bodies are known");
   const SetPoseStatus status = state->timeline.set_pose(stamp_ns, pose);
+  if (applied(status)) state->last_active_ns = steady_ns();
   stats_.set_pose[static_cast<std::size_t>(status)].fetch_add(1, std::memory_order_relaxed);
   try {
     if (applied(status))

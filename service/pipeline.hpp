@@ -10,6 +10,7 @@
 
 #include <spdlog/logger.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -36,6 +37,11 @@ inline constexpr double kMaxRejectLogInterval = 3600.0;
 /// A rate-limiting interval in nanoseconds; `seconds` is clamped to [0, kMaxRejectLogInterval]
 /// (NaN gives 0), so that adding it to a steady_ns() time cannot overflow.
 std::int64_t log_interval_ns(double seconds) noexcept;
+
+/// Bodies per chunk when the main loop walks the registry (catch-up, idle expiry), the pipeline's
+/// lock released between chunks: a twist waits for one chunk at most. BENCHMARKS.md "A million
+/// bodies": a chunk of 1024 poses is published in well under a millisecond.
+inline constexpr std::size_t kBodiesPerChunk = 1024;
 
 class Pipeline {
  public:
@@ -81,8 +87,8 @@ class Pipeline {
   /// slot() of the verdict it gets.
   void on_undecodable(std::string_view body, std::uint64_t seq, std::size_t reason) noexcept;
 
-  /// Calls f(const PoseUpdate&) for the current pose of every started body, under the lock
-  /// (catch-up for a newly matched reader; later, checkpoints).
+  /// Calls f(const PoseUpdate&) for the current pose of every started body, under the lock for the
+  /// whole registry (tests, the bench's baseline: the service publishes in chunks).
   template <class F>
   void for_each_pose(F&& f) {
     std::lock_guard lock(mutex_);
@@ -90,6 +96,42 @@ class Pipeline {
       if (b.timeline.started()) f(update_of(b));
     });
   }
+  /// for_each_pose() over the registry slots [cursor, cursor + max_slots) only, under the lock for
+  /// that chunk: catch-up for a newly matched reader calls it until it returns 0, so that a twist
+  /// waits for one chunk at most, never for the whole registry (issue 12). Returns the next
+  /// chunk's cursor, 0 once every slot was visited. A body added between chunks may be missed
+  /// (its next twist publishes it); a body forgotten between chunks is never visited.
+  template <class F>
+  std::size_t for_each_pose_chunk(std::size_t cursor, std::size_t max_slots, F&& f) {
+    return visit_chunk(cursor, max_slots, [&](BodyEntry& b) {
+      if (b.timeline.started()) f(update_of(b));
+    });
+  }
+
+  /// for_each_pose_chunk() over the whole registry, `chunk` slots at a time, after_chunk() after
+  /// each chunk, outside the lock (the DDS sink flushes there: batched writes left unsent would
+  /// throttle the writer, under the lock, on acknowledgements of data it has not sent).
+  template <class F, class G>
+  void for_each_pose_chunked(F&& f, G&& after_chunk, std::size_t chunk = kBodiesPerChunk) {
+    std::size_t cursor = 0;
+    do {
+      cursor = for_each_pose_chunk(cursor, chunk, f);
+      after_chunk();
+    } while (cursor != 0);
+  }
+
+  /// Under the lock: removes the body from the registry and tells every sink (forget). false if
+  /// unknown.
+  bool forget(std::string_view body, Leave how) noexcept;
+  /// What one chunk of idle expiry did.
+  struct Expiry {
+    std::size_t next = 0;     ///< the next chunk's cursor; 0 once every slot was visited
+    std::size_t expired = 0;  ///< bodies forgotten (Leave::Gone) in this chunk
+  };
+  /// Forgets (Leave::Gone, counted bodies_expired) every body in slots [cursor, cursor + max_slots)
+  /// last active before `idle_before_ns` (steady_ns()); one chunk under the lock, as
+  /// for_each_pose_chunk().
+  Expiry expire_idle(std::size_t cursor, std::size_t max_slots, std::int64_t idle_before_ns) noexcept;
 
   /// Registry::for_each_state under the lock (checkpoints, state sync: the shared API of issue 9).
   template <class F>
@@ -101,7 +143,10 @@ class Pipeline {
   /// poses go out (for_each_pose()).
   std::optional<RestoreStatus> restore(std::string_view body, const TimelineSnapshot& snapshot) {
     std::lock_guard lock(mutex_);
-    return registry_.restore(body, snapshot);
+    const auto status = registry_.restore(body, snapshot);
+    // Idle from now: a restored body gets service.body_idle_s to come back.
+    if (BodyEntry* b = status ? registry_.find(body) : nullptr) b->last_active_ns = steady_ns();
+    return status;
   }
 
   std::size_t bodies() noexcept {
@@ -109,11 +154,25 @@ class Pipeline {
     return registry_.size();
   }
   Stats& stats() noexcept { return stats_; }
+  /// The registry's history pool, not under the lock: for tests and benches, between twists.
+  const HistoryPool& history_pool() const noexcept { return registry_.history_pool(); }
 
  private:
   void reject(std::size_t slot, std::string_view body, std::uint64_t seq, std::int64_t now_ns) noexcept;
   /// Counts a timeline event; a body's first clock reset is logged.
   void count(TimelineEvent event, BodyEntry& body) noexcept;
+  /// f(BodyEntry&) for every body in slots [cursor, cursor + max_slots), under the lock; the next
+  /// cursor, 0 after the last slot.
+  template <class F>
+  std::size_t visit_chunk(std::size_t cursor, std::size_t max_slots, F&& f) {
+    std::lock_guard lock(mutex_);
+    const std::size_t end = std::min(registry_.slots(), cursor + std::max<std::size_t>(max_slots, 1));
+    for (std::size_t i = cursor; i < end; ++i)
+      if (BodyEntry* b = registry_.at(i)) f(*b);
+    return end < registry_.slots() ? end : 0;
+  }
+  /// forget() with the lock held; `body` is the entry's own: it is copied before the entry goes.
+  void forget_locked(const BodyEntry& body, Leave how) noexcept;
   /// The body's latest pose to every sink, counted.
   void publish(const BodyEntry& body) noexcept;
   /// A started body's current pose, stamp, seq and last twist.

@@ -32,6 +32,12 @@ struct PoseUpdate {
   Frame frame = Frame::Space;
 };
 
+/// Why a body leaves an instance's sinks.
+enum class Leave : std::uint8_t {
+  Gone,   ///< idle expiry: the body is gone; DDS pose instances are disposed (subscribers see NOT_ALIVE_DISPOSED)
+  Moved,  ///< another instance publishes it now (shards): instances are unregistered, not disposed
+};
+
 struct PublishCount {
   std::uint32_t written = 0;  // messages handed to the transport
   std::uint32_t failed = 0;   // writes that returned an error
@@ -46,6 +52,12 @@ class PoseSink {
   /// The end of a burst of publish() calls (one listener call) at `now_ns` (steady clock), outside
   /// the pipeline's lock: a sink that batches its writes decides here when they go out.
   virtual void end_of_writes(std::int64_t now_ns) noexcept { (void)now_ns; }
+  /// The body leaves this sink (under the pipeline's lock, like publish()): must not block or throw.
+  /// A transport without per-body state (LCM, Foxglove) has nothing to do.
+  virtual void forget(const BodyName& body, Leave how) noexcept {
+    (void)body;
+    (void)how;
+  }
 };
 
 }  // namespace dualpose::service

@@ -8,26 +8,45 @@ namespace dualpose::service {
 
 BodyEntry* Registry::find(std::string_view name) noexcept {
   const auto it = index_.find(name);
-  return it == index_.end() ? nullptr : &bodies_[it->second];
+  return it == index_.end() ? nullptr : at(it->second);
 }
 
 BodyEntry* Registry::find_or_add(std::string_view name) {
   if (BodyEntry* known = find(name)) return known;
   if (name.size() >= sizeof(BodyName::data))  // the pipeline refuses these first (body_too_long)
     throw std::length_error("body name longer than " + std::to_string(sizeof(BodyName::data) - 1) + " bytes");
-  if (bodies_.size() >= max_bodies_) return nullptr;
+  if (size_ >= max_bodies_) return nullptr;
   BodyName key{};
   std::memcpy(key.data, name.data(), name.size());
-  // Index first, then the state: if the deque throws the index entry is rolled back.
-  const auto [it, inserted] = index_.emplace(std::string(name), static_cast<std::uint32_t>(bodies_.size()));
+  if (free_ == kNoSlot) {  // a new slot goes on the free list first: if anything below throws it stays free
+    slots_.emplace_back();
+    free_ = static_cast<std::uint32_t>(slots_.size() - 1);
+  }
+  const std::uint32_t i = free_;
+  Slot& slot = slots_[i];
+  slot.body.emplace(BodyEntry{key, BodyTimeline(config_, history_, pool_)});
   try {
-    bodies_.push_back(BodyEntry{key, BodyTimeline(config_, history_, pool_)});
+    index_.emplace(slot.body->name.view(), i);
   } catch (...) {
-    index_.erase(it);
+    slot.body.reset();
     throw;
   }
-  (void)inserted;
-  return &bodies_.back();
+  free_ = slot.next_free;
+  ++size_;
+  return &*slot.body;
+}
+
+bool Registry::remove(std::string_view name) noexcept {
+  const auto it = index_.find(name);
+  if (it == index_.end()) return false;
+  const std::uint32_t i = it->second;
+  index_.erase(it);  // before the name it views goes
+  Slot& slot = slots_[i];
+  slot.body.reset();  // ~SampleHistory gives the blocks back to pool_
+  slot.next_free = free_;
+  free_ = i;  // last in, first reused: the slot most likely still in cache
+  --size_;
+  return true;
 }
 
 std::optional<RestoreStatus> Registry::restore(std::string_view name, const TimelineSnapshot& snapshot) {

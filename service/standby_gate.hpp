@@ -31,6 +31,10 @@ class GatedSink final : public PoseSink {
   void end_of_writes(std::int64_t now_ns) noexcept override {
     if (gate_.open()) inner_.end_of_writes(now_ns);
   }
+  /// A standby published nothing, so it has no instance to dispose or unregister.
+  void forget(const BodyName& body, Leave how) noexcept override {
+    if (gate_.open()) inner_.forget(body, how);
+  }
 
  private:
   PoseSink& inner_;

@@ -93,6 +93,11 @@ PublishCount TfOdomSink::publish(const PoseUpdate& u) noexcept {
   return count;
 }
 
+void TfOdomSink::forget(const BodyName& body, Leave how) noexcept {
+  (void)how;
+  if (const auto it = bodies_.find(body.view()); it != bodies_.end()) bodies_.erase(it);
+}
+
 void TfOdomSink::wait_for_acks(std::chrono::nanoseconds timeout) noexcept {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   const auto wait = [&](dds_entity_t writer) {

@@ -46,6 +46,10 @@ class TfOdomSink final : public service::PoseSink {
   /// On the receive thread under the pipeline's lock; allocates only for a body seen for the first
   /// time (its odom writer).
   PublishCount publish(const PoseUpdate& update) noexcept override;
+  /// Releases the body's odom writer (its topic's only instance goes with it: the writers do not
+  /// autodispose, as ROS 2's), so that churning body names do not accumulate writers; tf is one
+  /// topic for every body and has nothing per body to release. Gone or Moved alike.
+  void forget(const BodyName& body, Leave how) noexcept override;
 
   /// Blocks until every matched reader acknowledged every message, or `timeout` passes.
   void wait_for_acks(std::chrono::nanoseconds timeout) noexcept;

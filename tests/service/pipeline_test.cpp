@@ -39,7 +39,9 @@ struct FakeSink final : PoseSink {
   std::int64_t last_stamp = 0;
   std::uint64_t last_seq = 0;
   DualQuaternion last_pose{};
+  std::vector<std::pair<std::string, Leave>> forgotten;
   FakeSink() { last_body.reserve(64); }
+  void forget(const BodyName& body, Leave how) noexcept override { forgotten.emplace_back(body.view(), how); }
   PublishCount publish(const PoseUpdate& u) noexcept override {
     ++calls;
     last_body.assign(u.body.view());
@@ -281,3 +283,142 @@ TEST(LatencyHistogram, QuantilesOfAWindow) {
 }
 
 }  // namespace
+
+namespace {
+struct RegistryTest : ::testing::Test {
+  IntegratorConfig config;
+  HistoryConfig history;  // 0.5 s of history: a started body holds pool blocks
+  Registry registry{config, history, 4};
+  /// Pushes a few samples so that the body has history in the pool.
+  void start(BodyEntry& b) {
+    for (int k = 1; k <= 3; ++k) ASSERT_TRUE(accepted(b.timeline.push(sample(k)).status));
+  }
+  std::vector<std::string> visited() {
+    std::vector<std::string> names;
+    registry.for_each([&](const BodyEntry& b) { names.emplace_back(b.name.view()); });
+    return names;
+  }
+};
+}  // namespace
+
+TEST_F(RegistryTest, RemoveFreesTheSlotForTheNextBodyAndKeepsTheOthersInPlace) {
+  BodyEntry* a = registry.find_or_add("a");
+  BodyEntry* b = registry.find_or_add("b");
+  BodyEntry* c = registry.find_or_add("c");
+  start(*a), start(*b), start(*c);
+  const std::uint32_t blocks = registry.history_pool().in_use();
+  ASSERT_GT(blocks, 0u);
+  ASSERT_EQ(blocks % 3, 0u);
+
+  EXPECT_TRUE(registry.remove("b"));
+  EXPECT_FALSE(registry.remove("b"));  // unknown now
+  EXPECT_EQ(registry.find("b"), nullptr);
+  EXPECT_EQ(registry.size(), 2u);
+  EXPECT_EQ(registry.history_pool().in_use(), blocks / 3 * 2);  // b's blocks went back to the pool
+  EXPECT_EQ(registry.find("a"), a);
+  EXPECT_EQ(registry.find("c"), c);
+  EXPECT_EQ(visited(), (std::vector<std::string>{"a", "c"}));  // iteration skips the free slot
+
+  // The next body takes b's slot (no new one), starts afresh, and the others still have theirs.
+  BodyEntry* d = registry.find_or_add("d");
+  EXPECT_EQ(d, b);
+  EXPECT_EQ(registry.slots(), 3u);
+  EXPECT_FALSE(d->timeline.started());
+  EXPECT_EQ(d->last_active_ns, 0);
+  EXPECT_EQ(registry.find("a"), a);
+  EXPECT_EQ(registry.find("c"), c);
+  EXPECT_EQ(visited(), (std::vector<std::string>{"a", "d", "c"}));
+  std::vector<std::string> states;
+  registry.for_each_state([&](std::string_view name, const TimelineSnapshot&) { states.emplace_back(name); });
+  EXPECT_EQ(states, visited());
+}
+
+TEST_F(RegistryTest, RemovedBodiesMakeRoomUnderTheLimit) {
+  for (int round = 0; round < 100; ++round) {
+    for (int i = 0; i < 4; ++i) {
+      BodyEntry* b = registry.find_or_add(std::to_string(round * 4 + i));
+      ASSERT_NE(b, nullptr) << round;
+      start(*b);
+    }
+    EXPECT_EQ(registry.find_or_add("one-too-many"), nullptr);
+    for (int i = 0; i < 4; ++i) EXPECT_TRUE(registry.remove(std::to_string(round * 4 + i)));
+  }
+  EXPECT_EQ(registry.size(), 0u);
+  EXPECT_EQ(registry.slots(), 4u);  // four slots, reused 100 times
+  EXPECT_EQ(registry.history_pool().in_use(), 0u);
+  EXPECT_EQ(visited(), std::vector<std::string>{});
+}
+
+TEST_F(RegistryTest, ALongNameIsFoundByItsOwnStorage) {
+  // The index views the names in the entries: a name past std::string's small buffer must still match.
+  const std::string long_name(wire::kMaxNameBytes, 'x');
+  BodyEntry* b = registry.find_or_add(long_name);
+  ASSERT_NE(b, nullptr);
+  EXPECT_EQ(registry.find(std::string(long_name)), b);
+  EXPECT_TRUE(registry.remove(long_name));
+  EXPECT_EQ(registry.find(long_name), nullptr);
+}
+
+TEST_F(PipelineTest, ForgetTellsEverySinkWhyAndTheBodyStartsAfresh) {
+  for (int k = 1; k <= 5; ++k) pipeline.on_twist("arm", sample(k), steady_ns());
+  EXPECT_TRUE(pipeline.forget("arm", Leave::Gone));
+  EXPECT_FALSE(pipeline.forget("arm", Leave::Gone));  // unknown: no sink hears of it again
+  EXPECT_FALSE(pipeline.forget("never", Leave::Moved));
+  pipeline.on_twist("leg", sample(1), steady_ns());
+  EXPECT_TRUE(pipeline.forget("leg", Leave::Moved));
+  EXPECT_EQ(sink.forgotten, (std::vector<std::pair<std::string, Leave>>{{"arm", Leave::Gone}, {"leg", Leave::Moved}}));
+  EXPECT_EQ(pipeline.bodies(), 0u);
+
+  // A returning body's first sample is like a new body's: the initial pose at its stamp, seq 10.
+  pipeline.on_twist("arm", sample(10), steady_ns());
+  EXPECT_EQ(sink.last_seq, 10u);
+  EXPECT_EQ(sink.last_pose.real.w(), 1.0);
+  EXPECT_EQ(sink.last_pose.dual.coeffs().norm(), 0.0);
+  EXPECT_EQ(pipeline.stats().bodies_expired.load(), 0u);  // forget() is not expiry
+}
+
+TEST_F(PipelineTest, ExpiryForgetsOnlyBodiesIdleLongerThanTheLimitChunkByChunk) {
+  pipeline.on_twist("old", sample(1), 1000);
+  pipeline.on_twist("new", sample(1), 5000);
+  // A chunk of one slot: the first call sees only "old"'s slot.
+  Pipeline::Expiry e = pipeline.expire_idle(0, 1, 2000);
+  EXPECT_EQ(e.expired, 1u);
+  EXPECT_EQ(e.next, 1u);
+  e = pipeline.expire_idle(e.next, 1, 2000);
+  EXPECT_EQ(e.expired, 0u);  // "new" was active at 5000, after 2000
+  EXPECT_EQ(e.next, 0u);     // every slot visited
+  EXPECT_EQ(sink.forgotten, (std::vector<std::pair<std::string, Leave>>{{"old", Leave::Gone}}));
+  EXPECT_EQ(pipeline.stats().bodies_expired.load(), 1u);
+  // A rejected twist is not activity: "new" expires by its last accepted one.
+  pipeline.on_twist("new", sample(0), 9000);  // stamp before its last: rejected
+  e = pipeline.expire_idle(0, kBodiesPerChunk, 6000);
+  EXPECT_EQ(e.expired, 1u);
+  EXPECT_EQ(e.next, 0u);
+  EXPECT_EQ(pipeline.bodies(), 0u);
+  EXPECT_EQ(pipeline.stats().bodies_expired.load(), 2u);
+}
+
+TEST_F(PipelineTest, ChunkedCatchUpVisitsEveryStartedBodyOnceAndNoForgottenOne) {
+  Pipeline big{config,
+               history,
+               3000,
+               {&sink},
+               std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()),
+               1.0};
+  for (int i = 0; i < 2500; ++i) big.on_twist(std::to_string(i), sample(1), steady_ns());
+  for (int i = 0; i < 2500; i += 7) ASSERT_TRUE(big.forget(std::to_string(i), Leave::Gone));
+  std::set<std::string> seen;
+  std::size_t calls = 0;
+  std::size_t cursor = 0, chunks = 0;
+  do {
+    cursor = big.for_each_pose_chunk(cursor, 100, [&](const PoseUpdate& u) {
+      ++calls;
+      seen.emplace(u.body.view());
+    });
+    ++chunks;
+  } while (cursor != 0);
+  EXPECT_EQ(chunks, 25u);
+  EXPECT_EQ(calls, seen.size());
+  EXPECT_EQ(seen.size(), big.bodies());
+  for (int i = 0; i < 2500; ++i) EXPECT_EQ(seen.count(std::to_string(i)), i % 7 == 0 ? 0u : 1u) << i;
+}
