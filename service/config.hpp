@@ -67,6 +67,10 @@ class ConfigSources {
   std::map<std::string, std::string, std::less<>> names_;
 };
 
+/// service.body_idle_s at most (s): a day. Idle expiry is for names that churn; a body quiet for
+/// longer than a day and still wanted is better kept (0) than expired.
+inline constexpr double kMaxBodyIdle = 86400.0;
+
 /// integrator.history_max_samples at most: some 80 MiB of one body's history.
 inline constexpr std::uint32_t kMaxHistorySamples = 1u << 20;
 
@@ -95,6 +99,7 @@ struct ServiceConfig {
   std::string checkpoint;            ///< the checkpoint file; empty: none (README "Restart without loss")
   double checkpoint_period_s = 0.1;  ///< between checkpoint writes, and state topic writes
   bool standby = false;              ///< a hot standby: publish nothing until the active instance is gone
+  double body_idle_s = 0.0;          ///< a body this long without an accepted twist is forgotten; 0: never
   // [log]
   spdlog::level::level_enum log_level = spdlog::level::info;
   std::uint32_t log_queue_size = 8192;

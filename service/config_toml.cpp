@@ -220,6 +220,7 @@ void parse_into(const toml::table& root, ServiceConfig& c) {
     s.get("checkpoint", c.checkpoint);
     s.get("checkpoint_period_s", c.checkpoint_period_s);
     s.get("standby", c.standby);
+    s.get("body_idle_s", c.body_idle_s);
     s.finish();
   }
   {

@@ -117,6 +117,7 @@ void validate(const ServiceConfig& c) {
   check_range(c, "service.status_period_s", c.status_period_s, 0.01, 3600.0);
   check_range(c, "service.shutdown_ack_timeout_s", c.shutdown_ack_timeout_s, 0.0, 60.0);
   check_range(c, "service.checkpoint_period_s", c.checkpoint_period_s, 0.001, 3600.0);
+  check_range(c, "service.body_idle_s", c.body_idle_s, 0.0, kMaxBodyIdle);
   if (c.standby && c.liveliness_lease_s <= 0.0)
     fail(c, "service.standby", "needs dds.liveliness_lease_s > 0 (the active instance's lease it watches)");
   if (c.log_queue_size < 16) fail(c, "log.queue_size", fmt::format("must be >= 16, got {}", c.log_queue_size));

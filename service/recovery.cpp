@@ -104,7 +104,11 @@ bool Recovery::tick(Clock::time_point now) {
   if (now < next_ && !took_over) return false;
   next_ = std::max(next_ + period_, now);
   if (config_.checkpoint.empty() && !publisher_) return took_over;
-  const std::uint64_t received = pipeline_.stats().twists_received.load(std::memory_order_relaxed);
+  // A twist changes a body; an expiry removes one, which the next checkpoint must not carry
+  // (a restart would bring it back). Both only grow: their sum changes with either.
+  const Stats& stats = pipeline_.stats();
+  const std::uint64_t received =
+      stats.twists_received.load(std::memory_order_relaxed) + stats.bodies_expired.load(std::memory_order_relaxed);
   if (received == last_received_ && !took_over) return took_over;  // nothing changed
   last_received_ = received;
   const std::vector<NamedState> bodies = snapshot_bodies(pipeline_);

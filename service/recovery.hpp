@@ -65,7 +65,7 @@ class Recovery {
   std::optional<StatePublisher> publisher_;
   Clock::duration period_;
   Clock::time_point next_ = Clock::now();
-  std::uint64_t last_received_ = ~std::uint64_t{0};  // twists_received at the last checkpoint
+  std::uint64_t last_received_ = ~std::uint64_t{0};  // twists_received + bodies_expired at the last checkpoint
   std::uint64_t checkpoint_failures_ = 0;
 };
 

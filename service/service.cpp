@@ -20,6 +20,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
@@ -156,6 +157,59 @@ class StatusReporter {
   foxglove::Server* foxglove_ = nullptr;
 };
 
+/// service.body_idle_s: a sweep on the main loop forgets the bodies idle that long, the registry a
+/// chunk at a time (Pipeline::expire_idle). Woken every min(body_idle_s / 4, 1 s), so that a body
+/// goes at most a quarter late (or 1 s) after its last twist.
+class IdleExpiry {
+ public:
+  using Clock = std::chrono::steady_clock;
+  IdleExpiry(const ServiceConfig& config, Pipeline& pipeline, DdsPoseSink& dds_sink,
+             std::shared_ptr<spdlog::logger> log)
+      : idle_ns_(gap_ns(config.body_idle_s)),
+        period_(std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(std::min(config.body_idle_s / 4, 1.0)))),
+        log_interval_ns_(log_interval_ns(config.reject_log_interval_s)),
+        pipeline_(pipeline),
+        dds_sink_(dds_sink),
+        log_(std::move(log)),
+        next_(idle_ns_ > 0 ? Clock::now() + period_ : Clock::time_point::max()) {}
+
+  void tick(Clock::time_point now) {
+    if (now < next_) return;
+    next_ = now + period_;
+    const std::int64_t t = steady_ns();
+    std::size_t expired = 0;
+    Pipeline::Expiry e;
+    do {
+      e = pipeline_.expire_idle(e.next, kBodiesPerChunk, t - idle_ns_);
+      expired += e.expired;
+      // The disposes, batched when pose writes are coalesced: unsent, they would throttle the
+      // writer under the pipeline's lock in the next chunk (Pipeline::for_each_pose_chunked).
+      if (e.expired != 0) dds_sink_.flush();
+    } while (e.next != 0);
+    if (expired == 0) return;
+    unlogged_ += expired;
+    if (t < next_log_ns_) return;
+    next_log_ns_ = t + log_interval_ns_;
+    log_->info("idle expiry: {} bodies idle longer than {} s forgotten since the last report ({} in all, {} left)",
+               unlogged_, static_cast<double>(idle_ns_) * 1e-9,
+               pipeline_.stats().bodies_expired.load(std::memory_order_relaxed), pipeline_.bodies());
+    unlogged_ = 0;
+  }
+  Clock::time_point next_tick() const noexcept { return next_; }
+
+ private:
+  std::int64_t idle_ns_;  // 0: never
+  Clock::duration period_;
+  std::int64_t log_interval_ns_;
+  Pipeline& pipeline_;
+  DdsPoseSink& dds_sink_;
+  std::shared_ptr<spdlog::logger> log_;
+  Clock::time_point next_;
+  std::int64_t next_log_ns_ = 0;
+  std::size_t unlogged_ = 0;
+};
+
 /// foxglove.* of the configuration (issue 11).
 foxglove::ServerOptions foxglove_options(const ServiceConfig& c) {
   foxglove::ServerOptions o;
@@ -273,39 +327,45 @@ int run(const ServiceConfig& config) {
   const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(config.status_period_s));
   auto next_status = std::chrono::steady_clock::now();
+  IdleExpiry expiry(config, pipeline, dds_sink, log);
   while (!signals.stop_requested()) {
     if (recovery.tick(std::chrono::steady_clock::now())) {
       // Taken over: every body's latest pose at once, on every transport.
       std::size_t written = 0;
-      pipeline.for_each_pose([&](const PoseUpdate& u) {
-        for (PoseSink* s : open_sinks) written += s->publish(u).written;
-      });
-      pipeline.end_of_writes(steady_ns());
-      dds_sink.flush();
+      pipeline.for_each_pose_chunked(
+          [&](const PoseUpdate& u) {
+            for (PoseSink* s : open_sinks) written += s->publish(u).written;
+          },
+          [&] {
+            pipeline.end_of_writes(steady_ns());
+            dds_sink.flush();
+          });
       pipeline.stats().poses_published.fetch_add(written, std::memory_order_relaxed);
     }
     if (!standby_gate.open()) catch_up.store(0, std::memory_order_relaxed), foxglove_catch_up.store(false);
     if (const wire::PoseKindMask kinds = catch_up.exchange(0, std::memory_order_relaxed)) {
       PublishCount total;
-      pipeline.for_each_pose([&](const PoseUpdate& u) {
-        const PublishCount c = dds_sink.publish(u, kinds);
-        total.written += c.written;
-        total.failed += c.failed;
-      });
-      dds_sink.flush();
+      pipeline.for_each_pose_chunked(
+          [&](const PoseUpdate& u) {
+            const PublishCount c = dds_sink.publish(u, kinds);
+            total.written += c.written;
+            total.failed += c.failed;
+          },
+          [&] { dds_sink.flush(); });
       pipeline.stats().poses_published.fetch_add(total.written, std::memory_order_relaxed);
       log->debug("new reader: republished {} poses", total.written);
     }
     if (foxglove && foxglove_catch_up.exchange(false, std::memory_order_relaxed))
-      pipeline.for_each_pose([&](const PoseUpdate& u) { (void)foxglove->sink().publish(u); });
+      pipeline.for_each_pose_chunked([&](const PoseUpdate& u) { (void)foxglove->sink().publish(u); }, [] {});
     const auto now = std::chrono::steady_clock::now();
+    expiry.tick(now);
     if (now >= next_status) {
       status.report();
       next_status += period;
       if (next_status < now) next_status = now + period;  // after a stall, do not burst
     }
     const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(
-        std::min(next_status, recovery.next_tick()) - std::chrono::steady_clock::now());
+        std::min({next_status, recovery.next_tick(), expiry.next_tick()}) - std::chrono::steady_clock::now());
     waker.wait(static_cast<int>(std::max<std::int64_t>(wait.count() + 1, 0)));
   }
 

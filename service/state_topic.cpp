@@ -3,6 +3,7 @@
 #include <dualpose/state_codec.hpp>
 
 #include "dds/convert.hpp"
+#include "dds_sink.hpp"
 
 #include <algorithm>
 #include <array>
@@ -60,8 +61,24 @@ void StatePublisher::heartbeat(std::chrono::nanoseconds period) {
 std::size_t StatePublisher::publish(const std::vector<NamedState>& bodies) noexcept {
   std::size_t failed = 0;
   dualpose_msg_BodyStateRecord msg{};
-  for (const NamedState& b : bodies)
-    if (!to_wire(b, msg) || writer_.write(msg) < 0) ++failed;
+  try {
+    std::unordered_set<std::string> now;
+    now.reserve(bodies.size());
+    for (const NamedState& b : bodies) {
+      if (!to_wire(b, msg) || writer_.write(msg) < 0) ++failed;
+      now.insert(b.body);
+    }
+    // A body gone since the last write (idle expiry): a standby that syncs later must not restore
+    // it, and the transient-local writer must not keep its instance for ever.
+    for (const std::string& gone : written_) {
+      if (now.count(gone) != 0) continue;
+      dualpose_msg_BodyStateRecord key{};
+      if (!dds::set_key(key.body, gone) || leave_instance(writer_.handle(), &key, Leave::Gone) < 0) ++failed;
+    }
+    written_.swap(now);
+  } catch (...) {  // out of memory for the names: the states went out, the disposes wait for the next write
+    ++failed;
+  }
   return failed;
 }
 

@@ -17,7 +17,9 @@
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
+#include <unordered_set>
 #include <vector>
 
 namespace dualpose::service {
@@ -43,6 +45,7 @@ class StatePublisher {
   void heartbeat(std::chrono::nanoseconds period);
 
   dds::Writer<dualpose_msg_BodyStateRecord> writer_;
+  std::unordered_set<std::string> written_;  // the bodies of the last publish()
   std::mutex mutex_;
   std::condition_variable stop_cv_;
   bool stop_ = false;
