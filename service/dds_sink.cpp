@@ -66,11 +66,12 @@ PublishCount DdsPoseSink::publish(const PoseUpdate& u, wire::PoseKindMask kinds)
 }
 
 dds_return_t leave_instance(dds_entity_t writer, const void* key_sample, Leave how) noexcept {
-  const dds_instance_handle_t instance = dds_lookup_instance(writer, key_sample);
-  if (instance == DDS_HANDLE_NIL) return DDS_RETCODE_OK;
+  if (dds_lookup_instance(writer, key_sample) == DDS_HANDLE_NIL) return DDS_RETCODE_OK;
+  // By key, not by instance handle: Cyclone 0.10 finds a handle by walking every instance of the
+  // process (ddsi_tkmap_find_by_id), milliseconds each with 10^5 bodies; a key is a hash lookup.
   if (how == Leave::Gone)
-    if (const dds_return_t rc = dds_dispose_ih(writer, instance); rc < 0) return rc;
-  return dds_unregister_instance_ih(writer, instance);
+    if (const dds_return_t rc = dds_dispose(writer, key_sample); rc < 0) return rc;
+  return dds_unregister_instance(writer, key_sample);
 }
 
 void DdsPoseSink::forget(const BodyName& body, Leave how) noexcept {

@@ -75,6 +75,32 @@ void Pipeline::publish(const BodyEntry& body) noexcept {
   if (total.failed != 0) stats_.publish_errors.fetch_add(total.failed, std::memory_order_relaxed);
 }
 
+void Pipeline::forget_locked(const BodyEntry& body, Leave how) noexcept {
+  const BodyName name = body.name;  // the entry, and its name, go with remove()
+  for (PoseSink* sink : sinks_) sink->forget(name, how);
+  registry_.remove(name.view());
+}
+
+bool Pipeline::forget(std::string_view body, Leave how) noexcept {
+  std::lock_guard lock(mutex_);
+  const BodyEntry* b = registry_.find(body);
+  if (b == nullptr) return false;
+  forget_locked(*b, how);
+  return true;
+}
+
+Pipeline::Expiry Pipeline::expire_idle(std::size_t cursor, std::size_t max_slots,
+                                       std::int64_t idle_before_ns) noexcept {
+  Expiry e;
+  e.next = visit_chunk(cursor, max_slots, [&](BodyEntry& b) {
+    if (b.last_active_ns >= idle_before_ns) return;
+    forget_locked(b, Leave::Gone);
+    ++e.expired;
+  });
+  if (e.expired != 0) stats_.bodies_expired.fetch_add(e.expired, std::memory_order_relaxed);
+  return e;
+}
+
 void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::int64_t arrival_ns, SeqFrom seq_from,
                         SourceId source) noexcept {
   stats_.twists_received.fetch_add(1, std::memory_order_relaxed);
@@ -104,6 +130,7 @@ void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::i
   }
   if (state == nullptr) return reject(slot(Reject::TooManyBodies), body, sample.seq, arrival_ns);
   if (!push(*state, sample, seq_from, source, arrival_ns)) return;
+  state->last_active_ns = arrival_ns;
   publish(*state);
   const std::int64_t done = steady_ns();
   stats_.latency.record(static_cast<std::uint64_t>(done > arrival_ns ? done - arrival_ns : 0));
@@ -154,6 +181,7 @@ BodyEntry* Pipeline::adopt(std::string_view body, const TwistSample* next, std::
   shard_->waiting.erase(std::string(body));
   BodyEntry* entry = registry_.find_or_add(body);
   if (entry == nullptr) return nullptr;
+  entry->last_active_ns = now_ns;  // idle expiry counts from the take-over
   if (mirrored && entry->timeline.restore(*mirrored) != RestoreStatus::Invalid)
     stats_.shard_bodies_restored.fetch_add(1, std::memory_order_relaxed);
   if (hole) {
@@ -185,13 +213,6 @@ BodyEntry* Pipeline::adopt(std::string_view body, const TwistSample* next, std::
   return entry;
 }
 
-void Pipeline::forget_locked(std::string_view body, Leave how) noexcept {
-  const BodyEntry* entry = registry_.find(body);
-  if (entry == nullptr) return;
-  for (PoseSink* sink : sinks_) sink->forget(entry->name, how);
-  registry_.remove(body);
-}
-
 Pipeline::Rebalance Pipeline::rebalance(ShardMap map, const std::vector<std::string>& mirrored,
                                         std::size_t chunk) noexcept {
   Rebalance r;
@@ -219,8 +240,9 @@ Pipeline::Rebalance Pipeline::rebalance(ShardMap map, const std::vector<std::str
   for (std::size_t i = 0; i < leaving.size(); i += chunk) {
     std::lock_guard lock(mutex_);
     for (std::size_t j = i; j < std::min(leaving.size(), i + chunk); ++j) {
-      if (shard_->map.owns(leaving[j]) || registry_.find(leaving[j]) == nullptr) continue;
-      forget_locked(leaving[j], Leave::Moved);
+      const BodyEntry* body = shard_->map.owns(leaving[j]) ? nullptr : registry_.find(leaving[j]);
+      if (body == nullptr) continue;
+      forget_locked(*body, Leave::Moved);
       ++r.moved_out;
     }
   }
@@ -318,6 +340,7 @@ std::optional<SetPoseStatus> Pipeline::on_set_pose(std::string_view body, std::i
   }
   if (state == nullptr) return bad_input("a new body when service.max_bodies are known");
   const SetPoseStatus status = state->timeline.set_pose(stamp_ns, pose);
+  if (applied(status)) state->last_active_ns = steady_ns();
   stats_.set_pose[static_cast<std::size_t>(status)].fetch_add(1, std::memory_order_relaxed);
   try {
     if (applied(status))
