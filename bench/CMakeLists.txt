@@ -96,3 +96,12 @@ if(TARGET dualposed_lib)
   dualpose_set_warnings(dualpose_checkpoint_bench)
 endif()
 # ---- end dualpose_checkpoint_bench --------------------------------------------------------------
+
+# ---- dualpose_shard_bench: a shard's twist, owned or kept (issue 12, item 1) -------------------
+# ns per twist through the pipeline: unsharded (the baseline), a shard's own body, another's (kept).
+if(TARGET dualposed_lib)
+  add_executable(dualpose_shard_bench shard_bench.cpp)
+  target_link_libraries(dualpose_shard_bench PRIVATE dualposed_lib benchmark::benchmark)
+  dualpose_set_warnings(dualpose_shard_bench)
+endif()
+# ---- end dualpose_shard_bench --------------------------------------------------------------------

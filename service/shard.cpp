@@ -72,6 +72,7 @@ ShardCoordinator::ShardCoordinator(const ServiceConfig& config, const dds::Parti
   state_.mirrored = [this](std::string_view body) { return mirrored(body); };
   const dds::Listener listener(this);
   dds_lset_liveliness_changed(listener.get(), &ShardCoordinator::on_liveliness);
+  dds_lset_data_available(listener.get(), &ShardCoordinator::on_record);
   reader_ = dds::Entity(
       dds_create_reader(participant.get(), topic_.get(), dds::state_qos(config.liveliness_lease_s).get(),
                         listener.get()),
@@ -157,18 +158,35 @@ std::optional<TimelineSnapshot> ShardCoordinator::mirrored(std::string_view body
   return best;
 }
 
+void ShardCoordinator::on_record(dds_entity_t reader, void* arg) {
+  auto& self = *static_cast<ShardCoordinator*>(arg);
+  // The bodies with a record, for take-overs of bodies that sent nothing lately. Marking a record
+  // read changes nothing else: mirrored() reads whatever is newest.
+  constexpr std::size_t kBatch = 16;
+  std::array<dualpose_msg_BodyStateRecord, kBatch> records;
+  std::array<dds_sample_info_t, kBatch> infos;
+  std::array<void*, kBatch> ptrs;
+  for (std::size_t i = 0; i < kBatch; ++i) ptrs[i] = &records[i];
+  for (;;) {
+    const dds_return_t n = dds_read_mask(reader, ptrs.data(), infos.data(), kBatch, kBatch, DDS_NOT_READ_SAMPLE_STATE);
+    if (n <= 0) break;
+    try {
+      std::lock_guard lock(self.recorded_mutex_);
+      for (dds_return_t i = 0; i < n; ++i)
+        if (infos[static_cast<std::size_t>(i)].valid_data)
+          self.recorded_.emplace(dds::key_view(records[static_cast<std::size_t>(i)].body));
+    } catch (...) {  // out of memory: such a body is taken over at its next twist instead
+    }
+    if (static_cast<std::size_t>(n) < kBatch) break;
+  }
+}
+
 std::vector<std::string> ShardCoordinator::mirrored_bodies() {
   std::vector<std::string> out;
-  // Every record in the reader's cache, read (not taken: the cache is the mirror) on loan.
-  const std::size_t max = std::max<std::size_t>(config_.max_bodies, 1);
-  std::vector<dds_sample_info_t> infos(max);
-  std::vector<void*> ptrs(max, nullptr);
-  const dds_return_t n =
-      dds_read(reader_.get(), ptrs.data(), infos.data(), max, static_cast<std::uint32_t>(max));
-  for (dds_return_t i = 0; i < n; ++i)
-    if (infos[static_cast<std::size_t>(i)].valid_data)
-      out.emplace_back(dds::key_view(static_cast<const dualpose_msg_BodyStateRecord*>(ptrs[static_cast<std::size_t>(i)])->body));
-  if (n > 0) (void)dds_return_loan(reader_.get(), ptrs.data(), n);
+  {
+    std::lock_guard lock(recorded_mutex_);
+    out.assign(recorded_.begin(), recorded_.end());
+  }
   for (const auto& [name, s] : fallback_) out.push_back(name);
   return out;
 }

@@ -33,6 +33,7 @@
 #include <optional>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 namespace dualpose::service {
@@ -67,6 +68,7 @@ class ShardCoordinator {
 
  private:
   static void on_liveliness(dds_entity_t reader, dds_liveliness_changed_status_t status, void* arg);
+  static void on_record(dds_entity_t reader, void* arg);
   std::optional<TimelineSnapshot> mirrored(std::string_view body);
   std::vector<std::string> mirrored_bodies();
   void rebalance(const char* why);
@@ -90,6 +92,8 @@ class ShardCoordinator {
   std::map<dds_instance_handle_t, bool> alive_;     // state writers seen, by publication handle
   std::map<dds_instance_handle_t, std::string> member_names_;  // main loop's cache of their user data
   std::atomic<bool> changed_{false};
+  std::mutex recorded_mutex_;                      // the listener's writes against mirrored_bodies()
+  std::unordered_set<std::string> recorded_;       // every body with a record on the topic
   dds::Entity topic_;
   dds::Entity reader_;
   std::optional<StatePublisher> publisher_;

@@ -142,6 +142,23 @@ TEST(Config, FlagsOverrideTheFile) {
   EXPECT_EQ(c.coalesce_us, 0.0);
 }
 
+TEST(Config, ShardKeyFlagAndTheirNeeds) {
+  EXPECT_EQ(ServiceConfig{}.shard, ShardMode::Off);
+  EXPECT_EQ(parse_config("[service]\nshard = \"auto\"\n", "t.toml").shard, ShardMode::Auto);
+  const ServiceConfig c = parse({"--shard", "--liveliness-lease", "0.5", "--instance", "s1"}).config;
+  EXPECT_EQ(c.shard, ShardMode::Auto);
+  EXPECT_NE(error_of("[service]\nshard = \"on\"\n").find("service.shard must be one of off"), std::string::npos);
+  EXPECT_NE(error_of("[service]\nshard = true\n").find("service.shard must be a string"), std::string::npos);
+  // Members are the shards' alive state writers: no lease, no membership.
+  EXPECT_NE(error_of("[service]\nshard = \"auto\"\n").find("service.shard: needs dds.liveliness_lease_s > 0"),
+            std::string::npos);
+  EXPECT_NE(flag_error_of({"--shard"}).find("--shard: needs dds.liveliness_lease_s > 0"), std::string::npos);
+  EXPECT_NE(error_of("[dds]\nliveliness_lease_s = 0.5\n[service]\nshard = \"auto\"\nstandby = true\n")
+                .find("cannot be combined with service.standby"),
+            std::string::npos);
+  EXPECT_EQ(error_of("[dds]\nliveliness_lease_s = 0.5\n[service]\nshard = \"auto\"\n"), "");
+}
+
 TEST(Config, LcmFlagWithAndWithoutUrl) {
   EXPECT_TRUE(parse({"--lcm"}).config.lcm_enabled);
   EXPECT_EQ(parse({"--lcm"}).config.lcm_url, wire::kDefaultLcmUrl);

@@ -1,0 +1,74 @@
+// What a shard pays per twist (README "Scaling out"), in the pipeline alone (no DDS), beside a
+// baseline in the same run: an unsharded pipeline's twist (validate, integrate, publish to a sink
+// that keeps the pose). A shard's twist of a body it owns costs that plus the owner check; a twist of
+// another shard's body is checked and kept for a take-over (ShardBacklog) instead. 1000 bodies, the
+// twists round-robin, the backlog dropped to what a state record would leave (every 16 twists).
+#include <benchmark/benchmark.h>
+
+#include <spdlog/sinks/null_sink.h>
+
+#include <string>
+#include <vector>
+
+#include "pipeline.hpp"
+
+namespace {
+
+using namespace dualpose;
+using namespace dualpose::service;
+
+struct KeepLast final : PoseSink {
+  DualQuaternion last{};
+  PublishCount publish(const PoseUpdate& u) noexcept override {
+    last = u.pose.dual_quaternion();
+    return {1, 0};
+  }
+};
+
+constexpr int kBodies = 1000;
+
+std::vector<std::string> names() {
+  std::vector<std::string> out;
+  for (int i = 0; i < kBodies; ++i) out.push_back("body-" + std::to_string(i));
+  return out;
+}
+
+/// mode 0: unsharded; 1: a shard that owns every body; 2: a shard that owns none.
+void BM_twist(benchmark::State& state) {
+  const int mode = static_cast<int>(state.range(0));
+  static const IntegratorConfig config{};
+  static const HistoryConfig history{};
+  KeepLast sink;
+  Pipeline pipeline(config, history, kBodies, {&sink},
+                    std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()), 1.0);
+  ShardState shard{mode == 1 ? ShardMap("me", {"me"}) : ShardMap("me", {"other"}),
+                   ShardBacklog(1'000'000'000'000, 1 << 16), {}, 0, {}};
+  if (mode != 0) pipeline.shard_with(&shard);
+  const std::vector<std::string> bodies = names();
+  std::vector<std::pair<std::string, std::uint64_t>> recorded;
+  for (const std::string& b : bodies) recorded.emplace_back(b, 0);
+  std::uint64_t k = 0;
+  for (auto _ : state) {
+    const std::string& body = bodies[k % kBodies];
+    const std::uint64_t seq = k / kBodies + 1;
+    const double t = 0.01 * static_cast<double>(seq);
+    pipeline.on_twist(body,
+                      TwistSample{static_cast<std::int64_t>(10'000'000 * seq), seq, Frame::Body,
+                                  DualVector{Eigen::Vector3d(0.3, std::cos(t), std::sin(t)), Eigen::Vector3d(1, 0, 0)}},
+                      static_cast<std::int64_t>(k));
+    ++k;
+    if (mode == 2 && k % (16 * kBodies) == 0) {  // a state record of every body came
+      state.PauseTiming();
+      for (auto& r : recorded) r.second = seq;
+      pipeline.drop_recorded(recorded);
+      state.ResumeTiming();
+    }
+  }
+  benchmark::DoNotOptimize(sink.last);
+  state.SetLabel(mode == 0 ? "unsharded (baseline)" : mode == 1 ? "shard, owned body" : "shard, another's body: kept");
+}
+BENCHMARK(BM_twist)->Arg(0)->Arg(1)->Arg(2);
+
+}  // namespace
+
+BENCHMARK_MAIN();
