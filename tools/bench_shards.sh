@@ -25,7 +25,13 @@ for run in off 1 2 3; do
     "$bin/dualposed" --instance "i$k" --config "$work/s.toml" "${extra[@]}" >"$work/$run-$k.log" 2>&1 &
     pids+=($!)
   done
-  sleep 3  # the shards' warm-up and join
+  # Every instance up (and, sharded, every shard seeing all the others) before a twist is sent:
+  # otherwise bodies are integrated twice while the members' views differ.
+  want="running:"
+  [ "$run" = off ] || want="members [$(seq -s, -f 'i%g' 1 "$n")]"
+  for k in $(seq 1 "$n"); do
+    for _ in $(seq 1 200); do grep -qF "$want" "$work/$run-$k.log" && break; sleep 0.05; done
+  done
   readers=$((n * 2))  # a transient-local and a volatile twist reader each
   "$bin/dualpose" send --motion coning --bodies "$bodies" --rate "$rate" --count $((rate * seconds)) \
     --wait-readers "$readers" --quiet

@@ -376,55 +376,6 @@ TEST_F(Hosts, RandomLossLosesNoTwistAndEveryPoseIsExact) {
 }
 
 
-/// Every pose on `<prefix>pose/dual_quaternion` with the writer that published it (shards: which
-/// instance owned the body at that moment).
-class PosesByWriter {
- public:
-  struct Pose {
-    dualpose_msg_DualQuaternionPose msg;
-    dds_instance_handle_t writer;
-    std::chrono::steady_clock::time_point arrival;
-  };
-  explicit PosesByWriter(const dds::Participant& participant)
-      : reader_(participant, dds::TopicNames{}.pose(wire::PoseKind::DualQuaternion), dds::pose_qos()),
-        thread_([this] { run(); }) {}
-  ~PosesByWriter() {
-    stop_ = true;
-    thread_.join();
-  }
-  std::vector<Pose> poses() {
-    std::lock_guard lock(mutex_);
-    return poses_;
-  }
-
- private:
-  void run() {
-    constexpr std::size_t kBatch = 256;
-    std::vector<dualpose_msg_DualQuaternionPose> samples(kBatch);
-    std::vector<dds_sample_info_t> infos(kBatch);
-    std::vector<void*> ptrs(kBatch);
-    for (std::size_t i = 0; i < kBatch; ++i) ptrs[i] = &samples[i];
-    while (!stop_) {
-      const dds_return_t n = dds_take(reader_.handle(), ptrs.data(), infos.data(), kBatch, kBatch);
-      if (n <= 0) {
-        std::this_thread::sleep_for(1ms);
-        continue;
-      }
-      const auto now = std::chrono::steady_clock::now();
-      std::lock_guard lock(mutex_);
-      for (dds_return_t i = 0; i < n; ++i)
-        if (infos[static_cast<std::size_t>(i)].valid_data)
-          poses_.push_back(Pose{samples[static_cast<std::size_t>(i)],
-                                infos[static_cast<std::size_t>(i)].publication_handle, now});
-    }
-  }
-  dds::Reader<dualpose_msg_DualQuaternionPose> reader_;
-  std::mutex mutex_;
-  std::vector<Pose> poses_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
-
 // Scale out (issue 12, item 2): three shards, one per host, split 3000 bodies; the one on h2 is
 // killed with SIGKILL mid-stream. Before the kill and from one lease after it, every body has
 // exactly one publisher; the killed shard's bodies continue on the survivors from its last state
@@ -485,15 +436,9 @@ TEST_F(Hosts, ThreeShardsKeepOneOwnerPerBodyThroughAKillNine) {
   // Exactly one publisher per body: before the kill, and from a lease (and a margin for a shared
   // 2-core machine) after it. In between the killed shard's bodies may have none.
   const auto settled = killed + std::chrono::milliseconds(static_cast<int>(kLease * 1e3) + 400);
-  std::map<std::string, std::set<dds_instance_handle_t>> before, after;
-  std::set<dds_instance_handle_t> writers_before, writers_after;
-  for (const auto& p : got) {
-    const std::string body(dds::key_view(p.msg.body));
-    if (p.arrival < killed) before[body].insert(p.writer), writers_before.insert(p.writer);
-    if (p.arrival > settled && p.arrival < stopping) after[body].insert(p.writer), writers_after.insert(p.writer);
-  }
-  EXPECT_EQ(writers_before.size(), 3u);
-  EXPECT_EQ(writers_after.size(), 2u);
+  const auto before = writers_by_body(got, {}, killed), after = writers_by_body(got, settled, stopping);
+  EXPECT_EQ(all_writers(before).size(), 3u);
+  EXPECT_EQ(all_writers(after).size(), 2u);
   EXPECT_EQ(before.size(), static_cast<std::size_t>(kBodies));
   EXPECT_EQ(after.size(), static_cast<std::size_t>(kBodies));
   std::size_t two_before = 0, two_after = 0, moved = 0;
@@ -523,28 +468,10 @@ TEST_F(Hosts, ThreeShardsKeepOneOwnerPerBodyThroughAKillNine) {
   ::testing::Test::RecordProperty("shard_failover_gap_ms", std::to_string(gap_ms));
   EXPECT_LT(gap_ms, kLease * 1e3 + 400.0);
 
-  const std::string input = scratch_.path("recorded.jsonl");
-  ASSERT_EQ(recorder.write(input), static_cast<std::size_t>(kBodies) * kCount);
-  ChildProcess::Options o = child_env_;
-  o.stdin_path = input;
-  o.stdout_path = scratch_.path("integrate.out");
-  o.stderr_path = scratch_.path("integrate.err");
-  ChildProcess integrate({DUALPOSE_CLI_PATH, "integrate", "--to", "dual_quaternion"}, o);
-  ASSERT_EQ(wait_exit(integrate, 120s, "integrate"), 0);
-  std::vector<dualpose_msg_DualQuaternionPose> every;
-  every.reserve(got.size());
-  for (const auto& p : got) every.push_back(p.msg);
-  expect_every_pose(every, scratch_.path("integrate.out"), 1e-12);
-  // The last pose of each body is that of its last sample, equal to integrate's.
-  const std::map<std::string, Json> expected = last_pose_per_body(scratch_.path("integrate.out"));
-  std::map<std::string, std::uint64_t> last_seq;
-  for (const auto& p : got) {
-    auto& s = last_seq[std::string(dds::key_view(p.msg.body))];
-    s = std::max(s, p.msg.seq);
-  }
-  std::size_t short_of_last = 0;
-  for (const auto& [body, line] : expected) short_of_last += last_seq[body] != line.at("seq").get<std::uint64_t>();
-  EXPECT_EQ(short_of_last, 0u) << "bodies whose last pose is not that of their last sample";
+  std::size_t samples = 0;
+  const std::string integrated = integrate_recorded(recorder, scratch_, child_env_, samples);
+  ASSERT_EQ(samples, static_cast<std::size_t>(kBodies) * kCount);
+  expect_every_pose_and_the_last(got, integrated, 1e-12);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "recovery_support.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <thread>
@@ -195,6 +196,86 @@ void expect_final_poses(const std::map<std::string, PoseWatcher::Body>& watched,
                             got.dual.w, got.dual.x, got.dual.y, got.dual.z};
     expect_pose_near(have, line, tolerance, body);
   }
+}
+
+PosesByWriter::PosesByWriter(const dds::Participant& participant)
+    : reader_(participant, dds::TopicNames{}.pose(wire::PoseKind::DualQuaternion), dds::pose_qos()),
+      thread_([this] { run(); }) {}
+
+PosesByWriter::~PosesByWriter() {
+  stop_ = true;
+  thread_.join();
+}
+
+std::vector<PosesByWriter::Pose> PosesByWriter::poses() {
+  std::lock_guard lock(mutex_);
+  return poses_;
+}
+
+void PosesByWriter::run() {
+  constexpr std::size_t kBatch = 256;
+  std::vector<dualpose_msg_DualQuaternionPose> samples(kBatch);
+  std::vector<dds_sample_info_t> infos(kBatch);
+  std::vector<void*> ptrs(kBatch);
+  for (std::size_t i = 0; i < kBatch; ++i) ptrs[i] = &samples[i];
+  while (!stop_) {
+    const dds_return_t n = dds_take(reader_.handle(), ptrs.data(), infos.data(), kBatch, kBatch);
+    if (n <= 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      continue;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    std::lock_guard lock(mutex_);
+    for (dds_return_t i = 0; i < n; ++i)
+      if (infos[static_cast<std::size_t>(i)].valid_data)
+        poses_.push_back(
+            Pose{samples[static_cast<std::size_t>(i)], infos[static_cast<std::size_t>(i)].publication_handle, now});
+  }
+}
+
+std::map<std::string, std::set<dds_instance_handle_t>> writers_by_body(const std::vector<PosesByWriter::Pose>& poses,
+                                                                      std::chrono::steady_clock::time_point from,
+                                                                      std::chrono::steady_clock::time_point to) {
+  std::map<std::string, std::set<dds_instance_handle_t>> out;
+  for (const auto& p : poses)
+    if (p.arrival >= from && p.arrival < to) out[std::string(dds::key_view(p.msg.body))].insert(p.writer);
+  return out;
+}
+
+std::string integrate_recorded(TwistRecorder& recorder, const Scratch& scratch, process::ChildProcess::Options options,
+                               std::size_t& samples) {
+  const std::string input = scratch.path("recorded.jsonl");
+  samples = recorder.write(input);
+  options.stdin_path = input;
+  options.stdout_path = scratch.path("integrate.out");
+  options.stderr_path = scratch.path("integrate.err");
+  process::ChildProcess integrate({DUALPOSE_CLI_PATH, "integrate", "--to", "dual_quaternion"}, options);
+  const std::optional<int> status = integrate.wait_for(std::chrono::seconds(300));
+  EXPECT_EQ(status, std::optional<int>(0)) << read_text(scratch.path("integrate.err"));
+  return scratch.path("integrate.out");
+}
+
+void expect_every_pose_and_the_last(const std::vector<PosesByWriter::Pose>& got, const std::string& integrate_output,
+                                    double tolerance) {
+  std::vector<dualpose_msg_DualQuaternionPose> every;
+  every.reserve(got.size());
+  std::map<std::string, std::uint64_t> last_seq;
+  for (const auto& p : got) {
+    every.push_back(p.msg);
+    auto& s = last_seq[std::string(dds::key_view(p.msg.body))];
+    s = std::max(s, p.msg.seq);
+  }
+  expect_every_pose(every, integrate_output, tolerance);
+  std::size_t short_of_last = 0;
+  for (const auto& [body, line] : last_pose_per_body(integrate_output))
+    short_of_last += last_seq[body] != line.at("seq").get<std::uint64_t>();
+  EXPECT_EQ(short_of_last, 0u) << "bodies whose last pose is not that of their last sample";
+}
+
+std::set<dds_instance_handle_t> all_writers(const std::map<std::string, std::set<dds_instance_handle_t>>& by_body) {
+  std::set<dds_instance_handle_t> out;
+  for (const auto& [body, writers] : by_body) out.insert(writers.begin(), writers.end());
+  return out;
 }
 
 }  // namespace dualpose::it

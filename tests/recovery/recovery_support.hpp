@@ -4,12 +4,15 @@
 /// (the input an uninterrupted `dualpose integrate` gets) and every dual-quaternion pose a
 /// contract subscriber receives (the identity check, seq gaps, the last pose of each body).
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "dds/pose_subscriber.hpp"
@@ -66,6 +69,49 @@ class PoseWatcher {
   std::vector<dualpose_msg_DualQuaternionPose> every_pose_;
   dds::PoseSubscriber subscriber_;
 };
+
+/// Every pose on `<prefix>pose/dual_quaternion` with the writer that published it (shards: which
+/// instance owned the body at that moment).
+class PosesByWriter {
+ public:
+  struct Pose {
+    dualpose_msg_DualQuaternionPose msg;
+    dds_instance_handle_t writer;
+    std::chrono::steady_clock::time_point arrival;
+  };
+  explicit PosesByWriter(const dds::Participant& participant);
+  ~PosesByWriter();
+  PosesByWriter(const PosesByWriter&) = delete;
+  PosesByWriter& operator=(const PosesByWriter&) = delete;
+  std::vector<Pose> poses();
+
+ private:
+  void run();
+  dds::Reader<dualpose_msg_DualQuaternionPose> reader_;
+  std::mutex mutex_;
+  std::vector<Pose> poses_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+/// The writers of each body's poses that arrived in [from, to).
+std::map<std::string, std::set<dds_instance_handle_t>> writers_by_body(const std::vector<PosesByWriter::Pose>& poses,
+                                                                      std::chrono::steady_clock::time_point from,
+                                                                      std::chrono::steady_clock::time_point to);
+
+/// expect_every_pose() over the poses of `got`, and each body's last pose (highest seq) is that of its
+/// last sample in `integrate_output`.
+void expect_every_pose_and_the_last(const std::vector<PosesByWriter::Pose>& got, const std::string& integrate_output,
+                                    double tolerance);
+
+/// Every writer of writers_by_body()'s result.
+std::set<dds_instance_handle_t> all_writers(const std::map<std::string, std::set<dds_instance_handle_t>>& by_body);
+
+/// Writes `recorder`'s samples to `scratch`'s recorded.jsonl and runs `dualpose integrate --to
+/// dual_quaternion` over them (children started with `options`) into integrate.out: its path.
+/// Returns the samples' count in `samples`; a failed integrate fails the test.
+std::string integrate_recorded(TwistRecorder& recorder, const Scratch& scratch, process::ChildProcess::Options options,
+                               std::size_t& samples);
 
 /// The last `dual_quaternion` of each body in `dualpose integrate`'s output file, read line by line.
 std::map<std::string, Json> last_pose_per_body(const std::string& integrate_output);

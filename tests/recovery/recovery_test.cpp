@@ -36,16 +36,10 @@ class Recovery : public ProcessTest {
   /// Runs `dualpose integrate --to dual_quaternion` over the recorded samples; the last pose of
   /// each body.
   std::map<std::string, Json> integrate_recorded(TwistRecorder& recorder) {
-    const std::string input = scratch_.path("recorded.jsonl");
-    const std::size_t n = recorder.write(input);
+    std::size_t n = 0;
+    const std::string out = it::integrate_recorded(recorder, scratch_, child_env_, n);
     EXPECT_GT(n, 0u);
-    ChildProcess::Options o = child_env_;
-    o.stdin_path = input;
-    o.stdout_path = scratch_.path("integrate.out");
-    o.stderr_path = scratch_.path("integrate.err");
-    ChildProcess integrate({DUALPOSE_CLI_PATH, "integrate", "--to", "dual_quaternion"}, o);
-    EXPECT_EQ(wait_exit(integrate, 300s, "integrate"), 0) << read_text(scratch_.path("integrate.err"));
-    return last_pose_per_body(scratch_.path("integrate.out"));
+    return last_pose_per_body(out);
   }
   std::string log_of(const std::string& name) { return read_text(scratch_.path(name + ".log")); }
   void kill_nine_and_restart(int bodies, int rate, std::uint64_t& replayed);

@@ -80,17 +80,9 @@ TEST_F(Standby, TakesOverWithinTheLeaseAfterKillNine) {
   // The lease, a quarter lease of heartbeat phase at worst is within it; tolerance for a shared CI machine.
   EXPECT_LT(gap_ms, kLease * 1e3 + 60.0);
 
-  const std::map<std::string, Json> expected = [&] {
-    const std::string input = scratch_.path("recorded.jsonl");
-    recorder.write(input);
-    ChildProcess::Options o = child_env_;
-    o.stdin_path = input;
-    o.stdout_path = scratch_.path("integrate.out");
-    o.stderr_path = scratch_.path("integrate.err");
-    ChildProcess integrate({DUALPOSE_CLI_PATH, "integrate", "--to", "dual_quaternion"}, o);
-    EXPECT_EQ(wait_exit(integrate, 120s, "integrate"), 0);
-    return last_pose_per_body(scratch_.path("integrate.out"));
-  }();
+  std::size_t samples = 0;
+  const std::map<std::string, Json> expected =
+      last_pose_per_body(integrate_recorded(recorder, scratch_, child_env_, samples));
   ASSERT_EQ(expected.size(), 10u);
   expect_checkpointed_poses(final_state, expected, 1e-12);
   // Every pose the subscriber received, the primary's and the standby's, is integrate's for its seq.
