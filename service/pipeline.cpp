@@ -105,7 +105,7 @@ void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::i
   stats_.twists_received.fetch_add(1, std::memory_order_relaxed);
   if (body.empty()) return reject(slot(Reject::EmptyBody), body, sample.seq, arrival_ns);
   if (body.size() > wire::kMaxNameBytes) return reject(slot(Reject::BodyTooLong), body, sample.seq, arrival_ns);
-  std::lock_guard lock(mutex_);
+  const auto lock = lock_for_sample();
   BodyEntry* state = nullptr;
   try {
     state = registry_.find_or_add(body);
@@ -169,7 +169,7 @@ std::optional<SetPoseStatus> Pipeline::on_set_pose(std::string_view body, std::i
   };
   if (body.empty()) return bad_input("empty body name");
   if (body.size() > wire::kMaxNameBytes) return bad_input("body name longer than the wire's limit");
-  std::lock_guard lock(mutex_);
+  const auto lock = lock_for_sample();
   BodyEntry* state = nullptr;
   try {
     state = registry_.find_or_add(body);

@@ -19,6 +19,7 @@
 #include <mutex>
 #include <optional>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 namespace dualpose::service {
@@ -163,14 +164,35 @@ class Pipeline {
   void count(TimelineEvent event, BodyEntry& body) noexcept;
   /// f(BodyEntry&) for every body in slots [cursor, cursor + max_slots), under the lock; the next
   /// cursor, 0 after the last slot.
+  /// Samples go first: a std::mutex is not fair, and a walk that re-locks at once after each chunk
+  /// kept a waiting twist out for up to 2 s of a 10^6-body catch-up (BENCHMARKS.md "A million
+  /// bodies"). So the walk waits (at most kGiveWay) while a sample waits, and ends its chunk early
+  /// when one comes.
   template <class F>
   std::size_t visit_chunk(std::size_t cursor, std::size_t max_slots, F&& f) {
+    const auto give_up = std::chrono::steady_clock::now() + kGiveWay;
+    while (waiting_.load(std::memory_order_relaxed) != 0 && std::chrono::steady_clock::now() < give_up)
+      std::this_thread::yield();
     std::lock_guard lock(mutex_);
     const std::size_t end = std::min(registry_.slots(), cursor + std::max<std::size_t>(max_slots, 1));
-    for (std::size_t i = cursor; i < end; ++i)
+    std::size_t i = cursor;
+    while (i < end) {
       if (BodyEntry* b = registry_.at(i)) f(*b);
-    return end < registry_.slots() ? end : 0;
+      ++i;
+      if (waiting_.load(std::memory_order_relaxed) != 0) break;
+    }
+    return i < registry_.slots() ? i : 0;
   }
+  /// The lock for a sample, counted in waiting_ while it waits (visit_chunk gives way to it).
+  std::unique_lock<std::mutex> lock_for_sample() {
+    waiting_.fetch_add(1, std::memory_order_relaxed);
+    std::unique_lock lock(mutex_);
+    waiting_.fetch_sub(1, std::memory_order_relaxed);
+    return lock;
+  }
+  /// How long a walk waits for the waiting samples at most, so that a saturating stream cannot
+  /// starve a catch-up or an expiry sweep.
+  static constexpr std::chrono::milliseconds kGiveWay{2};
   /// forget() with the lock held; `body` is the entry's own: it is copied before the entry goes.
   void forget_locked(const BodyEntry& body, Leave how) noexcept;
   /// The body's latest pose to every sink, counted.
@@ -190,6 +212,7 @@ class Pipeline {
   };
 
   std::mutex mutex_;
+  std::atomic<std::uint32_t> waiting_{0};  ///< samples waiting for mutex_ (lock_for_sample)
   Registry registry_;
   std::vector<PoseSink*> sinks_;
   std::shared_ptr<spdlog::logger> log_;
