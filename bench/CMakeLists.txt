@@ -88,6 +88,18 @@ if(TARGET dualposed_lib AND TARGET dualpose_dds AND TARGET dualpose_lcm)
 endif()
 # ---- end dualpose_soak ----------------------------------------------------------------------------
 
+# ---- dualpose_million_bodies: one instance with 10^6 bodies (issue 12, item 3) -----------------
+# RSS per body, body creation, push cost with 10^6 live, and a catch-up's worst twist latency
+# under one lock vs in chunks, with the real Pipeline and a real DdsPoseSink. JSON lines. Networked:
+# run inside tools/netns.sh (BENCHMARKS.md "A million bodies").
+if(TARGET dualposed_lib)
+  find_package(Threads REQUIRED)
+  add_executable(dualpose_million_bodies million_bodies.cpp)
+  target_link_libraries(dualpose_million_bodies PRIVATE dualposed_lib Threads::Threads)
+  dualpose_set_warnings(dualpose_million_bodies)
+endif()
+# ---- end dualpose_million_bodies ----------------------------------------------------------------
+
 # ---- dualpose_checkpoint_bench: the checkpoint file (issue 9, item 4) ---------------------------
 # Encoding and atomically writing 10^4 bodies' states, beside a plain write of the same bytes.
 if(TARGET dualposed_lib)
