@@ -27,6 +27,9 @@ class TwistPublisher {
   /// Publishes one sample for `body`. Throws std::invalid_argument for a body longer than
   /// wire::kMaxNameBytes, std::runtime_error if the write fails.
   void publish(std::string_view body, const TwistSample& sample);
+  /// Done with `body`: unregisters its instance, so that this writer and every reader that has no
+  /// other writer of it free it (a publisher whose body names churn). Throws as publish() does.
+  void unregister(std::string_view body);
   std::int32_t matched_readers() const noexcept { return writer_.matched(); }
   /// True once at least `n` readers (e.g. a started dualposed) are matched.
   bool wait_for_readers(std::int32_t n, std::chrono::nanoseconds timeout) const {

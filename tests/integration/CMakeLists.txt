@@ -13,7 +13,7 @@ target_compile_definitions(dualpose_test_harness PRIVATE
   DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dualpose_set_warnings(dualpose_test_harness)
 
-add_executable(dualpose_integration_tests service_test.cpp state_test.cpp)
+add_executable(dualpose_integration_tests service_test.cpp state_test.cpp expiry_test.cpp)
 target_link_libraries(dualpose_integration_tests PRIVATE
   dualpose_test_harness dualpose::dds dualpose::json GTest::gtest GTest::gtest_main)
 add_dependencies(dualpose_integration_tests dualposed dualpose)
