@@ -106,7 +106,7 @@ void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::i
   stats_.twists_received.fetch_add(1, std::memory_order_relaxed);
   if (body.empty()) return reject(slot(Reject::EmptyBody), body, sample.seq, arrival_ns);
   if (body.size() > wire::kMaxNameBytes) return reject(slot(Reject::BodyTooLong), body, sample.seq, arrival_ns);
-  std::lock_guard lock(mutex_);
+  const auto lock = lock_for_sample();
   if (shard_ != nullptr && !shard_->map.owns(body)) {
     shard_->backlog.keep(body, KeptTwist{sample, source, arrival_ns, seq_from == SeqFrom::Sample});
     stats_.shard_twists_kept.fetch_add(1, std::memory_order_relaxed);
@@ -326,7 +326,7 @@ std::optional<SetPoseStatus> Pipeline::on_set_pose(std::string_view body, std::i
   };
   if (body.empty()) return bad_input("empty body name");
   if (body.size() > wire::kMaxNameBytes) return bad_input("body name longer than the wire's limit");
-  std::lock_guard lock(mutex_);
+  const auto lock = lock_for_sample();
   if (shard_ != nullptr && !shard_->map.owns(body)) {  // its owner applies it (and publishes its state)
     stats_.shard_set_poses_skipped.fetch_add(1, std::memory_order_relaxed);
     return std::nullopt;

@@ -197,6 +197,7 @@ void ShardCoordinator::rebalance(const char* why) {
   current_ = now;
   const auto started = Clock::now();
   const Pipeline::Rebalance r = pipeline_.rebalance(ShardMap(config_.instance, now), mirrored_bodies());
+  pipeline_.end_of_writes(steady_ns());  // the taken bodies' poses go out now, not with the next twist
   log_->info("shard \"{}\": {}: members [{}]: {} bodies given up, {} taken over, {} waiting for their state ({:.1f} ms)",
              config_.instance, why, fmt::join(now, ","), r.moved_out, r.taken, r.waiting,
              std::chrono::duration<double, std::milli>(Clock::now() - started).count());
@@ -240,8 +241,10 @@ void ShardCoordinator::tick(Clock::time_point now) {
     next_state_ = now + period_;
   }
   if (changed_.exchange(false, std::memory_order_relaxed)) rebalance("members changed");
-  if (const std::size_t n = pipeline_.adopt_waiting(steady_ns()))
+  if (const std::size_t n = pipeline_.adopt_waiting(steady_ns())) {
+    pipeline_.end_of_writes(steady_ns());
     log_->info("shard \"{}\": {} more bodies taken over (their state came, or the wait ended)", config_.instance, n);
+  }
   if (joined() && now >= next_state_) {
     publish_states(false);
     next_state_ = std::max(next_state_ + period_, now);

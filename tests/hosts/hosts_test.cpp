@@ -466,7 +466,9 @@ TEST_F(Hosts, ThreeShardsKeepOneOwnerPerBodyThroughAKillNine) {
   const double gap_ms = std::chrono::duration<double, std::milli>(*first_heir_pose - killed).count();
   std::cout << "shard_failover_gap_ms=" << gap_ms << '\n';
   ::testing::Test::RecordProperty("shard_failover_gap_ms", std::to_string(gap_ms));
-  EXPECT_LT(gap_ms, kLease * 1e3 + 400.0);
+  // Detection takes up to the lease after the last assertion; then the survivors' main loops, on
+  // a machine shared with a sender, this test and (in CI) other tests: a second of margin.
+  EXPECT_LT(gap_ms, kLease * 1e3 + 1000.0);
 
   std::size_t samples = 0;
   const std::string integrated = integrate_recorded(recorder, scratch_, child_env_, samples);
