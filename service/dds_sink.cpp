@@ -15,10 +15,15 @@ DdsPoseSink::DdsPoseSink(const dds::Participant& participant, const dds::TopicNa
   dds_write_set_batch(coalescer_.coalescing());
   for (int n : rodrigues_orders) orders_.push_back(&cayley_order(n));
   const wire::PoseKindMask offered = wire::mask_of(kinds);
+  // Only idle expiry says a body is gone (Leave::Gone disposes). A body handed to another shard
+  // (Leave::Moved unregisters) or a service that stops has not left: with DDS's default, unregistering
+  // or deleting the writer would dispose its instances too.
+  dds::Qos qos = dds::pose_qos();
+  qos.autodispose(false);
   wire::for_each_pose_kind([&](auto kind) {
     constexpr wire::PoseKind K = decltype(kind)::value;
     if (!(offered & wire::bit(K))) return;
-    writers_.get<K>().emplace(participant, names.pose(K), dds::pose_qos(), [this](std::int32_t, std::int32_t change) {
+    writers_.get<K>().emplace(participant, names.pose(K), qos, [this](std::int32_t, std::int32_t change) {
       if (change > 0 && on_new_reader_) on_new_reader_(K);
     });
   });

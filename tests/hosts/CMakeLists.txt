@@ -19,4 +19,9 @@ foreach(line IN LISTS DUALPOSE_HOSTS_TESTS)
     COMMAND bash ${PROJECT_SOURCE_DIR}/tools/hosts.sh run --hosts 3 --on h1 --
             $<TARGET_FILE:dualpose_hosts_tests> --gtest_filter=Hosts.${name})
   set_tests_properties(Hosts.${name} PROPERTIES LABELS hosts TIMEOUT 180 SKIP_RETURN_CODE 77)
+  # Three shards, a sender at 12 000 twists/s and the subscriber fill both cores: run alone, so
+  # that no other test's load stretches a shard's stall past the liveliness lease.
+  if(name MATCHES "Shards")
+    set_tests_properties(Hosts.${name} PROPERTIES RUN_SERIAL TRUE)
+  endif()
 endforeach()

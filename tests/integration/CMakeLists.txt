@@ -18,4 +18,9 @@ target_link_libraries(dualpose_integration_tests PRIVATE
   dualpose_test_harness dualpose::dds dualpose::json GTest::gtest GTest::gtest_main)
 add_dependencies(dualpose_integration_tests dualposed dualpose)
 dualpose_set_warnings(dualpose_integration_tests)
-gtest_discover_tests(dualpose_integration_tests PROPERTIES LABELS integration TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(dualpose_integration_tests TEST_FILTER "-Expiry.*"
+  PROPERTIES LABELS integration TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+# The churn tests measure dualposed's RSS and count every pose of 10^5 bodies: alone, not beside
+# other tests that load the 2 cores (their queues, not a leak, would grow the RSS).
+gtest_discover_tests(dualpose_integration_tests TEST_FILTER "Expiry.*"
+  PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)

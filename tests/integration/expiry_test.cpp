@@ -246,8 +246,11 @@ TEST_F(Expiry, ASubscriberSeesEveryChurnedBodyLeave) {
     poses.drain();
     std::this_thread::sleep_for(20ms);
   }
-  EXPECT_EQ(poses.poses(), bodies * 3);  // every twist's pose reached the subscriber...
-  EXPECT_EQ(poses.disposed(), bodies);   // ...and every body left it
+  // Pose topics keep the last pose of a body: a subscriber that falls behind may skip a body's
+  // earlier poses (the contract's QoS), so at least one of each body's three, and at most all.
+  EXPECT_GE(poses.poses(), bodies);
+  EXPECT_LE(poses.poses(), bodies * 3);
+  EXPECT_EQ(poses.disposed(), bodies);  // every body left it
 }
 
 }  // namespace

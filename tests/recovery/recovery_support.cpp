@@ -226,10 +226,13 @@ void PosesByWriter::run() {
     }
     const auto now = std::chrono::steady_clock::now();
     std::lock_guard lock(mutex_);
-    for (dds_return_t i = 0; i < n; ++i)
-      if (infos[static_cast<std::size_t>(i)].valid_data)
-        poses_.push_back(
-            Pose{samples[static_cast<std::size_t>(i)], infos[static_cast<std::size_t>(i)].publication_handle, now});
+    for (dds_return_t i = 0; i < n; ++i) {
+      const dds_sample_info_t& info = infos[static_cast<std::size_t>(i)];
+      if (info.valid_data)
+        poses_.push_back(Pose{samples[static_cast<std::size_t>(i)], info.publication_handle, now});
+      else if (info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED)
+        ++disposed_;
+    }
   }
 }
 

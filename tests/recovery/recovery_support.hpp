@@ -21,6 +21,11 @@
 
 namespace dualpose::it {
 
+/// The DDS domains of this binary's tests: kFirstRecoveryDomain + the rank of the test among the
+/// binary's (ProcessTest's domain_for): one base for the whole binary keeps them distinct, and
+/// apart from the other binaries' (integration from 20, ROS 2 from 180, security from 190).
+inline constexpr std::uint32_t kFirstRecoveryDomain = 160;
+
 /// Every twist sample on `<prefix>twist`, as JSON lines in arrival order (per body that is send
 /// order: one reliable writer per body).
 class TwistRecorder {
@@ -84,6 +89,8 @@ class PosesByWriter {
   PosesByWriter(const PosesByWriter&) = delete;
   PosesByWriter& operator=(const PosesByWriter&) = delete;
   std::vector<Pose> poses();
+  /// How often an instance was seen NOT_ALIVE_DISPOSED (a body that left, not one that moved).
+  std::uint64_t disposed() const { return disposed_.load(); }
 
  private:
   void run();
@@ -91,6 +98,7 @@ class PosesByWriter {
   std::mutex mutex_;
   std::vector<Pose> poses_;
   std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> disposed_{0};
   std::thread thread_;
 };
 

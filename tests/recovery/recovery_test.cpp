@@ -25,7 +25,6 @@ namespace {
 namespace svc = dualpose::service;
 
 /// Domains 160 and up: apart from tests/integration's (20 and up), ROS 2's (180), security's (190).
-constexpr std::uint32_t kFirstRecoveryDomain = 160;
 
 class Recovery : public ProcessTest {
  protected:

@@ -14,13 +14,12 @@
 namespace dualpose::it {
 namespace {
 
-constexpr std::uint32_t kFirstShardDomain = 180;  // apart from the recovery (160) and standby (170) tests
 
 class Shards : public ProcessTest {
  protected:
   void SetUp() override {
     ProcessTest::SetUp();
-    domain_ = domain_ - kFirstDomain + kFirstShardDomain;
+    domain_ = domain_ - kFirstDomain + kFirstRecoveryDomain;
     write_text(scratch_.path("shard.toml"),
                "[service]\ncheckpoint_period_s = 0.1\n[dds]\ntopics = [\"dual_quaternion\"]\n[log]\nlevel = \"debug\"\n");
   }
@@ -80,6 +79,8 @@ TEST_F(Shards, AJoiningShardTakesAboutHalfAndAStoppingOneHandsItsBodiesOver) {
   // After the clean stop: one writer, shard-b's, for every body.
   EXPECT_EQ(after.size(), static_cast<std::size_t>(kBodies));
   EXPECT_EQ(all_writers(after).size(), 1u);
+  // A body that moves, or whose shard stops, has not left: no subscriber sees it disposed.
+  EXPECT_EQ(poses.disposed(), 0u);
   const std::string log_a = read_text(scratch_.path("shard-a.log"));
   EXPECT_NE(log_a.find("bodies given up"), std::string::npos) << log_a;
 

@@ -16,7 +16,6 @@
 namespace dualpose::it {
 namespace {
 
-constexpr std::uint32_t kFirstStandbyDomain = 170;  // apart from recovery_test.cpp's 160 and up
 constexpr double kLease = 0.2;
 constexpr int kRate = 1000;
 
@@ -24,7 +23,7 @@ class Standby : public ProcessTest {
  protected:
   void SetUp() override {
     ProcessTest::SetUp();
-    domain_ = domain_ - kFirstDomain + kFirstStandbyDomain;
+    domain_ = domain_ - kFirstDomain + kFirstRecoveryDomain;
   }
   /// 500 samples of each of two bodies through `dualpose send` (matched with both instances' two
   /// twist readers): exactly one pose a sample reaches `watcher`, so only one instance publishes.
