@@ -42,7 +42,10 @@ void BM_twist(benchmark::State& state) {
   Pipeline pipeline(config, history, kBodies, {&sink},
                     std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()), 1.0);
   ShardState shard{mode == 1 ? ShardMap("me", {"me"}) : ShardMap("me", {"other"}),
-                   ShardBacklog(1'000'000'000'000, 1 << 16), {}, 0, {}};
+                   ShardBacklog(1'000'000'000'000, 1 << 16),
+                   {},
+                   0,
+                   {}};
   if (mode != 0) pipeline.shard_with(&shard);
   const std::vector<std::string> bodies = names();
   std::vector<std::pair<std::string, std::uint64_t>> recorded;

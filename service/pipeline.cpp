@@ -198,9 +198,8 @@ BodyEntry* Pipeline::adopt(std::string_view body, const TwistSample* next, std::
   const std::deque<KeptTwist> backlog = shard_->backlog.take(body);
   if (entry->timeline.started() || !backlog.empty()) try {
       log_->debug("shard: taking over body \"{}\" at seq {} ({}), {} twists kept (seqs {}..{})", body,
-                  entry->timeline.seq(), entry->timeline.started() ? "from its state record" : "afresh",
-                  backlog.size(), backlog.empty() ? 0 : backlog.front().sample.seq,
-                  backlog.empty() ? 0 : backlog.back().sample.seq);
+                  entry->timeline.seq(), entry->timeline.started() ? "from its state record" : "afresh", backlog.size(),
+                  backlog.empty() ? 0 : backlog.front().sample.seq, backlog.empty() ? 0 : backlog.back().sample.seq);
     } catch (...) {
     }
   for (const KeptTwist& k : backlog) {
@@ -334,7 +333,8 @@ std::optional<SetPoseStatus> Pipeline::on_set_pose(std::string_view body, std::i
   BodyEntry* state = nullptr;
   try {
     state = registry_.find(body);
-    if (state == nullptr) state = shard_ != nullptr ? adopt(body, nullptr, steady_ns(), true) : registry_.find_or_add(body);
+    if (state == nullptr)
+      state = shard_ != nullptr ? adopt(body, nullptr, steady_ns(), true) : registry_.find_or_add(body);
   } catch (...) {
     return bad_input("out of memory adding the body");
   }

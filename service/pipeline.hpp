@@ -193,7 +193,8 @@ class Pipeline {
   }
   /// Drops each body's kept twists up to the seq of its newest state record (`records`: body,
   /// seq): that record holds them. `chunk` bodies per hold of the lock.
-  void drop_recorded(const std::vector<std::pair<std::string, std::uint64_t>>& records, std::size_t chunk = 256) noexcept {
+  void drop_recorded(const std::vector<std::pair<std::string, std::uint64_t>>& records,
+                     std::size_t chunk = 256) noexcept {
     for (std::size_t i = 0; i < records.size(); i += chunk) {
       std::lock_guard lock(mutex_);
       if (!shard_) return;

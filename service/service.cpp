@@ -281,7 +281,7 @@ int run(const ServiceConfig& config) {
   Pipeline pipeline(config.integrator, config.history, config.max_bodies, sinks, log, config.reject_log_interval_s);
   StatusReporter status(participant, config, pipeline, log);
   Recovery recovery(config, participant, names, pipeline, standby_gate, log, waker);
-  recovery.start();  // bodies from the checkpoint or the active instance, before any twist
+  recovery.start();                       // bodies from the checkpoint or the active instance, before any twist
   std::optional<ShardCoordinator> shard;  // service.shard = auto: before any twist too
   if (config.shard == ShardMode::Auto)
     shard.emplace(config, participant, names, pipeline, log, waker, recovery.take_shard_fallback());
@@ -383,7 +383,7 @@ int run(const ServiceConfig& config) {
   if (lcm) lcm->stop();  // LCM input too; the poses left in its ring are sent
   dds_sink.flush();
   if (shard) shard->shutdown();  // the last states, for the shards that inherit these bodies
-  recovery.shutdown();  // the last checkpoint, every sample in
+  recovery.shutdown();           // the last checkpoint, every sample in
   status.report();
   // One bound for all the waiting: the ROS 2 writers get what the DDS writers left of it.
   const auto ack_deadline =
@@ -395,11 +395,12 @@ int run(const ServiceConfig& config) {
             pipeline.stats().twists_received.load(), pipeline.stats().twists_rejected.load(),
             pipeline.stats().poses_published.load(), recovery.replay().skipped());
   if (shard)
-    log->info("shard: {} twists integrated here, {} kept for the other shards' bodies; {} bodies given up, {} taken over "
-              "({} from a state record)",
-              pipeline.stats().twists_received.load() - pipeline.stats().shard_twists_kept.load(),
-              pipeline.stats().shard_twists_kept.load(), pipeline.stats().shard_bodies_moved_out.load(),
-              pipeline.stats().shard_bodies_taken.load(), pipeline.stats().shard_bodies_restored.load());
+    log->info(
+        "shard: {} twists integrated here, {} kept for the other shards' bodies; {} bodies given up, {} taken over "
+        "({} from a state record)",
+        pipeline.stats().twists_received.load() - pipeline.stats().shard_twists_kept.load(),
+        pipeline.stats().shard_twists_kept.load(), pipeline.stats().shard_bodies_moved_out.load(),
+        pipeline.stats().shard_bodies_taken.load(), pipeline.stats().shard_bodies_restored.load());
   log->info("pose writes: {} bursts flushed at once, {} coalesced flushes (window {} us)",
             dds_sink.coalescer().immediate_flushes(), dds_sink.coalescer().deferred_flushes(), config.coalesce_us);
   if (foxglove) foxglove->stop();

@@ -62,10 +62,13 @@ ShardCoordinator::ShardCoordinator(const ServiceConfig& config, const dds::Parti
       pipeline_(pipeline),
       log_(std::move(log)),
       waker_(waker),
-      state_{ShardMap(config.instance, {}), ShardBacklog(seconds(backlog_window_s(config)).count(), kMaxKeptPerBody),
-             {}, seconds(adopt_wait_s(config)).count(), {}},
-      topic_(dds::detail::create_topic(participant, dds::Wire<dualpose_msg_BodyStateRecord>::descriptor(),
-                                       names.state())),
+      state_{ShardMap(config.instance, {}),
+             ShardBacklog(seconds(backlog_window_s(config)).count(), kMaxKeptPerBody),
+             {},
+             seconds(adopt_wait_s(config)).count(),
+             {}},
+      topic_(
+          dds::detail::create_topic(participant, dds::Wire<dualpose_msg_BodyStateRecord>::descriptor(), names.state())),
       join_at_(Clock::now() + seconds(warm_up_s(config))),
       period_(std::chrono::duration_cast<Clock::duration>(seconds(config.checkpoint_period_s))) {
   for (NamedState& s : fallback) fallback_.emplace(std::move(s.body), std::move(s.state));
@@ -73,10 +76,9 @@ ShardCoordinator::ShardCoordinator(const ServiceConfig& config, const dds::Parti
   const dds::Listener listener(this);
   dds_lset_liveliness_changed(listener.get(), &ShardCoordinator::on_liveliness);
   dds_lset_data_available(listener.get(), &ShardCoordinator::on_record);
-  reader_ = dds::Entity(
-      dds_create_reader(participant.get(), topic_.get(), dds::state_qos(config.liveliness_lease_s).get(),
-                        listener.get()),
-      "dds_create_reader (shard state)");
+  reader_ = dds::Entity(dds_create_reader(participant.get(), topic_.get(),
+                                          dds::state_qos(config.liveliness_lease_s).get(), listener.get()),
+                        "dds_create_reader (shard state)");
   pipeline_.shard_with(&state_);
   log_->info("shard \"{}\": listening {} s before joining (state of the other shards, and their twists)",
              config.instance, warm_up_s(config));
@@ -198,9 +200,10 @@ void ShardCoordinator::rebalance(const char* why) {
   const auto started = Clock::now();
   const Pipeline::Rebalance r = pipeline_.rebalance(ShardMap(config_.instance, now), mirrored_bodies());
   pipeline_.end_of_writes(steady_ns());  // the taken bodies' poses go out now, not with the next twist
-  log_->info("shard \"{}\": {}: members [{}]: {} bodies given up, {} taken over, {} waiting for their state ({:.1f} ms)",
-             config_.instance, why, fmt::join(now, ","), r.moved_out, r.taken, r.waiting,
-             std::chrono::duration<double, std::milli>(Clock::now() - started).count());
+  log_->info(
+      "shard \"{}\": {}: members [{}]: {} bodies given up, {} taken over, {} waiting for their state ({:.1f} ms)",
+      config_.instance, why, fmt::join(now, ","), r.moved_out, r.taken, r.waiting,
+      std::chrono::duration<double, std::milli>(Clock::now() - started).count());
 }
 
 void ShardCoordinator::publish_states(bool all) {
@@ -209,8 +212,9 @@ void ShardCoordinator::publish_states(bool all) {
     bodies = snapshot_bodies(pipeline_);
   } else {
     // Only the bodies that changed: an idle body's last record stays in every reader's cache.
-    pipeline_.for_each_changed_state(
-        [&](std::string_view name, const TimelineSnapshot& s) { bodies.push_back(NamedState{std::string(name), s}); });
+    pipeline_.for_each_changed_state([&](std::string_view name, const TimelineSnapshot& s) {
+      bodies.push_back(NamedState{std::string(name), s});
+    });
   }
   if (const std::size_t failed = publisher_->publish(bodies)) log_->warn("shard state topic: {} writes failed", failed);
 }

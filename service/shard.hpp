@@ -88,12 +88,12 @@ class ShardCoordinator {
   const Waker& waker_;
   ShardState state_;
   std::unordered_map<std::string, TimelineSnapshot> fallback_;
-  std::mutex alive_mutex_;                          // the listener's writes against members()
-  std::map<dds_instance_handle_t, bool> alive_;     // state writers seen, by publication handle
+  std::mutex alive_mutex_;                                     // the listener's writes against members()
+  std::map<dds_instance_handle_t, bool> alive_;                // state writers seen, by publication handle
   std::map<dds_instance_handle_t, std::string> member_names_;  // main loop's cache of their user data
   std::atomic<bool> changed_{false};
-  std::mutex recorded_mutex_;                      // the listener's writes against mirrored_bodies()
-  std::unordered_set<std::string> recorded_;       // every body with a record on the topic
+  std::mutex recorded_mutex_;                 // the listener's writes against mirrored_bodies()
+  std::unordered_set<std::string> recorded_;  // every body with a record on the topic
   dds::Entity topic_;
   dds::Entity reader_;
   std::optional<StatePublisher> publisher_;

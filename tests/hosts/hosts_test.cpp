@@ -375,7 +375,6 @@ TEST_F(Hosts, RandomLossLosesNoTwistAndEveryPoseIsExact) {
   EXPECT_EQ(service.stop(10s), 0);
 }
 
-
 // Scale out (issue 12, item 2): three shards, one per host, split 3000 bodies; the one on h2 is
 // killed with SIGKILL mid-stream. Before the kill and from one lease after it, every body has
 // exactly one publisher; the killed shard's bodies continue on the survivors from its last state
@@ -384,20 +383,23 @@ TEST_F(Hosts, RandomLossLosesNoTwistAndEveryPoseIsExact) {
 // offline integration of every sample.
 TEST_F(Hosts, ThreeShardsKeepOneOwnerPerBodyThroughAKillNine) {
   constexpr int kBodies = 3000, kRate = 4;  // per body: 12 000 twists/s in all
-  constexpr int kCount = 9 * kRate;  // 9 s
-  constexpr double kLease = 0.5;  // s: well above the stalls of 3 shards, a sender and this test on 2 cores
+  constexpr int kCount = 9 * kRate;         // 9 s
+  constexpr double kLease = 0.5;            // s: well above the stalls of 3 shards, a sender and this test on 2 cores
   write_text(scratch_.path("shard.toml"),
-             "[service]\nstatus_period_s = 0.5\ncheckpoint_period_s = 0.2\n[dds]\ntopics = [\"dual_quaternion\"]\n[log]\nlevel = \"debug\"\n");
+             "[service]\nstatus_period_s = 0.5\ncheckpoint_period_s = 0.2\n[dds]\ntopics = "
+             "[\"dual_quaternion\"]\n[log]\nlevel = \"debug\"\n");
   const auto shard_args = [&](int k) {
-    return std::vector<std::string>{"--shard",  "--liveliness-lease", std::to_string(kLease), "--instance",
-                                    "shard-h" + std::to_string(k), "--config", scratch_.path("shard.toml")};
+    return std::vector<std::string>{
+        "--shard",  "--liveliness-lease",       std::to_string(kLease), "--instance", "shard-h" + std::to_string(k),
+        "--config", scratch_.path("shard.toml")};
   };
   const dds::Participant participant(static_cast<dds_domainid_t>(domain_));
   TwistRecorder recorder(participant);
   PosesByWriter poses(participant);
   std::vector<ChildProcess> shards;
   shards.push_back(start_service(shard_args(1), "shard-h1"));
-  for (int k : {2, 3}) shards.push_back(on(k, [&] { return start_service(shard_args(k), "shard-h" + std::to_string(k)); }));
+  for (int k : {2, 3})
+    shards.push_back(on(k, [&] { return start_service(shard_args(k), "shard-h" + std::to_string(k)); }));
   for (int k : {1, 2, 3}) {
     const std::string log = scratch_.path("shard-h" + std::to_string(k) + ".log");
     ASSERT_TRUE(wait_for_text(log, "joined: members [", 30s)) << read_text(log);
@@ -407,10 +409,10 @@ TEST_F(Hosts, ThreeShardsKeepOneOwnerPerBodyThroughAKillNine) {
     const std::string log = scratch_.path("shard-h" + std::to_string(k) + ".log");
     ASSERT_TRUE(wait_for_text(log, "members [shard-h1,shard-h2,shard-h3]", 20s)) << read_text(log);
   }
-  ChildProcess send = start_cli({"send", "--motion", "coning", "--bodies", std::to_string(kBodies), "--rate",
-                                 std::to_string(kRate), "--count", std::to_string(kCount), "--wait-readers", "7",
-                                 "--quiet"},
-                                "send");
+  ChildProcess send =
+      start_cli({"send", "--motion", "coning", "--bodies", std::to_string(kBodies), "--rate", std::to_string(kRate),
+                 "--count", std::to_string(kCount), "--wait-readers", "7", "--quiet"},
+                "send");
   std::this_thread::sleep_for(4s);
   const auto killed = std::chrono::steady_clock::now();
   shards[1].signal(SIGKILL);

@@ -237,8 +237,8 @@ void PosesByWriter::run() {
 }
 
 std::map<std::string, std::set<dds_instance_handle_t>> writers_by_body(const std::vector<PosesByWriter::Pose>& poses,
-                                                                      std::chrono::steady_clock::time_point from,
-                                                                      std::chrono::steady_clock::time_point to) {
+                                                                       std::chrono::steady_clock::time_point from,
+                                                                       std::chrono::steady_clock::time_point to) {
   std::map<std::string, std::set<dds_instance_handle_t>> out;
   for (const auto& p : poses)
     if (p.arrival >= from && p.arrival < to) out[std::string(dds::key_view(p.msg.body))].insert(p.writer);

@@ -104,8 +104,8 @@ class PosesByWriter {
 
 /// The writers of each body's poses that arrived in [from, to).
 std::map<std::string, std::set<dds_instance_handle_t>> writers_by_body(const std::vector<PosesByWriter::Pose>& poses,
-                                                                      std::chrono::steady_clock::time_point from,
-                                                                      std::chrono::steady_clock::time_point to);
+                                                                       std::chrono::steady_clock::time_point from,
+                                                                       std::chrono::steady_clock::time_point to);
 
 /// expect_every_pose() over the poses of `got`, and each body's last pose (highest seq) is that of its
 /// last sample in `integrate_output`.

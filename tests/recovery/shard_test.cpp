@@ -14,14 +14,14 @@
 namespace dualpose::it {
 namespace {
 
-
 class Shards : public ProcessTest {
  protected:
   void SetUp() override {
     ProcessTest::SetUp();
     domain_ = domain_ - kFirstDomain + kFirstRecoveryDomain;
-    write_text(scratch_.path("shard.toml"),
-               "[service]\ncheckpoint_period_s = 0.1\n[dds]\ntopics = [\"dual_quaternion\"]\n[log]\nlevel = \"debug\"\n");
+    write_text(
+        scratch_.path("shard.toml"),
+        "[service]\ncheckpoint_period_s = 0.1\n[dds]\ntopics = [\"dual_quaternion\"]\n[log]\nlevel = \"debug\"\n");
   }
   ChildProcess start_shard(const std::string& name) {
     return start_service(
@@ -39,10 +39,10 @@ TEST_F(Shards, AJoiningShardTakesAboutHalfAndAStoppingOneHandsItsBodiesOver) {
   PosesByWriter poses(participant);
   ChildProcess a = start_shard("shard-a");
   ASSERT_TRUE(wait_log("shard-a", "joined: members [shard-a]")) << read_text(scratch_.path("shard-a.log"));
-  ChildProcess send = start_cli({"send", "--motion", "coning", "--bodies", std::to_string(kBodies), "--rate",
-                                 std::to_string(kRate), "--count", std::to_string(kCount), "--wait-readers", "3",
-                                 "--quiet"},
-                                "send");
+  ChildProcess send =
+      start_cli({"send", "--motion", "coning", "--bodies", std::to_string(kBodies), "--rate", std::to_string(kRate),
+                 "--count", std::to_string(kCount), "--wait-readers", "3", "--quiet"},
+                "send");
   std::this_thread::sleep_for(1500ms);
   ChildProcess b = start_shard("shard-b");
   ASSERT_TRUE(wait_log("shard-b", "joined: members [shard-a,shard-b]")) << read_text(scratch_.path("shard-b.log"));

@@ -220,8 +220,11 @@ TEST_F(ShardedPipelines, BeforeJoiningAnInstanceOwnsNothingAndReplaysItsBacklogW
 
 TEST_F(ShardedPipelines, AnHeirWaitsForAStateRecordThatReachesBackToItsOldestKeptTwist) {
   // An heir that kept only the last 5 twists of the body, and no record has come yet.
-  ShardState short_memory{ShardMap("heir", {"dead", "heir"}), ShardBacklog(1'000'000'000'000, 5), {},
-                          /*adopt_wait_ns=*/60'000'000'000, {}};
+  ShardState short_memory{ShardMap("heir", {"dead", "heir"}),
+                          ShardBacklog(1'000'000'000'000, 5),
+                          {},
+                          /*adopt_wait_ns=*/60'000'000'000,
+                          {}};
   short_memory.mirrored = heir_shard.mirrored;
   LastPose sink;
   Pipeline late{config, history, 100, {&sink}, log, 1.0};
