@@ -6,9 +6,8 @@
 if(NOT TARGET dualposed OR NOT TARGET dualpose)
   return()
 endif()
-dualpose_add_process_tests(dualpose_hosts_tests hosts_test.cpp ${PROJECT_SOURCE_DIR}/tests/recovery/recovery_support.cpp)
-target_include_directories(dualpose_hosts_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/recovery)
-target_link_libraries(dualpose_hosts_tests PRIVATE dualposed_lib)
+dualpose_add_process_tests(dualpose_hosts_tests hosts_test.cpp)
+target_link_libraries(dualpose_hosts_tests PRIVATE dualpose_recovery_support)
 
 # One ctest test per TEST_F of the source, each inside namespaces of its own.
 file(STRINGS hosts_test.cpp DUALPOSE_HOSTS_TESTS REGEX "^TEST_F\\(Hosts, [A-Za-z0-9_]+\\)")

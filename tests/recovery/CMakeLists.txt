@@ -1,10 +1,17 @@
 # Restart without loss and hot standby (issue 9; README "State and recovery"): the checkpoint file's
 # format (no network), and dualposed processes killed with SIGKILL mid-stream over real Cyclone DDS
 # (inside tools/netns.sh only; they skip elsewhere). Domains 160 and up (recovery_test.cpp).
-add_executable(dualpose_recovery_tests recovery_test.cpp recovery_support.cpp checkpoint_file_test.cpp standby_test.cpp
-  shard_test.cpp)
-target_link_libraries(dualpose_recovery_tests PRIVATE dualpose_test_harness dualposed_lib dualpose::dds dualpose::json
-  GTest::gtest GTest::gtest_main)
+# What the recovery and the several-host tests watch (recovery_support.hpp): the recorded twists,
+# the poses with their writers, the comparisons with `dualpose integrate`.
+add_library(dualpose_recovery_support STATIC recovery_support.cpp)
+target_include_directories(dualpose_recovery_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dualpose_recovery_support PUBLIC dualpose_test_harness dualposed_lib dualpose::dds dualpose::json
+  GTest::gtest)
+target_compile_definitions(dualpose_recovery_support PRIVATE DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>")
+dualpose_set_warnings(dualpose_recovery_support)
+
+add_executable(dualpose_recovery_tests recovery_test.cpp checkpoint_file_test.cpp standby_test.cpp shard_test.cpp)
+target_link_libraries(dualpose_recovery_tests PRIVATE dualpose_recovery_support GTest::gtest_main)
 target_compile_definitions(dualpose_recovery_tests PRIVATE
   DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>")
 add_dependencies(dualpose_recovery_tests dualposed dualpose)
