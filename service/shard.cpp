@@ -73,9 +73,13 @@ ShardCoordinator::ShardCoordinator(const ServiceConfig& config, const dds::Parti
       period_(std::chrono::duration_cast<Clock::duration>(seconds(config.checkpoint_period_s))) {
   for (NamedState& s : fallback) fallback_.emplace(std::move(s.body), std::move(s.state));
   state_.mirrored = [this](std::string_view body) { return mirrored(body); };
+  const dds::Listener on_names(this);
+  dds_lset_data_available(on_names.get(), &ShardCoordinator::on_record);
+  names_reader_ = dds::Entity(dds_create_reader(participant.get(), topic_.get(),
+                                                dds::state_qos(config.liveliness_lease_s).get(), on_names.get()),
+                              "dds_create_reader (shard state names)");
   const dds::Listener listener(this);
   dds_lset_liveliness_changed(listener.get(), &ShardCoordinator::on_liveliness);
-  dds_lset_data_available(listener.get(), &ShardCoordinator::on_record);
   reader_ = dds::Entity(dds_create_reader(participant.get(), topic_.get(),
                                           dds::state_qos(config.liveliness_lease_s).get(), listener.get()),
                         "dds_create_reader (shard state)");
@@ -86,7 +90,8 @@ ShardCoordinator::ShardCoordinator(const ServiceConfig& config, const dds::Parti
 
 ShardCoordinator::~ShardCoordinator() {
   publisher_.reset();
-  reader_.reset();  // no listener call after this
+  reader_.reset();  // no listener call after these
+  names_reader_.reset();
 }
 
 void ShardCoordinator::on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
@@ -162,15 +167,16 @@ std::optional<TimelineSnapshot> ShardCoordinator::mirrored(std::string_view body
 
 void ShardCoordinator::on_record(dds_entity_t reader, void* arg) {
   auto& self = *static_cast<ShardCoordinator*>(arg);
-  // The bodies with a record, for take-overs of bodies that sent nothing lately. Marking a record
-  // read changes nothing else: mirrored() reads whatever is newest.
+  // The bodies with a record, for take-overs of bodies that sent nothing lately, from a reader of
+  // its own whose samples are taken: reading the mirror for its not-yet-read samples walks every
+  // instance of it (Cyclone 0.10), at every record: quadratic in the bodies.
   constexpr std::size_t kBatch = 16;
   std::array<dualpose_msg_BodyStateRecord, kBatch> records;
   std::array<dds_sample_info_t, kBatch> infos;
   std::array<void*, kBatch> ptrs;
   for (std::size_t i = 0; i < kBatch; ++i) ptrs[i] = &records[i];
   for (;;) {
-    const dds_return_t n = dds_read_mask(reader, ptrs.data(), infos.data(), kBatch, kBatch, DDS_NOT_READ_SAMPLE_STATE);
+    const dds_return_t n = dds_take(reader, ptrs.data(), infos.data(), kBatch, kBatch);
     if (n <= 0) break;
     try {
       std::lock_guard lock(self.recorded_mutex_);

@@ -95,7 +95,8 @@ class ShardCoordinator {
   std::mutex recorded_mutex_;                 // the listener's writes against mirrored_bodies()
   std::unordered_set<std::string> recorded_;  // every body with a record on the topic
   dds::Entity topic_;
-  dds::Entity reader_;
+  dds::Entity reader_;        // the mirror: read, never taken; its listener: liveliness
+  dds::Entity names_reader_;  // the same records, taken: the names of the bodies with one
   std::optional<StatePublisher> publisher_;
   std::vector<std::string> current_;  // the member set the pipeline's map was built from
   Clock::time_point join_at_;

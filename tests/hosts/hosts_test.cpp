@@ -418,7 +418,8 @@ TEST_F(Hosts, ThreeShardsKeepOneOwnerPerBodyThroughAKillNine) {
   shards[1].signal(SIGKILL);
   shards[1].wait_for(5s);
   ASSERT_EQ(wait_exit(send, 60s, "send"), 0) << read_text(scratch_.path("send.err"));
-  std::this_thread::sleep_for(2s);  // the last poses in
+  // The last poses in: the shards may still be working through what the sender wrote last.
+  EXPECT_TRUE(poses.wait_for_seq(kBodies, kCount, 60s)) << "not every body's last pose arrived";
   // A shard that stops hands its bodies over to the others at once: not the kill's doing.
   const auto stopping = std::chrono::steady_clock::now();
   for (int k : {0, 2}) EXPECT_EQ(shards[static_cast<std::size_t>(k)].stop(15s), 0);

@@ -228,11 +228,28 @@ void PosesByWriter::run() {
     std::lock_guard lock(mutex_);
     for (dds_return_t i = 0; i < n; ++i) {
       const dds_sample_info_t& info = infos[static_cast<std::size_t>(i)];
-      if (info.valid_data)
-        poses_.push_back(Pose{samples[static_cast<std::size_t>(i)], info.publication_handle, now});
-      else if (info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED)
+      if (info.valid_data) {
+        const auto& msg = samples[static_cast<std::size_t>(i)];
+        poses_.push_back(Pose{msg, info.publication_handle, now});
+        auto& last = last_seq_[std::string(dds::key_view(msg.body))];
+        last = std::max(last, msg.seq);
+      } else if (info.instance_state == DDS_IST_NOT_ALIVE_DISPOSED)
         ++disposed_;
     }
+  }
+}
+
+bool PosesByWriter::wait_for_seq(std::size_t bodies, std::uint64_t seq, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    {
+      std::lock_guard lock(mutex_);
+      const auto reached = static_cast<std::size_t>(
+          std::count_if(last_seq_.begin(), last_seq_.end(), [&](const auto& b) { return b.second >= seq; }));
+      if (reached >= bodies) return true;
+    }
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
 }
 

@@ -89,6 +89,8 @@ class PosesByWriter {
   PosesByWriter(const PosesByWriter&) = delete;
   PosesByWriter& operator=(const PosesByWriter&) = delete;
   std::vector<Pose> poses();
+  /// Waits at most `timeout` until `bodies` bodies have had a pose of seq `seq` or later; whether they did.
+  bool wait_for_seq(std::size_t bodies, std::uint64_t seq, std::chrono::milliseconds timeout);
   /// How often an instance was seen NOT_ALIVE_DISPOSED (a body that left, not one that moved).
   std::uint64_t disposed() const { return disposed_.load(); }
 
@@ -99,6 +101,7 @@ class PosesByWriter {
   std::vector<Pose> poses_;
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> disposed_{0};
+  std::map<std::string, std::uint64_t> last_seq_;  // under mutex_
   std::thread thread_;
 };
 

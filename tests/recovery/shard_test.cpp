@@ -54,7 +54,7 @@ TEST_F(Shards, AJoiningShardTakesAboutHalfAndAStoppingOneHandsItsBodiesOver) {
   ASSERT_TRUE(wait_log("shard-b", "members [shard-b]")) << read_text(scratch_.path("shard-b.log"));
   const auto b_alone = std::chrono::steady_clock::now();
   ASSERT_EQ(wait_exit(send, 60s, "send"), 0) << read_text(scratch_.path("send.err"));
-  std::this_thread::sleep_for(1s);
+  EXPECT_TRUE(poses.wait_for_seq(kBodies, kCount, 60s)) << "not every body's last pose arrived";
   const auto done = std::chrono::steady_clock::now();
   EXPECT_EQ(b.stop(15s), 0);
 
