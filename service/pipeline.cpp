@@ -117,7 +117,10 @@ void Pipeline::on_twist(std::string_view body, const TwistSample& sample, std::i
     state = registry_.find(body);
     if (state == nullptr && shard_ != nullptr) {
       state = adopt(body, &sample, arrival_ns, /*force=*/seq_from == SeqFrom::NextOfBody);
-      if (state == nullptr) {  // its last owner's state is on its way: kept until it comes
+      // nullptr: its last owner's state is on its way (kept until it comes), or the registry is full.
+      if (state == nullptr && shard_->waiting.count(std::string(body)) == 0)
+        return reject(slot(Reject::TooManyBodies), body, sample.seq, arrival_ns);
+      if (state == nullptr) {
         shard_->backlog.keep(body, KeptTwist{sample, source, arrival_ns, true});
         stats_.shard_twists_kept.fetch_add(1, std::memory_order_relaxed);
         return;

@@ -202,13 +202,6 @@ class Pipeline {
         shard_->backlog.drop_through(records[j].first, records[j].second);
     }
   }
-  /// Under the lock: f(const ShardState&).
-  template <class F>
-  void with_shard(F&& f) {
-    std::lock_guard lock(mutex_);
-    if (shard_) f(static_cast<const ShardState&>(*shard_));
-  }
-
   std::size_t bodies() noexcept {
     std::lock_guard lock(mutex_);
     return registry_.size();

@@ -57,19 +57,8 @@ class ShardMap {
     return best == nullptr ? std::string_view{} : std::string_view{best->name};
   }
   bool owns(std::string_view body) const noexcept { return !members_.empty() && owner_of(body) == self_; }
-  bool has_member(std::string_view name) const noexcept {
-    for (const Member& m : members_)
-      if (m.name == name) return true;
-    return false;
-  }
   std::size_t size() const noexcept { return members_.size(); }
   const std::string& self() const noexcept { return self_; }
-  /// The members' names, in the order given.
-  std::vector<std::string> names() const {
-    std::vector<std::string> out;
-    for (const Member& m : members_) out.push_back(m.name);
-    return out;
-  }
 
  private:
   struct Member {

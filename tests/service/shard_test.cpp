@@ -268,4 +268,15 @@ TEST_F(ShardedPipelines, AnHeirWhoseRecordNeverComesStartsFromWhatItKeptAfterThe
   EXPECT_EQ(sink.last["b"].first, 10u);
 }
 
+TEST_F(ShardedPipelines, AFullRegistryRefusesAnOwnedBodyItDoesNotWaitFor) {
+  ShardState owner{ShardMap("me", {"me"}), ShardBacklog(1'000'000'000'000, 1 << 16), {}, 0, {}};
+  LastPose sink;
+  Pipeline full{config, history, 1, {&sink}, log, 1.0};  // room for one body
+  full.shard_with(&owner);
+  full.on_twist("a", coning(1), steady_ns());
+  full.on_twist("b", coning(1), steady_ns());
+  EXPECT_EQ(full.stats().rejected[slot(Reject::TooManyBodies)].load(), 1u);
+  EXPECT_EQ(full.stats().shard_twists_kept.load(), 0u);  // refused, not kept
+}
+
 }  // namespace
