@@ -133,6 +133,9 @@ struct ServiceConfig {
   std::string foxglove_bind = "127.0.0.1";
   std::uint16_t foxglove_port = 8765;
   std::uint32_t foxglove_client_queue = 1024;  ///< Message Data frames waiting per client, then drop oldest
+  /// Bodies with channels of their own (the ROS 2 profile's /<ns>/<body>/odom); later bodies get
+  /// none (logged, counted): every client is sent every advertised channel's schema.
+  std::uint32_t foxglove_max_body_channels = 1024;
 
   /// Where the values above came from (not configuration itself: to_toml leaves it out).
   ConfigSources sources;

@@ -67,7 +67,8 @@ std::string to_toml(const ServiceConfig& c) {
       {"foxglove", toml::table{{"enabled", c.foxglove_enabled},
                                {"bind", c.foxglove_bind},
                                {"port", static_cast<std::int64_t>(c.foxglove_port)},
-                               {"client_queue", static_cast<std::int64_t>(c.foxglove_client_queue)}}}};
+                               {"client_queue", static_cast<std::int64_t>(c.foxglove_client_queue)},
+                               {"max_body_channels", static_cast<std::int64_t>(c.foxglove_max_body_channels)}}}};
   std::ostringstream os;
   os << root << '\n';
   return os.str();

@@ -250,6 +250,7 @@ void parse_into(const toml::table& root, ServiceConfig& c) {
     s.get("bind", c.foxglove_bind);
     s.get("port", c.foxglove_port);
     s.get("client_queue", c.foxglove_client_queue);
+    s.get("max_body_channels", c.foxglove_max_body_channels);
     s.finish();
   }
   top.finish();

@@ -217,6 +217,7 @@ foxglove::ServerOptions foxglove_options(const ServiceConfig& c) {
   o.bind = c.foxglove_bind;
   o.port = c.foxglove_port;
   o.client_queue = c.foxglove_client_queue;
+  o.max_body_channels = c.foxglove_max_body_channels;
   o.name = "dualposed " + c.instance;
   o.drop_log_interval_s = c.reject_log_interval_s;
   return o;
@@ -264,9 +265,11 @@ int run(const ServiceConfig& config) {
     foxglove.emplace(foxglove_options(config), log);
     for (auto& channel : foxglove::json_channels({config.prefix, config.rodrigues_orders, config.ros2_world_frame}))
       foxglove->add_channel(std::move(channel));
-    if (ros2_sink)  // the same messages as ROS 2 CDR (ros2/foxglove_channels.hpp)
-      for (auto& channel : ros2::foxglove_channels({config.ros2_namespace, config.ros2_world_frame}))
-        foxglove->add_channel(std::move(channel));
+    if (ros2_sink) {  // the same messages as ROS 2 CDR (ros2/foxglove_channels.hpp)
+      const ros2::SinkOptions ros2_options{config.ros2_namespace, config.ros2_world_frame};
+      for (auto& channel : ros2::foxglove_channels(ros2_options)) foxglove->add_channel(std::move(channel));
+      foxglove->add_body_channels(ros2::foxglove_body_channels(ros2_options));
+    }
     sinks.push_back(&foxglove->sink());
   }
 
@@ -361,7 +364,7 @@ int run(const ServiceConfig& config) {
       log->debug("new reader: republished {} poses", total.written);
     }
     if (foxglove && foxglove_catch_up.exchange(false, std::memory_order_relaxed))
-      pipeline.for_each_pose_chunked([&](const PoseUpdate& u) { (void)foxglove->sink().publish(u); }, [] {});
+      pipeline.for_each_pose_chunked([&](const PoseUpdate& u) { foxglove->publish_catch_up(u); }, [] {});
     const auto now = std::chrono::steady_clock::now();
     expiry.tick(now);
     if (now >= next_status) {

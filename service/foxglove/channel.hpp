@@ -3,13 +3,15 @@
 // encoded, and the code that turns pose updates or a status into its messages. The server owns the
 // channels; each transport module registers its own (the JSON forms and foxglove.FrameTransforms
 // here, json_channels.hpp; ROS 2 CDR channels in the ROS 2 profile) with Server::add_channel()
-// before Server::start().
+// before Server::start(). A channel of one body (the ROS 2 profile's odometry, a ROS topic per
+// body) comes from a BodyChannels factory instead, when the body's first pose reaches the server.
 #include "pose_ring.hpp"
 
 #include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -65,6 +67,17 @@ class Channel {
   virtual void encode(const dualpose_msg_ServiceStatus& status, const ServerCounters& server, Messages& out) {
     (void)status, (void)server, (void)out;
   }
+};
+
+/// Makes the channels of one body: advertised to every client when the body's first pose reaches
+/// the server, unadvertised when the body is gone (idle expiry). Such a channel's encode() gets
+/// only its body's updates. Called on the server's thread; may allocate and throw (the body then
+/// has no channel of this factory, counted).
+class BodyChannels {
+ public:
+  virtual ~BodyChannels() = default;
+  /// The body's channel, or nullptr when it gets none (a name that cannot be part of a topic name).
+  virtual std::unique_ptr<Channel> make(std::string_view body) = 0;
 };
 
 }  // namespace dualpose::service::foxglove

@@ -46,6 +46,12 @@ std::string advertise(std::span<const std::pair<std::uint32_t, const ChannelSpec
   return Json{{"op", "advertise"}, {"channels", std::move(list)}}.dump();
 }
 
+std::string unadvertise(std::span<const std::uint32_t> channel_ids) {
+  return Json{{"op", "unadvertise"},
+              {"channelIds", Json(std::vector<std::uint32_t>(channel_ids.begin(), channel_ids.end()))}}
+      .dump();
+}
+
 std::string status(int level, std::string_view message) {
   return Json{{"op", "status"}, {"level", level}, {"message", message}}.dump();
 }

@@ -21,6 +21,8 @@ inline constexpr std::string_view kSubprotocol = "foxglove.websocket.v1";
 std::string server_info(std::string_view name, std::string_view session_id);
 /// "advertise" of (channel id, spec) pairs.
 std::string advertise(std::span<const std::pair<std::uint32_t, const ChannelSpec*>> channels);
+/// "unadvertise" of channel ids (a body's channels, when the body is gone).
+std::string unadvertise(std::span<const std::uint32_t> channel_ids);
 /// "status": level 0 info, 1 warning, 2 error.
 std::string status(int level, std::string_view message);
 

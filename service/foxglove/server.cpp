@@ -20,12 +20,14 @@
 #include <chrono>
 #include <cstring>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <set>
 #include <stdexcept>
 #include <thread>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 namespace dualpose::service::foxglove {
@@ -99,6 +101,11 @@ class Server::Impl {
       if (!impl_.wants_poses_.load(std::memory_order_relaxed)) return {};
       if (impl_.ring_.push(update)) impl_.wake();
       return {};  // Foxglove frames are not DDS/LCM messages: poses_published does not count them
+    }
+    /// A body's own channels go with it (whether it is gone or moved to another shard).
+    void forget(const BodyName& body, Leave) noexcept override {
+      if (impl_.body_factories_.empty()) return;
+      if (impl_.ring_.push_gone(body)) impl_.wake();
     }
 
    private:
@@ -176,12 +183,21 @@ class Server::Impl {
     }
     if (status) fan_out_status(*status);
     batch_.clear();
+    std::size_t taken = 0;
     PoseRing::Entry e;
-    while (batch_.size() < options_.max_batch && ring_.pop(e)) batch_.push_back(e);
-    if (batch_.empty()) return;
+    while (taken < options_.max_batch && ring_.pop(e)) {
+      ++taken;
+      if (!e.gone) {
+        batch_.push_back(e);
+        continue;
+      }
+      fan_out_poses();  // the poses from before the body left go out first
+      batch_.clear();
+      body_gone(e.body.view());
+    }
     fan_out_poses();
     // A full batch: let the sockets drain in between, then take the next one.
-    if (batch_.size() == options_.max_batch) asio::post(ioc_, [this] { drain(); });
+    if (taken == options_.max_batch) asio::post(ioc_, [this] { drain(); });
   }
 
   /// Every channel of `feed` with a subscriber: encode(channel, messages), then to its subscribers.
@@ -189,7 +205,23 @@ class Server::Impl {
   void fan_out(Channel::Feed feed, Encode&& encode);
   void fan_out_poses();
   void fan_out_status(const dualpose_msg_ServiceStatus& status);
-  void send(std::size_t channel, const Messages& messages);
+  void send(std::uint32_t channel, const Messages& messages);
+  /// Channel id of a new channel; per_body: fed its body's updates only.
+  std::uint32_t add_channel_slot(std::unique_ptr<Channel> channel, bool per_body);
+  void send_to_all(const std::string& text);
+  /// The channels of the batch's bodies not seen before, made and advertised to every client.
+  void advertise_new_bodies();
+  void fan_out_per_body();
+  void body_gone(std::string_view body);
+  void remove_subscriber(std::uint32_t channel, WsSession& s, std::uint32_t subscription);
+  struct Slot;
+  /// messages_ = what encode(*slot.channel, messages_) makes; false (counted, logged) when it throws.
+  template <class Encode>
+  bool encode_into(const Slot& slot, Encode&& encode);
+  bool encode_into(const Slot& slot, std::span<const PoseRing::Entry> batch) {
+    return encode_into(slot, [&](Channel& c, Messages& out) { c.encode(batch, out); });
+  }
+  void send_last(Slot& slot, WsSession& s, std::uint32_t subscription);
 
   void on_open(const std::shared_ptr<WsSession>& s);
   void on_text(WsSession& s, std::string_view text);
@@ -199,7 +231,26 @@ class Server::Impl {
 
   ServerOptions options_;
   std::shared_ptr<spdlog::logger> log_;
-  std::vector<std::unique_ptr<Channel>> channels_;  // channel id = index
+  struct Hash {
+    using is_transparent = void;
+    std::size_t operator()(std::string_view s) const noexcept { return std::hash<std::string_view>{}(s); }
+  };
+  struct Slot {
+    std::unique_ptr<Channel> channel;
+    bool per_body = false;  // made by a BodyChannels factory: fed its body's updates only
+    std::vector<std::pair<WsSession*, std::uint32_t>> subscribers;  // (session, subscription id)
+    std::optional<PoseRing::Entry> last;  // per_body: the body's latest update, for a new subscriber
+  };
+  /// The advertised channels by id, in the order added; an unadvertised body's ids are not reused.
+  std::map<std::uint32_t, Slot> channels_;
+  std::uint32_t next_channel_id_ = 0;
+  std::vector<std::unique_ptr<BodyChannels>> body_factories_;  // set before start(), read by the sink
+  /// Bodies seen (while a client was connected) -> the ids of their own channels (none: a name no
+  /// factory takes). Server thread only.
+  std::unordered_map<std::string, std::vector<std::uint32_t>, Hash, std::equal_to<>> body_channels_;
+  std::unordered_set<std::string, Hash, std::equal_to<>> bodies_over_cap_;
+  std::size_t bodies_with_channels_ = 0;
+  bool cap_logged_ = false;
   std::function<void()> request_catch_up_;
   PoseRing ring_;
   Sink sink_{*this};
@@ -219,8 +270,6 @@ class Server::Impl {
   asio::steady_timer drop_timer_;
   std::set<std::shared_ptr<WsSession>> sessions_;
   std::vector<std::weak_ptr<HttpSession>> http_sessions_;  // open plain HTTP connections (closed by stop())
-  /// Per channel: the (session, subscription id) pairs subscribed to it.
-  std::vector<std::vector<std::pair<WsSession*, std::uint32_t>>> subscribers_;
   std::vector<PoseRing::Entry> batch_;
   Messages messages_;
   std::uint64_t dropped_logged_ = 0, updates_dropped_logged_ = 0;
@@ -485,10 +534,14 @@ void Server::Impl::on_open(const std::shared_ptr<WsSession>& s) {
   stats_.connections.fetch_add(1, std::memory_order_relaxed);
   s->send_text(server_info(options_.name, session_id_));
   std::vector<std::pair<std::uint32_t, const ChannelSpec*>> list;
-  for (std::size_t i = 0; i < channels_.size(); ++i)
-    list.emplace_back(static_cast<std::uint32_t>(i), &channels_[i]->spec());
+  for (const auto& [id, slot] : channels_) list.emplace_back(id, &slot.channel->spec());
   s->send_text(advertise(list));
   log_->info("foxglove: client {} connected ({} open)", s->peer(), sessions_.size());
+  // The first client: bodies' own channels are learnt from pose updates, which flow only while
+  // someone is connected, so every body's latest pose comes once (and makes its channels).
+  const bool first = !wants_poses_.load(std::memory_order_relaxed);
+  update_wants_poses();
+  if (first && !body_factories_.empty() && request_catch_up_) request_catch_up_();
 }
 
 void Server::Impl::on_text(WsSession& s, std::string_view text) {
@@ -502,7 +555,8 @@ void Server::Impl::on_text(WsSession& s, std::string_view text) {
   if (const auto* sub = std::get_if<Subscribe>(&message)) {
     bool pose_channel = false;
     for (const Subscribe::Item& item : sub->subscriptions) {
-      if (item.channel_id >= channels_.size()) {
+      const auto slot = channels_.find(item.channel_id);
+      if (slot == channels_.end()) {
         s.send_text(status(1, "subscribe: no channel " + std::to_string(item.channel_id)));
         continue;
       }
@@ -510,8 +564,11 @@ void Server::Impl::on_text(WsSession& s, std::string_view text) {
         s.send_text(status(1, "subscribe: subscription id " + std::to_string(item.id) + " is in use"));
         continue;
       }
-      subscribers_[item.channel_id].emplace_back(&s, item.id);
-      pose_channel = pose_channel || channels_[item.channel_id]->feed() == Channel::Feed::Poses;
+      slot->second.subscribers.emplace_back(&s, item.id);
+      if (slot->second.per_body)
+        send_last(slot->second, s, item.id);  // its body's latest update, to this subscription only
+      else
+        pose_channel = pose_channel || slot->second.channel->feed() == Channel::Feed::Poses;
     }
     update_wants_poses();
     if (pose_channel && request_catch_up_) request_catch_up_();
@@ -519,8 +576,7 @@ void Server::Impl::on_text(WsSession& s, std::string_view text) {
     for (std::uint32_t id : unsub->subscription_ids) {
       const auto it = s.subscriptions.find(id);
       if (it == s.subscriptions.end()) continue;  // the spec allows unsubscribing twice
-      auto& list = subscribers_[it->second];
-      list.erase(std::remove(list.begin(), list.end(), std::make_pair(&s, id)), list.end());
+      remove_subscriber(it->second, s, id);
       s.subscriptions.erase(it);
     }
     update_wants_poses();
@@ -530,51 +586,148 @@ void Server::Impl::on_text(WsSession& s, std::string_view text) {
 }
 
 void Server::Impl::on_close(WsSession& s) {
-  for (const auto& [id, channel] : s.subscriptions) {
-    auto& list = subscribers_[channel];
-    list.erase(std::remove(list.begin(), list.end(), std::make_pair(&s, id)), list.end());
-  }
+  for (const auto& [id, channel] : s.subscriptions) remove_subscriber(channel, s, id);
   s.subscriptions.clear();
-  update_wants_poses();
   log_->info("foxglove: client {} disconnected ({} frames sent, {} dropped)", s.peer(), s.sent(), s.dropped());
   const auto it = std::find_if(sessions_.begin(), sessions_.end(), [&](const auto& p) { return p.get() == &s; });
   if (it != sessions_.end()) sessions_.erase(it);  // may destroy s: nothing of it is used after this
   stats_.clients.store(static_cast<std::uint32_t>(sessions_.size()), std::memory_order_relaxed);
+  update_wants_poses();
+}
+
+void Server::Impl::remove_subscriber(std::uint32_t channel, WsSession& s, std::uint32_t subscription) {
+  const auto slot = channels_.find(channel);
+  if (slot == channels_.end()) return;
+  auto& list = slot->second.subscribers;
+  list.erase(std::remove(list.begin(), list.end(), std::make_pair(&s, subscription)), list.end());
 }
 
 void Server::Impl::update_wants_poses() noexcept {
-  bool wants = false;
-  for (std::size_t i = 0; i < channels_.size(); ++i)
-    wants = wants || (channels_[i]->feed() == Channel::Feed::Poses && !subscribers_[i].empty());
+  bool wants = !body_factories_.empty() && !sessions_.empty();
+  for (const auto& [id, slot] : channels_)
+    wants = wants || (slot.channel->feed() == Channel::Feed::Poses && !slot.subscribers.empty());
   wants_poses_.store(wants, std::memory_order_relaxed);
 }
 
-void Server::Impl::send(std::size_t channel, const Messages& messages) {
+void Server::Impl::send(std::uint32_t channel, const Messages& messages) {
   // A copy: a session may close (and unsubscribe) while being sent to.
-  const auto subscribers = subscribers_[channel];
+  const auto slot = channels_.find(channel);
+  if (slot == channels_.end()) return;
+  const auto subscribers = slot->second.subscribers;
   for (const auto& [log_time, payload] : messages.items())
     for (const auto& [session, subscription] : subscribers) session->send_data(subscription, log_time, payload);
 }
 
 template <class Encode>
+bool Server::Impl::encode_into(const Slot& slot, Encode&& encode) {
+  messages_.clear();
+  try {
+    encode(*slot.channel, messages_);
+    return true;
+  } catch (const std::exception& ex) {
+    stats_.encode_failures.fetch_add(1, std::memory_order_relaxed);
+    log_->warn("foxglove: channel {}: {}", slot.channel->spec().topic, ex.what());
+    return false;
+  }
+}
+
+template <class Encode>
 void Server::Impl::fan_out(Channel::Feed feed, Encode&& encode) {
-  for (std::size_t i = 0; i < channels_.size(); ++i) {
-    if (subscribers_[i].empty() || channels_[i]->feed() != feed) continue;
-    messages_.clear();
-    try {
-      encode(*channels_[i], messages_);
-    } catch (const std::exception& e) {
-      stats_.encode_failures.fetch_add(1, std::memory_order_relaxed);
-      log_->warn("foxglove: channel {}: {}", channels_[i]->spec().topic, e.what());
-      continue;
-    }
-    send(i, messages_);
+  for (const auto& [id, slot] : channels_) {
+    if (slot.subscribers.empty() || slot.per_body || slot.channel->feed() != feed) continue;
+    if (encode_into(slot, encode)) send(id, messages_);
   }
 }
 
 void Server::Impl::fan_out_poses() {
+  if (batch_.empty()) return;
+  if (!body_factories_.empty()) advertise_new_bodies();
   fan_out(Channel::Feed::Poses,
           [&](Channel& c, Messages& out) { c.encode(std::span<const PoseRing::Entry>(batch_), out); });
+  if (bodies_with_channels_ > 0) fan_out_per_body();
+}
+
+std::uint32_t Server::Impl::add_channel_slot(std::unique_ptr<Channel> channel, bool per_body) {
+  const std::uint32_t id = next_channel_id_++;
+  channels_.emplace(id, Slot{std::move(channel), per_body, {}, std::nullopt});
+  return id;
+}
+
+void Server::Impl::send_to_all(const std::string& text) {
+  for (const auto& s : sessions_) s->send_text(text);
+}
+
+void Server::Impl::advertise_new_bodies() {
+  std::vector<std::pair<std::uint32_t, const ChannelSpec*>> added;
+  for (const PoseRing::Entry& e : batch_) {
+    const std::string_view body = e.body.view();
+    if (body_channels_.find(body) != body_channels_.end()) continue;
+    if (bodies_with_channels_ >= options_.max_body_channels) {
+      if (bodies_over_cap_.emplace(body).second)
+        stats_.bodies_over_cap.store(static_cast<std::uint32_t>(bodies_over_cap_.size()), std::memory_order_relaxed);
+      if (!cap_logged_)
+        log_->warn(
+            "foxglove: {} bodies have channels of their own (foxglove.max_body_channels); \"{}\" and later ones "
+            "get none",
+            options_.max_body_channels, body);
+      cap_logged_ = true;
+      continue;
+    }
+    std::vector<std::uint32_t> ids;
+    for (const auto& factory : body_factories_) {
+      try {
+        if (std::unique_ptr<Channel> c = factory->make(body)) ids.push_back(add_channel_slot(std::move(c), true));
+      } catch (const std::exception& ex) {
+        stats_.encode_failures.fetch_add(1, std::memory_order_relaxed);
+        log_->warn("foxglove: no channel for body \"{}\": {}", body, ex.what());
+      }
+    }
+    for (const std::uint32_t id : ids) added.emplace_back(id, &channels_.at(id).channel->spec());
+    if (!ids.empty()) ++bodies_with_channels_;
+    if (const auto over = bodies_over_cap_.find(body); over != bodies_over_cap_.end()) bodies_over_cap_.erase(over);
+    body_channels_.emplace(std::string(body), std::move(ids));
+  }
+  stats_.body_channels.store(static_cast<std::uint32_t>(bodies_with_channels_), std::memory_order_relaxed);
+  stats_.bodies_over_cap.store(static_cast<std::uint32_t>(bodies_over_cap_.size()), std::memory_order_relaxed);
+  if (!added.empty() && !sessions_.empty()) send_to_all(advertise(added));
+}
+
+void Server::Impl::fan_out_per_body() {
+  for (const PoseRing::Entry& e : batch_) {
+    const auto it = body_channels_.find(e.body.view());
+    if (it == body_channels_.end()) continue;
+    for (const std::uint32_t id : it->second) {
+      Slot& slot = channels_.at(id);
+      slot.last = e;
+      // A catch-up repeats the latest pose: its subscribers had it (a new one gets `last`).
+      if (e.catch_up || slot.subscribers.empty()) continue;
+      if (encode_into(slot, std::span<const PoseRing::Entry>(&e, 1))) send(id, messages_);
+    }
+  }
+}
+
+void Server::Impl::send_last(Slot& slot, WsSession& s, std::uint32_t subscription) {
+  if (!slot.last || !encode_into(slot, std::span<const PoseRing::Entry>(&*slot.last, 1))) return;
+  for (const auto& [log_time, payload] : messages_.items()) s.send_data(subscription, log_time, payload);
+}
+
+void Server::Impl::body_gone(std::string_view body) {
+  if (const auto over = bodies_over_cap_.find(body); over != bodies_over_cap_.end()) bodies_over_cap_.erase(over);
+  stats_.bodies_over_cap.store(static_cast<std::uint32_t>(bodies_over_cap_.size()), std::memory_order_relaxed);
+  const auto it = body_channels_.find(body);
+  if (it == body_channels_.end()) return;
+  const std::vector<std::uint32_t> ids = std::move(it->second);
+  body_channels_.erase(it);
+  if (ids.empty()) return;
+  for (const std::uint32_t id : ids) {
+    const auto slot = channels_.find(id);
+    for (const auto& [session, subscription] : slot->second.subscribers) session->subscriptions.erase(subscription);
+    channels_.erase(slot);
+  }
+  --bodies_with_channels_;
+  stats_.body_channels.store(static_cast<std::uint32_t>(bodies_with_channels_), std::memory_order_relaxed);
+  send_to_all(unadvertise(ids));
+  update_wants_poses();
 }
 
 void Server::Impl::fan_out_status(const dualpose_msg_ServiceStatus& status) {
@@ -614,13 +767,19 @@ Server::~Server() = default;
 
 void Server::add_channel(std::unique_ptr<Channel> channel) {
   if (impl_->thread_.joinable()) throw std::logic_error("foxglove: add_channel after start");
-  impl_->channels_.push_back(std::move(channel));
-  impl_->subscribers_.emplace_back();
+  impl_->add_channel_slot(std::move(channel), false);
+}
+void Server::add_body_channels(std::unique_ptr<BodyChannels> factory) {
+  if (impl_->thread_.joinable()) throw std::logic_error("foxglove: add_body_channels after start");
+  impl_->body_factories_.push_back(std::move(factory));
 }
 void Server::start(std::function<void()> request_catch_up) { impl_->start(std::move(request_catch_up)); }
 void Server::stop() noexcept { impl_->stop(); }
 PoseSink& Server::sink() noexcept { return impl_->sink_; }
 void Server::publish_status(const dualpose_msg_ServiceStatus& status) noexcept { impl_->publish_status(status); }
+void Server::publish_catch_up(const PoseUpdate& update) noexcept {
+  if (impl_->wants_poses_.load(std::memory_order_relaxed) && impl_->ring_.push(update, true)) impl_->wake();
+}
 std::uint16_t Server::port() const noexcept { return impl_->bound_.port(); }
 std::string Server::websocket_url() const { return impl_->websocket_url(); }
 std::string Server::page_url() const { return impl_->page_url(); }

@@ -31,12 +31,13 @@ namespace dualpose::service::foxglove {
 
 struct ServerOptions {
   std::string bind = "127.0.0.1";
-  std::uint16_t port = 8765;          ///< 0: any free port (Server::port() tells which)
-  std::size_t client_queue = 1024;    ///< Message Data frames waiting per client; then the oldest is dropped
-  std::size_t ring_capacity = 16384;  ///< pose updates in flight from the receive path (~150 B each)
-  std::size_t max_batch = 4096;       ///< updates encoded in one go (the server thread then serves sockets)
-  std::string name = "dualposed";     ///< serverInfo name
-  double drop_log_interval_s = 1.0;   ///< at most one drop summary line per interval
+  std::uint16_t port = 8765;             ///< 0: any free port (Server::port() tells which)
+  std::size_t client_queue = 1024;       ///< Message Data frames waiting per client; then the oldest is dropped
+  std::size_t ring_capacity = 16384;     ///< pose updates in flight from the receive path (~150 B each)
+  std::size_t max_batch = 4096;          ///< updates encoded in one go (the server thread then serves sockets)
+  std::size_t max_body_channels = 1024;  ///< bodies with channels of their own (BodyChannels); later ones get none
+  std::string name = "dualposed";        ///< serverInfo name
+  double drop_log_interval_s = 1.0;      ///< at most one drop summary line per interval
 };
 
 /// Relaxed atomics, readable from any thread.
@@ -47,6 +48,8 @@ struct ServerStats {
   std::atomic<std::uint64_t> messages_dropped{0};  ///< frames dropped from full client queues
   std::atomic<std::uint64_t> encode_failures{0};   ///< batches a channel failed to encode
   std::atomic<std::uint64_t> http_requests{0};     ///< plain HTTP requests answered
+  std::atomic<std::uint32_t> body_channels{0};     ///< bodies whose own channels are advertised now
+  std::atomic<std::uint32_t> bodies_over_cap{0};   ///< bodies seen without channels of their own (max_body_channels)
 };
 
 class Server {
@@ -61,6 +64,10 @@ class Server {
 
   /// Registers a channel; advertised to every client in the order added. Before start() only.
   void add_channel(std::unique_ptr<Channel> channel);
+  /// Registers a factory of per-body channels, before start() only. From then on, while a client is
+  /// connected, every pose update reaches the server thread (to learn of new bodies), and a body
+  /// that leaves this instance (PoseSink::forget) has its channels unadvertised.
+  void add_body_channels(std::unique_ptr<BodyChannels> factory);
   /// Starts the server thread. `request_catch_up` is called on that thread when a client
   /// subscribes to a pose channel: the service then hands the latest pose of every body to sink()
   /// (as it does for a newly matched DDS reader), so a new subscriber sees every body at once.
@@ -71,6 +78,10 @@ class Server {
   /// The pipeline's side: copies each update into the ring while any client subscribes to a pose
   /// channel. Must outlive the pipeline's use of it.
   PoseSink& sink() noexcept;
+  /// A body's latest pose for the catch-up `request_catch_up` asked for (not a new sample): the
+  /// channels of one body do not repeat it to their subscribers, they send a new subscriber the
+  /// last update they had.
+  void publish_catch_up(const PoseUpdate& update) noexcept;
   /// The status the service just published (from the status loop's thread): encoded on the server
   /// thread for the status channels, with the server's counters.
   void publish_status(const dualpose_msg_ServiceStatus& status) noexcept;

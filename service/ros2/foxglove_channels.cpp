@@ -86,6 +86,51 @@ class TfChannel final : public foxglove::Channel {
   CdrEncoder encoder_;
 };
 
+/// One body's nav_msgs/msg/Odometry, the messages of rt/<ns>/<body>/odom (TfOdomSink's): a
+/// message per pose update that carries its sample's twist (a catch-up or a set pose has none,
+/// and is not sent, as on DDS).
+class OdometryChannel final : public foxglove::Channel {
+ public:
+  OdometryChannel(foxglove::ChannelSpec spec, const std::string& world_frame, std::string_view body)
+      : spec_(std::move(spec)), world_(world_frame), body_(body) {}
+  const foxglove::ChannelSpec& spec() const noexcept override { return spec_; }
+  Feed feed() const noexcept override { return Feed::Poses; }
+  void encode(std::span<const PoseRing::Entry> batch, foxglove::Messages& out) override {
+    for (const PoseRing::Entry& e : batch) {
+      Time stamp;
+      if (!e.has_twist || !to_ros_time(e.stamp_ns, stamp)) continue;
+      fill(odometry_, stamp, world_.c_str(), body_.c_str(), e.pose, body_twist(e.pose, e.twist, e.frame));
+      const std::span<const std::byte> bytes = encoder_.encode(odometry_);
+      out.add(static_cast<std::uint64_t>(e.stamp_ns),
+              std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    }
+  }
+
+ private:
+  foxglove::ChannelSpec spec_;
+  const std::string& world_;  // the factory's, which outlives its channels (both the server's)
+  std::string body_;
+  Odometry odometry_{};  // points into world_ and body_
+  CdrEncoder encoder_;
+};
+
+class OdometryChannels final : public foxglove::BodyChannels {
+ public:
+  explicit OdometryChannels(const SinkOptions& options)
+      : names_(options.ns), world_(options.world_frame), schema_(ros2msg_definition("nav_msgs/msg/Odometry")) {}
+  std::unique_ptr<foxglove::Channel> make(std::string_view body) override {
+    const std::string topic = names_.odom(body);
+    if (topic.empty()) return nullptr;  // as rt/<ns>/<body>/odom: TfOdomSink counts it
+    return std::make_unique<OdometryChannel>(
+        foxglove::ChannelSpec{ros_topic(topic), "cdr", "nav_msgs/msg/Odometry", "ros2msg", schema_}, world_, body);
+  }
+
+ private:
+  TopicNames names_;
+  std::string world_;
+  std::string schema_;
+};
+
 }  // namespace
 
 std::string ros2msg_definition(std::string_view type) {
@@ -102,6 +147,10 @@ std::vector<std::unique_ptr<foxglove::Channel>> foxglove_channels(const SinkOpti
   std::vector<std::unique_ptr<foxglove::Channel>> out;
   out.push_back(std::make_unique<TfChannel>(options.world_frame));
   return out;
+}
+
+std::unique_ptr<foxglove::BodyChannels> foxglove_body_channels(const SinkOptions& options) {
+  return std::make_unique<OdometryChannels>(options);
 }
 
 }  // namespace dualpose::service::ros2

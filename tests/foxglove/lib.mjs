@@ -97,7 +97,7 @@ export function connect(url, { subscribe = () => true } = {}) {
   const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
   const client = new FoxgloveClient({ ws });
   const decoder = new TextDecoder();
-  const c = { client, ws, serverInfo: null, channels: new Map(), bySubscription: new Map(), messages: new Map(), statuses: [], errors: [] };
+  const c = { client, ws, serverInfo: null, channels: new Map(), bySubscription: new Map(), messages: new Map(), unadvertised: [], statuses: [], errors: [] };
   client.on("serverInfo", (info) => (c.serverInfo = info));
   client.on("status", (s) => c.statuses.push(s));
   client.on("error", (e) => c.errors.push(e));
@@ -108,6 +108,9 @@ export function connect(url, { subscribe = () => true } = {}) {
       if (subscribe(channel)) c.bySubscription.set(client.subscribe(channel.id), channel);
     }
   });
+  // A channel the server withdrew (a body's own channels, when the body is gone): its id is kept in
+  // `unadvertised`; its record and messages stay, for the test to read.
+  client.on("unadvertise", (ids) => c.unadvertised.push(...ids));
   client.on("message", ({ subscriptionId, timestamp, data }) => {
     const channel = c.bySubscription.get(subscriptionId);
     if (channel.encoding !== "json") {

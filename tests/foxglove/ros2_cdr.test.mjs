@@ -5,7 +5,7 @@
 // @foxglove/rosmsg2-serialization, and every transform equals `dualpose integrate` over the same
 // samples, bit for bit; the schema is the one the .msg files of idl/ros2/msg give.
 import assert from "node:assert/strict";
-import { readFileSync } from "node:fs";
+import { readFileSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
 import { test } from "node:test";
 
@@ -113,6 +113,136 @@ test("without --ros2 there is no CDR channel", { skip: skipOutsideNetns, timeout
     const fox = connect(service.url, { subscribe: () => false });
     await waitFor("serverInfo and advertise", () => fox.serverInfo && fox.channels.size > 0);
     for (const ch of fox.channels.values()) assert.equal(ch.encoding, "json", ch.topic);
+    fox.close();
+  } finally {
+    assert.equal(await service.stop(), 0, service.log());
+  }
+});
+
+/// The rotation matrix of a unit quaternion [w, x, y, z].
+function rotation([w, x, y, z]) {
+  return [
+    [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+    [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+    [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+  ];
+}
+const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+const transposeTimes = (R, v) => [0, 1, 2].map((j) => R[0][j] * v[0] + R[1][j] * v[1] + R[2][j] * v[2]);
+
+test("every body gets its own /dualpose/<body>/odom channel at run time, as ROS 2 CDR, withdrawn when it is gone", { skip: skipOutsideNetns, timeout: 180000 }, async () => {
+  const dir = scratch("ros2-odom");
+  const service = await startService(dir, ["--domain", DOMAIN, "--ros2", "--body-idle-s", "2", "--log-level", "info"]);
+  try {
+    const isOdom = (ch) => /^\/dualpose\/.+\/odom$/.test(ch.topic);
+    const fox = connect(service.url, { subscribe: isOdom });
+    await waitFor("serverInfo and advertise", () => fox.serverInfo && fox.channels.size > 0);
+    assert.deepEqual([...fox.channels.values()].filter(isOdom), [], "no body yet: no odometry channel");
+
+    // Three bodies, and one whose name cannot be in a ROS 2 topic name (a token starting with a
+    // digit): it is on /tf but gets no odometry channel, as on DDS.
+    const twists = makeTwists(PER_BODY) + `{"body":"2fast","stamp_ns":1765000000123456789,"seq":1,"frame":"body","twist":{"primal":[0,0,1],"dual":[1,0,0]}}\n`;
+    const sender = cliBackground(["send", "--domain", DOMAIN, "--wait-readers", "1", "--rate", "3000", "--quiet"], twists);
+    assert.equal(await sender.exited, 0, sender.err());
+    const bodies = ["arm", "tool", "probe"];
+    const topic = (b) => `/dualpose/${b}/odom`;
+    await waitFor("an odometry channel per body, advertised at run time", () => bodies.every((b) => fox.channels.has(topic(b))));
+    for (const b of bodies) {
+      const ch = fox.channels.get(topic(b));
+      assert.equal(ch.encoding, "cdr");
+      assert.equal(ch.schemaEncoding, "ros2msg");
+      assert.equal(ch.schemaName, "nav_msgs/msg/Odometry");
+      assert.equal(ch.schema, definitionFromMsgFiles("nav_msgs/msg/Odometry"));
+    }
+    const reader = new MessageReader(parse(fox.channels.get(topic("arm")).schema, { ros2: true }));
+    // The first poses may come before the subscription: every later one is there, in order.
+    await waitFor(`the last odometry of every body`, () =>
+      bodies.every((b) => fox.messages.get(topic(b)).some((m) => m.logTime === BigInt(1765000000123456789n + BigInt(PER_BODY - 1) * 1000000n + BigInt(bodies.indexOf(b)) * 17n))),
+    ).catch((e) => {
+      throw new Error(`${e.message}: ${bodies.map((b) => fox.count(topic(b)))}; log:\n${service.log()}`);
+    });
+    assert.ok(!fox.channels.has(topic("2fast")), "no channel for a name ROS cannot take");
+    assert.deepEqual(fox.errors, []);
+
+    // By body and seq: a stamp above 2^53 does not survive JSON.parse as a number.
+    const expected = new Map();
+    for (const line of jsonLines(cli(["integrate", "--order", "2", "--to", "position_quaternion"], twists))) expected.set(`${line.body}#${line.seq}`, line);
+    const sample = new Map();
+    for (const l of twists.trim().split("\n")) {
+      const j = JSON.parse(l.replace(/"stamp_ns":(\d+)/, '"stamp_ns":"$1"'));
+      sample.set(`${j.body}@${j.stamp_ns}`, j);
+    }
+    for (const b of bodies) {
+      let previous = 0n;
+      const messages = fox.messages.get(topic(b));
+      assert.ok(messages.length > PER_BODY / 2, `${b}: ${messages.length} messages`);
+      for (const { logTime, bytes } of messages) {
+        const odom = reader.readMessage(bytes);
+        const stamp = BigInt(odom.header.stamp.sec) * 1000000000n + BigInt(odom.header.stamp.nanosec);
+        assert.equal(logTime, stamp, "the log time is the stamp");
+        assert.ok(stamp > previous, `${b}: in order: ${stamp} after ${previous} (${messages.length} messages)`);
+        previous = stamp;
+        assert.equal(odom.header.frame_id, "world");
+        assert.equal(odom.child_frame_id, b);
+        const s = sample.get(`${b}@${stamp}`);
+        assert.ok(s, `${b} at ${stamp}: no such sample`);
+        const want = expected.get(`${b}#${s.seq}`);
+        const p = odom.pose.pose;
+        assert.deepEqual([p.position.x, p.position.y, p.position.z], want.position_quaternion.position);
+        const q = [p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z];
+        assert.deepEqual(q, want.position_quaternion.orientation);
+        // The twist in the body's own axes (README "ROS 2"): a body-frame sample as sent; a space-frame
+        // one (arm) as R^T w and R^T (v + w x p), p the body's position (the adjoint of the inverse pose).
+        const t = odom.twist.twist;
+        const got = [t.angular.x, t.angular.y, t.angular.z, t.linear.x, t.linear.y, t.linear.z];
+        let wantTwist;
+        if (s.frame === "body") {
+          wantTwist = [...s.twist.primal, ...s.twist.dual];
+        } else {
+          const R = rotation(q);
+          const pos = want.position_quaternion.position;
+          const w = s.twist.primal;
+          const v = s.twist.dual.map((x, i) => x + cross(w, pos)[i]);
+          wantTwist = [...transposeTimes(R, w), ...transposeTimes(R, v)];
+        }
+        for (let i = 0; i < 6; i++) assert.ok(Math.abs(got[i] - wantTwist[i]) < 1e-12, `${b} at ${stamp}: twist ${got} != ${wantTwist}`);
+        assert.ok(odom.pose.covariance.every((c) => c === 0) && odom.twist.covariance.every((c) => c === 0));
+      }
+    }
+
+    // A client that connects later is advertised the channels at once.
+    const late = connect(service.url, { subscribe: () => false });
+    await waitFor("the late client's advertise", () => late.serverInfo && bodies.every((b) => late.channels.has(topic(b))));
+    assert.ok(!late.channels.has(topic("2fast")));
+
+    // Idle for --body-idle-s: each body is gone, and its channel is withdrawn from both clients.
+    const ids = bodies.map((b) => fox.channels.get(topic(b)).id).sort();
+    await waitFor("unadvertise of every odometry channel", () => ids.every((id) => fox.unadvertised.includes(id) && late.unadvertised.includes(id)), 20000).catch((e) => {
+      throw new Error(`${e.message}: ${fox.unadvertised} / ${late.unadvertised}; log:\n${service.log()}`);
+    });
+    assert.deepEqual([...new Set(fox.unadvertised)].sort(), ids, "only the odometry channels");
+    assert.deepEqual(fox.errors, []);
+    fox.close();
+    late.close();
+  } finally {
+    assert.equal(await service.stop(), 0, service.log());
+  }
+});
+
+test("foxglove.max_body_channels caps the bodies with channels of their own", { skip: skipOutsideNetns, timeout: 120000 }, async () => {
+  const dir = scratch("ros2-odom-cap");
+  const config = join(dir, "dualposed.toml");
+  writeFileSync(config, "[foxglove]\nmax_body_channels = 2\n");
+  const service = await startService(dir, ["--domain", DOMAIN, "--ros2", "--config", config, "--log-level", "info"]);
+  try {
+    const fox = connect(service.url, { subscribe: (ch) => ch.topic === "/tf" });
+    await waitFor("serverInfo and advertise", () => fox.serverInfo && fox.channels.size > 0);
+    const sender = cliBackground(["send", "--domain", DOMAIN, "--wait-readers", "1", "--rate", "3000", "--quiet"], makeTwists(20));
+    assert.equal(await sender.exited, 0, sender.err());
+    await waitFor("the cap in the log", () => service.log().includes("foxglove.max_body_channels"));
+    await waitFor("transforms on /tf", () => fox.count("/tf") > 0);
+    const odom = [...fox.channels.values()].filter((ch) => ch.topic.endsWith("/odom"));
+    assert.equal(odom.length, 2, odom.map((c) => c.topic).join(" "));
     fox.close();
   } finally {
     assert.equal(await service.stop(), 0, service.log());
