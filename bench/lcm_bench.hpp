@@ -155,6 +155,18 @@ struct PacedResult {
   double p50_us = 0, p90_us = 0, p99_us = 0, max_us = 0;
 };
 
+/// Waits for what `rx` is owed, then fills in r's counts and percentiles (of the last `count`).
+template <class Msg>
+void summarize(PacedResult& r, const Receiver<Msg>& rx, const Sender& tx, int warmup, int count) {
+  const auto total = static_cast<std::size_t>(warmup + count);
+  rx.wait_for(total, 500ms);
+  r.lost = rx.received() >= total ? 0 : total - rx.received();
+  const std::vector<std::int64_t> lat = rx.latencies(static_cast<std::size_t>(warmup));
+  r.bytes = tx.size(), r.sent = static_cast<std::size_t>(count), r.received = lat.size(), r.rejected = rx.rejected();
+  r.p50_us = percentile_us(lat, 0.5), r.p90_us = percentile_us(lat, 0.9), r.p99_us = percentile_us(lat, 0.99);
+  r.max_us = percentile_us(lat, 1.0);
+}
+
 /// `warmup + count` twists at `rate_hz` on `in`, each answered (or echoed) by one Msg on `out`
 /// with the same seq and stamp; the latencies of the last `count`.
 template <class Msg>
@@ -174,12 +186,40 @@ PacedResult paced_run(const std::string& url, const std::string& in, const std::
     std::this_thread::sleep_until(next);
   }
   r.send_per_s = static_cast<double>(total) / std::chrono::duration<double>(Clock::now() - t0).count();
-  rx.wait_for(total, 500ms);
-  r.lost = rx.received() >= total ? 0 : total - rx.received();
-  const std::vector<std::int64_t> lat = rx.latencies(static_cast<std::size_t>(warmup));
-  r.bytes = tx.size(), r.sent = static_cast<std::size_t>(count), r.received = lat.size(), r.rejected = rx.rejected();
-  r.p50_us = percentile_us(lat, 0.5), r.p90_us = percentile_us(lat, 0.9), r.p99_us = percentile_us(lat, 0.99);
-  r.max_us = percentile_us(lat, 1.0);
+  summarize(r, rx, tx, warmup, count);
+  return r;
+}
+
+/// Two paced streams at once, for a comparison that the machine's moment cannot skew: `a` (twists
+/// on a_in, echoed on a_out as MsgA) and `b` (on b_in, answered on b_out as MsgB), each at
+/// `rate_hz`, b's sends half a period after a's. A run of one stream after the other compares two
+/// different stretches of a shared machine, whose tails come and go by the second.
+struct InterleavedResult {
+  PacedResult a, b;
+};
+template <class MsgA, class MsgB>
+InterleavedResult interleaved_run(const std::string& url, const std::string& a_in, const std::string& a_out,
+                                  const std::string& b_in, const std::string& b_out, int warmup, int count,
+                                  double rate_hz) {
+  const auto total = static_cast<std::size_t>(warmup + count);
+  Receiver<MsgA> rx_a(url, a_out, total);
+  Receiver<MsgB> rx_b(url, b_out, total);
+  Sender tx_a(url, a_in, "arm"), tx_b(url, b_in, "lat");
+  std::this_thread::sleep_for(100ms);
+  const auto half = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(0.5 / rate_hz));
+  const auto t0 = Clock::now();
+  auto next = t0;
+  InterleavedResult r;
+  for (std::size_t i = 0; i < total; ++i) {
+    r.a.send_failed += !tx_a.send(static_cast<std::int64_t>(i));
+    std::this_thread::sleep_until(next += half);
+    r.b.send_failed += !tx_b.send(static_cast<std::int64_t>(i));
+    std::this_thread::sleep_until(next += half);
+  }
+  r.a.send_per_s = r.b.send_per_s =
+      static_cast<double>(total) / std::chrono::duration<double>(Clock::now() - t0).count();
+  summarize(r.a, rx_a, tx_a, warmup, count);
+  summarize(r.b, rx_b, tx_b, warmup, count);
   return r;
 }
 

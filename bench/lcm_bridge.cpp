@@ -14,6 +14,10 @@
 // alternating rounds; --baseline adds a second dualposed (e.g. an older build) to every round;
 // --sweep runs, after the rounds, paced streams of --sweep-s seconds at each rate, raw and through
 // the service (one parameterization), and reports what was lost: the largest loss-free paced rate.
+// --interleaved N runs, after everything else, N rounds in which the raw stream and the stream
+// through the service run at once, a raw twist and a service twist alternating half a period
+// apart (lcm_interleaved_latency, with p50 and p99 over two raw hops): one stretch of the machine
+// for both, where the rounds above compare stretches seconds apart.
 // One JSON object a line.
 #include <algorithm>
 #include <csignal>
@@ -39,6 +43,7 @@ struct Options : RunOptions {
   std::string baseline;  // a second dualposed to compare, empty: none
   int domain = 231;      // the service's DDS domain (nothing reads it)
   int rounds = 1;
+  int interleaved = 0;
   std::vector<double> sweep_hz;
   double sweep_s = 1.0;
 };
@@ -65,6 +70,8 @@ Options parse(int argc, char** argv) {
       o.baseline = value;
     else if (flag == "--rounds")
       o.rounds = std::stoi(value);
+    else if (flag == "--interleaved")
+      o.interleaved = std::stoi(value);
     else if (flag == "--sweep")
       o.sweep_hz = parse_rates(value);
     else if (flag == "--sweep-s")
@@ -73,7 +80,7 @@ Options parse(int argc, char** argv) {
       return false;
     return true;
   });
-  if (o.rounds < 1 || o.sweep_s <= 0) throw std::invalid_argument("bad option value");
+  if (o.rounds < 0 || o.interleaved < 0 || o.sweep_s <= 0) throw std::invalid_argument("bad option value");
   return o;
 }
 
@@ -155,6 +162,22 @@ void burst_through(const Options& o, const Variant& v) {
   if (service.stop(5s) != 0) std::fprintf(stderr, "dualposed did not exit cleanly\n");
 }
 
+/// One interleaved round of variant `v`: the raw stream and the stream through the service at once.
+template <class Msg>
+void interleaved_through(const Options& o, const Variant& v, int round) {
+  ChildProcess service = start_service(o, v.dualposed, v.all_topics ? kAllTopics : "dual_quaternion", v.liblcm_input);
+  const InterleavedResult r = interleaved_run<dualpose::twist_t, Msg>(
+      o.url, kRawChannel, kRawChannel, std::string(dl::kTwistChannel), std::string(dl::default_channel<Msg>()),
+      o.warmup, o.count, o.rate_hz);
+  if (service.stop(5s) != 0) std::fprintf(stderr, "dualposed did not exit cleanly\n");
+  const std::string head = "\"round\":" + std::to_string(round) + "," + v.extra();
+  print("lcm_interleaved_latency", o, head + "\"path\":\"raw LCM (one hop)\",", r.a, o.rate_hz);
+  print("lcm_interleaved_latency", o, head + "\"path\":\"through dualposed\",", r.b, o.rate_hz);
+  std::printf("{\"bench\":\"lcm_interleaved_ratio\",%s\"p50_over_two_raw_hops\":%.3f,\"p99_over_two_raw_hops\":%.3f}\n",
+              head.c_str(), r.b.p50_us / (2 * r.a.p50_us), r.b.p99_us / (2 * r.a.p99_us));
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -185,6 +208,10 @@ int main(int argc, char** argv) {
       for (const Variant& v : variants)
         if (!v.all_topics) print("lcm_bridge_paced", o, v.extra(), through(o, v, hz, 0, n), hz);
     }
+    for (int round = 1; round <= o.interleaved; ++round)
+      for (const Variant& v : variants)
+        v.all_topics ? interleaved_through<dualpose::screw_pose_t>(o, v, round)
+                     : interleaved_through<dualpose::dual_quaternion_pose_t>(o, v, round);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dualpose_lcm_bridge_bench: %s\n", e.what());
