@@ -166,9 +166,9 @@ void burst_through(const Options& o, const Variant& v) {
 template <class Msg>
 void interleaved_through(const Options& o, const Variant& v, int round) {
   ChildProcess service = start_service(o, v.dualposed, v.all_topics ? kAllTopics : "dual_quaternion", v.liblcm_input);
-  const InterleavedResult r = interleaved_run<dualpose::twist_t, Msg>(
-      o.url, kRawChannel, kRawChannel, std::string(dl::kTwistChannel), std::string(dl::default_channel<Msg>()),
-      o.warmup, o.count, o.rate_hz);
+  const InterleavedResult r =
+      interleaved_run<dualpose::twist_t, Msg>(o.url, kRawChannel, kRawChannel, std::string(dl::kTwistChannel),
+                                              std::string(dl::default_channel<Msg>()), o.warmup, o.count, o.rate_hz);
   if (service.stop(5s) != 0) std::fprintf(stderr, "dualposed did not exit cleanly\n");
   const std::string head = "\"round\":" + std::to_string(round) + "," + v.extra();
   print("lcm_interleaved_latency", o, head + "\"path\":\"raw LCM (one hop)\",", r.a, o.rate_hz);

@@ -128,6 +128,7 @@ struct ServiceConfig {
   bool ros2_enabled = false;
   std::string ros2_namespace{ros2::kDefaultNamespace};
   std::string ros2_world_frame{ros2::kDefaultWorldFrame};
+  std::uint32_t ros2_max_odom_bodies = 1024;  ///< bodies with an rt/<ns>/<body>/odom writer; later ones get none
   // [foxglove]: the Foxglove WebSocket server and web view (service/foxglove/)
   bool foxglove_enabled = false;
   std::string foxglove_bind = "127.0.0.1";

@@ -242,6 +242,7 @@ void parse_into(const toml::table& root, ServiceConfig& c) {
     s.get("enabled", c.ros2_enabled);
     s.get("namespace", c.ros2_namespace);
     s.get("world_frame", c.ros2_world_frame);
+    s.get("max_odom_bodies", c.ros2_max_odom_bodies);
     s.finish();
   }
   {

@@ -211,6 +211,11 @@ class IdleExpiry {
   std::size_t unlogged_ = 0;
 };
 
+/// ros2.* of the configuration (issue 11).
+ros2::SinkOptions ros2_sink_options(const ServiceConfig& c) {
+  return {c.ros2_namespace, c.ros2_world_frame, c.ros2_max_odom_bodies};
+}
+
 /// foxglove.* of the configuration (issue 11).
 foxglove::ServerOptions foxglove_options(const ServiceConfig& c) {
   foxglove::ServerOptions o;
@@ -255,9 +260,7 @@ int run(const ServiceConfig& config) {
   std::optional<LcmBridge> lcm;  // lcm.enabled: its own thread and lcm_t (service/lcm_bridge.hpp)
   if (config.lcm_enabled) sinks.push_back(&lcm.emplace(LcmBridgeOptions::from(config), log).sink());
   std::optional<ros2::TfOdomSink> ros2_sink;  // ros2.enabled: rt/tf and rt/<ns>/<body>/odom
-  if (config.ros2_enabled)
-    sinks.push_back(
-        &ros2_sink.emplace(participant, ros2::SinkOptions{config.ros2_namespace, config.ros2_world_frame}, log));
+  if (config.ros2_enabled) sinks.push_back(&ros2_sink.emplace(participant, ros2_sink_options(config), log));
   // foxglove.enabled: its own thread; a new pose subscriber asks the main loop for every body's pose.
   std::optional<foxglove::Server> foxglove;
   std::atomic<bool> foxglove_catch_up{false};
@@ -266,9 +269,9 @@ int run(const ServiceConfig& config) {
     for (auto& channel : foxglove::json_channels({config.prefix, config.rodrigues_orders, config.ros2_world_frame}))
       foxglove->add_channel(std::move(channel));
     if (ros2_sink) {  // the same messages as ROS 2 CDR (ros2/foxglove_channels.hpp)
-      const ros2::SinkOptions ros2_options{config.ros2_namespace, config.ros2_world_frame};
-      for (auto& channel : ros2::foxglove_channels(ros2_options)) foxglove->add_channel(std::move(channel));
-      foxglove->add_body_channels(ros2::foxglove_body_channels(ros2_options));
+      for (auto& channel : ros2::foxglove_channels(ros2_sink_options(config)))
+        foxglove->add_channel(std::move(channel));
+      foxglove->add_body_channels(ros2::foxglove_body_channels(ros2_sink_options(config)));
     }
     sinks.push_back(&foxglove->sink());
   }

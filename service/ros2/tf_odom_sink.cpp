@@ -48,7 +48,14 @@ TfOdomSink::BodyOutputs TfOdomSink::make_outputs(std::string_view body) {
                  topic_path_error(body) ? topic_path_error(body) : "makes the name too long");
     return out;
   }
+  if (odom_writers_ >= options_.max_odom_bodies) {
+    if (counters_.bodies_over_odom_cap.fetch_add(1, std::memory_order_relaxed) < kLoggedBodies)
+      log_->warn("ros2: body \"{}\" gets no odometry topic: {} bodies have one (ros2.max_odom_bodies)", body,
+                 options_.max_odom_bodies);
+    return out;
+  }
   out.odom.emplace(participant_, topic, default_qos());
+  ++odom_writers_;
   return out;
 }
 
@@ -95,7 +102,10 @@ PublishCount TfOdomSink::publish(const PoseUpdate& u) noexcept {
 
 void TfOdomSink::forget(const BodyName& body, Leave how) noexcept {
   (void)how;
-  if (const auto it = bodies_.find(body.view()); it != bodies_.end()) bodies_.erase(it);
+  const auto it = bodies_.find(body.view());
+  if (it == bodies_.end()) return;
+  if (it->second.odom) --odom_writers_;
+  bodies_.erase(it);
 }
 
 void TfOdomSink::wait_for_acks(std::chrono::nanoseconds timeout) noexcept {

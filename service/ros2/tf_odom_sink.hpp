@@ -28,13 +28,17 @@ namespace dualpose::service::ros2 {
 struct SinkOptions {
   std::string ns{kDefaultNamespace};            ///< a valid topic path (topic_path_error)
   std::string world_frame{kDefaultWorldFrame};  ///< a valid frame id (frame_id_error)
+  /// Bodies with an odometry writer (a DDS topic each, announced to every participant); later
+  /// bodies get none (logged, counted) until one of them leaves.
+  std::size_t max_odom_bodies = 1024;
 };
 
 /// What the sink could not send, for the log and the tests (relaxed atomics).
 struct SinkCounters {
-  std::atomic<std::uint64_t> bodies_without_tf{0};    ///< names tf2 refuses (leading '/'), or the world frame itself
-  std::atomic<std::uint64_t> bodies_without_odom{0};  ///< names that cannot be in a ROS topic name
-  std::atomic<std::uint64_t> stamps_out_of_range{0};  ///< poses whose stamp does not fit builtin_interfaces/Time
+  std::atomic<std::uint64_t> bodies_without_tf{0};     ///< names tf2 refuses (leading '/'), or the world frame itself
+  std::atomic<std::uint64_t> bodies_without_odom{0};   ///< names that cannot be in a ROS topic name
+  std::atomic<std::uint64_t> bodies_over_odom_cap{0};  ///< bodies that found max_odom_bodies writers taken
+  std::atomic<std::uint64_t> stamps_out_of_range{0};   ///< poses whose stamp does not fit builtin_interfaces/Time
 };
 
 class TfOdomSink final : public service::PoseSink {
@@ -76,6 +80,7 @@ class TfOdomSink final : public service::PoseSink {
   std::shared_ptr<spdlog::logger> log_;
   dds::Writer<TFMessage> tf_;
   std::unordered_map<std::string, BodyOutputs, Hash, std::equal_to<>> bodies_;
+  std::size_t odom_writers_ = 0;  // bodies_ with an odom writer
   SinkCounters counters_;
   // The messages, reused: the strings they point to are the options' and the update's body.
   TransformStamped transform_{};

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <string>
@@ -446,6 +447,35 @@ TEST_F(Ros2Wire, DiscoveryShowsRos2NamesTypesAndQos) {
     }
   }
   stop_service();
+}
+
+// ros2.max_odom_bodies bounds the odometry writers (a DDS topic each): of three bodies, two get
+// rt/dualpose/<body>/odom, the third is logged and still has its transform on /tf.
+TEST_F(Ros2Wire, MaxOdomBodiesCapsTheOdometryTopics) {
+  const std::string config = scratch_.path("cap.toml");
+  std::ofstream(config) << "[ros2]\nmax_odom_bodies = 2\n";
+  start({"--config", config});
+  const std::vector<std::string> bodies{"arm", "tool", "probe"};
+  const std::vector<Json> samples = twist_stream(bodies, 1, "body");
+  for (const Json& sample : samples) send(sample);
+  const auto by = transforms_by_body(tf_messages(samples.size()));
+  EXPECT_EQ(by.size(), bodies.size()) << "every body is on /tf";
+  auto odom_topics = [&] {
+    std::vector<std::string> out;
+    for (const ros2_node::Endpoint& e : node_->publications())
+      if (e.topic.size() > 5 && e.topic.compare(e.topic.size() - 5, 5, "/odom") == 0) out.push_back(e.topic);
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (odom_topics().size() < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(50ms);
+  std::this_thread::sleep_for(300ms);  // a third writer, if there were one, would be discovered by now
+  EXPECT_EQ(odom_topics(), (std::vector<std::string>{"rt/dualpose/arm/odom", "rt/dualpose/tool/odom"}));
+  stop_service();
+  EXPECT_NE(read_text(scratch_.path("dualposed.log"))
+                .find("ros2: body \"probe\" gets no odometry topic: 2 bodies have one (ros2.max_odom_bodies)"),
+            std::string::npos)
+      << read_text(scratch_.path("dualposed.log"));
 }
 
 // Malformed TwistStamped are refused with a reason and change nothing: the poses of the good
