@@ -42,7 +42,11 @@ if(TARGET dualpose_lcm AND TARGET dualposed)
   add_executable(dualpose_lcm_bridge_bench lcm_bridge.cpp)
   target_link_libraries(dualpose_lcm_bridge_bench PRIVATE dualpose::lcm dualpose::process Threads::Threads)
   target_compile_definitions(dualpose_lcm_bridge_bench PRIVATE DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(dualpose_lcm_bridge_bench dualposed)
+  # Two raw hops through a relay process: the baseline of --interleaved (bench/lcm_relay.cpp).
+  add_executable(dualpose_lcm_relay lcm_relay.cpp)
+  target_link_libraries(dualpose_lcm_relay PRIVATE dualpose::lcm)
+  dualpose_set_warnings(dualpose_lcm_relay)
+  add_dependencies(dualpose_lcm_bridge_bench dualposed dualpose_lcm_relay)
   dualpose_set_warnings(dualpose_lcm_bridge_bench)
 endif()
 # ---- end dualpose_lcm_bridge_bench ---------------------------------------------------------------

@@ -14,10 +14,12 @@
 // alternating rounds; --baseline adds a second dualposed (e.g. an older build) to every round;
 // --sweep runs, after the rounds, paced streams of --sweep-s seconds at each rate, raw and through
 // the service (one parameterization), and reports what was lost: the largest loss-free paced rate.
-// --interleaved N runs, after everything else, N rounds in which the raw stream and the stream
-// through the service run at once, a raw twist and a service twist alternating half a period
-// apart (lcm_interleaved_latency, with p50 and p99 over two raw hops): one stretch of the machine
-// for both, where the rounds above compare stretches seconds apart.
+// --interleaved N runs, after everything else, N rounds in which a baseline stream and the stream
+// through the service run at once, a baseline twist and a service twist alternating half a period
+// apart: one stretch of the machine for both, where the rounds above compare stretches seconds
+// apart. The baselines: one raw hop (its latency doubled), and two raw hops through a relay
+// process (dualpose_lcm_relay, --relay PATH), which wakes threads across processes as the service
+// does (lcm_interleaved_latency lines, and lcm_interleaved_ratio: p50 and p99 over two raw hops).
 // One JSON object a line.
 #include <algorithm>
 #include <csignal>
@@ -26,6 +28,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "lcm_bench.hpp"
@@ -37,11 +40,13 @@ using namespace dualpose::bench;
 using dualpose::process::ChildProcess;
 
 constexpr const char* kRawChannel = "DUALPOSE_BENCH_RAW";  // not a contract channel
+constexpr const char *kRelayIn = "DUALPOSE_BENCH_RELAY_IN", *kRelayOut = "DUALPOSE_BENCH_RELAY_OUT";
 
 struct Options : RunOptions {
   std::string dualposed = dualpose::process::executable_dir() + "/dualposed";
   std::string baseline;  // a second dualposed to compare, empty: none
-  int domain = 231;      // the service's DDS domain (nothing reads it)
+  std::string relay = dualpose::process::executable_dir() + "/dualpose_lcm_relay";
+  int domain = 231;  // the service's DDS domain (nothing reads it)
   int rounds = 1;
   int interleaved = 0;
   std::vector<double> sweep_hz;
@@ -68,6 +73,8 @@ Options parse(int argc, char** argv) {
       o.domain = std::stoi(value);
     else if (flag == "--baseline")
       o.baseline = value;
+    else if (flag == "--relay")
+      o.relay = value;
     else if (flag == "--rounds")
       o.rounds = std::stoi(value);
     else if (flag == "--interleaved")
@@ -162,20 +169,38 @@ void burst_through(const Options& o, const Variant& v) {
   if (service.stop(5s) != 0) std::fprintf(stderr, "dualposed did not exit cleanly\n");
 }
 
-/// One interleaved round of variant `v`: the raw stream and the stream through the service at once.
+/// One interleaved round of variant `v`: the service's stream at once with one raw hop's, then
+/// (one parameterization) with two raw hops' through dualpose_lcm_relay, literally.
 template <class Msg>
 void interleaved_through(const Options& o, const Variant& v, int round) {
   ChildProcess service = start_service(o, v.dualposed, v.all_topics ? kAllTopics : "dual_quaternion", v.liblcm_input);
-  const InterleavedResult r =
-      interleaved_run<dualpose::twist_t, Msg>(o.url, kRawChannel, kRawChannel, std::string(dl::kTwistChannel),
-                                              std::string(dl::default_channel<Msg>()), o.warmup, o.count, o.rate_hz);
-  if (service.stop(5s) != 0) std::fprintf(stderr, "dualposed did not exit cleanly\n");
   const std::string head = "\"round\":" + std::to_string(round) + "," + v.extra();
-  print("lcm_interleaved_latency", o, head + "\"path\":\"raw LCM (one hop)\",", r.a, o.rate_hz);
-  print("lcm_interleaved_latency", o, head + "\"path\":\"through dualposed\",", r.b, o.rate_hz);
-  std::printf("{\"bench\":\"lcm_interleaved_ratio\",%s\"p50_over_two_raw_hops\":%.3f,\"p99_over_two_raw_hops\":%.3f}\n",
-              head.c_str(), r.b.p50_us / (2 * r.a.p50_us), r.b.p99_us / (2 * r.a.p99_us));
-  std::fflush(stdout);
+  const auto report = [&](const char* path, const InterleavedResult& r, double hops) {
+    print("lcm_interleaved_latency", o, head + "\"path\":\"" + path + "\",", r.a, o.rate_hz);
+    print("lcm_interleaved_latency", o, head + "\"path\":\"through dualposed\",", r.b, o.rate_hz);
+    std::printf(
+        "{\"bench\":\"lcm_interleaved_ratio\",%s\"baseline\":\"%s\",\"p50_over_two_raw_hops\":%.3f,"
+        "\"p99_over_two_raw_hops\":%.3f}\n",
+        head.c_str(), path, r.b.p50_us / (hops * r.a.p50_us), r.b.p99_us / (hops * r.a.p99_us));
+    std::fflush(stdout);
+  };
+  const std::string twists(dl::kTwistChannel), poses(dl::default_channel<Msg>());
+  report("raw LCM (one hop) x 2",
+         interleaved_run<dualpose::twist_t, Msg>(o.url, kRawChannel, kRawChannel, twists, poses, o.warmup, o.count,
+                                                 o.rate_hz),
+         2.0);
+  if (!v.all_topics) {
+    ChildProcess::Options po;
+    po.stdin_path = "/dev/null";
+    ChildProcess relay({o.relay, o.url, kRelayIn, kRelayOut}, po);
+    std::this_thread::sleep_for(300ms);  // its subscription joins the group
+    report("two raw hops (dualpose_lcm_relay)",
+           interleaved_run<dualpose::twist_t, Msg>(o.url, kRelayIn, kRelayOut, twists, poses, o.warmup, o.count,
+                                                   o.rate_hz),
+           1.0);
+    if (relay.stop(5s) != 0) std::fprintf(stderr, "dualpose_lcm_relay did not exit cleanly\n");
+  }
+  if (service.stop(5s) != 0) std::fprintf(stderr, "dualposed did not exit cleanly\n");
 }
 
 }  // namespace
