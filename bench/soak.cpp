@@ -217,8 +217,10 @@ double cpu_s(int pid) {
   return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
 }
 
-/// The datagrams the kernel dropped on the UDP sockets of a process (its receive buffer was full):
-/// the drops column of /proc/net/udp and udp6 for the socket inodes among /proc/PID/fd.
+/// The datagrams the kernel dropped on the UDP sockets of a process: the drops column of
+/// /proc/net/udp and udp6 for the socket inodes among /proc/PID/fd. It counts a full receive
+/// buffer, and also every datagram a socket filter refused (dualposed's LCM inputs refuse those of
+/// other channels: every pose it publishes comes back to them).
 std::uint64_t udp_drops(int pid) {
   std::vector<std::string> inodes;
   const std::string fd_dir = "/proc/" + std::to_string(pid) + "/fd/";

@@ -134,7 +134,9 @@ if summary:
           f"{s['dds_poses_superseded']} (keep-last 1, not loss); LCM lost {s['lcm_poses_lost']}; out of order "
           f"{s['out_of_order']}; the LCM bridge dropped {e['RING_DROPPED']} updates (ring full), "
           f"{e['PUBLISH_FAILED']} publish failures.")
-    print(f"Kernel UDP drops (receive buffer full): dualposed {s['service_udp_drops']}, meter {s['meter_udp_drops']}. "
+    print(f"Kernel UDP drops (buffer full, or refused by a socket filter: dualposed's LCM inputs refuse every "
+          f"datagram of another channel, its own poses included): dualposed {s['service_udp_drops']}, "
+          f"meter {s['meter_udp_drops']}. "
           f"CPU over {s['elapsed_s']:.0f} s: dualposed {s['service_cpu_s']:.1f} s, meter {s['meter_cpu_s']:.1f} s.")
     print(f"dualposed RSS {s['rss_warm_kb'] / 1024:.1f} MiB after the warm-up, {s['rss_end_kb'] / 1024:.1f} MiB at the end "
           f"({s['rss_growth_mib']:+.2f} MiB, bound {s['max_rss_growth_mib']:.0f}).")
