@@ -88,7 +88,11 @@ TEST(Loopback, PosesMatchOfflineIntegrationAndLateSubscriberAndShutdown) {
   for (int k = 1; k <= kSamples; ++k) {
     pub.publish("arm", sample(k));
     ASSERT_TRUE(accepted(offline.push(sample(k))));
-    const auto m = dq.wait(5s);
+    // When the service sees a reader matched only after a pose went out, it republishes the latest
+    // pose of every body for that reader (the catch-up), which the readers matched before get too:
+    // a repeat of the previous pose, never an older one.
+    auto m = dq.wait(5s);
+    while (m && k > 1 && dds::seq_of(*m) == static_cast<std::uint64_t>(k - 1)) m = dq.wait(5s);
     ASSERT_TRUE(m.has_value()) << "no pose for sample " << k;
     const auto& msg = std::get<dualpose_msg_DualQuaternionPose>(*m);
     EXPECT_EQ(dds::key_view(msg.body), "arm");
@@ -99,11 +103,11 @@ TEST(Loopback, PosesMatchOfflineIntegrationAndLateSubscriberAndShutdown) {
     EXPECT_EQ(got.real.coeffs(), want.real.coeffs()) << "sample " << k;
     EXPECT_EQ(got.dual.coeffs(), want.dual.coeffs()) << "sample " << k;
   }
-  // Rodrigues: orders 1 and 2, one instance each per pose.
+  // Rodrigues: orders 1 and 2, one instance each per pose (a catch-up may repeat the latest ones).
   std::vector<dds::PoseMessage> r;
-  for (int i = 0; i < 2 * kSamples; ++i)
-    if (auto m = rod.wait(5s)) r.push_back(*m);
-  ASSERT_EQ(r.size(), 2u * kSamples);
+  while (auto m = rod.wait(r.size() < 2u * kSamples ? 5s : 500ms)) r.push_back(*m);
+  ASSERT_GE(r.size(), 2u * kSamples);
+  ASSERT_LE(r.size(), 2u * kSamples + 2);
   EXPECT_EQ(std::get<dualpose_msg_RodriguesPose>(r.back()).seq, static_cast<std::uint64_t>(kSamples));
 
   // A late subscriber to a topic nobody read so far gets the latest pose at once.
