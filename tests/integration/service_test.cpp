@@ -137,16 +137,21 @@ TEST_F(Service, LateSubscriberGetsLatestPoseAtOnce) {
   ChildProcess early = start_echo("dual_quaternion", 90, "early");  // also makes the service compute the topic
   send_file(input);
   ASSERT_EQ(wait_exit(early, 30s, "early echo"), 0);
+  // One late reader per body: a body's latest pose may come twice (the writer's history, and the
+  // catch-up dualposed republishes for a new reader), so "the first 3 poses" need not be 3 bodies.
   const auto started = std::chrono::steady_clock::now();
-  ChildProcess late = start_cli({"echo", "--topic", "dual_quaternion", "--count", "3", "--timeout", "10"}, "late");
-  ASSERT_EQ(wait_exit(late, 15s, "late echo"), 0) << read_text(scratch_.path("late.err"));
-  EXPECT_LT(std::chrono::steady_clock::now() - started, 5s);
-  const auto received = by_body(read_json_lines(scratch_.path("late.out")));
-  ASSERT_EQ(received.size(), 3u);
-  for (const auto& [body, lines] : received) {
+  std::vector<ChildProcess> late;
+  for (const std::string body : {"a", "b", "c"})
+    late.push_back(start_cli({"echo", "--topic", "dual_quaternion", "--body", body, "--count", "1", "--timeout", "10"},
+                             "late_" + body));
+  for (const std::string body : {"a", "b", "c"}) {
+    ChildProcess& echo = late[static_cast<std::size_t>(body[0] - 'a')];
+    ASSERT_EQ(wait_exit(echo, 15s, "late echo"), 0) << read_text(scratch_.path("late_" + body + ".err"));
+    const auto lines = read_json_lines(scratch_.path("late_" + body + ".out"));
     ASSERT_EQ(lines.size(), 1u) << body;
     expect_bitwise_equal(lines[0], expected.at(body).back(), body);
   }
+  EXPECT_LT(std::chrono::steady_clock::now() - started, 5s);
   EXPECT_EQ(service.stop(10s), 0);
 }
 
