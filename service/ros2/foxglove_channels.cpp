@@ -91,8 +91,8 @@ class TfChannel final : public foxglove::Channel {
 /// and is not sent, as on DDS).
 class OdometryChannel final : public foxglove::Channel {
  public:
-  OdometryChannel(foxglove::ChannelSpec spec, const std::string& world_frame, std::string_view body)
-      : spec_(std::move(spec)), world_(world_frame), body_(body) {}
+  OdometryChannel(foxglove::ChannelSpec spec, std::string world_frame, std::string_view body)
+      : spec_(std::move(spec)), world_(std::move(world_frame)), body_(body) {}
   const foxglove::ChannelSpec& spec() const noexcept override { return spec_; }
   Feed feed() const noexcept override { return Feed::Poses; }
   void encode(std::span<const PoseRing::Entry> batch, foxglove::Messages& out) override {
@@ -108,7 +108,7 @@ class OdometryChannel final : public foxglove::Channel {
 
  private:
   foxglove::ChannelSpec spec_;
-  const std::string& world_;  // the factory's, which outlives its channels (both the server's)
+  std::string world_;
   std::string body_;
   Odometry odometry_{};  // points into world_ and body_
   CdrEncoder encoder_;
