@@ -76,10 +76,10 @@ endif()
 # ---- dualpose_soak: the soak's meter (issue 10, item 4) ----------------------------------------
 # Counts every pose of every DDS topic and LCM channel of dualposed against what `dualpose send`
 # wrote, latency per interval, dualposed's RSS. tools/soak.sh runs it (and the ctest soak.short).
-if(TARGET dualposed_lib AND TARGET dualpose_dds AND TARGET dualpose_lcm)
+if(TARGET dualposed_app AND TARGET dualpose_dds AND TARGET dualpose_lcm)
   find_package(CLI11 REQUIRED)
   add_executable(dualpose_soak soak.cpp)
-  target_link_libraries(dualpose_soak PRIVATE dualposed_lib dualpose::dds dualpose::lcm CLI11::CLI11)
+  target_link_libraries(dualpose_soak PRIVATE dualposed_app dualpose::dds dualpose::lcm CLI11::CLI11)
   dualpose_set_warnings(dualpose_soak)
   if(DUALPOSE_BUILD_TESTS)
     # The CI form: 60 s of 10 bodies at 100 Hz (1000 twists/s, 12 000 poses/s to the meter), half
@@ -96,28 +96,28 @@ endif()
 # RSS per body, body creation, push cost with 10^6 live, and a catch-up's worst twist latency
 # under one lock vs in chunks, with the real Pipeline and a real DdsPoseSink. JSON lines. Networked:
 # run inside tools/netns.sh (BENCHMARKS.md "A million bodies").
-if(TARGET dualposed_lib)
+if(TARGET dualposed_app)
   find_package(Threads REQUIRED)
   add_executable(dualpose_million_bodies million_bodies.cpp)
-  target_link_libraries(dualpose_million_bodies PRIVATE dualposed_lib Threads::Threads)
+  target_link_libraries(dualpose_million_bodies PRIVATE dualposed_app Threads::Threads)
   dualpose_set_warnings(dualpose_million_bodies)
 endif()
 # ---- end dualpose_million_bodies ----------------------------------------------------------------
 
 # ---- dualpose_checkpoint_bench: the checkpoint file (issue 9, item 4) ---------------------------
 # Encoding and atomically writing 10^4 bodies' states, beside a plain write of the same bytes.
-if(TARGET dualposed_lib)
+if(TARGET dualposed_app)
   add_executable(dualpose_checkpoint_bench checkpoint_bench.cpp)
-  target_link_libraries(dualpose_checkpoint_bench PRIVATE dualposed_lib benchmark::benchmark)
+  target_link_libraries(dualpose_checkpoint_bench PRIVATE dualposed_app benchmark::benchmark)
   dualpose_set_warnings(dualpose_checkpoint_bench)
 endif()
 # ---- end dualpose_checkpoint_bench --------------------------------------------------------------
 
 # ---- dualpose_shard_bench: a shard's twist, owned or kept (issue 12, item 1) -------------------
 # ns per twist through the pipeline: unsharded (the baseline), a shard's own body, another's (kept).
-if(TARGET dualposed_lib)
+if(TARGET dualposed_app)
   add_executable(dualpose_shard_bench shard_bench.cpp)
-  target_link_libraries(dualpose_shard_bench PRIVATE dualposed_lib benchmark::benchmark)
+  target_link_libraries(dualpose_shard_bench PRIVATE dualposed_app benchmark::benchmark)
   dualpose_set_warnings(dualpose_shard_bench)
 endif()
 # ---- end dualpose_shard_bench --------------------------------------------------------------------

@@ -10,7 +10,7 @@
 #include <random>
 #include <string>
 
-#include "checkpoint.hpp"
+#include "state/checkpoint.hpp"
 
 namespace {
 

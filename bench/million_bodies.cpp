@@ -15,8 +15,8 @@
 //
 // Networked (a DDS participant): run inside tools/netns.sh, e.g.
 //   bash tools/netns.sh build/bin/dualpose_million_bodies --bodies 1000000
-#include "dds_sink.hpp"
-#include "pipeline.hpp"
+#include "dds_transport/dds_pose_sink.hpp"
+#include "pipeline/pipeline.hpp"
 
 #include "dds/pubsub.hpp"
 #include "dds/qos.hpp"
@@ -101,7 +101,7 @@ void rss_in_child(std::size_t n, bool history) {
   for (std::size_t i = 0; i < n; ++i) names.push_back(body_name(i));
   const std::uint64_t before = rss_bytes();  // the names are the caller's, not the service's
   {
-    Pipeline p(config, hc, static_cast<std::uint32_t>(n), {}, null_log(), 1.0);
+    Pipeline p(config, hc, static_cast<std::uint32_t>(n), {}, null_log(), 1'000'000'000);
     create_bodies(p, names, 3);
     const std::uint64_t after = rss_bytes();
     std::printf(
@@ -167,12 +167,12 @@ int main(int argc, char** argv) {
   const dds::Participant participant(DDS_DOMAIN_DEFAULT);
   const dds::TopicNames topics{};
   DdsPoseSink dds_sink(participant, topics, {wire::PoseKind::DualQuaternion}, {1}, std::chrono::microseconds(100),
-                       [](wire::PoseKind) {});
+                       [] {});
   dds::Reader<dualpose_msg_DualQuaternionPose> reader(participant, topics.pose(wire::PoseKind::DualQuaternion),
                                                       dds::pose_qos());
   // Not a sink of the pipeline: the twists publish nothing (as with no reader matched when the
   // bodies come); only the catch-up writes, as in service.cpp.
-  Pipeline p(config, hc, static_cast<std::uint32_t>(n + 1), {}, null_log(), 1.0);
+  Pipeline p(config, hc, static_cast<std::uint32_t>(n + 1), {}, null_log(), 1'000'000'000);
 
   // Creation beside pushes to one known body.
   std::int64_t k = 1;
@@ -229,8 +229,13 @@ int main(int argc, char** argv) {
     for (std::size_t chunk : {std::size_t{256}, std::size_t{1024}, std::size_t{4096}}) {
       const auto t0 = Clock::now();
       Latencies l = probe_while(p, k, [&] {
-        p.for_each_pose_chunked([&](const PoseUpdate& u) { (void)dds_sink.publish(u, kinds); },
-                                [&] { dds_sink.flush(); }, chunk);
+        PoseSink* const sinks[] = {&dds_sink};
+        dds_sink.begin_catch_up(PoseSink::CatchUpFor::TakeOver);  // every kind with a reader
+        Pipeline::Chunk c;
+        do {
+          c = p.catch_up_chunk(c.next, chunk, sinks);
+          dds_sink.flush();
+        } while (c.next != 0);
       });
       report("chunked", chunk, std::chrono::duration<double>(Clock::now() - t0).count(), l);
       drain();

@@ -10,7 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "pipeline.hpp"
+#include "pipeline/pipeline.hpp"
+#include "shard/shard_admission.hpp"
 
 namespace {
 
@@ -39,14 +40,10 @@ void BM_twist(benchmark::State& state) {
   static const IntegratorConfig config{};
   static const HistoryConfig history{};
   KeepLast sink;
-  Pipeline pipeline(config, history, kBodies, {&sink},
-                    std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()), 1.0);
-  ShardState shard{mode == 1 ? ShardMap("me", {"me"}) : ShardMap("me", {"other"}),
-                   ShardBacklog(1'000'000'000'000, 1 << 16),
-                   {},
-                   0,
-                   {}};
-  if (mode != 0) pipeline.shard_with(&shard);
+  const auto log = std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>());
+  ShardAdmission shard(mode == 1 ? ShardMap("me", {"me"}) : ShardMap("me", {"other"}),
+                       ShardBacklog(1'000'000'000'000, 1 << 16), 0, {}, log);
+  Pipeline pipeline(config, history, kBodies, {&sink}, log, 1'000'000'000, mode == 0 ? nullptr : &shard);
   const std::vector<std::string> bodies = names();
   std::vector<std::pair<std::string, std::uint64_t>> recorded;
   for (const std::string& b : bodies) recorded.emplace_back(b, 0);
@@ -63,7 +60,7 @@ void BM_twist(benchmark::State& state) {
     if (mode == 2 && k % (16 * kBodies) == 0) {  // a state record of every body came
       state.PauseTiming();
       for (auto& r : recorded) r.second = seq;
-      pipeline.drop_recorded(recorded);
+      shard.prune(recorded, {}, static_cast<std::int64_t>(k));
       state.ResumeTiming();
     }
   }

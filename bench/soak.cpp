@@ -52,7 +52,7 @@
 #include "dds/convert.hpp"
 #include "dds/pose_subscriber.hpp"
 #include "lcm/subscriber.hpp"
-#include "stats.hpp"  // service/stats.hpp: the service's own latency histogram
+#include "pipeline/stats.hpp"  // service/stats.hpp: the service's own latency histogram
 #include "wire/limits.hpp"
 #include "wire/pose_kinds.hpp"
 

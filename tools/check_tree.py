@@ -8,6 +8,10 @@
   2. Targets own their sources: no CMakeLists.txt compiles a .c/.cpp file of another folder
      (`${PROJECT_SOURCE_DIR}/<folder>/<file>.cpp`, `../...cpp`); code shared between targets is a library.
   3. Test files: every file under tests/ that defines GoogleTest cases is named *_test.cpp.
+  4. The service's folders are libraries: service/<folder>/ holds source files only in folders, and
+     a file there includes a header of service/ only from its own folder or from a folder its
+     library DEPENDS on (`dualposed_library(<folder> DEPENDS ...)` in service/CMakeLists.txt and
+     service/*/CMakeLists.txt: the build's declaration is the rule), always as "<folder>/<file>".
 
 Usage: python3 tools/check_tree.py [--root DIR]   # exit 1 and one line per violation
        python3 tools/check_tree.py --self-test    # each rule catches a planted violation
@@ -39,6 +43,58 @@ def files_under(root, top, suffixes):
 def read(path):
     with open(path, encoding="utf-8", errors="replace") as f:
         return f.read()
+
+
+DUALPOSED_LIBRARY = re.compile(r"dualposed_library\(\s*(\w+)((?:[^()]|\([^()]*\))*)\)", re.S)
+
+
+def service_dependencies(root):
+    """The DEPENDS of every dualposed_library() call: {folder: set of folders it may include}."""
+    deps = {}
+    for folder, dirs, names in os.walk(os.path.join(root, "service")):
+        if "CMakeLists.txt" not in names:
+            continue
+        text = "\n".join(line.split("#", 1)[0] for line in read(os.path.join(folder, "CMakeLists.txt")).splitlines())
+        for name, args in DUALPOSED_LIBRARY.findall(text):
+            if name == "folder":  # the function's own definition
+                continue
+            words = args.split()
+            allowed = set()
+            if "DEPENDS" in words:
+                for w in words[words.index("DEPENDS") + 1:]:
+                    if w.isupper():
+                        break
+                    allowed.add(w)
+            deps[name] = allowed
+    return deps
+
+
+def check_service(root, report):
+    service = os.path.join(root, "service")
+    if not os.path.isdir(service):
+        return
+    deps = service_dependencies(root)
+    for name in sorted(os.listdir(service)):
+        path = os.path.join(service, name)
+        if os.path.isfile(path) and name.endswith(SOURCE_SUFFIXES):
+            report(path, "a source file beside the service's folders: put it in the folder of the library it belongs to")
+    for path in files_under(root, "service", SOURCE_SUFFIXES):
+        rel = os.path.relpath(path, service).split(os.sep)
+        if len(rel) < 2:
+            continue
+        own = rel[0]
+        if own not in deps:
+            report(path, f"service/{own}/ is no library: declare dualposed_library({own} ...) in service/CMakeLists.txt")
+            continue
+        for inc in QUOTED.findall(read(path)):
+            first = inc.split("/", 1)[0]
+            if "/" not in inc:
+                if os.path.isfile(os.path.join(service, own, inc)):
+                    report(path, f'#include "{inc}": name it "{own}/{inc}"')
+                continue
+            if first in deps and first != own and first not in deps[own]:
+                report(path, f'#include "{inc}": service/{own}/ may include only {own}/'
+                             + "".join(f", {d}/" for d in sorted(deps[own])) + " (its DEPENDS)")
 
 
 def check(root):
@@ -80,6 +136,7 @@ def check(root):
     for path in files_under(root, "tests", (".cpp",)):
         if TEST_CASE.search(read(path)) and not path.endswith("_test.cpp"):
             report(path, "defines test cases: name it *_test.cpp")
+    check_service(root, report)
     return problems
 
 
@@ -90,6 +147,8 @@ def self_test():
         "client/cli/b.cpp": '#include "bench/motions.hpp"\n',
         "client/cli/c.cpp": '#include "pipeline.hpp"\n',  # a service/ header
         "service/pipeline.hpp": "#pragma once\n",
+        "service/lcm_x/bridge.cpp": '#include "dds_x/sink.hpp"\n#include "bridge.hpp"\n',  # a transport's neighbour
+        "service/stray/y.cpp": "int y;\n",
         "include/dualpose/x.hpp": '#include "json/pose_json.hpp"\n#include <nlohmann/json.hpp>\n',
         "bench/CMakeLists.txt": "add_executable(b b.cpp ${PROJECT_SOURCE_DIR}/client/cli/process.cpp)\n",
         "tests/core/test_x.cpp": "TEST(X, Y) {}\n",
@@ -101,6 +160,11 @@ def self_test():
         "tests/core/ok_test.cpp": "TEST(X, Z) {}\n",
         "tests/integration/harness.cpp": "int helper() { return 0; }\n",
         "client/CMakeLists.txt": "add_library(l STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/ok.cpp)  # ../x.cpp\n",
+        "service/CMakeLists.txt": "dualposed_library(core)\ndualposed_library(dds_x DEPENDS core LIBS a)\n"
+                                  "dualposed_library(lcm_x DEPENDS core)\n",
+        "service/dds_x/sink.hpp": '#include "core/p.hpp"\n#include "dds/pubsub.hpp"\n',
+        "service/lcm_x/bridge.hpp": '#include "core/p.hpp"\n',
+        "service/core/p.hpp": "#pragma once\n",
     }
     with tempfile.TemporaryDirectory() as root:
         for rel, text in {**planted, **clean}.items():
@@ -109,7 +173,9 @@ def self_test():
                 f.write(text)
         problems = check(root)
     expected = ["client/cli/a.cpp", "client/cli/b.cpp", "client/cli/c.cpp", "include/dualpose/x.hpp: #include \"json",
-                "include/dualpose/x.hpp: #include <nlohmann", "bench/CMakeLists.txt", "tests/core/test_x.cpp"]
+                "include/dualpose/x.hpp: #include <nlohmann", "bench/CMakeLists.txt", "tests/core/test_x.cpp",
+                "service/pipeline.hpp", "service/lcm_x/bridge.cpp: #include \"dds_x",
+                "service/lcm_x/bridge.cpp: #include \"bridge.hpp\"", "service/stray/y.cpp"]
     missed = [e for e in expected if not any(p.startswith(e) for p in problems)]
     wrong = [p for p in problems if not any(p.startswith(e) for e in expected)]
     for m in missed:

@@ -82,4 +82,9 @@ Reader<dualpose_msg_ServiceStatus2> make_status2_reader(const Participant& parti
   return Reader<dualpose_msg_ServiceStatus2>(participant, names.status2(), pose_reader_qos(16), std::move(callback));
 }
 
+Reader<dualpose_msg_ServiceCounters> make_counters_reader(const Participant& participant, const TopicNames& names,
+                                                          Reader<dualpose_msg_ServiceCounters>::Callback callback) {
+  return Reader<dualpose_msg_ServiceCounters>(participant, names.counters(), pose_reader_qos(16), std::move(callback));
+}
+
 }  // namespace dualpose::dds

@@ -70,5 +70,8 @@ Reader<dualpose_msg_ServiceStatus> make_status_reader(const Participant&, const 
 /// `<prefix>status2` (ServiceStatus2), polled or with a callback.
 Reader<dualpose_msg_ServiceStatus2> make_status2_reader(const Participant&, const TopicNames& names = {},
                                                         Reader<dualpose_msg_ServiceStatus2>::Callback callback = {});
+/// `<prefix>status/counters` (ServiceCounters), polled or with a callback.
+Reader<dualpose_msg_ServiceCounters> make_counters_reader(const Participant&, const TopicNames& names = {},
+                                                          Reader<dualpose_msg_ServiceCounters>::Callback callback = {});
 
 }  // namespace dualpose::dds

@@ -60,3 +60,16 @@ bool WaitSet::wait(std::chrono::nanoseconds timeout) const {
 }
 
 }  // namespace dualpose::dds::detail
+
+namespace dualpose::dds {
+
+dds_return_t release_instance(dds_entity_t writer, const void* key_sample, Release how) noexcept {
+  if (dds_lookup_instance(writer, key_sample) == DDS_HANDLE_NIL) return DDS_RETCODE_OK;
+  // By key, not by instance handle: Cyclone 0.10 finds a handle by walking every instance of the
+  // process (ddsi_tkmap_find_by_id), milliseconds each with 10^5 bodies; a key is a hash lookup.
+  if (how == Release::Dispose)
+    if (const dds_return_t rc = dds_dispose(writer, key_sample); rc < 0) return rc;
+  return dds_unregister_instance(writer, key_sample);
+}
+
+}  // namespace dualpose::dds

@@ -41,6 +41,16 @@ struct WaitSet {
 };
 }  // namespace detail
 
+/// How a writer lets go of an instance it no longer writes.
+enum class Release : std::uint8_t {
+  Dispose,     ///< the instance is gone: readers see NOT_ALIVE_DISPOSED, then it is unregistered
+  Unregister,  ///< another writer carries it on: unregistered only
+};
+/// Makes `writer` let go of the instance whose key `key_sample` holds. An instance the writer never
+/// wrote is left alone (a dispose would register it first). The first failing return code, or
+/// DDS_RETCODE_OK. Never throws: for the receive path.
+dds_return_t release_instance(dds_entity_t writer, const void* key_sample, Release how) noexcept;
+
 /// Writes one wire type on one topic. The matched-reader count is kept by a listener, so
 /// matched() is a relaxed atomic load, cheap enough for a hot path.
 template <class Msg>

@@ -27,6 +27,8 @@ struct TopicNames {
   std::string state() const { return prefix + "state"; }
   /// ServiceStatus2: the status with the counters of sessions, late data and set poses.
   std::string status2() const { return prefix + "status2"; }
+  /// ServiceCounters: every counter of the service by name.
+  std::string counters() const { return prefix + "status/counters"; }
   std::string set_pose() const { return prefix + "set_pose"; }
   std::string pose(wire::PoseKind kind) const { return prefix + "pose/" + wire::to_string(kind); }
 };
@@ -48,6 +50,7 @@ DUALPOSE_WIRE(ScrewPose);
 DUALPOSE_WIRE(ServiceStatus);
 DUALPOSE_WIRE(BodyStateRecord);
 DUALPOSE_WIRE(ServiceStatus2);
+DUALPOSE_WIRE(ServiceCounters);
 #undef DUALPOSE_WIRE
 
 /// The wire type of each pose kind, in wire::PoseKind order.

@@ -12,6 +12,7 @@
 #include <dualpose/position_quaternion_pose_t.hpp>
 #include <dualpose/rodrigues_pose_t.hpp>
 #include <dualpose/screw_pose_t.hpp>
+#include <dualpose/service_counters_t.hpp>
 #include <dualpose/service_status2_t.hpp>
 #include <dualpose/service_status_t.hpp>
 #include <dualpose/twist_t.hpp>
@@ -30,6 +31,8 @@ inline constexpr std::string_view kScrewChannel = "DUALPOSE_POSE_SCREW";
 inline constexpr std::string_view kStatusChannel = "DUALPOSE_STATUS";
 /// service_status2_t: the status with the counters of sessions, late data and set poses.
 inline constexpr std::string_view kStatus2Channel = "DUALPOSE_STATUS2";
+/// service_counters_t: every counter of the service by name (docs/protocol.md §Counters).
+inline constexpr std::string_view kCountersChannel = "DUALPOSE_COUNTERS";
 /// In: dual_quaternion_pose_t, seq ignored (README "State and recovery").
 inline constexpr std::string_view kSetPoseChannel = "DUALPOSE_SET_POSE";
 

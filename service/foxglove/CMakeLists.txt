@@ -34,10 +34,7 @@ add_custom_command(OUTPUT ${msgs_cpp}
   COMMENT "Embedding the ROS 2 message definitions"
   VERBATIM)
 
-add_library(dualpose_foxglove STATIC
-  server.cpp protocol.cpp json_channels.cpp foxglove_assets.cpp ${assets_cpp} ${msgs_cpp})
-target_include_directories(dualpose_foxglove PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/service)
-target_link_libraries(dualpose_foxglove
-  PUBLIC dualpose::dds dualpose::json spdlog::spdlog Threads::Threads
-  PRIVATE Boost::headers nlohmann_json::nlohmann_json)
-dualpose_set_warnings(dualpose_foxglove)
+dualposed_library(foxglove DEPENDS pipeline
+  SOURCES ${assets_cpp} ${msgs_cpp}
+  LIBS dualpose::dds dualpose::json spdlog::spdlog Threads::Threads
+  PRIVATE_LIBS Boost::headers nlohmann_json::nlohmann_json)

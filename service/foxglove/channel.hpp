@@ -5,7 +5,9 @@
 // here, json_channels.hpp; ROS 2 CDR channels in the ROS 2 profile) with Server::add_channel()
 // before Server::start(). A channel of one body (the ROS 2 profile's odometry, a ROS topic per
 // body) comes from a BodyChannels factory instead, when the body's first pose reaches the server.
-#include "pose_ring.hpp"
+#include "pipeline/pose_ring.hpp"
+
+#include "dualpose.h"  // dualpose_msg_ServiceStatus (idlc)
 
 #include <cstdint>
 #include <memory>
@@ -14,8 +16,6 @@
 #include <string_view>
 #include <utility>
 #include <vector>
-
-struct dualpose_msg_ServiceStatus;
 
 namespace dualpose::service::foxglove {
 
@@ -49,6 +49,12 @@ class Messages {
 /// What a channel publishes from. Called on the server's thread only, and only while at least one
 /// client subscribes to the channel; may allocate and throw (the server counts the failure and
 /// drops that batch for this channel).
+/// What the service reports once a period: its status, and every counter by name.
+struct StatusReport {
+  dualpose_msg_ServiceStatus status{};
+  std::vector<std::pair<std::string, std::uint64_t>> counters;
+};
+
 class Channel {
  public:
   enum class Feed { Poses, Status };
@@ -58,13 +64,14 @@ class Channel {
   /// Feed::Poses: the pose updates taken from the receive path since the last call, oldest first
   /// (a body may occur more than once).
   virtual void encode(std::span<const PoseRing::Entry> batch, Messages& out) { (void)batch, (void)out; }
-  /// Feed::Status: the status the service just published on DDS, with the server's own counters.
+  /// Feed::Status: the status the service just published on DDS and its counters by name
+  /// (StatusReport), with the server's own counters.
   struct ServerCounters {
     std::uint32_t clients = 0;
     std::uint64_t messages_dropped = 0;  // for clients that did not read fast enough
     std::uint64_t updates_dropped = 0;   // pose updates the server thread did not take in time
   };
-  virtual void encode(const dualpose_msg_ServiceStatus& status, const ServerCounters& server, Messages& out) {
+  virtual void encode(const StatusReport& status, const ServerCounters& server, Messages& out) {
     (void)status, (void)server, (void)out;
   }
 };

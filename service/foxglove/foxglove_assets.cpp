@@ -1,4 +1,4 @@
-#include "foxglove_assets.hpp"
+#include "foxglove/foxglove_assets.hpp"
 
 #include <stdexcept>
 #include <string>

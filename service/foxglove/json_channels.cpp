@@ -1,6 +1,6 @@
-#include "json_channels.hpp"
+#include "foxglove/json_channels.hpp"
 
-#include "foxglove_assets.hpp"
+#include "foxglove/foxglove_assets.hpp"
 
 #include "dds/convert.hpp"
 #include "json/pose_json.hpp"
@@ -109,12 +109,16 @@ class StatusChannel final : public Channel {
                   {"poses_published", count},
                   {"latency_p50_us", latency},
                   {"latency_p99_us", latency},
+                  {"counters", {{"type", "object"}, {"additionalProperties", count}}},
                   {"foxglove", server}}}};
     spec_ = {prefix + "status", "json", "dualpose.json.status", "jsonschema", schema.dump()};
   }
   const ChannelSpec& spec() const noexcept override { return spec_; }
   Feed feed() const noexcept override { return Feed::Status; }
-  void encode(const dualpose_msg_ServiceStatus& s, const ServerCounters& c, Messages& out) override {
+  void encode(const StatusReport& report, const ServerCounters& c, Messages& out) override {
+    const dualpose_msg_ServiceStatus& s = report.status;
+    Json counters = Json::object();
+    for (const auto& [name, value] : report.counters) counters[name] = value;
     const Json m{
         {"instance", dds::key_view(s.instance)},
         {"stamp_ns", s.stamp_ns},
@@ -125,6 +129,7 @@ class StatusChannel final : public Channel {
         {"poses_published", s.poses_published},
         {"latency_p50_us", s.latency_p50_us},  // NaN is written as null
         {"latency_p99_us", s.latency_p99_us},
+        {"counters", std::move(counters)},
         {"foxglove",
          {{"clients", c.clients}, {"messages_dropped", c.messages_dropped}, {"updates_dropped", c.updates_dropped}}}};
     out.add(static_cast<std::uint64_t>(s.stamp_ns), m.dump());

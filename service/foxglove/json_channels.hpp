@@ -6,7 +6,7 @@
 //   <prefix>status             the numbers of <prefix>status plus the server's own counters.
 // A pose message is the line `dualpose integrate --to <form>` prints for the same sample, plus
 // "timestamp" ({sec, nsec}: the stamp, exact in a JavaScript number where stamp_ns is not).
-#include "channel.hpp"
+#include "foxglove/channel.hpp"
 
 #include <memory>
 #include <string>

@@ -1,4 +1,4 @@
-#include "protocol.hpp"
+#include "foxglove/protocol.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -2,7 +2,7 @@
 // The foxglove.websocket.v1 messages dualposed sends and reads (the public spec of
 // foxglove/ws-protocol, docs/spec.md): serverInfo, advertise, status, Message Data (binary) out;
 // subscribe, unsubscribe in. Pure functions, no I/O: the server (server.hpp) moves the bytes.
-#include "channel.hpp"
+#include "foxglove/channel.hpp"
 
 #include <array>
 #include <cstdint>

@@ -1,7 +1,7 @@
-#include "server.hpp"
+#include "foxglove/server.hpp"
 
-#include "foxglove_assets.hpp"
-#include "protocol.hpp"
+#include "foxglove/foxglove_assets.hpp"
+#include "foxglove/protocol.hpp"
 
 #include "dualpose.h"  // dualpose_msg_ServiceStatus (idlc)
 
@@ -107,10 +107,30 @@ class Server::Impl {
       if (impl_.body_factories_.empty()) return;
       if (impl_.ring_.push_gone(body)) impl_.wake();
     }
+    /// A client subscribed to a pose channel (or the first one connected, with per-body channels).
+    bool wants_catch_up() const noexcept override { return impl_.catch_up_wanted_.load(std::memory_order_relaxed); }
+    void begin_catch_up(CatchUpFor why) noexcept override {
+      impl_.catch_up_wanted_.store(false, std::memory_order_relaxed);
+      take_over_ = why == CatchUpFor::TakeOver;
+    }
+    /// For a new subscriber, a body's latest pose is not a new sample (marked so in the ring);
+    /// after a take-over it is news to everyone.
+    PublishCount catch_up(const PoseUpdate& update) noexcept override {
+      if (take_over_) return publish(update);
+      if (impl_.wants_poses_.load(std::memory_order_relaxed) && impl_.ring_.push(update, true)) impl_.wake();
+      return {};
+    }
 
    private:
     Impl& impl_;
+    bool take_over_ = false;  // the catch-up under way (main loop)
   };
+
+  /// The sink wants a catch-up (every body's latest pose, for a new subscriber); server thread.
+  void request_catch_up() noexcept {
+    catch_up_wanted_.store(true, std::memory_order_relaxed);
+    if (wake_main_loop_) wake_main_loop_();
+  }
 
   /// At most one eventfd write per batch: the server thread clears the flag before it drains.
   void wake() noexcept {
@@ -119,20 +139,22 @@ class Server::Impl {
     [[maybe_unused]] const ssize_t n = ::write(wake_.native_handle(), &one, sizeof(one));
   }
 
-  void publish_status(const dualpose_msg_ServiceStatus& s) noexcept {
-    {
+  void publish_status(const StatusReport& s) noexcept {
+    try {
       std::lock_guard lock(status_mutex_);
       status_ = s;
       status_pending_ = true;
+    } catch (...) {  // out of memory for the counters' names: this period's status is not sent
+      return;
     }
     wake();
   }
 
   // ---- lifecycle ----------------------------------------------------------------------------------
 
-  void start(std::function<void()> request_catch_up) {
+  void start(std::function<void()> wake_main_loop) {
     if (thread_.joinable()) return;
-    request_catch_up_ = std::move(request_catch_up);
+    wake_main_loop_ = std::move(wake_main_loop);
     do_accept();
     wait_for_wake();
     arm_drop_timer();
@@ -176,10 +198,10 @@ class Server::Impl {
   /// Everything the receive path and the status loop handed over since the last call.
   void drain() {
     wake_pending_.exchange(false, std::memory_order_acq_rel);  // pairs with wake(): a later push wakes again
-    std::optional<dualpose_msg_ServiceStatus> status;
+    std::optional<StatusReport> status;
     {
       std::lock_guard lock(status_mutex_);
-      if (status_pending_) status = status_, status_pending_ = false;
+      if (status_pending_) status = std::move(status_), status_pending_ = false;
     }
     if (status) fan_out_status(*status);
     batch_.clear();
@@ -204,7 +226,7 @@ class Server::Impl {
   template <class Encode>
   void fan_out(Channel::Feed feed, Encode&& encode);
   void fan_out_poses();
-  void fan_out_status(const dualpose_msg_ServiceStatus& status);
+  void fan_out_status(const StatusReport& status);
   void send(std::uint32_t channel, const Messages& messages);
   /// Channel id of a new channel; per_body: fed its body's updates only.
   std::uint32_t add_channel_slot(std::unique_ptr<Channel> channel, bool per_body);
@@ -251,14 +273,15 @@ class Server::Impl {
   std::unordered_set<std::string, Hash, std::equal_to<>> bodies_over_cap_;
   std::size_t bodies_with_channels_ = 0;
   bool cap_logged_ = false;
-  std::function<void()> request_catch_up_;
+  std::function<void()> wake_main_loop_;
+  std::atomic<bool> catch_up_wanted_{false};  // Sink::wants_catch_up()
   PoseRing ring_;
   Sink sink_{*this};
   ServerStats stats_;
   std::atomic<bool> wants_poses_{false};
   std::atomic<bool> wake_pending_{false};
   std::mutex status_mutex_;
-  dualpose_msg_ServiceStatus status_{};
+  StatusReport status_;
   bool status_pending_ = false;
   std::string session_id_;
   tcp::endpoint bound_;
@@ -541,7 +564,7 @@ void Server::Impl::on_open(const std::shared_ptr<WsSession>& s) {
   // someone is connected, so every body's latest pose comes once (and makes its channels).
   const bool first = !wants_poses_.load(std::memory_order_relaxed);
   update_wants_poses();
-  if (first && !body_factories_.empty() && request_catch_up_) request_catch_up_();
+  if (first && !body_factories_.empty()) request_catch_up();
 }
 
 void Server::Impl::on_text(WsSession& s, std::string_view text) {
@@ -571,7 +594,7 @@ void Server::Impl::on_text(WsSession& s, std::string_view text) {
         pose_channel = pose_channel || slot->second.channel->feed() == Channel::Feed::Poses;
     }
     update_wants_poses();
-    if (pose_channel && request_catch_up_) request_catch_up_();
+    if (pose_channel) request_catch_up();
   } else if (const auto* unsub = std::get_if<Unsubscribe>(&message)) {
     for (std::uint32_t id : unsub->subscription_ids) {
       const auto it = s.subscriptions.find(id);
@@ -730,7 +753,7 @@ void Server::Impl::body_gone(std::string_view body) {
   update_wants_poses();
 }
 
-void Server::Impl::fan_out_status(const dualpose_msg_ServiceStatus& status) {
+void Server::Impl::fan_out_status(const StatusReport& status) {
   const Channel::ServerCounters counters{stats_.clients.load(std::memory_order_relaxed),
                                          stats_.messages_dropped.load(std::memory_order_relaxed), ring_.dropped()};
   fan_out(Channel::Feed::Status, [&](Channel& c, Messages& out) { c.encode(status, counters, out); });
@@ -773,17 +796,30 @@ void Server::add_body_channels(std::unique_ptr<BodyChannels> factory) {
   if (impl_->thread_.joinable()) throw std::logic_error("foxglove: add_body_channels after start");
   impl_->body_factories_.push_back(std::move(factory));
 }
-void Server::start(std::function<void()> request_catch_up) { impl_->start(std::move(request_catch_up)); }
+void Server::start(std::function<void()> wake_main_loop) { impl_->start(std::move(wake_main_loop)); }
 void Server::stop() noexcept { impl_->stop(); }
 PoseSink& Server::sink() noexcept { return impl_->sink_; }
-void Server::publish_status(const dualpose_msg_ServiceStatus& status) noexcept { impl_->publish_status(status); }
-void Server::publish_catch_up(const PoseUpdate& update) noexcept {
-  if (impl_->wants_poses_.load(std::memory_order_relaxed) && impl_->ring_.push(update, true)) impl_->wake();
-}
+void Server::publish_status(const StatusReport& status) noexcept { impl_->publish_status(status); }
 std::uint16_t Server::port() const noexcept { return impl_->bound_.port(); }
 std::string Server::websocket_url() const { return impl_->websocket_url(); }
 std::string Server::page_url() const { return impl_->page_url(); }
 const ServerStats& Server::stats() const noexcept { return impl_->stats_; }
 std::uint64_t Server::updates_dropped() const noexcept { return impl_->ring_.dropped(); }
+
+void Server::add_counters(Counters& counters) const {
+  const ServerStats& s = impl_->stats_;
+  const auto gauge = [](const std::atomic<std::uint32_t>& a) {
+    return [&a] { return static_cast<std::uint64_t>(a.load(std::memory_order_relaxed)); };
+  };
+  counters.add("foxglove_clients", gauge(s.clients));
+  counters.add("foxglove_connections", s.connections);
+  counters.add("foxglove_messages_sent", s.messages_sent);
+  counters.add("foxglove_messages_dropped", s.messages_dropped);
+  counters.add("foxglove_encode_failures", s.encode_failures);
+  counters.add("foxglove_http_requests", s.http_requests);
+  counters.add("foxglove_body_channels", gauge(s.body_channels));
+  counters.add("foxglove_bodies_over_cap", gauge(s.bodies_over_cap));
+  counters.add("foxglove_updates_dropped", [this] { return impl_->ring_.dropped(); });
+}
 
 }  // namespace dualpose::service::foxglove

@@ -12,9 +12,10 @@
 // client does not read (slow, stalled, gone without closing) its oldest frame is dropped, counted
 // per client and in total, and logged once per drop_log_interval_s; other clients and the DDS path
 // are not affected. One thread (Boost.Asio's io_context) runs every socket.
-#include "channel.hpp"
-#include "pose_ring.hpp"
-#include "pose_sink.hpp"
+#include "foxglove/channel.hpp"
+#include "pipeline/counters.hpp"
+#include "pipeline/pose_ring.hpp"
+#include "pipeline/pose_sink.hpp"
 
 #include <spdlog/logger.h>
 
@@ -24,8 +25,6 @@
 #include <functional>
 #include <memory>
 #include <string>
-
-struct dualpose_msg_ServiceStatus;
 
 namespace dualpose::service::foxglove {
 
@@ -68,23 +67,23 @@ class Server {
   /// connected, every pose update reaches the server thread (to learn of new bodies), and a body
   /// that leaves this instance (PoseSink::forget) has its channels unadvertised.
   void add_body_channels(std::unique_ptr<BodyChannels> factory);
-  /// Starts the server thread. `request_catch_up` is called on that thread when a client
-  /// subscribes to a pose channel: the service then hands the latest pose of every body to sink()
-  /// (as it does for a newly matched DDS reader), so a new subscriber sees every body at once.
-  void start(std::function<void()> request_catch_up);
+  /// Starts the server thread. When a client subscribes to a pose channel, sink() wants a catch-up
+  /// (PoseSink::wants_catch_up) and `wake_main_loop` is called on that thread: the service then
+  /// hands the latest pose of every body to the sink, so a new subscriber sees every body at once.
+  /// The channels of one body do not repeat a catch-up's pose to their subscribers, they send a new
+  /// subscriber the last update they had.
+  void start(std::function<void()> wake_main_loop);
   /// Closes every connection and joins the thread. Idempotent.
   void stop() noexcept;
 
   /// The pipeline's side: copies each update into the ring while any client subscribes to a pose
   /// channel. Must outlive the pipeline's use of it.
   PoseSink& sink() noexcept;
-  /// A body's latest pose for the catch-up `request_catch_up` asked for (not a new sample): the
-  /// channels of one body do not repeat it to their subscribers, they send a new subscriber the
-  /// last update they had.
-  void publish_catch_up(const PoseUpdate& update) noexcept;
-  /// The status the service just published (from the status loop's thread): encoded on the server
-  /// thread for the status channels, with the server's counters.
-  void publish_status(const dualpose_msg_ServiceStatus& status) noexcept;
+  /// The status the service just published, with its counters (from the status loop's thread):
+  /// encoded on the server thread for the status channels, with the server's counters.
+  void publish_status(const StatusReport& status) noexcept;
+  /// The server's counters, by name (docs/protocol.md §Counters).
+  void add_counters(Counters& counters) const;
 
   std::uint16_t port() const noexcept;
   /// "ws://<bind>:<port>" and "http://<bind>:<port>/" as a user types them.

@@ -43,7 +43,7 @@ bool to_stamp_ns(const Time& time, std::int64_t& out) noexcept {
 
 bool to_core(const TwistStamped& msg, TwistSample& out) noexcept {
   if (!to_stamp_ns(msg.header.stamp, out.stamp_ns)) return false;
-  out.seq = 0;
+  out.seq = out.stamp_ns >= 0 ? static_cast<std::uint64_t>(out.stamp_ns) : 0;
   out.frame = Frame::Body;
   out.twist = DualVector{to_core(msg.twist.angular), to_core(msg.twist.linear)};
   return true;

@@ -23,8 +23,10 @@ namespace dualpose::service::ros2 {
 [[nodiscard]] bool to_stamp_ns(const Time& time, std::int64_t& out) noexcept;
 
 /// The sample of a TwistStamped: stamp from header.stamp, frame body, twist angular + eps linear;
-/// seq is left 0 (ROS has none: the pipeline numbers the samples, Pipeline::SeqFrom). False for a
-/// stamp whose nanosec is out of range.
+/// seq the stamp in nanoseconds (ROS has none): a body's seqs then increase exactly as its stamps
+/// do, so a late sample inside the reorder window has a seq between its neighbours' and is put in
+/// its place, as one with its own seq on the dualpose topic. A stamp before 1970 gets seq 0 (the
+/// source refuses it). False for a stamp whose nanosec is out of range.
 [[nodiscard]] bool to_core(const TwistStamped& msg, TwistSample& out) noexcept;
 
 /// The twist of a body in its own axes (ROS's child-frame twist) from a twist in `frame`:

@@ -28,7 +28,7 @@ TfOdomSink::TfOdomSink(const dds::Participant& participant, SinkOptions options,
       options_(std::move(options)),
       names_(options_.ns),
       log_(std::move(log)),
-      tf_(participant, TopicNames::tf(), default_qos()) {
+      tf_(participant, wire::ros2::TopicNames::tf(), default_qos()) {
   tf_message_.transforms._maximum = 1;
   tf_message_.transforms._length = 1;
   tf_message_.transforms._buffer = &transform_;
@@ -37,7 +37,7 @@ TfOdomSink::TfOdomSink(const dds::Participant& participant, SinkOptions options,
 
 TfOdomSink::BodyOutputs TfOdomSink::make_outputs(std::string_view body) {
   BodyOutputs out;
-  const char* tf_error = body == options_.world_frame ? "is the world frame" : frame_id_error(body);
+  const char* tf_error = body == options_.world_frame ? "is the world frame" : wire::ros2::frame_id_error(body);
   out.tf = tf_error == nullptr;
   if (!out.tf && counters_.bodies_without_tf.fetch_add(1, std::memory_order_relaxed) < kLoggedBodies)
     log_->warn("ros2: body \"{}\" gets no transform on /tf: as a tf frame id it {}", body, tf_error);
@@ -45,7 +45,7 @@ TfOdomSink::BodyOutputs TfOdomSink::make_outputs(std::string_view body) {
   if (topic.empty()) {
     if (counters_.bodies_without_odom.fetch_add(1, std::memory_order_relaxed) < kLoggedBodies)
       log_->warn("ros2: body \"{}\" gets no odometry topic: in a ROS 2 topic name it {}", body,
-                 topic_path_error(body) ? topic_path_error(body) : "makes the name too long");
+                 wire::ros2::topic_path_error(body) ? wire::ros2::topic_path_error(body) : "makes the name too long");
     return out;
   }
   if (odom_writers_ >= options_.max_odom_bodies) {
@@ -118,6 +118,13 @@ void TfOdomSink::wait_for_acks(std::chrono::nanoseconds timeout) noexcept {
   wait(tf_.handle());
   for (const auto& [name, outputs] : bodies_)
     if (outputs.odom) wait(outputs.odom->handle());
+}
+
+void TfOdomSink::add_counters(Counters& counters) const {
+  counters.add("ros2_bodies_without_tf", counters_.bodies_without_tf);
+  counters.add("ros2_bodies_without_odom", counters_.bodies_without_odom);
+  counters.add("ros2_bodies_over_odom_cap", counters_.bodies_over_odom_cap);
+  counters.add("ros2_stamps_out_of_range", counters_.stamps_out_of_range);
 }
 
 }  // namespace dualpose::service::ros2

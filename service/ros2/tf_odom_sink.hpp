@@ -5,9 +5,10 @@
 //
 // Every write is flushed at once: these writers are not part of the DDS sink's write coalescing
 // (which turns Cyclone's write batching on for every writer of the process).
-#include "pose_sink.hpp"
-#include "ros2/names.hpp"
+#include "pipeline/counters.hpp"
+#include "pipeline/pose_sink.hpp"
 #include "ros2/types.hpp"
+#include "wire/ros2_names.hpp"
 
 #include "dds/pubsub.hpp"
 
@@ -26,8 +27,8 @@
 namespace dualpose::service::ros2 {
 
 struct SinkOptions {
-  std::string ns{kDefaultNamespace};            ///< a valid topic path (topic_path_error)
-  std::string world_frame{kDefaultWorldFrame};  ///< a valid frame id (frame_id_error)
+  std::string ns{wire::ros2::kDefaultNamespace};            ///< a valid topic path (wire::ros2::topic_path_error)
+  std::string world_frame{wire::ros2::kDefaultWorldFrame};  ///< a valid frame id (wire::ros2::frame_id_error)
   /// Bodies with an odometry writer (a DDS topic each, announced to every participant); later
   /// bodies get none (logged, counted) until one of them leaves.
   std::size_t max_odom_bodies = 1024;
@@ -58,7 +59,9 @@ class TfOdomSink final : public service::PoseSink {
   /// Blocks until every matched reader acknowledged every message, or `timeout` passes.
   void wait_for_acks(std::chrono::nanoseconds timeout) noexcept;
   const SinkCounters& counters() const noexcept { return counters_; }
-  const TopicNames& names() const noexcept { return names_; }
+  /// The sink's counters, by name (docs/protocol.md §Counters).
+  void add_counters(Counters& counters) const;
+  const wire::ros2::TopicNames& names() const noexcept { return names_; }
 
  private:
   /// What one body gets: decided (and its odom writer created) at its first pose.
@@ -76,7 +79,7 @@ class TfOdomSink final : public service::PoseSink {
 
   const dds::Participant& participant_;
   SinkOptions options_;
-  TopicNames names_;
+  wire::ros2::TopicNames names_;
   std::shared_ptr<spdlog::logger> log_;
   dds::Writer<TFMessage> tf_;
   std::unordered_map<std::string, BodyOutputs, Hash, std::equal_to<>> bodies_;

@@ -13,8 +13,8 @@
 
 namespace dualpose::service::ros2 {
 
-TwistStampedSource::TwistStampedSource(const dds::Participant& participant, const TopicNames& names, std::int32_t depth,
-                                       Pipeline& pipeline)
+TwistStampedSource::TwistStampedSource(const dds::Participant& participant, const wire::ros2::TopicNames& names,
+                                       std::int32_t depth, Pipeline& pipeline)
     : pipeline_(pipeline),
       topic_(dds::detail::create_topic(participant, dds::Wire<TwistStamped>::descriptor(), names.twist())),
       reader_(dds::detail::create_reader(participant, topic_, default_qos(depth), &TwistStampedSource::on_data, this)) {
@@ -41,8 +41,10 @@ void TwistStampedSource::on_data(dds_entity_t reader, void* arg) {
         self.pipeline_.on_undecodable(body.substr(0, wire::kMaxNameBytes), 0, slot(Reject::BodyTooLong));
       else if (!to_core(msg, sample))
         self.pipeline_.on_undecodable(body, 0, slot(Reject::Malformed));
+      else if (sample.stamp_ns < 0)
+        self.pipeline_.on_undecodable(body, 0, slot(Reject::StampBeforeEpoch));
       else
-        self.pipeline_.on_twist(body, sample, arrival, Pipeline::SeqFrom::NextOfBody);
+        self.pipeline_.on_twist(body, TwistArrival{sample, kUnknownSource, arrival, /*seq_counts=*/false});
     }
     (void)dds_return_loan(reader, ptrs.data(), n);
     if (static_cast<std::size_t>(n) < kBatch) break;

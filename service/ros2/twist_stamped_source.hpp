@@ -3,10 +3,10 @@
 // on Cyclone's receive thread, as the dualpose twist topic (service/twist_source.hpp).
 //
 // The body is header.frame_id verbatim (at most 63 bytes), the twist a body-frame twist, the stamp
-// header.stamp. ROS messages carry no seq: the pipeline numbers each body's samples (its last
-// accepted seq + 1), so the integrator's order checks rest on the stamps, which must increase.
-#include "pipeline.hpp"
-#include "ros2/names.hpp"
+// header.stamp. ROS messages carry no seq: a sample's seq is its stamp in nanoseconds (ros2/convert.hpp),
+// so the order checks and the reorder window rest on the stamps, as for a dualpose sender's seqs.
+#include "pipeline/pipeline.hpp"
+#include "wire/ros2_names.hpp"
 
 #include "dds/pubsub.hpp"
 
@@ -18,7 +18,7 @@ class TwistStampedSource {
  public:
   /// Starts delivering at once; `pipeline` must outlive this object (or stop()). `depth`: the
   /// reader's keep-last depth (local; ROS 2 writers' depth does not need to match).
-  TwistStampedSource(const dds::Participant& participant, const TopicNames& names, std::int32_t depth,
+  TwistStampedSource(const dds::Participant& participant, const wire::ros2::TopicNames& names, std::int32_t depth,
                      Pipeline& pipeline);
   /// Deletes the reader (Cyclone waits for a listener call in progress).
   void stop() noexcept { reader_.reset(); }

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <utility>
 
-#include "config.hpp"
+#include "config/config.hpp"
 #include "fuzz_support.hpp"
 
 using namespace dualpose;

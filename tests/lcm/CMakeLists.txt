@@ -18,9 +18,9 @@ gtest_discover_tests(dualpose_lcm_tests PROPERTIES LABELS lcm DISCOVERY_TIMEOUT 
 
 # The bridge inside the service (service/lcm_bridge.*): its pose ring, and a Pipeline fed and read
 # over real udpm (inside tools/netns.sh only), each test on its own port.
-if(TARGET dualposed_lib)
+if(TARGET dualposed_app)
   add_executable(dualpose_lcm_bridge_tests bridge/bridge_test.cpp)
-  target_link_libraries(dualpose_lcm_bridge_tests PRIVATE dualposed_lib dualpose::lcm GTest::gtest GTest::gtest_main)
+  target_link_libraries(dualpose_lcm_bridge_tests PRIVATE dualposed_app dualpose::lcm GTest::gtest GTest::gtest_main)
   dualpose_set_warnings(dualpose_lcm_bridge_tests)
   gtest_discover_tests(dualpose_lcm_bridge_tests PROPERTIES LABELS lcm TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 endif()

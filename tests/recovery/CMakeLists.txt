@@ -5,7 +5,7 @@
 # the poses with their writers, the comparisons with `dualpose integrate`.
 add_library(dualpose_recovery_support STATIC recovery_support.cpp)
 target_include_directories(dualpose_recovery_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dualpose_recovery_support PUBLIC dualpose_test_harness dualposed_lib dualpose::dds dualpose::json
+target_link_libraries(dualpose_recovery_support PUBLIC dualpose_test_harness dualposed_app dualpose::dds dualpose::json
   GTest::gtest)
 target_compile_definitions(dualpose_recovery_support PRIVATE DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>")
 dualpose_set_warnings(dualpose_recovery_support)

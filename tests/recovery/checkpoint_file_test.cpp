@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "checkpoint.hpp"
 #include "harness.hpp"
+#include "state/checkpoint.hpp"
 
 #include <dualpose/state_codec.hpp>
 

@@ -7,9 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "checkpoint.hpp"
 #include "dds/convert.hpp"
 #include "json/twist_json.hpp"
+#include "state/checkpoint.hpp"
 
 namespace dualpose::it {
 

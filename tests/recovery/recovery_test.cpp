@@ -14,8 +14,8 @@
 
 #include <gtest/gtest.h>
 
-#include "checkpoint.hpp"
 #include "recovery_support.hpp"
+#include "state/checkpoint.hpp"
 
 #include <dualpose/state_codec.hpp>
 

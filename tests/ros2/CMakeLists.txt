@@ -5,7 +5,7 @@
 #     installed by tools/setup.sh with `npm ci`). Inside tools/netns.sh only (they skip elsewhere):
 #       bash tools/netns.sh ctest --test-dir build -L ros2 --output-on-failure
 add_executable(dualpose_ros2_tests unit_test.cpp)
-target_link_libraries(dualpose_ros2_tests PRIVATE dualposed_lib GTest::gtest GTest::gtest_main)
+target_link_libraries(dualpose_ros2_tests PRIVATE dualposed_app GTest::gtest GTest::gtest_main)
 target_compile_definitions(dualpose_ros2_tests PRIVATE DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dualpose_set_warnings(dualpose_ros2_tests)
 gtest_discover_tests(dualpose_ros2_tests PROPERTIES LABELS ros2 DISCOVERY_TIMEOUT 60)
@@ -22,7 +22,7 @@ if(NOT DUALPOSE_NODE_EXECUTABLE)
 endif()
 add_executable(dualpose_ros2_wire_tests wire_test.cpp)
 target_link_libraries(dualpose_ros2_wire_tests PRIVATE
-  dualpose_test_harness dualpose_ros2_test_node dualposed_lib dualpose::json GTest::gtest GTest::gtest_main)
+  dualpose_test_harness dualpose_ros2_test_node dualposed_app dualpose::json GTest::gtest GTest::gtest_main)
 target_compile_definitions(dualpose_ros2_wire_tests PRIVATE
   DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>"
   DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DUALPOSE_NODE="${DUALPOSE_NODE_EXECUTABLE}"

@@ -1,11 +1,11 @@
 // The ROS 2 profile without a network: ROS 2's name rules, stamps, the TwistStamped and output
 // conversions, the body-frame twist of a space-frame body, the CDR encoder against an independent
 // little-endian packing, the [ros2] configuration, and the pipeline's numbering of seq-less samples.
-#include "config.hpp"
-#include "pipeline.hpp"
+#include "config/config.hpp"
+#include "pipeline/pipeline.hpp"
 #include "ros2/cdr.hpp"
 #include "ros2/convert.hpp"
-#include "ros2/names.hpp"
+#include "wire/ros2_names.hpp"
 
 #include <gtest/gtest.h>
 #include <spdlog/sinks/null_sink.h>
@@ -23,6 +23,7 @@
 using namespace dualpose;
 using namespace dualpose::service;
 namespace r2 = dualpose::service::ros2;
+namespace names = dualpose::wire::ros2;
 
 namespace {
 
@@ -30,35 +31,35 @@ constexpr int kRandomCases = 5000;
 
 TEST(Ros2Names, TopicPathsFollowRmwRules) {
   for (const char* ok : {"dualpose", "arm", "robot/arm_1", "A_b/c9", "_x", "x__y"})
-    EXPECT_EQ(r2::topic_path_error(ok), nullptr) << ok;
+    EXPECT_EQ(names::topic_path_error(ok), nullptr) << ok;
   for (const char* bad : {"", "/arm", "arm/", "a//b", "1arm", "a/2b", "arm-1", "arm 1", "arm.1", "ärm", "a~b", "{x}"})
-    EXPECT_NE(r2::topic_path_error(bad), nullptr) << bad;
+    EXPECT_NE(names::topic_path_error(bad), nullptr) << bad;
 }
 
 TEST(Ros2Names, FrameIds) {
-  EXPECT_EQ(r2::frame_id_error("arm-1 left"), nullptr);
-  EXPECT_EQ(r2::frame_id_error("robot/arm"), nullptr);
-  EXPECT_NE(r2::frame_id_error(""), nullptr);
-  EXPECT_NE(r2::frame_id_error("/arm"), nullptr);
+  EXPECT_EQ(names::frame_id_error("arm-1 left"), nullptr);
+  EXPECT_EQ(names::frame_id_error("robot/arm"), nullptr);
+  EXPECT_NE(names::frame_id_error(""), nullptr);
+  EXPECT_NE(names::frame_id_error("/arm"), nullptr);
 }
 
 TEST(Ros2Names, TopicNames) {
-  const r2::TopicNames names("lab/cell");
+  const names::TopicNames names("lab/cell");
   EXPECT_EQ(names.twist(), "rt/lab/cell/twist");
-  EXPECT_EQ(r2::TopicNames::tf(), "rt/tf");
+  EXPECT_EQ(names::TopicNames::tf(), "rt/tf");
   EXPECT_EQ(names.odom("arm"), "rt/lab/cell/arm/odom");
   EXPECT_EQ(names.odom("robot/arm"), "rt/lab/cell/robot/arm/odom");
   EXPECT_EQ(names.odom("arm-1"), "");
   EXPECT_EQ(names.odom("9"), "");
-  EXPECT_EQ(r2::ros_topic("rt/lab/cell/twist"), "/lab/cell/twist");
+  EXPECT_EQ(names::ros_topic("rt/lab/cell/twist"), "/lab/cell/twist");
   // The full ROS name is at most 247 characters: a 63-byte body fits under a short namespace
   // and not under a long one.
   const std::string body(63, 'b');
   EXPECT_NE(names.odom(body), "");
-  EXPECT_EQ(r2::TopicNames(std::string(200, 'n')).odom(body), "");
-  EXPECT_EQ(r2::ros_topic(r2::TopicNames(std::string(239, 'n')).odom("b")).size(), 247u);
-  EXPECT_NE(r2::TopicNames(std::string(239, 'n')).odom("b"), "");
-  EXPECT_EQ(r2::TopicNames(std::string(240, 'n')).odom("b"), "");
+  EXPECT_EQ(names::TopicNames(std::string(200, 'n')).odom(body), "");
+  EXPECT_EQ(names::ros_topic(names::TopicNames(std::string(239, 'n')).odom("b")).size(), 247u);
+  EXPECT_NE(names::TopicNames(std::string(239, 'n')).odom("b"), "");
+  EXPECT_EQ(names::TopicNames(std::string(240, 'n')).odom("b"), "");
 }
 
 TEST(Ros2Time, RoundTripsAndFloors) {
@@ -104,7 +105,7 @@ TEST(Ros2Convert, TwistStampedIsABodyFrameTwistLinearThenAngular) {
   s.seq = 99;
   ASSERT_TRUE(r2::to_core(msg, s));
   EXPECT_EQ(s.stamp_ns, 3'000'000'025);
-  EXPECT_EQ(s.seq, 0u);
+  EXPECT_EQ(s.seq, 3'000'000'025u);  // the stamp: ROS has no seq
   EXPECT_EQ(s.frame, Frame::Body);
   EXPECT_EQ(s.twist.primal, Eigen::Vector3d(0.1, 0.2, -0.3));
   EXPECT_EQ(s.twist.dual, Eigen::Vector3d(1.5, -2.5, 3.5));
@@ -328,79 +329,88 @@ struct SeqSink final : PoseSink {
   }
 };
 
-TwistSample body_sample(std::int64_t stamp_ms, std::uint64_t seq = 0) {
-  return TwistSample{
-      1'000'000 * stamp_ms, seq, Frame::Body,
-      DualVector{Eigen::Vector3d(0.1, 0.2, 0.3 + 0.01 * static_cast<double>(stamp_ms)), Eigen::Vector3d(1, 0, 0)}};
+/// A TwistStamped of body `body` at `stamp_ms`, as the ROS 2 source reads it (r2::to_core).
+TwistArrival ros_sample(std::int64_t stamp_ms) {
+  r2::TwistStamped msg{};
+  msg.header.stamp = {static_cast<std::int32_t>(stamp_ms / 1000), static_cast<std::uint32_t>(stamp_ms % 1000) * 1'000'000};
+  msg.twist.linear = {1, 0, 0};
+  msg.twist.angular = {0.1, 0.2, 0.3 + 0.01 * static_cast<double>(stamp_ms)};
+  TwistArrival a;
+  EXPECT_TRUE(r2::to_core(msg, a.sample));
+  a.arrival_ns = steady_ns();
+  a.seq_counts = false;
+  return a;
 }
 
 struct SeqTest : ::testing::Test {
   IntegratorConfig config;
   SeqSink sink;
-  HistoryConfig history;
+  HistoryConfig history{0.5, 1024, /*reorder_window_s=*/0.05};
   Pipeline pipeline{config,
                     history,
                     16,
                     {&sink},
                     std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()),
-                    1.0};
-  void push(std::string_view body, const TwistSample& s, Pipeline::SeqFrom from = Pipeline::SeqFrom::NextOfBody) {
-    pipeline.on_twist(body, s, steady_ns(), from);
-  }
+                    1'000'000'000};
+  void push(std::string_view body, std::int64_t stamp_ms) { pipeline.on_twist(body, ros_sample(stamp_ms)); }
 };
 
-TEST_F(SeqTest, EachBodyCountsFromOneAndRejectedSamplesUseNoNumber) {
-  push("a", body_sample(1));
-  push("b", body_sample(1));
-  push("a", body_sample(2));
-  push("a", body_sample(2));  // same stamp: stamp_not_after_last, no number used
-  push("a", body_sample(1));  // older: rejected too
-  push("a", body_sample(3));
-  push("b", body_sample(5));
-  EXPECT_EQ(sink.seqs, (std::vector<std::uint64_t>{1, 1, 2, 3, 2}));
-  EXPECT_EQ(pipeline.stats().rejected[slot(SampleStatus::StampNotAfterLast)].load(), 2u);
-  EXPECT_EQ(pipeline.stats().rejected[slot(SampleStatus::SeqNotIncreasing)].load(), 0u);
+TEST_F(SeqTest, ASamplesSeqIsItsStampAndARefusedOneIsNotPublished) {
+  push("a", 1);
+  push("b", 1);
+  push("a", 2);
+  push("a", 2);  // same stamp: stamp_not_after_last
+  push("a", 3);
+  push("b", 5);
+  EXPECT_EQ(sink.seqs, (std::vector<std::uint64_t>{1'000'000, 1'000'000, 2'000'000, 3'000'000, 5'000'000}));
+  EXPECT_EQ(pipeline.stats().rejected[slot(SampleStatus::StampNotAfterLast)].load(), 1u);
 }
 
-TEST_F(SeqTest, PosesEqualTheOfflineIntegratorNumberedOneToN) {
-  // What `dualpose integrate` computes for the same samples with seq 1..N.
+TEST_F(SeqTest, PosesEqualTheOfflineIntegratorWithTheStampsAsSeqs) {
+  // What `dualpose integrate` computes for the same samples with seq = stamp_ns.
   BodyIntegrator offline(config);
-  for (std::uint64_t k = 1; k <= 200; ++k) {
-    push("arm", body_sample(static_cast<std::int64_t>(k)));
-    ASSERT_TRUE(accepted(offline.push(body_sample(static_cast<std::int64_t>(k), k))));
+  for (std::int64_t k = 1; k <= 200; ++k) {
+    push("arm", k);
+    ASSERT_TRUE(accepted(offline.push(ros_sample(k).sample)));
   }
   ASSERT_EQ(sink.seqs.size(), 200u);
-  EXPECT_EQ(sink.seqs.back(), 200u);
   pipeline.for_each_pose([&](const PoseUpdate& u) {
-    EXPECT_EQ(u.seq, 200u);
+    EXPECT_EQ(u.seq, 200'000'000u);
     EXPECT_EQ(u.pose.raw().real.coeffs(), offline.pose().raw().real.coeffs());
     EXPECT_EQ(u.pose.raw().dual.coeffs(), offline.pose().raw().dual.coeffs());
     ASSERT_NE(u.twist, nullptr);
-    EXPECT_EQ(u.twist->primal, body_sample(200).twist.primal);
+    EXPECT_EQ(u.twist->primal, ros_sample(200).sample.twist.primal);
     EXPECT_EQ(u.frame, Frame::Body);
   });
 }
 
-TEST_F(SeqTest, ContinuesFromANumberedTransport) {
-  // A body first fed with seq (dualpose DDS or LCM), then by ROS 2: the numbers go on, so the
-  // integrator's seq check never refuses the ROS samples and the seq on the pose topics stays
-  // increasing.
-  push("arm", body_sample(1, 40), Pipeline::SeqFrom::Sample);
-  push("arm", body_sample(2, 41), Pipeline::SeqFrom::Sample);
-  push("arm", body_sample(3));
-  push("arm", body_sample(4));
-  push("arm", body_sample(5, 42), Pipeline::SeqFrom::Sample);  // the numbered sender is now behind
-  push("arm", body_sample(6, 50), Pipeline::SeqFrom::Sample);
-  EXPECT_EQ(sink.seqs, (std::vector<std::uint64_t>{40, 41, 42, 43, 50}));
-  EXPECT_EQ(pipeline.stats().rejected[slot(SampleStatus::SeqNotIncreasing)].load(), 1u);
+// Issue 19, defect 11: a TwistStamped 2 ms late inside the reorder window used to get the next
+// number with an earlier stamp and be refused (stamp_not_after_last); its stamp is its seq now, so
+// it is put in its place and the body ends exactly where the samples in order take it.
+TEST_F(SeqTest, ALateSampleInsideTheReorderWindowIsReorderedToTheInOrderBits) {
+  Pipeline in_order{config, history, 16, {}, std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()),
+                    1'000'000'000};
+  for (std::int64_t k = 1; k <= 40; ++k) in_order.on_twist("arm", ros_sample(10 * k));
+  for (std::int64_t k = 1; k <= 40; ++k) {
+    if (k == 20) continue;
+    push("arm", 10 * k);
+    if (k == 21) push("arm", 200);  // the sample of 200 ms arrives after the one of 210 ms
+  }
+  EXPECT_EQ(pipeline.stats().reordered.load(), 1u);
+  EXPECT_EQ(pipeline.stats().twists_rejected.load(), 0u);
+  DualQuaternion late{}, ordered{};
+  pipeline.for_each_pose([&](const PoseUpdate& u) { late = u.pose.raw(); });
+  in_order.for_each_pose([&](const PoseUpdate& u) { ordered = u.pose.raw(); });
+  EXPECT_EQ(late.real.coeffs(), ordered.real.coeffs());
+  EXPECT_EQ(late.dual.coeffs(), ordered.dual.coeffs());
 }
 
 TEST_F(SeqTest, UpdatesCarryTheSampleTwist) {
-  push("arm", body_sample(1));
-  push("arm", body_sample(2));
+  push("arm", 1);
+  push("arm", 2);
   ASSERT_EQ(sink.twists.size(), 2u);
-  EXPECT_EQ(sink.twists[1].primal, body_sample(2).twist.primal);
-  EXPECT_EQ(sink.twists[1].dual, body_sample(2).twist.dual);
+  EXPECT_EQ(sink.twists[1].primal, ros_sample(2).sample.twist.primal);
+  EXPECT_EQ(sink.twists[1].dual, ros_sample(2).sample.twist.dual);
   EXPECT_EQ(sink.frames[1], Frame::Body);
 }
 

@@ -1,18 +1,32 @@
-# dualposed's own tests (issue 4): configuration, wire conversions, latency histogram, the
-# receive pipeline with a fake sink (no network), and a loopback smoke test of the process.
-add_executable(dualpose_service_tests config_test.cpp config_fuzz_regressions_test.cpp convert_test.cpp pipeline_test.cpp
-  write_coalescer_test.cpp shard_test.cpp)
-target_link_libraries(dualpose_service_tests PRIVATE dualposed_lib GTest::gtest GTest::gtest_main)
-target_compile_definitions(dualpose_service_tests PRIVATE DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-dualpose_set_warnings(dualpose_service_tests)
-# Stop signals and the main loop's waker; one case runs dualpose::service::run (inside
-# tools/netns.sh only).
-target_sources(dualpose_service_tests PRIVATE signals_test.cpp)
-gtest_discover_tests(dualpose_service_tests PROPERTIES LABELS service DISCOVERY_TIMEOUT 60)
+# dualposed's parts, one test binary per folder of service/ (tests/service/<folder>/), each linking
+# that folder's library alone: a part that needed another folder than it declares would not link.
+# No network, but for app/ (run() and the process itself: inside tools/netns.sh only). Label: service.
 
-# Networked: starts dualposed and talks to it over Cyclone on lo. Run inside tools/netns.sh
-# (it skips elsewhere, so that no packet leaves a developer's machine).
-add_executable(dualpose_service_loopback_test loopback_test.cpp)
+# dualposed_unit_tests(<folder> [LIBS <target>...]): every *_test.cpp of <folder>/ against
+# dualposed_<folder> and LIBS.
+function(dualposed_unit_tests folder)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
+  add_executable(dualposed_${folder}_tests ${sources})
+  target_link_libraries(dualposed_${folder}_tests PRIVATE dualposed_${folder} ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(dualposed_${folder}_tests PRIVATE DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  dualpose_set_warnings(dualposed_${folder}_tests)
+  gtest_discover_tests(dualposed_${folder}_tests PROPERTIES LABELS service DISCOVERY_TIMEOUT 60)
+endfunction()
+
+dualposed_unit_tests(config)
+dualposed_unit_tests(pipeline)
+dualposed_unit_tests(shard)  # the state topic's record codec through the shard library's DEPENDS
+dualposed_unit_tests(dds_transport)
+
+# app/: the stop signals and run()'s setup failures (one case joins DDS: inside tools/netns.sh),
+# and a loopback test of the process (starts dualposed, talks to it over Cyclone on lo).
+add_executable(dualposed_app_tests app/signals_test.cpp)
+target_link_libraries(dualposed_app_tests PRIVATE dualposed_app GTest::gtest GTest::gtest_main)
+target_compile_definitions(dualposed_app_tests PRIVATE DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+dualpose_set_warnings(dualposed_app_tests)
+gtest_discover_tests(dualposed_app_tests PROPERTIES LABELS service DISCOVERY_TIMEOUT 60)
+add_executable(dualpose_service_loopback_test app/loopback_test.cpp)
 target_link_libraries(dualpose_service_loopback_test PRIVATE dualpose::dds GTest::gtest GTest::gtest_main)
 target_compile_definitions(dualpose_service_loopback_test PRIVATE
   DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -19,7 +19,7 @@
 
 #include "lcm/pose_subscriber.hpp"
 #include "lcm/twist_publisher.hpp"
-#include "lcm_bridge.hpp"
+#include "lcm_transport/lcm_bridge.hpp"
 
 namespace dl = dualpose::lcm;
 namespace ds = dualpose::service;
