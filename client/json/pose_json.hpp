@@ -6,7 +6,7 @@
 ///
 /// Encoders take core values and never fail. Decoders check the input and throw InputError
 /// naming the field; a value within kInputTolerance of a valid pose is accepted and projected
-/// exactly onto SE(3) (README, "Input tolerances").
+/// exactly onto SE(3) (README, "Input tolerances"; the checks are json/pose_check.hpp's).
 
 #include <array>
 #include <cstdint>
@@ -25,21 +25,11 @@
 #include "dualpose/pose.hpp"
 #include "dualpose/screw.hpp"
 #include "json/json_fwd.hpp"
+#include "json/pose_check.hpp"
 #include "wire/enum_text.hpp"
 #include "wire/pose_kinds.hpp"
 
 namespace dualpose::json {
-
-/// How far (absolute, on dimensionless quantities; relative to max(1, size) on lengths) an
-/// input may be from a valid pose before it is rejected. See README, "Input tolerances".
-inline constexpr double kInputTolerance = 1e-6;
-
-/// The largest position coordinate (m) a decoder accepts (one beyond it by at most
-/// kInputTolerance relative is moved onto it). Far beyond any physical use, and far below where a
-/// form of the pose overflows (|rho|^2 in norms, the screw's pitch |rho| / alpha): every form of an
-/// accepted pose is finite, so `dualpose convert` can print all of them and read them back. A
-/// value whose pose is not finite (an exponential or Rodrigues vector beyond ~1e154) is refused too.
-inline constexpr double kMaxPosition = 1e100;
 
 /// The parameterizations of docs/protocol.md §JSON forms.
 enum class Form : std::uint8_t {

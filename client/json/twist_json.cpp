@@ -16,15 +16,18 @@ Frame frame_from_json(const Json& value, std::string_view where) {
 
 Json frame_to_json(Frame frame) { return to_string(frame); }
 
+void check_body_name(std::string_view body, std::string_view where) {
+  if (body.size() > wire::kMaxNameBytes)
+    fail(where, "longer than " + std::to_string(wire::kMaxNameBytes) + " bytes (" + std::to_string(body.size()) + ")");
+  // On the wire a body is a C string: a NUL would cut it short there (another body).
+  if (body.find('\0') != std::string_view::npos) fail(where, "contains a NUL character (\\u0000)");
+}
+
 BodyTwistSample twist_sample_from_json(const Json& value) {
   expect_keys(value, {"body", "stamp_ns", "seq", "frame", "twist"}, "");
   BodyTwistSample out;
   out.body = read_string(member(value, "body", ""), "body");
-  if (out.body.size() > wire::kMaxNameBytes)
-    fail("body",
-         "longer than " + std::to_string(wire::kMaxNameBytes) + " bytes (" + std::to_string(out.body.size()) + ")");
-  // On the wire a body is a C string: a NUL would cut it short there (another body).
-  if (out.body.find('\0') != std::string::npos) fail("body", "contains a NUL character (\\u0000)");
+  check_body_name(out.body);
   out.sample.stamp_ns = read_integer(member(value, "stamp_ns", ""), std::numeric_limits<std::int64_t>::min(),
                                      std::numeric_limits<std::int64_t>::max(), "stamp_ns");
   out.sample.seq = read_unsigned(member(value, "seq", ""), "seq");

@@ -23,6 +23,9 @@ struct BodyTwistSample {
 };
 
 BodyTwistSample twist_sample_from_json(const Json& value);
+/// Throws InputError("<where>: ...") unless `body` is a body name the wire can carry: at most
+/// wire::kMaxNameBytes bytes, no NUL.
+void check_body_name(std::string_view body, std::string_view where = "body");
 Json twist_sample_to_json(std::string_view body, const TwistSample& sample);
 
 /// "space" / "body" and back; frame_from_json throws InputError for anything else.
