@@ -36,6 +36,9 @@ dualpose_set_warnings(dualpose_json)
 # streams and ground truth.
 dualpose_client_library(motions dualpose::core)
 
+# The computation of `dualpose integrate`, line by line: the CLI and the Python module (python/).
+dualpose_client_library(integrate dualpose::json)
+
 # Child processes (posix_spawn, owned) and the stop flag of SIGINT/SIGTERM: the CLI, the process
 # tests and the benchmarks that run the real binaries.
 dualpose_client_library(process Threads::Threads)
@@ -55,7 +58,7 @@ list(REMOVE_ITEM DUALPOSE_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 if(DUALPOSE_CLI_SOURCES AND DUALPOSE_BUILD_SERVICE)
   add_library(dualpose_cli_lib STATIC ${DUALPOSE_CLI_SOURCES})
   target_include_directories(dualpose_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(dualpose_cli_lib PUBLIC dualpose::json dualpose::motions dualpose::process CLI11::CLI11
+  target_link_libraries(dualpose_cli_lib PUBLIC dualpose::json dualpose::integrate dualpose::motions dualpose::process CLI11::CLI11
     $<TARGET_NAME_IF_EXISTS:dualpose_dds> $<TARGET_NAME_IF_EXISTS:dualpose_lcm>)
   dualpose_set_warnings(dualpose_cli_lib)
   add_executable(dualpose cli/main.cpp)

@@ -3,150 +3,36 @@
 //                    [--history-s S] [--reorder-window-s S]                       (docs/protocol.md §CLI)
 //
 // Twist samples in (docs/protocol.md §Twist samples), one pose out after each accepted sample:
-// {"body":..,"stamp_ns":..,"seq":..,NAME:..}. Each body has its own BodyTimeline, the very code
-// the service runs on a live stream (sessions, retained history, reorder window; every sample
-// from one unknown writer, as on LCM); bodies are independent and may be interleaved. A sample
-// the body rejects fails its line ({"error":"<body>: <reason>"}) and changes nothing (but may
-// count towards a take-over, README "State and recovery"). A line
-// {"body":..,"stamp_ns":..,"set_pose":POSE_OBJECT} sets the body's pose at that stamp as
-// `dualpose set-pose` does; it prints the corrected latest pose when the body had started.
-#include <cstdint>
+// {"body":..,"stamp_ns":..,"seq":..,NAME:..}; a line that fails prints {"error":"..."}. The
+// computation, line by line, is integrate/offline_integration.hpp's (shared with the Python
+// module).
 #include <memory>
 #include <optional>
-#include <set>
-#include <stdexcept>
 #include <string>
-#include <unordered_map>
-#include <vector>
 
 #include "cli/commands.hpp"
 #include "cli/jsonl.hpp"
-#include "dualpose/body_timeline.hpp"
-#include "dualpose/integrator.hpp"
-#include "json/pose_json.hpp"
-#include "json/twist_json.hpp"
+#include "integrate/offline_integration.hpp"
 #include "wire/enum_text.hpp"
 
 namespace dualpose::cli {
 
 namespace {
 
-struct IntegrateOptions {
-  std::string method = to_string(Method::CayleyRk4);
-  std::string hold = to_string(Hold::Linear);
-  int order = 2;
-  std::vector<std::string> to{std::string(json::form_name(json::Form::DualQuaternion))};
-  std::string initial;  // a pose object, e.g. {"matrix":[...]}; empty: identity
-  double max_step_s = IntegratorConfig{}.max_step_s;
-  std::string gap_policy = to_string(IntegratorConfig{}.gap_policy);
-  std::int64_t max_gap_ns = IntegratorConfig{}.max_gap_ns;
-  HistoryConfig history;
-  std::set<std::string> given;  // the flags on the command line ("--order", ...)
-};
-
-/// The flag that sets an IntegratorConfig member, for messages ("" for a member no flag sets).
-std::string flag_of(const char* field) {
-  const std::string_view f = field;
-  if (f == "order") return "--order";
-  if (f == "max_step_s") return "--max-step";
-  if (f == "max_gap_ns") return "--max-gap-ns";
-  if (f == "initial") return "--initial";
-  return "";
-}
-
-/// The integrator configuration of the options (names already checked by CLI11).
-IntegratorConfig make_config(const IntegrateOptions& options) {
-  IntegratorConfig config;
-  config.method = *parse_enum<Method>(options.method);
-  config.hold = *parse_enum<Hold>(options.hold);
-  config.order = options.order;
-  config.max_step_s = options.max_step_s;
-  config.gap_policy = *parse_enum<GapPolicy>(options.gap_policy);
-  config.max_gap_ns = options.max_gap_ns;
-  if (!options.initial.empty()) {
-    try {
-      config.initial = json::pose_from_json(json::Json::parse(options.initial));
-    } catch (const std::exception& e) {
-      throw CLI::ValidationError("--initial", e.what());
-    }
-  }
-  if (const auto fault = config.fault()) {
-    // Blame the first flag given that the fault involves (a default alone is never at fault).
-    std::string blamed = fault->field;
-    for (const char* field : {fault->field, fault->also[0], fault->also[1]})
-      if (field != nullptr && options.given.count(flag_of(field))) {
-        blamed = flag_of(field);
-        break;
-      }
-    throw CLI::ValidationError(blamed, fault->message);
-  }
-  return config;
-}
-
-/// A set-pose line: {"body":..,"stamp_ns":..,"set_pose":POSE_OBJECT}.
-struct SetPoseLine {
-  std::string body;
-  std::int64_t stamp_ns = 0;
-  Pose pose;
-};
-std::optional<SetPoseLine> set_pose_from_json(const json::Json& input) {
-  if (!input.is_object() || !input.contains("set_pose")) return std::nullopt;
-  for (const auto& [key, value] : input.items())
-    if (key != "body" && key != "stamp_ns" && key != "set_pose")
-      throw json::InputError("set_pose line: unknown member \"" + key + "\"");
-  SetPoseLine line;
-  if (!input.contains("body") || !input.at("body").is_string() || input.at("body").get<std::string>().empty())
-    throw json::InputError("set_pose line: \"body\" must be a non-empty string");
-  line.body = input.at("body").get<std::string>();
-  if (!input.contains("stamp_ns") || !input.at("stamp_ns").is_number_integer())
-    throw json::InputError("set_pose line: \"stamp_ns\" must be an integer");
-  line.stamp_ns = input.at("stamp_ns").get<std::int64_t>();
-  line.pose = json::pose_from_json(input.at("set_pose"));
-  return line;
-}
-
-void run_integrate(const IntegrateOptions& options) {
-  const IntegratorConfig config = make_config(options);  // outlives every body below
+void run_integrate(const integrate::Options& options) {
+  std::optional<integrate::OfflineIntegration> integration;
   try {
-    options.history.validate();
-  } catch (const std::invalid_argument& e) {
-    throw CLI::ValidationError("--history-s/--reorder-window-s", e.what());
+    integration.emplace(options);
+  } catch (const integrate::OptionError& e) {
+    throw CLI::ValidationError(e.option(), e.what());
   }
-  const CayleyOrder& order = cayley_order(config.order);
-  std::vector<json::Form> forms;
-  for (const std::string& name : options.to) forms.push_back(*json::form_from_name(name));
-  HistoryPool pool;  // declared before the bodies: they give their blocks back to it
-  std::unordered_map<std::string, BodyTimeline> bodies;
-  auto body_of = [&](const std::string& name) -> BodyTimeline& {
-    return bodies.try_emplace(name, config, options.history, pool).first->second;
-  };
-
-  run_json_lines_or_fail("integrate", [&](const json::Json& input) -> std::optional<json::Json> {
-    if (const std::optional<SetPoseLine> set = set_pose_from_json(input)) {
-      BodyTimeline& body = body_of(set->body);
-      const SetPoseStatus status = body.set_pose(set->stamp_ns, set->pose);
-      if (!applied(status)) throw json::InputError(set->body + ": " + to_string(status));
-      if (status == SetPoseStatus::Started) return std::nullopt;  // nothing before the first twist
-      json::Json out{{"body", set->body}, {"stamp_ns", body.stamp_ns()}, {"seq", body.seq()}};
-      for (json::Form form : forms)
-        out[std::string(json::form_name(form))] = json::pose_to_json(body.pose(), form, order);
-      return out;
-    }
-    const json::BodyTwistSample in = json::twist_sample_from_json(input);
-    BodyTimeline& body = body_of(in.body);
-    const SampleStatus status = body.push(in.sample).status;
-    if (!accepted(status)) throw json::InputError(in.body + ": " + to_string(status));
-    json::Json out{{"body", in.body}, {"stamp_ns", body.stamp_ns()}, {"seq", body.seq()}};
-    for (json::Form form : forms)
-      out[std::string(json::form_name(form))] = json::pose_to_json(body.pose(), form, order);
-    return out;
-  });
+  run_json_lines_or_fail("integrate", [&](const json::Json& input) { return integration->line(input); });
 }
 
 }  // namespace
 
 void register_integrate(CLI::App& app) {
-  auto options = std::make_shared<IntegrateOptions>();
+  auto options = std::make_shared<integrate::Options>();
   CLI::App* sub = app.add_subcommand(
       "integrate",
       "Integrate twist samples (one JSON object a line, docs/protocol.md §Twist samples) into poses, per body");
