@@ -15,9 +15,8 @@
 
 #include "cli/commands.hpp"
 #include "cli/transport.hpp"
-#include "dds/convert.hpp"
-#include "dds/pubsub.hpp"
-#include "dds/qos.hpp"
+#include "dds/entity.hpp"
+#include "dds/set_pose_writer.hpp"
 #include "json/pose_json.hpp"
 #include "lcm/channels.hpp"
 #include "lcm/codec.hpp"
@@ -39,22 +38,9 @@ struct SetPoseOptions {
 void send_dds(const SetPoseOptions& o, std::int64_t stamp_ns, const Pose& pose) {
   const dds::Participant participant(o.transport.domain ? static_cast<dds_domainid_t>(*o.transport.domain)
                                                         : DDS_DOMAIN_DEFAULT);
-  dds::Writer<dualpose_msg_DualQuaternionPose> writer(participant, dds::TopicNames{o.transport.prefix}.set_pose(),
-                                                      dds::set_pose_qos());
-  const auto timeout =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.wait_timeout_s));
-  // Volatile: a set pose written before the service's reader matched would be lost.
-  if (!writer.wait_for_readers(1, timeout))
-    throw std::runtime_error("no dualposed reads " + dds::TopicNames{o.transport.prefix}.set_pose() + " (waited " +
-                             std::to_string(o.wait_timeout_s) + " s)");
-  dualpose_msg_DualQuaternionPose msg{};
-  if (!dds::set_key(msg.body, o.body)) throw std::invalid_argument("--body: longer than 63 bytes");
-  msg.stamp_ns = stamp_ns;
-  msg.seq = 0;
-  dds::fill(msg, pose);
-  writer.write_or_throw(msg);
-  if (dds_wait_for_acks(writer.handle(), static_cast<dds_duration_t>(timeout.count())) != DDS_RETCODE_OK)
-    throw std::runtime_error("the set pose was not acknowledged within " + std::to_string(o.wait_timeout_s) + " s");
+  dds::write_set_pose(
+      participant, dds::TopicNames{o.transport.prefix}, o.body, stamp_ns, pose,
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.wait_timeout_s)));
 }
 
 void send_lcm(const SetPoseOptions& o, std::int64_t stamp_ns, const Pose& pose) {
