@@ -14,6 +14,9 @@ Array layouts (float64, any leading batch shape; a JSON null is NaN)::
 
 from ._dualpose import (  # noqa: F401
     FORMS,
+    GAP_POLICIES,
+    HOLDS,
+    METHODS,
     InputError,
     Integrator,
     PoseSubscriber,
@@ -29,6 +32,9 @@ from ._dualpose import (  # noqa: F401
 
 __all__ = [
     "FORMS",
+    "GAP_POLICIES",
+    "HOLDS",
+    "METHODS",
     "InputError",
     "Integrator",
     "PoseSubscriber",

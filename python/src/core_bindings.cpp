@@ -7,10 +7,12 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "dualpose/integrator.hpp"
 #include "dualpose/tangent.hpp"
 #include "forms.hpp"
 #include "json/json_fwd.hpp"
 #include "json/primitives.hpp"
+#include "wire/enum_text.hpp"
 
 namespace dualpose::python {
 
@@ -121,6 +123,9 @@ void bind_core(py::module_& m) {
     layouts[py::str(std::string(json::form_name(form)))] = shape;
   }
   m.attr("FORMS") = layouts;
+  m.attr("METHODS") = py::cast(wire::enum_name_list<Method>());
+  m.attr("HOLDS") = py::cast(wire::enum_name_list<Hold>());
+  m.attr("GAP_POLICIES") = py::cast(wire::enum_name_list<GapPolicy>());
 }
 
 }  // namespace dualpose::python

@@ -1,0 +1,28 @@
+"""Runs pytest on this folder's tests for ctest: exit 77 (ctest SKIP_RETURN_CODE) when every test
+was skipped, so that a suite that could not run shows as SKIPPED, never as passed.
+
+Usage: python3 tests/python/run_pytest.py [pytest arguments...]
+"""
+
+import sys
+
+import pytest
+
+
+class Outcomes:
+    def __init__(self):
+        self.passed = self.skipped = 0
+
+    def pytest_runtest_logreport(self, report):
+        if report.when == "call" and report.passed:
+            self.passed += 1
+        elif report.skipped:
+            self.skipped += 1
+
+
+if __name__ == "__main__":
+    outcomes = Outcomes()
+    status = pytest.main(["-p", "no:cacheprovider", *sys.argv[1:]], plugins=[outcomes])
+    if status == 0 and outcomes.passed == 0 and outcomes.skipped > 0:
+        sys.exit(77)
+    sys.exit(int(status))
