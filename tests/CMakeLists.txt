@@ -40,7 +40,7 @@ if(DUALPOSE_BUILD_SERVICE)
     dualpose_set_warnings(${target})
   endfunction()
   # The suites of the service, its transports and the processes (each folder says how to run it).
-  foreach(suite integration lcm service recovery security hosts ros2 foxglove)
+  foreach(suite integration lcm service recovery security hosts ros2 foxglove python)
     add_subdirectory(${suite})
   endforeach()
 endif()

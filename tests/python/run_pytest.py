@@ -6,7 +6,11 @@ Usage: python3 tests/python/run_pytest.py [pytest arguments...]
 
 import sys
 
-import pytest
+try:
+    import pytest
+except ImportError:
+    print("pytest is not installed (python3-pytest: bash tools/setup.sh)")
+    sys.exit(77)
 
 
 class Outcomes:
