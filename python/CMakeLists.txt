@@ -47,6 +47,10 @@ endforeach()
 # Rebuild (re-copy) when a package file changes.
 set_property(TARGET dualpose_python APPEND PROPERTY LINK_DEPENDS ${package_files})
 
-set(DUALPOSE_PYTHON_INSTALL_DIR ${Python3_SITEARCH} CACHE PATH "Where cmake --install puts the dualpose package")
+# The interpreter's platlib: where a local install goes and is imported from (on Debian
+# /usr/local/lib/python3.X/dist-packages; Python3_SITEARCH would be the distribution's own folder).
+execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib'))"
+                OUTPUT_VARIABLE platlib OUTPUT_STRIP_TRAILING_WHITESPACE)
+set(DUALPOSE_PYTHON_INSTALL_DIR ${platlib} CACHE PATH "Where cmake --install puts the dualpose package")
 install(TARGETS dualpose_python LIBRARY DESTINATION ${DUALPOSE_PYTHON_INSTALL_DIR}/dualpose)
 install(FILES ${package_files} DESTINATION ${DUALPOSE_PYTHON_INSTALL_DIR}/dualpose)
