@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """The tree's structural rules, checked by reading files (ctest `lint.tree`, label lint).
 
-  1. Layers: nothing in include/, client/ or service/ includes from bench/ or tests/ or climbs out
-     of its folder with "../"; the core (include/dualpose) includes only dualpose/ headers, Eigen
-     and the standard library; a quoted include in client/ names a header of client/ or include/
-     (or one generated from idl/), never one of service/.
+  1. Layers: nothing in include/, client/, service/ or python/ includes from bench/ or tests/ or
+     climbs out of its folder with "../"; the core (include/dualpose) includes only dualpose/
+     headers, Eigen and the standard library; a quoted include in client/ names a header of client/
+     or include/ (or one generated from idl/), never one of service/; one in python/ (the module, a
+     user of the client libraries) a header of its own folder, client/ or include/.
   2. Targets own their sources: no CMakeLists.txt compiles a .c/.cpp file of another folder
      (`${PROJECT_SOURCE_DIR}/<folder>/<file>.cpp`, `../...cpp`); code shared between targets is a library.
   3. Test files: every file under tests/ that defines GoogleTest cases is named *_test.cpp.
@@ -47,7 +48,7 @@ def check(root):
     def report(path, message):
         problems.append(f"{os.path.relpath(path, root)}: {message}")
 
-    for top in ("include", "client", "service"):
+    for top in ("include", "client", "service", "python"):
         for path in files_under(root, top, SOURCE_SUFFIXES):
             text = read(path)
             for inc in QUOTED.findall(text):
@@ -57,11 +58,12 @@ def check(root):
                     report(path, f'#include "{inc}" reaches into bench/ or tests/')
                 elif top == "include" and not inc.startswith("dualpose/"):
                     report(path, f'#include "{inc}": the core includes only dualpose/ headers')
-                elif top == "client" and not GENERATED.match(inc):
+                elif top in ("client", "python") and not GENERATED.match(inc):
                     here = os.path.dirname(path)
                     if not any(os.path.isfile(os.path.join(base, inc))
                                for base in (os.path.join(root, "client"), os.path.join(root, "include"), here)):
-                        report(path, f'#include "{inc}" is not a header of client/ or include/')
+                        report(path, f'#include "{inc}" is not a header of {top}/, client/ or include/'
+                               if top == "python" else f'#include "{inc}" is not a header of client/ or include/')
             if top == "include":
                 for inc in ANGLED.findall(text):
                     if "/" in inc and not inc.startswith("Eigen/"):
@@ -93,6 +95,7 @@ def self_test():
         "include/dualpose/x.hpp": '#include "json/pose_json.hpp"\n#include <nlohmann/json.hpp>\n',
         "bench/CMakeLists.txt": "add_executable(b b.cpp ${PROJECT_SOURCE_DIR}/client/cli/process.cpp)\n",
         "tests/core/test_x.cpp": "TEST(X, Y) {}\n",
+        "python/src/m.cpp": '#include "pipeline.hpp"\n',  # a service/ header
     }
     clean = {
         "client/cli/ok.cpp": '#include "cli/ok.hpp"\n#include "dualpose/pose.hpp"\n#include "dualpose/twist_t.hpp"\n',
@@ -100,6 +103,8 @@ def self_test():
         "include/dualpose/pose.hpp": '#include <Eigen/Core>\n#include <cmath>\n#include "dualpose/x.hpp"\n',
         "tests/core/ok_test.cpp": "TEST(X, Z) {}\n",
         "tests/integration/harness.cpp": "int helper() { return 0; }\n",
+        "python/src/ok.cpp": '#include "ok.hpp"\n#include "cli/ok.hpp"\n#include "dualpose/pose.hpp"\n',
+        "python/src/ok.hpp": "#pragma once\n",
         "client/CMakeLists.txt": "add_library(l STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/ok.cpp)  # ../x.cpp\n",
     }
     with tempfile.TemporaryDirectory() as root:
@@ -109,7 +114,8 @@ def self_test():
                 f.write(text)
         problems = check(root)
     expected = ["client/cli/a.cpp", "client/cli/b.cpp", "client/cli/c.cpp", "include/dualpose/x.hpp: #include \"json",
-                "include/dualpose/x.hpp: #include <nlohmann", "bench/CMakeLists.txt", "tests/core/test_x.cpp"]
+                "include/dualpose/x.hpp: #include <nlohmann", "bench/CMakeLists.txt", "tests/core/test_x.cpp",
+                "python/src/m.cpp"]
     missed = [e for e in expected if not any(p.startswith(e) for p in problems)]
     wrong = [p for p in problems if not any(p.startswith(e) for e in expected)]
     for m in missed:

@@ -12,6 +12,7 @@ packages=(
   libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
   python3 openssl nftables
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-scipy python3-matplotlib  # python/, tests/python
   clang-format clang-tidy
   libboost-dev chromium
   clang libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes for tests/fuzz (tools/fuzz.sh)

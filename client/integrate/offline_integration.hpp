@@ -57,10 +57,9 @@ class OptionError : public std::invalid_argument {
 };
 
 /// The flag of each option of Options, in --help order (for the Python keyword arguments).
-inline constexpr std::string_view kOptionFlags[] = {"--method",     "--hold",       "--order",
-                                                    "--to",         "--initial",    "--max-step",
-                                                    "--gap-policy", "--max-gap-ns", "--history-s",
-                                                    "--reorder-window-s"};
+inline constexpr std::string_view kOptionFlags[] = {
+    "--method",   "--hold",       "--order",      "--to",        "--initial",
+    "--max-step", "--gap-policy", "--max-gap-ns", "--history-s", "--reorder-window-s"};
 
 /// The bodies of one integration and their configuration. Not copyable nor movable: every body
 /// keeps pointers to the configuration and the pool.

@@ -55,7 +55,8 @@ cay_n(v): the pose of the Rodrigues dual vector v of order n (Condurache eq. 3-5
 v: (..., 6) primal x y z, dual x y z. Returns (..., *FORMS[to]). Same as
 convert(v, "rodrigues", to, order=order). ValueError for a non-finite v (naming the row).)doc";
 
-inline constexpr const char* kCayleyInverse = R"doc(cayley_inverse(pose, order, branch=0, *, form="dual_quaternion") -> ndarray
+inline constexpr const char* kCayleyInverse =
+    R"doc(cayley_inverse(pose, order, branch=0, *, form="dual_quaternion") -> ndarray
 
 The Rodrigues dual vector v_k of order n of each pose (Condurache eq. 4): (..., 6), NaN where
 branch k is singular. branch="all" gives every branch k = 0..n-1: (..., n, 6), as
@@ -94,7 +95,8 @@ One twist sample: frame "space" or "body", twist (6,) primal (rad/s) then dual (
 status ("first_sample", "accepted", "accepted_gap_reset", "accepted_gap_held"); ValueError
 "<body>: <status>" when the body rejects it (nothing changes).)doc";
 
-inline constexpr const char* kPushMany = R"doc(push_many(bodies, stamps, seqs, frames, twists, *, form="dual_quaternion") -> ndarray
+inline constexpr const char* kPushMany =
+    R"doc(push_many(bodies, stamps, seqs, frames, twists, *, form="dual_quaternion") -> ndarray
 
 N samples in order, each exactly as push(): bodies a str or N str, stamps (N,) int64, seqs (N,)
 unsigned integers, frames "space"/"body" or N of them (or (N,) integers 0 space, 1 body), twists
@@ -112,7 +114,8 @@ inline constexpr const char* kPose = R"doc(pose(body, form="dual_quaternion", *,
 The body's latest pose in `form` (rodrigues: of the integrator's order, branch `branch`).
 KeyError for a body that has had no sample.)doc";
 
-inline constexpr const char* kPoseSubscriber = R"doc(PoseSubscriber(form="dual_quaternion", *, order=2, branch=0, domain=None, prefix="dualpose/", depth=1000)
+inline constexpr const char* kPoseSubscriber =
+    R"doc(PoseSubscriber(form="dual_quaternion", *, order=2, branch=0, domain=None, prefix="dualpose/", depth=1000)
 
 Reads the poses dualposed publishes (reliable, transient-local: the latest pose of every body
 arrives at once, then every update). Subscribes to <prefix>pose/dual_quaternion and gives each
@@ -124,14 +127,16 @@ take(timeout=1.0) -> list of (body, stamp_ns, seq, ndarray): every pose received
 `timeout` s for the first (the GIL released; Ctrl-C raises KeyboardInterrupt). Iterating yields
 the same tuples, waiting as long as it takes.)doc";
 
-inline constexpr const char* kTwistPublisher = R"doc(TwistPublisher(*, domain=None, prefix="dualpose/", depth=1000, durability="transient-local")
+inline constexpr const char* kTwistPublisher =
+    R"doc(TwistPublisher(*, domain=None, prefix="dualpose/", depth=1000, durability="transient-local")
 
 Writes twist samples on <prefix>twist with the contract's QoS (reliable, keep-last `depth` per
 body; transient-local: a (re)started dualposed gets the last `depth` samples).
 
 send(body, stamp_ns, seq, frame, twist): frame "space" or "body", twist (6,) primal then dual.)doc";
 
-inline constexpr const char* kSetPoseLive = R"doc(set_pose(body, pose, *, form="dual_quaternion", stamp_ns=None, domain=None, prefix="dualpose/", timeout=10.0)
+inline constexpr const char* kSetPoseLive =
+    R"doc(set_pose(body, pose, *, form="dual_quaternion", stamp_ns=None, domain=None, prefix="dualpose/", timeout=10.0)
 
 Tells a running dualposed that body's pose at stamp_ns (default: the wall clock now) is `pose`,
 as `dualpose set-pose`: one sample on <prefix>set_pose once the service's reader is matched, and

@@ -18,7 +18,9 @@ namespace dualpose::python {
 
 namespace {
 
-std::string form_description(json::Form form) { return std::string("a ") + std::string(json::form_name(form)) + " array"; }
+std::string form_description(json::Form form) {
+  return std::string("a ") + std::string(json::form_name(form)) + " array";
+}
 
 const CayleyOrder& checked_order(int order) {
   if (order < 1 || order > CayleyOrder::kMaxOrder)
@@ -75,7 +77,8 @@ Array cayley_inverse(const py::handle& pose, int order, const py::object& branch
   double* o = result.mutable_data();
   for_each_row(b.shape, b.rows, [&](std::size_t i) {
     const Pose p = read_pose(src, b.row(i, in.width), n);
-    for (std::size_t k = 0; k < branches; ++k) write_pose(json::Form::Rodrigues, p, n, static_cast<int>(k), o + (i * branches + k) * 6);
+    for (std::size_t k = 0; k < branches; ++k)
+      write_pose(json::Form::Rodrigues, p, n, static_cast<int>(k), o + (i * branches + k) * 6);
   });
   return result;
 }

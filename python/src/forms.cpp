@@ -28,15 +28,18 @@ std::vector<Layout> make_layouts() {
   all.push_back({Form::Matrix, {4, 4}, 16, {{"", 16}}});
   all.push_back({Form::PositionQuaternion, {7}, 7, {{"position", 3}, {"orientation", 4}}});
   all.push_back({Form::Rodrigues, {6}, 6, {{"vector.primal", 3}, {"vector.dual", 3}}});
-  all.push_back({Form::Screw,
-                 {12},
-                 12,
-                 {{"angle", 1}, {"displacement", 1}, {"axis.primal", 3}, {"axis.dual", 3}, {"point", 3}, {"pitch", 1}}});
+  all.push_back(
+      {Form::Screw,
+       {12},
+       12,
+       {{"angle", 1}, {"displacement", 1}, {"axis.primal", 3}, {"axis.dual", 3}, {"point", 3}, {"pitch", 1}}});
   all.push_back({Form::Exponential, {6}, 6, {{"primal", 3}, {"dual", 3}}});
   return all;
 }
 
-bool all_nan(const double* x, int n) { return std::all_of(x, x + n, [](double v) { return std::isnan(v); }); }
+bool all_nan(const double* x, int n) {
+  return std::all_of(x, x + n, [](double v) { return std::isnan(v); });
+}
 
 /// Throws for the first number of [begin, end) of the row that is not finite.
 void require_finite(json::Form form, const double* row, std::size_t begin, std::size_t end) {
@@ -49,9 +52,7 @@ Eigen::Vector3d vector3(const double* x) { return {x[0], x[1], x[2]}; }
 DualVector dual_vector(const double* x) { return {vector3(x), vector3(x + 3)}; }
 Eigen::Matrix3d matrix3(const double* x) { return Eigen::Map<const RowMajor3>(x); }
 
-void put(double* out, const Eigen::Quaterniond& q) {
-  out[0] = q.w(), out[1] = q.x(), out[2] = q.y(), out[3] = q.z();
-}
+void put(double* out, const Eigen::Quaterniond& q) { out[0] = q.w(), out[1] = q.x(), out[2] = q.y(), out[3] = q.z(); }
 void put(double* out, const Eigen::Vector3d& v) { out[0] = v.x(), out[1] = v.y(), out[2] = v.z(); }
 void put(double* out, const std::optional<Eigen::Vector3d>& v) {
   if (v) return put(out, *v);
@@ -135,9 +136,7 @@ Pose read_pose(json::Form form, const double* row, const CayleyOrder& order) {
       }
       return json::checked_screw_pose(in, where);
     }
-    case Form::Exponential:
-      require_finite(form, row, 0, 6);
-      return json::checked_exponential(dual_vector(row), where);
+    case Form::Exponential: require_finite(form, row, 0, 6); return json::checked_exponential(dual_vector(row), where);
   }
   json::fail(where, "unknown form");
 }

@@ -50,17 +50,28 @@ integrate::Options options_of(const py::kwargs& config, bool with_to) {
   integrate::Options o;
   for (const auto& [key_object, value] : config) {
     const std::string key = key_object.cast<std::string>();
-    if (key == "method") o.method = value.cast<std::string>();
-    else if (key == "hold") o.hold = value.cast<std::string>();
-    else if (key == "order") o.order = value.cast<int>();
-    else if (key == "to" && with_to) o.to = names_of(value);
-    else if (key == "initial") o.initial = py::isinstance<py::str>(value) ? value.cast<std::string>() : to_json(value).dump();
-    else if (key == "max_step") o.max_step_s = value.cast<double>();
-    else if (key == "gap_policy") o.gap_policy = value.cast<std::string>();
-    else if (key == "max_gap_ns") o.max_gap_ns = value.cast<std::int64_t>();
-    else if (key == "history_s") o.history.history_s = value.cast<double>();
-    else if (key == "reorder_window_s") o.history.reorder_window_s = value.cast<double>();
-    else throw py::type_error("unexpected keyword argument '" + key + "' (expected " + keywords(with_to) + ")");
+    if (key == "method")
+      o.method = value.cast<std::string>();
+    else if (key == "hold")
+      o.hold = value.cast<std::string>();
+    else if (key == "order")
+      o.order = value.cast<int>();
+    else if (key == "to" && with_to)
+      o.to = names_of(value);
+    else if (key == "initial")
+      o.initial = py::isinstance<py::str>(value) ? value.cast<std::string>() : to_json(value).dump();
+    else if (key == "max_step")
+      o.max_step_s = value.cast<double>();
+    else if (key == "gap_policy")
+      o.gap_policy = value.cast<std::string>();
+    else if (key == "max_gap_ns")
+      o.max_gap_ns = value.cast<std::int64_t>();
+    else if (key == "history_s")
+      o.history.history_s = value.cast<double>();
+    else if (key == "reorder_window_s")
+      o.history.reorder_window_s = value.cast<double>();
+    else
+      throw py::type_error("unexpected keyword argument '" + key + "' (expected " + keywords(with_to) + ")");
     std::string flag = "--" + key;
     for (char& c : flag) c = c == '_' ? '-' : c;
     o.given.insert(flag);
@@ -83,11 +94,12 @@ Frame frame_named(std::string_view name) {
 
 DualVector twist_of(const py::handle& twist) {
   const Batch b = batch_of(twist, {6}, "twist", "a twist (primal 3 rad/s, dual 3 m/s)");
-  if (!b.shape.empty()) throw py::value_error("twist: one twist has shape (6,), got " + shape_text([&] {
-                                                auto s = b.shape;
-                                                s.push_back(6);
-                                                return s;
-                                              }()));
+  if (!b.shape.empty())
+    throw py::value_error("twist: one twist has shape (6,), got " + shape_text([&] {
+                            auto s = b.shape;
+                            s.push_back(6);
+                            return s;
+                          }()));
   const double* x = b.row(0, 6);
   for (int k = 0; k < 6; ++k)
     if (!std::isfinite(x[k])) throw py::value_error("twist[" + std::to_string(k) + "]: not a finite number");
@@ -152,9 +164,11 @@ class Integrator {
     const auto seq = integers<std::uint64_t>(seqs, "seqs", n);
     const std::vector<Frame> frame = frames_of(frames, n);
     // The names, held by a tuple for the loop without the GIL.
-    const py::tuple names = py::isinstance<py::str>(bodies) ? py::make_tuple(bodies) : py::tuple(py::reinterpret_borrow<py::object>(bodies));
+    const py::tuple names = py::isinstance<py::str>(bodies) ? py::make_tuple(bodies)
+                                                            : py::tuple(py::reinterpret_borrow<py::object>(bodies));
     if (names.size() != 1 && names.size() != n)
-      throw py::value_error("bodies: expected one name or " + std::to_string(n) + ", got " + std::to_string(names.size()));
+      throw py::value_error("bodies: expected one name or " + std::to_string(n) + ", got " +
+                            std::to_string(names.size()));
     std::vector<std::string_view> name(names.size());
     for (std::size_t i = 0; i < names.size(); ++i) {
       Py_ssize_t size = 0;
@@ -220,7 +234,8 @@ class Integrator {
     PyErr_Clear();
     std::vector<Frame> out;
     for (const std::string& name : frames.cast<std::vector<std::string>>()) out.push_back(frame_named(name));
-    if (out.size() != n) throw py::value_error("frames: expected " + std::to_string(n) + ", got " + std::to_string(out.size()));
+    if (out.size() != n)
+      throw py::value_error("frames: expected " + std::to_string(n) + ", got " + std::to_string(out.size()));
     return out;
   }
 

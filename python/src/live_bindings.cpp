@@ -218,10 +218,10 @@ void set_pose_live(const std::string& body, const py::handle& pose, const std::s
   const double* q = checked.data();
   const Pose p = Pose::from_dual_quaternion({{q[0], q[1], q[2], q[3]}, {q[4], q[5], q[6], q[7]}});
   const std::int64_t stamp =
-      stamp_ns ? *stamp_ns
-               : std::chrono::duration_cast<std::chrono::nanoseconds>(
-                     std::chrono::system_clock::now().time_since_epoch())
-                     .count();
+      stamp_ns
+          ? *stamp_ns
+          : std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+                .count();
   const auto timeout = duration_of(timeout_s, "timeout");
   const std::optional<dds::Participant> participant = participant_of(domain);
   py::gil_scoped_release release;

@@ -6,8 +6,9 @@
 
 PYBIND11_MODULE(_dualpose, m) {
   namespace py = pybind11;
-  m.doc() = std::string("dualpose: rigid-body poses in seven forms, the higher-order Cayley transform, the "
-                        "integrator of `dualpose integrate` and a live DDS client.\n\n") +
+  m.doc() = std::string(
+                "dualpose: rigid-body poses in seven forms, the higher-order Cayley transform, the "
+                "integrator of `dualpose integrate` and a live DDS client.\n\n") +
             dualpose::python::docs::kLayouts;
   m.attr("__version__") = DUALPOSE_VERSION;
   // A pose or a line the codecs refuse is the caller's bad value.
