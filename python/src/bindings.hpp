@@ -19,6 +19,11 @@ void bind_integrate(py::module_& m);
 /// PoseSubscriber, TwistPublisher, set_pose (live_bindings.cpp).
 void bind_live(py::module_& m);
 
+/// The Cayley order n; ValueError unless 1 <= n <= CayleyOrder::kMaxOrder.
+const CayleyOrder& checked_order(int order);
+/// The branch k; ValueError unless 0 <= k < n.
+int checked_branch(int branch, const CayleyOrder& order);
+
 /// Every row of `x` (forms `src`) converted to `dst`; ValueError naming the row at fault.
 Array convert_array(const py::handle& x, json::Form src, json::Form dst, const CayleyOrder& order, int branch,
                     const char* argument);

@@ -22,6 +22,8 @@ std::string form_description(json::Form form) {
   return std::string("a ") + std::string(json::form_name(form)) + " array";
 }
 
+}  // namespace
+
 const CayleyOrder& checked_order(int order) {
   if (order < 1 || order > CayleyOrder::kMaxOrder)
     throw py::value_error("order must be in 1.." + std::to_string(CayleyOrder::kMaxOrder) + ", got " +
@@ -35,8 +37,6 @@ int checked_branch(int branch, const CayleyOrder& order) {
                           std::to_string(order.n()) + ", got " + std::to_string(branch));
   return branch;
 }
-
-}  // namespace
 
 Array convert_array(const py::handle& x, json::Form src, json::Form dst, const CayleyOrder& order, int branch,
                     const char* argument) {

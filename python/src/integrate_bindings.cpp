@@ -136,8 +136,7 @@ class Integrator {
   Array pose(const std::string& body, const std::string& form, int branch) const {
     const BodyTimeline& timeline = started(body);
     const json::Form f = form_named(form);
-    if (branch < 0 || branch >= integration_->order().n())
-      throw py::value_error("branch must be in 0.." + std::to_string(integration_->order().n() - 1));
+    checked_branch(branch, integration_->order());
     Array out = output_array({}, layout(f).shape);
     write_pose(f, timeline.pose(), integration_->order(), branch, out.mutable_data());
     return out;

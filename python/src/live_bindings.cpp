@@ -64,6 +64,32 @@ bool wait_in_slices(std::chrono::nanoseconds timeout, Step&& step) {
   }
 }
 
+/// A DDS entity of the client library with its own participant; close() deletes both (the
+/// participant last), without the GIL, as Cyclone's threads may need a moment to stop.
+template <class Entity>
+class OnParticipant {
+ public:
+  /// `make(participant)` creates the entity (without the GIL).
+  template <class Make>
+  OnParticipant(const std::optional<std::uint32_t>& domain, Make&& make) : participant_(participant_of(domain)) {
+    py::gil_scoped_release release;
+    entity_ = make(*participant_);
+  }
+  Entity& get() {
+    if (!entity_) throw py::value_error("closed");
+    return *entity_;
+  }
+  void close() {
+    py::gil_scoped_release release;
+    entity_.reset();
+    participant_.reset();
+  }
+
+ private:
+  std::optional<dds::Participant> participant_;  // outlives the entity (declared first)
+  std::unique_ptr<Entity> entity_;
+};
+
 Frame frame_named(const std::string& name) {
   if (const std::optional<Frame> frame = parse_enum<Frame>(name)) return *frame;
   throw py::value_error("frame must be \"space\" or \"body\", got \"" + name + "\"");
@@ -77,11 +103,10 @@ class PoseSubscriber {
                  const std::string& prefix, std::int32_t depth)
       : form_(form_named(form)),
         order_(&checked_order(order)),
-        branch_(branch),
-        participant_(participant_of(domain)),
-        subscriber_(make_subscriber(participant_, prefix, depth)) {
-    if (branch < 0 || branch >= order) throw py::value_error("branch must be in 0.." + std::to_string(order - 1));
-  }
+        branch_(checked_branch(branch, *order_)),
+        subscriber_(domain, [options = subscriber_options(prefix, depth)](const dds::Participant& p) {
+          return std::make_unique<dds::PoseSubscriber>(p, wire::PoseKind::DualQuaternion, options);
+        }) {}
 
   py::list take(double timeout_s) {
     std::vector<dds::PoseMessage> got;
@@ -113,30 +138,16 @@ class PoseSubscriber {
     return wait_in_slices(duration_of(timeout_s, "timeout"),
                           [&](std::chrono::nanoseconds slice) { return subscriber().wait_for_writers(n, slice); });
   }
-  void close() {
-    py::gil_scoped_release release;
-    subscriber_.reset();
-    participant_.reset();
-  }
+  void close() { subscriber_.close(); }
 
  private:
-  dds::PoseSubscriber& subscriber() {
-    if (!subscriber_) throw py::value_error("the subscriber is closed");
-    return *subscriber_;
-  }
-  static const CayleyOrder& checked_order(int order) {
-    if (order < 1 || order > CayleyOrder::kMaxOrder)
-      throw py::value_error("order must be in 1.." + std::to_string(CayleyOrder::kMaxOrder));
-    return cayley_order(order);
-  }
-  static std::unique_ptr<dds::PoseSubscriber> make_subscriber(const std::optional<dds::Participant>& participant,
-                                                              const std::string& prefix, std::int32_t depth) {
+  dds::PoseSubscriber& subscriber() { return subscriber_.get(); }
+  static dds::PoseSubscriberOptions subscriber_options(const std::string& prefix, std::int32_t depth) {
     if (depth < 1) throw py::value_error("depth must be at least 1");
     dds::PoseSubscriberOptions options;
     options.names.prefix = prefix;
     options.depth = depth;
-    py::gil_scoped_release release;
-    return std::make_unique<dds::PoseSubscriber>(*participant, wire::PoseKind::DualQuaternion, options);
+    return options;
   }
 
   py::object item_of(const dds::PoseMessage& m) const {
@@ -149,8 +160,7 @@ class PoseSubscriber {
   json::Form form_;
   const CayleyOrder* order_;
   int branch_;
-  std::optional<dds::Participant> participant_;
-  std::unique_ptr<dds::PoseSubscriber> subscriber_;
+  OnParticipant<dds::PoseSubscriber> subscriber_;
   std::deque<py::object> pending_;
 };
 
@@ -158,17 +168,9 @@ class TwistPublisher {
  public:
   TwistPublisher(std::optional<std::uint32_t> domain, const std::string& prefix, std::int32_t depth,
                  const std::string& durability)
-      : participant_(participant_of(domain)) {
-    dds::TwistPublisherOptions options;
-    options.names.prefix = prefix;
-    if (depth < 1) throw py::value_error("depth must be at least 1");
-    options.depth = depth;
-    const std::optional<dds::Durability> d = parse_enum<dds::Durability>(durability);
-    if (!d) throw py::value_error("durability must be \"volatile\" or \"transient-local\"");
-    options.durability = *d;
-    py::gil_scoped_release release;
-    publisher_ = std::make_unique<dds::TwistPublisher>(*participant_, options);
-  }
+      : publisher_(domain, [options = publisher_options(prefix, depth, durability)](const dds::Participant& p) {
+          return std::make_unique<dds::TwistPublisher>(p, options);
+        }) {}
 
   void send(const std::string& body, std::int64_t stamp_ns, std::uint64_t seq, const std::string& frame,
             const py::handle& twist) {
@@ -192,19 +194,22 @@ class TwistPublisher {
     return wait_in_slices(duration_of(timeout_s, "timeout"),
                           [&](std::chrono::nanoseconds slice) { return publisher().wait_for_acks(slice); });
   }
-  void close() {
-    py::gil_scoped_release release;
-    publisher_.reset();
-    participant_.reset();
-  }
+  void close() { publisher_.close(); }
 
  private:
-  dds::TwistPublisher& publisher() {
-    if (!publisher_) throw py::value_error("the publisher is closed");
-    return *publisher_;
+  static dds::TwistPublisherOptions publisher_options(const std::string& prefix, std::int32_t depth,
+                                                      const std::string& durability) {
+    dds::TwistPublisherOptions options;
+    options.names.prefix = prefix;
+    if (depth < 1) throw py::value_error("depth must be at least 1");
+    options.depth = depth;
+    const std::optional<dds::Durability> d = parse_enum<dds::Durability>(durability);
+    if (!d) throw py::value_error("durability must be \"volatile\" or \"transient-local\"");
+    options.durability = *d;
+    return options;
   }
-  std::optional<dds::Participant> participant_;
-  std::unique_ptr<dds::TwistPublisher> publisher_;
+  dds::TwistPublisher& publisher() { return publisher_.get(); }
+  OnParticipant<dds::TwistPublisher> publisher_;
 };
 
 void set_pose_live(const std::string& body, const py::handle& pose, const std::string& form,

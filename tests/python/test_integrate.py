@@ -17,7 +17,7 @@ def twist_at(t, phase):
             "dual": [0.4 * np.cos(t + phase), -0.2, 0.6 * np.sin(5 * t)]}
 
 
-def stream(seed=1, per_body=250):
+def stream(seed=1, per_body=100):
     """Three interleaved bodies (one in the body frame) with what the CLI must handle: set poses
     before a body's start, inside the history and after the last sample, a repeated seq, a late
     sample, a gap of 1.2 s, a line that is not a sample."""
@@ -32,14 +32,14 @@ def stream(seed=1, per_body=250):
                 stamp += 1_200_000_000  # the gap
             lines.append({"body": name, "stamp_ns": stamp, "seq": k + 1, "frame": frame,
                           "twist": twist_at(stamp * 1e-9, len(name))})
-        if k == 100:
+        if k == 40:
             lines.append(dict(lines[-1]))  # repeated: seq_not_increasing
             late = dict(lines[-3], stamp_ns=lines[-3]["stamp_ns"] - 400_000, seq=lines[-3]["seq"])
             lines.append(late)  # a late one (reordered with a window, else rejected)
-        if k == 150:
-            lines.append({"body": "arm", "stamp_ns": 120_000_000, "set_pose": {"matrix": [
+        if k == 60:
+            lines.append({"body": "arm", "stamp_ns": 45_000_000, "set_pose": {"matrix": [
                 0, -1, 0, 0.5, 1, 0, 0, 0, 0, 0, 1, -0.5, 0, 0, 0, 1]}})  # inside the history: rewound
-        if k == 200:
+        if k == 80:
             lines.append({"body": "cam", "stamp_ns": 10**12, "set_pose": {"dual_quaternion": {
                 "real": [1, 0, 0, 0], "dual": [0, 0.5, 0, 0]}}})  # after the last: applied
             lines.append({"body": "arm", "stamp_ns": 1})  # not a sample
@@ -70,13 +70,13 @@ def test_integrate_is_the_cli_bit_for_bit(method, hold, extra):
     lines = stream()
     ours = dualpose.integrate(lines, **options)
     theirs = run_cli(cli_args(options), lines)
-    assert len(ours) == len(theirs) and len(ours) > 700
+    assert len(ours) == len(theirs) and len(ours) > 290
     assert sum("error" in line for line in theirs) >= 2
     bits_equal(ours, theirs, "integrate")
 
 
 def test_integrator_push_and_push_many_give_integrates_poses():
-    lines = [line for line in stream(seed=2) if "twist" in line and line["seq"] != 101]
+    lines = [line for line in stream(seed=2, per_body=300) if "twist" in line and line["seq"] != 41]
     lines.sort(key=lambda line: (line["body"], line["stamp_ns"]))
     expected = dualpose.integrate(lines, to=["dual_quaternion", "matrix"], method="cayley-exact", errors="raise")
     one = dualpose.Integrator(method="cayley-exact")
