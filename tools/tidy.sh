@@ -4,12 +4,12 @@
 # Usage: bash tools/tidy.sh [-p BUILD_DIR] [-j JOBS] [PATH_REGEX]
 #   BUILD_DIR   a configured build tree (default build/)
 #   PATH_REGEX  which .c/.cpp files, matched against their repository path
-#               (default: every one of client/, service/, bench/ and tests/; the core's headers are
+#               (default: every one of client/, service/, python/, bench/ and tests/; the core's headers are
 #               checked through the files that include them)
 # Prints the findings and exits 1 if there is any.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=build jobs=$(nproc) regex='^(client|service|bench|tests)/'
+build=build jobs=$(nproc) regex='^(client|service|python|bench|tests)/'
 while [ $# -gt 0 ]; do
   case "$1" in
     -p) build=$2; shift 2 ;;

@@ -112,8 +112,9 @@ class PoseSubscriber {
     std::vector<dds::PoseMessage> got;
     wait_in_slices(duration_of(timeout_s, "timeout"), [&](std::chrono::nanoseconds slice) {
       if (std::optional<dds::PoseMessage> m = subscriber().wait(slice)) {
-        got.push_back(std::move(*m));
-        for (dds::PoseMessage& more : subscriber().take()) got.push_back(std::move(more));
+        got.push_back(*m);
+        const std::vector<dds::PoseMessage> more = subscriber().take();
+        got.insert(got.end(), more.begin(), more.end());
         return true;
       }
       return false;
