@@ -112,8 +112,10 @@ py::tuple tangent(const py::handle& v, int order) {
 }  // namespace
 
 void bind_core(py::module_& m) {
+  // help(dualpose.convert) states the layouts (pybind11 keeps the pointer: a static string).
+  static const std::string convert_doc = std::string(docs::kConvert) + docs::kLayouts;
   m.def("convert", &convert, py::arg("x"), py::arg("src"), py::arg("dst"), py::kw_only(), py::arg("order") = 2,
-        py::arg("branch") = 0, docs::kConvert);
+        py::arg("branch") = 0, convert_doc.c_str());
   m.def("cayley", &cayley_map, py::arg("v"), py::arg("order"), py::kw_only(), py::arg("to") = "dual_quaternion",
         docs::kCayley);
   m.def("cayley_inverse", &cayley_inverse, py::arg("pose"), py::arg("order"), py::arg("branch") = 0, py::kw_only(),
