@@ -23,10 +23,15 @@ class Outcomes:
         elif report.skipped:
             self.skipped += 1
 
+    def pytest_collectreport(self, report):
+        if report.skipped:  # a module skipped as a whole (pytest.skip(allow_module_level=True))
+            self.skipped += 1
+
 
 if __name__ == "__main__":
     outcomes = Outcomes()
     status = pytest.main(["-p", "no:cacheprovider", *sys.argv[1:]], plugins=[outcomes])
-    if status == 0 and outcomes.passed == 0 and outcomes.skipped > 0:
+    # 5: no test collected, which is what a module skipped as a whole leaves.
+    if status in (0, 5) and outcomes.passed == 0 and outcomes.skipped > 0:
         sys.exit(77)
     sys.exit(int(status))
