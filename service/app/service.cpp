@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -97,6 +98,9 @@ int run(const ServiceConfig& config) {
   if (shard) parts.push_back(&*shard);
 
   transports.start_inputs(pipeline);  // samples flow from here on
+  // Whatever unwinds from here, no reader outlives the pipeline it feeds.
+  const std::unique_ptr<Transports, void (*)(Transports*)> inputs_running(&transports,
+                                                                          [](Transports* t) { t->stop_inputs(); });
   log->info(
       "running: domain {} topics {}twist -> {}pose/{{{}}} rodrigues orders {} method {} hold {} order {} instance "
       "\"{}\"",

@@ -2,7 +2,6 @@
 // integrator's own checks, each error naming where the value at fault came from.
 #include "config/config.hpp"
 
-
 #include <spdlog/fmt/fmt.h>
 
 #include <arpa/inet.h>

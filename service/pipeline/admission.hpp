@@ -45,6 +45,12 @@ struct BodySeed {
 
 class Admission {
  public:
+  /// What the pipeline has of the sample's body.
+  enum class Body : std::uint8_t {
+    Known,   ///< the body is in the registry
+    New,     ///< it is not, and there is room for it
+    NoRoom,  ///< it is not, and the registry is full: an Integrate is refused (too_many_bodies), so seed nothing
+  };
   enum class Verdict : std::uint8_t {
     Integrate,  ///< the pipeline integrates it (a body it does not have starts from the seed, if given)
     Skip,  ///< not for this instance to integrate (already integrated, or owned elsewhere); counted by the admission
@@ -52,14 +58,13 @@ class Admission {
   };
 
   virtual ~Admission() = default;
-  /// A twist of `body`; `known`: the pipeline has the body. For a body it does not have, an
-  /// Integrate may fill `seed`.
-  virtual Verdict admit_twist(std::string_view body, const TwistArrival& twist, bool known, BodySeed& seed) noexcept {
+  /// A twist of `body`. For a New body an Integrate may fill `seed`.
+  virtual Verdict admit_twist(std::string_view body, const TwistArrival& twist, Body known, BodySeed& seed) noexcept {
     (void)body, (void)twist, (void)known, (void)seed;
     return Verdict::Integrate;
   }
   /// A set pose of `body` (Integrate or Skip), as admit_twist().
-  virtual Verdict admit_set_pose(std::string_view body, bool known, BodySeed& seed) noexcept {
+  virtual Verdict admit_set_pose(std::string_view body, Body known, BodySeed& seed) noexcept {
     (void)body, (void)known, (void)seed;
     return Verdict::Integrate;
   }
@@ -82,12 +87,12 @@ class AdmissionChain final : public Admission {
   AdmissionChain(std::initializer_list<Admission*> links) : links_(links) {}
   void add(Admission& link) { links_.push_back(&link); }
 
-  Verdict admit_twist(std::string_view body, const TwistArrival& twist, bool known, BodySeed& seed) noexcept override {
+  Verdict admit_twist(std::string_view body, const TwistArrival& twist, Body known, BodySeed& seed) noexcept override {
     for (Admission* a : links_)
       if (const Verdict v = a->admit_twist(body, twist, known, seed); v != Verdict::Integrate) return v;
     return Verdict::Integrate;
   }
-  Verdict admit_set_pose(std::string_view body, bool known, BodySeed& seed) noexcept override {
+  Verdict admit_set_pose(std::string_view body, Body known, BodySeed& seed) noexcept override {
     for (Admission* a : links_)
       if (const Verdict v = a->admit_set_pose(body, known, seed); v != Verdict::Integrate) return v;
     return Verdict::Integrate;

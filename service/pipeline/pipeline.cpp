@@ -194,7 +194,9 @@ std::size_t Pipeline::take_over(std::span<const std::string> bodies, std::int64_
   for (std::size_t i = 0; i < bodies.size(); i += kTakeOversPerLock) {
     const auto lock = lock_for_sample();
     for (std::size_t j = i; j < std::min(bodies.size(), i + kTakeOversPerLock); ++j) {
-      if (registry_.find(bodies[j]) != nullptr || !admission_->seed(bodies[j], now_ns, seed_)) continue;
+      // A full registry takes nobody in: the body's kept samples stay for when there is room.
+      if (registry_.find(bodies[j]) != nullptr || registry_.full() || !admission_->seed(bodies[j], now_ns, seed_))
+        continue;
       try {
         if (const BodyEntry* entry = start_body(bodies[j], seed_, now_ns)) {
           ++taken;
@@ -216,9 +218,7 @@ void Pipeline::on_twist(std::string_view body, const TwistArrival& twist) noexce
   if (body.size() > wire::kMaxNameBytes) return reject(slot(Reject::BodyTooLong), body, sample.seq, arrival_ns);
   const auto lock = lock_for_sample();
   BodyEntry* state = registry_.find(body);
-  // A full registry refuses a new body before the admission is asked: a seed taken for it would be lost.
-  if (state == nullptr && registry_.full()) return reject(slot(Reject::TooManyBodies), body, sample.seq, arrival_ns);
-  switch (admission_->admit_twist(body, twist, state != nullptr, seed_)) {
+  switch (admission_->admit_twist(body, twist, body_is(state), seed_)) {
     case Admission::Verdict::Integrate: break;
     case Admission::Verdict::Skip:
     case Admission::Verdict::Kept: seed_.clear(); return;
@@ -286,8 +286,7 @@ std::optional<SetPoseStatus> Pipeline::on_set_pose(std::string_view body, std::i
   if (body.size() > wire::kMaxNameBytes) return bad_input("body name longer than the wire's limit");
   const auto lock = lock_for_sample();
   BodyEntry* state = registry_.find(body);
-  if (state == nullptr && registry_.full()) return bad_input("a new body when service.max_bodies are known");
-  if (admission_->admit_set_pose(body, state != nullptr, seed_) != Admission::Verdict::Integrate) {
+  if (admission_->admit_set_pose(body, body_is(state), seed_) != Admission::Verdict::Integrate) {
     seed_.clear();
     return std::nullopt;
   }

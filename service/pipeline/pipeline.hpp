@@ -219,6 +219,12 @@ class Pipeline {
   /// How long a walk waits for the waiting samples at most, so that a saturating stream cannot
   /// starve a catch-up or an expiry sweep.
   static constexpr std::chrono::milliseconds kGiveWay{2};
+  /// What the registry has of a body, as the admission is told.
+  Admission::Body body_is(const BodyEntry* found) const noexcept {
+    return found != nullptr   ? Admission::Body::Known
+           : registry_.full() ? Admission::Body::NoRoom
+                              : Admission::Body::New;
+  }
   /// The body's state changed: the next snapshot of changed bodies has it, a checkpoint is due.
   void changed(BodyEntry& body) noexcept {
     body.state_unwritten = true;

@@ -17,26 +17,28 @@ void ShardAdmission::keep(std::string_view body, const TwistArrival& twist) noex
   stats_.twists_kept.fetch_add(1, std::memory_order_relaxed);
 }
 
-Admission::Verdict ShardAdmission::admit_twist(std::string_view body, const TwistArrival& twist, bool known,
+Admission::Verdict ShardAdmission::admit_twist(std::string_view body, const TwistArrival& twist, Body known,
                                                BodySeed& seed) noexcept {
   std::lock_guard lock(mutex_);
   if (!map_.owns(body)) {
     keep(body, twist);
     return Verdict::Kept;
   }
-  if (known || prepare_seed(body, &twist, twist.arrival_ns, /*may_wait=*/true, seed)) return Verdict::Integrate;
+  // A full registry refuses the body (too_many_bodies): its kept twists stay for later.
+  if (known != Body::New || prepare_seed(body, &twist, twist.arrival_ns, /*may_wait=*/true, seed))
+    return Verdict::Integrate;
   keep(body, twist);  // its last owner's state is on its way: kept until it comes
   return Verdict::Kept;
 }
 
-Admission::Verdict ShardAdmission::admit_set_pose(std::string_view body, bool known, BodySeed& seed) noexcept {
+Admission::Verdict ShardAdmission::admit_set_pose(std::string_view body, Body known, BodySeed& seed) noexcept {
   std::lock_guard lock(mutex_);
   if (!map_.owns(body)) {  // its owner applies it (and publishes its state)
     stats_.set_poses_skipped.fetch_add(1, std::memory_order_relaxed);
     return Verdict::Skip;
   }
   // A set pose does not wait: the body starts now, from what there is.
-  if (!known) (void)prepare_seed(body, nullptr, 0, /*may_wait=*/false, seed);
+  if (known == Body::New) (void)prepare_seed(body, nullptr, 0, /*may_wait=*/false, seed);
   return Verdict::Integrate;
 }
 

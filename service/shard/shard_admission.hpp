@@ -41,8 +41,8 @@ class ShardAdmission final : public Admission {
   ShardAdmission(ShardMap map, ShardBacklog backlog, std::int64_t adopt_wait_ns, Mirror mirror,
                  std::shared_ptr<spdlog::logger> log);
 
-  Verdict admit_twist(std::string_view body, const TwistArrival& twist, bool known, BodySeed& seed) noexcept override;
-  Verdict admit_set_pose(std::string_view body, bool known, BodySeed& seed) noexcept override;
+  Verdict admit_twist(std::string_view body, const TwistArrival& twist, Body known, BodySeed& seed) noexcept override;
+  Verdict admit_set_pose(std::string_view body, Body known, BodySeed& seed) noexcept override;
   bool seed(std::string_view body, std::int64_t now_ns, BodySeed& seed) noexcept override;
 
   /// From now on the bodies are split by `map` (a member came or went).

@@ -31,7 +31,7 @@ class ReplayFilter final : public Admission {
   }
 
   /// Skip: the twist is integrated already. Once no body has a horizon left, a relaxed load.
-  Verdict admit_twist(std::string_view body, const TwistArrival& twist, bool known, BodySeed& seed) noexcept override {
+  Verdict admit_twist(std::string_view body, const TwistArrival& twist, Body known, BodySeed& seed) noexcept override {
     (void)known, (void)seed;
     return already_integrated(body, twist.sample) ? Verdict::Skip : Verdict::Integrate;
   }

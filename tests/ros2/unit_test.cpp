@@ -332,7 +332,8 @@ struct SeqSink final : PoseSink {
 /// A TwistStamped of body `body` at `stamp_ms`, as the ROS 2 source reads it (r2::to_core).
 TwistArrival ros_sample(std::int64_t stamp_ms) {
   r2::TwistStamped msg{};
-  msg.header.stamp = {static_cast<std::int32_t>(stamp_ms / 1000), static_cast<std::uint32_t>(stamp_ms % 1000) * 1'000'000};
+  msg.header.stamp = {static_cast<std::int32_t>(stamp_ms / 1000),
+                      static_cast<std::uint32_t>(stamp_ms % 1000) * 1'000'000};
   msg.twist.linear = {1, 0, 0};
   msg.twist.angular = {0.1, 0.2, 0.3 + 0.01 * static_cast<double>(stamp_ms)};
   TwistArrival a;
@@ -388,7 +389,11 @@ TEST_F(SeqTest, PosesEqualTheOfflineIntegratorWithTheStampsAsSeqs) {
 // number with an earlier stamp and be refused (stamp_not_after_last); its stamp is its seq now, so
 // it is put in its place and the body ends exactly where the samples in order take it.
 TEST_F(SeqTest, ALateSampleInsideTheReorderWindowIsReorderedToTheInOrderBits) {
-  Pipeline in_order{config, history, 16, {}, std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()),
+  Pipeline in_order{config,
+                    history,
+                    16,
+                    {},
+                    std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()),
                     1'000'000'000};
   for (std::int64_t k = 1; k <= 40; ++k) in_order.on_twist("arm", ros_sample(10 * k));
   for (std::int64_t k = 1; k <= 40; ++k) {

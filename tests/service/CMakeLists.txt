@@ -16,6 +16,7 @@ endfunction()
 
 dualposed_unit_tests(config)
 dualposed_unit_tests(pipeline)
+dualposed_unit_tests(state)
 dualposed_unit_tests(shard)  # the state topic's record codec through the shard library's DEPENDS
 dualposed_unit_tests(dds_transport)
 

@@ -81,7 +81,7 @@ TEST(ShardBacklog, KeepsAWindowOfArrivalsBoundedPerBody) {
   EXPECT_EQ(backlog.kept(), 4u);
   EXPECT_EQ(backlog.dropped(), 2u);  // a's 1 and 2: beyond three a body
   backlog.expire("a", 1150);
-  backlog.expire("b", 1150);         // b's only twist (arrival 100) is older than the window
+  backlog.expire("b", 1150);  // b's only twist (arrival 100) is older than the window
   EXPECT_EQ(backlog.bodies(), 1u);
   const auto a = backlog.take("a");
   ASSERT_EQ(a.size(), 3u);
@@ -138,9 +138,9 @@ struct ShardedPipelines : ::testing::Test {
   ShardAdmission dead_shard{ShardMap("dead", {"dead", "heir"}), ShardBacklog(kForever, 1 << 16), 0, {}, log};
   ShardAdmission heir_shard{ShardMap("heir", {"dead", "heir"}), ShardBacklog(kForever, 1 << 16), 0, mirror, log};
   LastPose alone_sink, dead_sink, heir_sink;
-  Pipeline alone{config, history, 100, {&alone_sink}, log, kSecond};                // one instance, every sample
-  Pipeline dead{config, history, 100, {&dead_sink}, log, kSecond, &dead_shard};    // the owner that is killed
-  Pipeline heir{config, history, 100, {&heir_sink}, log, kSecond, &heir_shard};    // the one that inherits
+  Pipeline alone{config, history, 100, {&alone_sink}, log, kSecond};             // one instance, every sample
+  Pipeline dead{config, history, 100, {&dead_sink}, log, kSecond, &dead_shard};  // the owner that is killed
+  Pipeline heir{config, history, 100, {&heir_sink}, log, kSecond, &heir_shard};  // the one that inherits
 
   /// A body the dead instance owns under {dead, heir}.
   std::string dead_body() const {
