@@ -239,6 +239,8 @@ void Pipeline::on_twist(std::string_view body, const TwistArrival& twist) noexce
 }
 
 bool Pipeline::push(BodyEntry& body, const TwistArrival& twist) noexcept {
+  const bool started = body.timeline.started();
+  const std::uint64_t last_seq = body.timeline.seq();
   const PushResult result = body.timeline.push(twist.sample, twist.source);
   count(result.event, body);
   if (!accepted(result.status)) {
@@ -246,6 +248,10 @@ bool Pipeline::push(BodyEntry& body, const TwistArrival& twist) noexcept {
     return false;
   }
   if (result.status == SampleStatus::AcceptedGapReset) stats_.gap_resets.fetch_add(1, std::memory_order_relaxed);
+  // Samples the body's sender numbered but that never came (lost on the way, or overwritten in a
+  // keep-last reader that fell behind): the poses after them are not those of every sample.
+  if (started && twist.seq_counts && result.event == TimelineEvent::None && twist.sample.seq > last_seq + 1)
+    stats_.seqs_missed.fetch_add(twist.sample.seq - last_seq - 1, std::memory_order_relaxed);
   return true;
 }
 
@@ -329,6 +335,7 @@ void Pipeline::add_counters(Counters& counters) const {
   counters.add("catch_up_poses", s.catch_up_poses);
   counters.add("catch_up_failed", s.catch_up_failed);
   counters.add("gap_resets", s.gap_resets);
+  counters.add("seqs_missed", s.seqs_missed);
   counters.add("session_restarts", s.session_restarts);
   counters.add("clock_resets", s.clock_resets);
   counters.add("reordered", s.reordered);

@@ -105,6 +105,9 @@ struct Stats {
   std::atomic<std::uint64_t> poses_published{0};
   std::atomic<std::uint64_t> publish_errors{0};
   std::atomic<std::uint64_t> gap_resets{0};
+  /// Samples missing by seq in a body's session (seq jumps of numbered samples): lost in transit or
+  /// overwritten in a keep-last twist reader that fell behind (dds.twist_depth).
+  std::atomic<std::uint64_t> seqs_missed{0};
   // Sessions and late data (include/dualpose/body_timeline.hpp; writer_replaced is a rejection).
   std::atomic<std::uint64_t> session_restarts{0};
   std::atomic<std::uint64_t> clock_resets{0};

@@ -428,3 +428,18 @@ TEST_F(PipelineTest, ChunkedCatchUpVisitsEveryStartedBodyOnceAndNoForgottenOne) 
   EXPECT_EQ(seen.size(), big.bodies());
   for (int i = 0; i < 2500; ++i) EXPECT_EQ(seen.count(std::to_string(i)), i % 7 == 0 ? 0u : 1u) << i;
 }
+
+namespace {
+
+// A sample that never came (lost, or overwritten in a keep-last reader that fell behind) is
+// counted by seq: the poses after it are not those of every sample.
+TEST_F(PipelineTest, SeqsMissingFromABodysStreamAreCounted) {
+  pipeline.on_twist("arm", sample(1), steady_ns());
+  pipeline.on_twist("arm", sample(2), steady_ns());
+  pipeline.on_twist("arm", sample(5), steady_ns());  // 3 and 4 never came
+  pipeline.on_twist("arm", sample(6), steady_ns());
+  pipeline.on_twist("leg", sample(9), steady_ns());  // a body's first sample misses nothing
+  EXPECT_EQ(pipeline.stats().seqs_missed.load(), 2u);
+}
+
+}  // namespace
