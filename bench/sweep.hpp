@@ -10,7 +10,7 @@ namespace dualpose::bench {
 /// defaults.
 template <class F>
 void for_each_method_hold_order(F&& f) {
-  for (Method method : {Method::CayleyRk4, Method::CayleyExact, Method::RodriguesRk4})
+  for (Method method : enum_values<Method>())
     for (Hold hold : {Hold::Forward, Hold::Backward, Hold::Linear, Hold::Cubic})
       for (int n = 1; n <= 6; ++n) {
         IntegratorConfig config;

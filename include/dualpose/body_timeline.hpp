@@ -190,7 +190,7 @@ inline const char* body_state_problem(const BodyState& s) noexcept {
 
 /// Why `s` is not a state a body can be in, or nullptr.
 inline const char* snapshot_problem(const TimelineSnapshot& s) noexcept {
-  if (static_cast<int>(s.method) > static_cast<int>(Method::RodriguesRk4)) return "unknown method";
+  if (static_cast<std::size_t>(s.method) >= kEnumCount<Method>) return "unknown method";
   if (s.order < 1 || s.order > CayleyOrder::kMaxOrder) return "order out of range";
   if (const char* p = body_state_problem(s.core)) return p;
   const SessionState& session = s.session;

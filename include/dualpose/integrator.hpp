@@ -5,7 +5,7 @@
 ///
 /// Samples (stamp_ns, seq, frame, twist) arrive one at a time. The first sets the body's start
 /// time and its pose is the initial pose; each later accepted sample integrates the held twist
-/// (twist_hold.hpp) from the previous stamp to its own, by one of three methods on the Cayley map
+/// (twist_hold.hpp) from the previous stamp to its own, by one of four methods on the Cayley map
 /// of order n (integrator_steps.hpp), in substeps no longer than `max_step_s`, and leaves the pose
 /// at that stamp. Twists: space frame w + eps v0 (Rh_dot = skew(w_hat) Rh), body frame
 /// Rh^T w_hat (Rh_dot = Rh skew(wB_hat)); rad/s and m/s; stamps in integer nanoseconds.
@@ -35,13 +35,16 @@
 namespace dualpose {
 
 /// The integration method (docs/protocol.md §Integration).
-enum class Method : std::uint8_t { CayleyRk4, CayleyExact, RodriguesRk4 };
+/// The values are stable (a state record carries them, state_codec.hpp): a new method is appended.
+enum class Method : std::uint8_t { CayleyRk4, CayleyExact, RodriguesRk4, CayleyMagnus4 };
 template <>
 struct EnumTable<Method> {
-  static constexpr std::array<EnumEntry<Method>, 3> entries{{
+  static constexpr std::array<EnumEntry<Method>, 4> entries{{
       {Method::CayleyRk4, "cayley-rk4", "RK4 on the local Cayley chart of the pose (RKMK)"},
       {Method::CayleyExact, "cayley-exact", "the closed-form step of a twist held constant over the step"},
       {Method::RodriguesRk4, "rodrigues-rk4", "RK4 on the global Rodrigues vector of order n"},
+      {Method::CayleyMagnus4, "cayley-magnus4",
+       "fourth-order Magnus step on the local Cayley chart (two Gauss points, one cay_n)"},
   }};
 };
 inline const char* to_string(Method m) noexcept { return enum_name(m); }
@@ -417,6 +420,7 @@ class BodyIntegrator {
       case Method::CayleyExact: return integrate_cayley_exact(twist, substeps);
       case Method::CayleyRk4: return integrate_cayley_rk4(twist, substeps);
       case Method::RodriguesRk4: return integrate_rodrigues_rk4(twist, substeps);
+      case Method::CayleyMagnus4: return integrate_cayley_magnus4(twist, substeps);
     }
     return false;
   }
@@ -429,12 +433,19 @@ class BodyIntegrator {
     double start(std::int64_t k) const noexcept { return static_cast<double>(k) * fraction; }
   };
 
-  // The three methods; each steps a copy of the state and writes it back only on success.
+  // The four methods; each steps a copy of the state and writes it back only on success.
 
   bool integrate_cayley_exact(const HeldTwist& twist, const Substeps& steps) noexcept {
     Pose pose = state_.pose;
     for (std::int64_t k = 0; k < steps.count; ++k)
       pose = cayley_exact_substep(pose, twist, steps.start(k), steps.fraction, steps.h, *order_, state_.frame);
+    return commit_pose(pose);
+  }
+
+  bool integrate_cayley_magnus4(const HeldTwist& twist, const Substeps& steps) noexcept {
+    Pose pose = state_.pose;
+    for (std::int64_t k = 0; k < steps.count; ++k)
+      pose = cayley_magnus4_substep(pose, twist, steps.start(k), steps.fraction, steps.h, *order_, state_.frame);
     return commit_pose(pose);
   }
 

@@ -1,6 +1,6 @@
 #pragma once
 /// @file integrator_steps.hpp
-/// One integration step of the pose under a held twist, by the three methods of docs/protocol.md
+/// One integration step of the pose under a held twist, by the four methods of docs/protocol.md
 /// §Integration, all on the Cayley map of order n (the equations: docs/math.md §Integrator).
 /// Pure functions: no state, no allocation, no throw.
 ///
@@ -110,21 +110,18 @@ inline std::optional<DualVector> rk4_local_chart_step(const StepTwists& w, doubl
   return detail::rk4_after_first_stage(DualVector::zero(), k1, w, h, order, frame);
 }
 
-/// The exact local step for a twist w_hat held constant over h (cayley-exact):
-///   dv = tan(h |w_hat| / (2n)) w_hat / |w_hat| = g(s) h w_hat,  s = h^2 w_hat . w_hat,
+/// Branch 0 of the chart point of a screw motion given by its dual rotation vector theta_hat =
+/// a_hat u_hat (Condurache eq. 4, k = 0): cay_n(dv) = exp(theta_hat) for
+///   dv = tan(|theta_hat| / (2n)) theta_hat / |theta_hat| = g(s) theta_hat,  s = theta_hat . theta_hat,
 ///   g(s) = tan(z)/y = T(z^2)/(2n),  y = sqrt(s), z = y/(2n),  T(u) = tan(z)/z,
 ///   g'(s) = T'(z^2)/(8 n^3)  (= [z sec^2 z - tan z] / (2 y^3) in closed form),
-/// evaluated as a dual function of s (never through |w_hat|), so a pure translation is exact.
-/// cay_n(dv) is then exactly exp(h w_hat) (Condurache eq. 2, 4). Steps of at most n/4 rad (z <= 1/8:
-/// every step of the default configuration, whose max_step_angle is 0.25 rad) use the series of T,
-/// longer ones std::tan.
-/// @param w the twist, constant over the step (rad/s, m/s); @param h the step, s; @param order n
-/// @return dv, the chart increment with cay_n(dv) = exp(h w_hat)
-/// @pre h > 0
-DUALPOSE_HOT_INLINE DualVector exact_chart_step(const DualVector& w, double h, const CayleyOrder& order) noexcept {
-  DUALPOSE_PRECONDITION(h > 0.0, "a step has a positive length");
-  const DualVector hw = h * w;
-  const DualNumber s = dot(hw, hw);
+/// evaluated as a dual function of s (never through |theta_hat|), so a pure translation is exact.
+/// Rotations of at most n/4 rad (z <= 1/8: every step of the default configuration, whose
+/// max_step_angle is 0.25 rad) use the series of T, larger ones std::tan.
+/// @param theta the dual rotation vector (rad, m); @param order n
+/// @return dv with cay_n(dv) = exp(theta_hat)
+DUALPOSE_HOT_INLINE DualVector chart_of_rotation_vector(const DualVector& theta, const CayleyOrder& order) noexcept {
+  const DualNumber s = dot(theta, theta);
   const double c = 0.5 * order.inverse_n();  // 1/(2n)
   const double u = s.re * (c * c);           // z^2
   double g, dg;
@@ -137,7 +134,58 @@ DUALPOSE_HOT_INLINE DualVector exact_chart_step(const DualVector& w, double h, c
     g = t / y;
     dg = (z * (1.0 + t * t) - t) / (2.0 * y * s.re);
   }
-  return DualNumber{g, dg * s.du} * hw;
+  return DualNumber{g, dg * s.du} * theta;
+}
+
+/// The exact local step for a twist w_hat held constant over h (cayley-exact): the chart point of
+/// exp(h w_hat) (chart_of_rotation_vector), dv = tan(h |w_hat| / (2n)) w_hat / |w_hat|, so that
+/// cay_n(dv) is exactly exp(h w_hat) (Condurache eq. 2, 4).
+/// @param w the twist, constant over the step (rad/s, m/s); @param h the step, s; @param order n
+/// @return dv, the chart increment with cay_n(dv) = exp(h w_hat)
+/// @pre h > 0
+DUALPOSE_HOT_INLINE DualVector exact_chart_step(const DualVector& w, double h, const CayleyOrder& order) noexcept {
+  DUALPOSE_PRECONDITION(h > 0.0, "a step has a positive length");
+  return chart_of_rotation_vector(h * w, order);
+}
+
+/// sqrt(3)/6: the Gauss-Legendre points of [0, 1] are 1/2 -+ sqrt(3)/6.
+inline constexpr double kGaussOffset = 0.28867513459481288225;
+/// sqrt(3), the scale of the twist's difference between the two Gauss points (magnus4_chart_step).
+inline constexpr double kSqrt3 = 1.73205080756887729353;
+
+/// The Magnus-type step of the local chart (cayley-magnus4; the derivation: docs/math.md §Magnus4).
+///
+/// The chart ODE dv_dot = S(dv) w_hat(t), dv(0) = 0 (Condurache eq. 8), with S expanded about
+/// v = 0 to third order,
+///   S(v) = I/(2n) - V/2 + (1 - n^2)/(6n) (v.v) I + (n^2 + 2)/(6n) v (x) v + O(|v|^4),
+/// is solved to O(h^4) by dv(h) = Omega/(2n) + (Omega.Omega) Omega/(24 n^3), Omega the Magnus
+/// series of Rh_dot = skew(w_hat) Rh: the first two terms of dv = g(Omega.Omega) Omega, the chart
+/// point of exp(Omega) (chart_of_rotation_vector), which is evaluated in full, so that the chart
+/// adds no error of any order and a twist held constant over the step is integrated exactly.
+///
+/// Omega from the twist at the two Gauss points tau1,2 = h (1/2 -+ sqrt(3)/6) (Blanes, Casas & Ros,
+/// BIT 40 (2000), the sixth-order Omega with alpha_3 = 0), the bracket of se(3) being the dual
+/// cross product, [skew(a), skew(b)] = skew(a x b):
+///   a1 = h/2 (w1 + w2),  a2 = sqrt(3) h (w2 - w1),  c = a1 x a2,
+///   space:  Omega = a1 - c/12 - a2 x c/240 + a1 x (a1 x c)/720
+///   body:   Omega = a1 + c/12 - a2 x c/240 - a1 x (a1 x c)/720   (Rh_dot = Rh skew(wB_hat))
+/// a1 - c/12 is the classical fourth-order two-point Magnus step (local error O(h^5) for any
+/// smooth twist; -c/12 = sqrt(3)/12 h^2 w2 x w1). The two nested brackets are its h^5 terms that
+/// two points determine: with them the step is exact to O(h^7) for a twist linear over the step
+/// (the linear hold), and stays fourth order with a smaller error otherwise (BENCHMARKS.md).
+/// @param w1 the twist at tau1, @param w2 at tau2 (rad/s, m/s, in `frame`); @param h the step, s
+/// @param order n; @param frame the twists' frame
+/// @return dv(h), the chart increment over the step
+/// @pre h > 0
+DUALPOSE_HOT_INLINE DualVector magnus4_chart_step(const DualVector& w1, const DualVector& w2, double h,
+                                                  const CayleyOrder& order, Frame frame) noexcept {
+  DUALPOSE_PRECONDITION(h > 0.0, "a step has a positive length");
+  const DualVector a1 = (0.5 * h) * (w1 + w2), a2 = (kSqrt3 * h) * (w2 - w1);
+  const DualVector c = cross(a1, a2);
+  const double even = frame == Frame::Space ? 1.0 : -1.0;  // the sign of the even-degree brackets
+  const DualVector omega =
+      a1 + (-even / 12.0) * c + (-1.0 / 240.0) * cross(a2, c) + (even / 720.0) * cross(a1, cross(a1, c));
+  return chart_of_rotation_vector(omega, order);
 }
 
 /// How far (in |q_r|^2 - 1 and 2 q_r.q_d / max(1, |q_d|)) a composed pose may drift off the unit
@@ -202,6 +250,20 @@ DUALPOSE_HOT_INLINE Pose cayley_exact_substep(const Pose& pose, const HeldTwist&
   DUALPOSE_PRECONDITION(detail::valid_substep(sigma0, fraction, h), "a substep lies inside its interval");
   const DualVector mid = twist.at_fraction(sigma0 + 0.5 * fraction);
   return apply_chart_step_split(pose, exact_chart_step(mid, h, order), order, frame);
+}
+
+/// One cayley-magnus4 substep: the held twist at the substep's two Gauss points, the
+/// fourth-order Magnus step on the local chart (magnus4_chart_step), one cay_n.
+/// @param pose, twist, sigma0, fraction, h, order, frame as for cayley_exact_substep
+/// @return the pose at the substep's end
+/// @pre as for cayley_exact_substep
+DUALPOSE_HOT_INLINE Pose cayley_magnus4_substep(const Pose& pose, const HeldTwist& twist, double sigma0,
+                                                double fraction, double h, const CayleyOrder& order,
+                                                Frame frame) noexcept {
+  DUALPOSE_PRECONDITION(detail::valid_substep(sigma0, fraction, h), "a substep lies inside its interval");
+  const double mid = sigma0 + 0.5 * fraction, offset = kGaussOffset * fraction;
+  const DualVector w1 = twist.at_fraction(mid - offset), w2 = twist.at_fraction(mid + offset);
+  return apply_chart_step_split(pose, magnus4_chart_step(w1, w2, h, order, frame), order, frame);
 }
 
 /// One cayley-rk4 substep: RK4 on the local chart.

@@ -11,7 +11,8 @@
 ///   4  version               u16 = kStateFormatVersion
 ///   6  flags                 u16, bit 0: a history follows; other bits 0
 ///   8  size                  u32, bytes of the record after this field (a reader can skip it)
-///  12  method, order         u8 (0 cayley-rk4, 1 cayley-exact, 2 rodrigues-rk4), u8 (n, 1..16)
+///  12  method, order         u8 (0 cayley-rk4, 1 cayley-exact, 2 rodrigues-rk4, 3 cayley-magnus4),
+///                            u8 (n, 1..16)
 ///  14  reserved              u16 = 0
 ///  16  body state            kBodyStateBytes (below)
 ///      session               source u64, replaced u64, candidate source u64, candidate count u8,
@@ -258,7 +259,7 @@ inline DecodeResult decode(const unsigned char* data, std::size_t size, Timeline
   const std::uint8_t method = r.u8();
   s.order = r.u8();
   const std::uint16_t reserved = r.u16();
-  if (method > static_cast<std::uint8_t>(Method::RodriguesRk4)) return {DecodeStatus::BadValue, "unknown method"};
+  if (method >= kEnumCount<Method>) return {DecodeStatus::BadValue, "unknown method"};
   if (reserved != 0) return {DecodeStatus::BadValue, "reserved bytes not zero"};
   s.method = static_cast<Method>(method);
   r.body_state(s.core);

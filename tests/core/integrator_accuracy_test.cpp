@@ -180,13 +180,16 @@ Pose magnus4_reference(Frame frame, const Pose& initial, const LinearTwist& w, d
   return pose;
 }
 
-/// Errors at steps N, 2N, 4N, 8N and the ratios of successive errors.
-void expect_fourth_order(const std::vector<double>& errors, const std::string& what) {
+/// Errors at steps N, 2N, 4N, ... and the ratios of successive errors: ~2^order each.
+void expect_order(const std::vector<double>& errors, const std::string& what, int order = 4) {
+  const double expected = std::ldexp(1.0, order);
   for (std::size_t i = 0; i + 1 < errors.size(); ++i) {
     const double ratio = errors[i] / errors[i + 1];
     report("convergence_ratio." + what + "." + std::to_string(i), ratio);
-    EXPECT_GE(ratio, 12.0) << what << " halving " << i << ": errors " << fmt(errors[i]) << " -> " << fmt(errors[i + 1]);
-    EXPECT_LE(ratio, 20.0) << what << " halving " << i << ": errors " << fmt(errors[i]) << " -> " << fmt(errors[i + 1]);
+    EXPECT_GE(ratio, 0.75 * expected) << what << " halving " << i << ": errors " << fmt(errors[i]) << " -> "
+                                      << fmt(errors[i + 1]);
+    EXPECT_LE(ratio, 1.25 * expected) << what << " halving " << i << ": errors " << fmt(errors[i]) << " -> "
+                                      << fmt(errors[i + 1]);
   }
 }
 
@@ -216,7 +219,7 @@ TEST(IntegratorAccuracy, LinearTwistAboutFixedAxisConvergesAtFourthOrder) {
           errors.push_back(pose_error(
               integrate_linear_twist(method, n, frame, initial, w, kCoarsestSteps << level, kLinearDurationNs),
               expected));
-        expect_fourth_order(
+        expect_order(
             errors, std::string("fixed_axis.") + to_string(method) + ".n" + std::to_string(n) + "." + to_string(frame));
       }
     }
@@ -224,7 +227,9 @@ TEST(IntegratorAccuracy, LinearTwistAboutFixedAxisConvergesAtFourthOrder) {
 }
 
 // A general (non-commuting) linear twist; the reference is the Magnus-4 integrator with 8000 steps,
-// itself checked against 16000 steps.
+// itself checked against 16000 steps. The RK4 methods converge at fourth order; cayley-magnus4,
+// whose step is the sixth-order Magnus step for a twist linear over it, at sixth order (5, 10 and
+// 20 steps a second, so that its errors stay far above the reference's).
 TEST(IntegratorAccuracy, GeneralLinearTwistConvergesAtFourthOrder) {
   Rng rng(24);
   const LinearTwist w{{Eigen::Vector3d(1.2, -0.6, 0.9), Eigen::Vector3d(0.5, 1.0, -0.3)},
@@ -236,16 +241,18 @@ TEST(IntegratorAccuracy, GeneralLinearTwistConvergesAtFourthOrder) {
     const double reference_error = pose_error(reference, magnus4_reference(frame, initial, w, T, 16000));
     report(std::string("magnus4_reference_self_difference.") + to_string(frame), reference_error);
     ASSERT_LE(reference_error, 1e-13);
-    for (const Method method : {Method::CayleyRk4, Method::RodriguesRk4}) {
+    for (const Method method : {Method::CayleyRk4, Method::RodriguesRk4, Method::CayleyMagnus4}) {
+      const bool sixth = method == Method::CayleyMagnus4;
       for (const int n : {1, 2, 3, 6}) {
         std::vector<double> errors;
-        for (int level = 0; level <= kHalvings; ++level)
-          errors.push_back(pose_error(
-              integrate_linear_twist(method, n, frame, initial, w, kCoarsestSteps << level, kLinearDurationNs),
-              reference));
+        for (int level = 0; level <= (sixth ? 2 : kHalvings); ++level)
+          errors.push_back(pose_error(integrate_linear_twist(method, n, frame, initial, w,
+                                                             (sixth ? 5 : kCoarsestSteps) << level, kLinearDurationNs),
+                                      reference));
         ASSERT_GT(errors.back(), 100.0 * reference_error) << "reference not accurate enough to show the order";
-        expect_fourth_order(
-            errors, std::string("general.") + to_string(method) + ".n" + std::to_string(n) + "." + to_string(frame));
+        expect_order(errors,
+                     std::string("general.") + to_string(method) + ".n" + std::to_string(n) + "." + to_string(frame),
+                     sixth ? 6 : 4);
       }
     }
   }
@@ -253,28 +260,7 @@ TEST(IntegratorAccuracy, GeneralLinearTwistConvergesAtFourthOrder) {
 
 // ---- coning -----------------------------------------------------------------------------------------
 
-// The classic coning motion: the body's attitude is a rotation by the half-angle theta about a
-// horizontal axis that itself turns at Omega,
-//   R(t) = Rz(Omega t) Rx(theta) Rz(-Omega t)  = rotation by theta about (cos Omega t, sin Omega t, 0),
-// so the body z axis sweeps a cone of half-angle theta about the space z axis. Its body angular
-// velocity: with d/dt Rz(phi) = skew(z) Rz(phi) phi_dot,
-//   R_dot = Omega (skew(z) R - R skew(z))  =>  skew(wB) = R^T R_dot = Omega (skew(R^T z) - skew(z)),
-//   R^T z = Rz(Omega t) Rx(-theta) z = (-sin(theta) sin(Omega t), sin(theta) cos(Omega t), cos(theta)),
-//   wB(t) = Omega (-sin(theta) sin(Omega t), sin(theta) cos(Omega t), cos(theta) - 1).
-// No translation: the dual part of the twist is zero and rho stays 0.
-struct Coning {
-  double theta = 0.1;
-  double omega = 2.0 * kPi * 10.0;
-  Pose pose(double t) const {
-    const Eigen::Vector3d axis(std::cos(omega * t), std::sin(omega * t), 0.0);
-    return Pose::from_rotation_position(Eigen::Quaterniond(Eigen::AngleAxisd(theta, axis)), Eigen::Vector3d::Zero());
-  }
-  DualVector body_twist(double t) const {
-    const double st = std::sin(theta);
-    return {omega * Eigen::Vector3d(-st * std::sin(omega * t), st * std::cos(omega * t), std::cos(theta) - 1.0),
-            Eigen::Vector3d::Zero()};
-  }
-};
+// The coning motion (Coning, integrator_support.hpp).
 
 // The closed forms above agree with each other: R^T dR/dt (central differences) = skew(wB).
 TEST(IntegratorAccuracy, ConingClosedFormsAreConsistent) {

@@ -20,7 +20,7 @@
 
 namespace dualpose::test {
 
-inline constexpr std::array<Method, 3> kMethods{Method::CayleyRk4, Method::CayleyExact, Method::RodriguesRk4};
+inline constexpr std::array<Method, kEnumCount<Method>> kMethods = enum_values<Method>();
 inline constexpr std::array<Hold, 4> kHolds{Hold::Forward, Hold::Backward, Hold::Linear, Hold::Cubic};
 inline constexpr std::array<Frame, 2> kFrames{Frame::Space, Frame::Body};
 inline constexpr int kMaxIntegratorOrder = 6;   ///< n = 1..6 in the accuracy tests
@@ -124,6 +124,46 @@ inline ::testing::AssertionResult same_state(const BodyState& a, const BodyState
   if (a.frame != b.frame) return fail("frame");
   return ::testing::AssertionSuccess();
 }
+
+// The classic coning motion: the body's attitude is a rotation by the half-angle theta about a
+// horizontal axis that itself turns at Omega,
+//   R(t) = Rz(Omega t) Rx(theta) Rz(-Omega t)  = rotation by theta about (cos Omega t, sin Omega t, 0),
+// so the body z axis sweeps a cone of half-angle theta about the space z axis. Its body angular
+// velocity: with d/dt Rz(phi) = skew(z) Rz(phi) phi_dot,
+//   R_dot = Omega (skew(z) R - R skew(z))  =>  skew(wB) = R^T R_dot = Omega (skew(R^T z) - skew(z)),
+//   R^T z = Rz(Omega t) Rx(-theta) z = (-sin(theta) sin(Omega t), sin(theta) cos(Omega t), cos(theta)),
+//   wB(t) = Omega (-sin(theta) sin(Omega t), sin(theta) cos(Omega t), cos(theta) - 1).
+// No translation: the dual part of the twist is zero and rho stays 0.
+struct Coning {
+  double theta = 0.1;
+  double omega = 2.0 * kPi * 10.0;
+  Pose pose(double t) const {
+    const Eigen::Vector3d axis(std::cos(omega * t), std::sin(omega * t), 0.0);
+    return Pose::from_rotation_position(Eigen::Quaterniond(Eigen::AngleAxisd(theta, axis)), Eigen::Vector3d::Zero());
+  }
+  DualVector body_twist(double t) const {
+    const double st = std::sin(theta);
+    return {omega * Eigen::Vector3d(-st * std::sin(omega * t), st * std::cos(omega * t), std::cos(theta) - 1.0),
+            Eigen::Vector3d::Zero()};
+  }
+  /// The twist in either frame: the space twist is Rh wB_hat (Rh_dot Rh^T = Rh skew(wB_hat) Rh^T).
+  DualVector twist(double t, Frame frame) const {
+    return frame == Frame::Body ? body_twist(t) : pose(t).transform_line(body_twist(t));
+  }
+};
+
+/// Two constant screws with different axes composed, g(t) = exp(t a) exp(t b) from the identity:
+/// a smooth motion whose twist turns (its commutator term is not zero). Body twist
+/// g^-1 g_dot = Ad_{exp(-t b)} a + b, space twist g_dot g^-1 = a + Ad_{exp(t a)} b (Ad of a pose on
+/// a twist: its dual tensor on the dual vector, Pose::transform_line).
+struct TwoScrew {
+  DualVector a{Eigen::Vector3d(0.4, -0.3, 1.0), Eigen::Vector3d(0.5, 0.2, -0.3)};
+  DualVector b{Eigen::Vector3d(0.0, 2.0, 0.5), Eigen::Vector3d(-0.4, 0.1, 0.6)};
+  Pose pose(double t) const { return exp(t * a) * exp(t * b); }
+  DualVector twist(double t, Frame frame) const {
+    return frame == Frame::Body ? exp(-t * b).transform_line(a) + b : a + exp(t * a).transform_line(b);
+  }
+};
 
 /// Pushes a sample that must be accepted.
 inline ::testing::AssertionResult push_accepted(BodyIntegrator& body, const TwistSample& s) {

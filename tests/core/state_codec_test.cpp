@@ -247,7 +247,7 @@ TEST(StateCodec, CorruptRecordsAreRefusedWithAReason) {
       {"version 2", 4, {2, 0}, DecodeStatus::UnsupportedVersion},
       {"unknown flag", 6, {3, 0}, DecodeStatus::BadValue},
       {"size beyond the bytes", 8, {0xff, 0xff, 0, 0}, DecodeStatus::Truncated},
-      {"method 3", 12, {3}, DecodeStatus::BadValue},
+      {"method 4 (one past cayley-magnus4)", 12, {4}, DecodeStatus::BadValue},
       {"order 0", 13, {0}, DecodeStatus::BadValue},
       {"order 17", 13, {17}, DecodeStatus::BadValue},
       {"reserved", 14, {1}, DecodeStatus::BadValue},

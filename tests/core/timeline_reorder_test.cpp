@@ -79,8 +79,8 @@ TEST(TimelineReorder, RandomPermutationsProperty) {
   Rng rng(942);
   const int cases = std::max(200, kRandomCases / 5);
   for (int c = 0; c < cases; ++c) {
-    IntegratorConfig cfg =
-        integrator_with(kMethods[rng() % 3], kHolds[rng() % 4], 1 + static_cast<int>(rng() % 4), random_pose(rng));
+    IntegratorConfig cfg = integrator_with(kMethods[rng() % kMethods.size()], kHolds[rng() % 4],
+                                           1 + static_cast<int>(rng() % 4), random_pose(rng));
     cfg.max_gap_ns = (2 + static_cast<std::int64_t>(rng() % 10)) * kMsNs;
     cfg.gap_policy = rng() % 2 ? GapPolicy::Reset : GapPolicy::Hold;
     StreamMaker stream(rng(), kFrames[rng() % 2]);

@@ -130,8 +130,8 @@ TEST(TimelineSetPose, ManyLateSetPosesInAnyOrderEqualThemOnTime) {
   Rng rng(924);
   const int cases = std::max(100, kRandomCases / 20);
   for (int c = 0; c < cases; ++c) {
-    IntegratorConfig cfg =
-        integrator_with(kMethods[rng() % 3], kHolds[rng() % 4], 1 + static_cast<int>(rng() % 3), random_pose(rng));
+    IntegratorConfig cfg = integrator_with(kMethods[rng() % kMethods.size()], kHolds[rng() % 4],
+                                           1 + static_cast<int>(rng() % 3), random_pose(rng));
     StreamMaker stream(rng(), kFrames[rng() % 2]);
     const std::vector<TwistSample> samples = stream.make(150, static_cast<std::int64_t>(rng() % 100) * kMsNs, 1);
     struct Fix {

@@ -74,7 +74,7 @@ std::optional<Pose> initial_pose(Bytes& in) {
 
 IntegratorConfig config_of(Bytes& in) {
   IntegratorConfig c;
-  c.method = static_cast<Method>(in.byte() % 3);
+  c.method = static_cast<Method>(in.byte() % kEnumCount<Method>);
   c.hold = static_cast<Hold>(in.byte() % 4);
   c.order = static_cast<int>(in.in_range(0, CayleyOrder::kMaxOrder + 1));  // 0 and 17: refused
   c.gap_policy = in.flag() ? GapPolicy::Hold : GapPolicy::Reset;
