@@ -7,7 +7,12 @@
 // Samples are taken exactly from the closed-form twist at the given rate; max_step_s is set
 // above the sample period, so each sample is integrated in exactly one step (the sample rate is
 // the step rate). Prints CSV on stdout, one row per run:
-//   motion,method,hold,order,rate_hz,samples,attitude_error_rad,position_error_m,ns_per_sample
+//   motion,method,hold,order,rate_hz,samples,attitude_error_rad,position_error_m,ns_per_sample,
+//   method_error
+// The errors against the exact motion are mostly the hold's (the held twist is not the motion's);
+// method_error sets the method's own apart: the larger of the attitude (rad) and position (m)
+// differences from the same samples, hold and order integrated by cayley-rk4 in 64 substeps per
+// sample (its error 64^4 = 1.7e7 times smaller than in one).
 // ns_per_sample is the median over repeated runs of the wall time (std::chrono::steady_clock)
 // of the whole stream of pushes divided by the number of samples; the samples are generated
 // before the clock starts. Plot: python3 tools/plot_accuracy.py.
@@ -108,9 +113,13 @@ void study(const char* name, const Motion& motion, const std::vector<std::int64_
       config.initial = motion.pose(0.0);
       const Run run = integrate(config, samples, repeats);
       const PoseError e = pose_error(run.final_pose, exact);
-      std::printf("%s,%s,%s,%d,%lld,%zu,%.6e,%.6e,%.2f\n", name, to_string(config.method), to_string(config.hold),
-                  config.order, static_cast<long long>(rate), samples.size(), e.attitude, e.position,
-                  run.ns_per_sample);
+      IntegratorConfig fine = config;
+      fine.method = Method::CayleyRk4;
+      fine.max_step_s = 1.0 / static_cast<double>(64 * rate);
+      const PoseError m = pose_error(run.final_pose, integrate(fine, samples, 1).final_pose);
+      std::printf("%s,%s,%s,%d,%lld,%zu,%.6e,%.6e,%.2f,%.6e\n", name, to_string(config.method), to_string(config.hold),
+                  config.order, static_cast<long long>(rate), samples.size(), e.attitude, e.position, run.ns_per_sample,
+                  std::max(m.attitude, m.position));
     });
   }
 }
@@ -130,7 +139,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  std::printf("motion,method,hold,order,rate_hz,samples,attitude_error_rad,position_error_m,ns_per_sample\n");
+  std::printf(
+      "motion,method,hold,order,rate_hz,samples,attitude_error_rad,position_error_m,ns_per_sample,method_error\n");
   study("coning", motions::ConingMotion{}, rates, min_samples);
   study("two_screw", motions::TwoScrewMotion{}, rates, min_samples);
   return 0;

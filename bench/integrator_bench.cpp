@@ -9,7 +9,9 @@
 // the figures are latencies per step.
 //
 // Names: "push/<method>/<hold>/n:<order>" (space frame), "push_body/<method>/<hold>/n:<order>",
-// and "baseline/se3_exp_matrix4d[_body]". Table: python3 tools/integrator_bench_table.py.
+// "baseline/se3_exp_matrix4d[_body]" (the issue-3 baseline, the one BENCHMARKS.md's earlier ratios and
+// issue 22's "Sophus" figures were read against) and "baseline/sophus_se3_exp[_body]" (Sophus's
+// SE3d::exp(h xi) * T, its quaternion algorithm written out). Table: python3 tools/integrator_bench_table.py.
 //
 // The body as the service will keep it (BodyTimeline, issue 9), read against push/<method>/linear/
 // n:2 of the same run: "timeline/<method>/history:off" (the session rule on top of push),
@@ -17,7 +19,7 @@
 // per block), "timeline_reorder/<method>/late_every:8" (one sample in 8 arrives one place late
 // and is reordered: re-integration from the checkpoint before it, per push averaged), and
 // "timeline_rewind/<method>/100ms" (a push plus a set pose 100 ms back: 100 samples re-integrated).
-// At start-up the binary checks that the baseline integrates the same motion as cayley-exact
+// At start-up the binary checks that both baselines integrate the same motion as cayley-exact
 // (exits non-zero otherwise).
 
 #include <benchmark/benchmark.h>
@@ -95,6 +97,66 @@ void baseline_step(Eigen::Matrix4d& m, const DualVector& w0, const DualVector& w
   reorthonormalize(m);
 }
 
+// ---- the Sophus baseline: T <- SE3d::exp(h xi) * T, as Sophus computes it --------------------
+
+/// A pose as Sophus's SE3d holds it: a unit quaternion and a translation.
+struct QuaternionPose {
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+};
+
+/// Sophus::SE3d::exp of the tangent (upsilon, omega) = h (v0, w), written out as Sophus (1.22)
+/// computes it: SO3::expAndTheta (the unit quaternion (cos(theta/2), sin(theta/2)/theta omega),
+/// Taylor terms below theta = 1e-10), then V = I + (1 - cos t)/t^2 Omega + (t - sin t)/t^3 Omega^2
+/// on upsilon (V = R below 1e-10). Sophus is not in Debian 12, and fetched sources may not
+/// be built into the repository: this is its algorithm, operation for operation.
+QuaternionPose sophus_se3_exp(const DualVector& xi, double h) {
+  constexpr double kEpsilon = 1e-10;  // Sophus::Constants<double>::epsilon()
+  const Eigen::Vector3d omega = h * xi.primal, upsilon = h * xi.dual;
+  const double theta_sq = omega.squaredNorm();
+  double theta, real, imag;
+  if (theta_sq < kEpsilon * kEpsilon) {
+    theta = 0.0;
+    const double theta_po4 = theta_sq * theta_sq;
+    imag = 0.5 - theta_sq / 48.0 + theta_po4 / 3840.0;
+    real = 1.0 - theta_sq / 8.0 + theta_po4 / 384.0;
+  } else {
+    theta = std::sqrt(theta_sq);
+    const double half = 0.5 * theta;
+    imag = std::sin(half) / theta;
+    real = std::cos(half);
+  }
+  QuaternionPose e;
+  e.q = Eigen::Quaterniond(real, imag * omega.x(), imag * omega.y(), imag * omega.z());
+  const Eigen::Matrix3d big_omega = skew(omega);
+  Eigen::Matrix3d v;
+  if (theta < kEpsilon) {
+    v = e.q.toRotationMatrix();
+  } else {
+    v = Eigen::Matrix3d::Identity() + (1.0 - std::cos(theta)) / theta_sq * big_omega +
+        (theta - std::sin(theta)) / (theta_sq * theta) * (big_omega * big_omega);
+  }
+  e.t = v * upsilon;
+  return e;
+}
+
+/// Sophus's SE3 product: SO3 * SO3 (the Hamilton product, then the square-root-free
+/// re-normalization q *= 2 / (1 + |q|^2) whenever |q|^2 != 1), translation a.t + a.q * b.t.
+QuaternionPose sophus_product(const QuaternionPose& a, const QuaternionPose& b) {
+  QuaternionPose out;
+  out.q = a.q * b.q;
+  const double squared_norm = out.q.squaredNorm();
+  if (squared_norm != 1.0) out.q.coeffs() *= 2.0 / (1.0 + squared_norm);
+  out.t = a.t + a.q * b.t;
+  return out;
+}
+
+/// One Sophus step with the mid-interval twist: space T <- exp(h xi) * T, body T <- T * exp(h xi).
+void sophus_step(QuaternionPose& pose, const DualVector& w0, const DualVector& w1, double h, Frame frame) {
+  const QuaternionPose e = sophus_se3_exp(0.5 * (w0 + w1), h);
+  pose = frame == Frame::Space ? sophus_product(e, pose) : sophus_product(pose, e);
+}
+
 // ---- benchmarks ----------------------------------------------------------------------------
 
 /// A body already started, with its history full (so the cubic hold runs its cubic).
@@ -139,6 +201,8 @@ void bm_step(benchmark::State& state, Method method, int n, Frame frame) {
     const HeldTwist held = hold_twist(Hold::Linear, tau, samples, 2);
     if (method == Method::CayleyExact) {
       pose = cayley_exact_substep(pose, held, 0.0, 1.0, kPeriodS, order, frame);
+    } else if (method == Method::CayleyMagnus4) {
+      pose = cayley_magnus4_substep(pose, held, 0.0, 1.0, kPeriodS, order, frame);
     } else {
       const auto next = cayley_rk4_substep(pose, held, 0.0, 1.0, kPeriodS, order, frame);
       if (!next) {
@@ -160,6 +224,19 @@ void bm_baseline(benchmark::State& state, Frame frame) {
     baseline_step(m, ring[k & kMask], ring[(k + 1) & kMask], kPeriodS, frame);
     ++k;
     benchmark::DoNotOptimize(m.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+void bm_sophus(benchmark::State& state, Frame frame) {
+  const std::vector<DualVector>& ring = twist_ring();
+  QuaternionPose pose;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    sophus_step(pose, ring[k & kMask], ring[(k + 1) & kMask], kPeriodS, frame);
+    ++k;
+    benchmark::DoNotOptimize(pose.q.coeffs().data());
+    benchmark::DoNotOptimize(pose.t.data());
     benchmark::ClobberMemory();
   }
 }
@@ -251,6 +328,15 @@ bool baseline_agrees() {
                    diff);
       return false;
     }
+    QuaternionPose sophus;
+    for (std::size_t k = 1; k <= 1000; ++k) sophus_step(sophus, ring[k - 1], ring[k], kPeriodS, frame);
+    const Pose as_pose = Pose::from_rotation_position(sophus.q, sophus.t);
+    const double sophus_diff = (body.pose().matrix() - as_pose.matrix()).cwiseAbs().maxCoeff();
+    if (!(sophus_diff < 1e-9)) {
+      std::fprintf(stderr, "Sophus baseline disagrees with cayley-exact (%s frame): max |diff| = %g\n",
+                   to_string(frame), sophus_diff);
+      return false;
+    }
   }
   return true;
 }
@@ -263,12 +349,12 @@ void register_all() {
     if (config.hold == Hold::Linear && config.order == 2)
       benchmark::RegisterBenchmark(("push_body/" + suffix).c_str(), bm_push, config, Frame::Body);
   });
-  for (Method method : {Method::CayleyExact, Method::CayleyRk4})
+  for (Method method : {Method::CayleyExact, Method::CayleyRk4, Method::CayleyMagnus4})
     for (int n = 1; n <= 6; ++n)
       benchmark::RegisterBenchmark(
           ("step/" + std::string(to_string(method)) + "/linear/n:" + std::to_string(n)).c_str(), bm_step, method, n,
           Frame::Space);
-  for (Method method : {Method::CayleyExact, Method::CayleyRk4, Method::RodriguesRk4}) {
+  for (Method method : enum_values<Method>()) {
     IntegratorConfig config;
     config.method = method;
     const std::string m = to_string(method);
@@ -283,6 +369,8 @@ void register_all() {
   }
   benchmark::RegisterBenchmark("baseline/se3_exp_matrix4d", bm_baseline, Frame::Space);
   benchmark::RegisterBenchmark("baseline/se3_exp_matrix4d_body", bm_baseline, Frame::Body);
+  benchmark::RegisterBenchmark("baseline/sophus_se3_exp", bm_sophus, Frame::Space);
+  benchmark::RegisterBenchmark("baseline/sophus_se3_exp_body", bm_sophus, Frame::Body);
 }
 
 }  // namespace

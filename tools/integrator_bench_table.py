@@ -7,7 +7,8 @@ the same run at n = 2, the body-frame figures; then one integration step alone (
 the baseline does) and the issue-3 targets (a cayley-exact step under 40 ns, a cayley-rk4 step
 under 150 ns, read at the default hold `linear`, n = 2), with the whole push beside them; then the
 body as the service keeps it (BodyTimeline: session rule, retained history, reordering, a set pose
-rewinding 100 ms), each against the plain push of the same run.
+rewinding 100 ms), each against the plain push of the same run; then the issue-22 goal, the
+default method's BodyTimeline push at most 1.5x a Sophus `SE3d::exp(h xi) * T` step.
 
     python3 tools/integrator_bench_table.py [--binary build/bin/dualpose_integrator_bench] [--repetitions 5]
     python3 tools/integrator_bench_table.py --from-json run.json     # format a saved run
@@ -22,11 +23,14 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_table import collect, fmt, run_main  # noqa: E402  (same JSON report handling as the core table)
 
-METHODS = ["cayley-exact", "cayley-rk4", "rodrigues-rk4"]
+METHODS = ["cayley-exact", "cayley-rk4", "rodrigues-rk4", "cayley-magnus4"]
 HOLDS = ["forward", "backward", "linear", "cubic"]
 ORDERS = range(1, 7)
 TARGETS = {"cayley-exact": 40.0, "cayley-rk4": 150.0}
+STEPS = ["cayley-exact", "cayley-rk4", "cayley-magnus4"]  # the methods with a step/... benchmark
 BASELINE = "baseline/se3_exp_matrix4d"
+SOPHUS = "baseline/sophus_se3_exp"
+GOAL = 1.5  # issue 22: the default method's BodyTimeline push at most 1.5x a Sophus step
 
 
 def table(report):
@@ -44,7 +48,8 @@ def table(report):
             ratio = f"{n2 / base:.2f}" if (n2 and base) else "—"
             lines.append(f"| `{m}` | {h} | " + " | ".join(fmt(c) for c in cells) + f" | {ratio} |")
     lines += ["", "| baseline / body frame (n = 2, linear) | ns per step (median) | / baseline |", "|---|---:|---:|"]
-    for name in [BASELINE, BASELINE + "_body"] + [f"push_body/{m}/linear/n:2" for m in METHODS]:
+    for name in [BASELINE, BASELINE + "_body", SOPHUS, SOPHUS + "_body"] + [f"push_body/{m}/linear/n:2"
+                                                                            for m in METHODS]:
         if name in med:
             base_for = med.get(BASELINE + ("_body" if "body" in name else ""))
             ratio = f"{med[name] / base_for:.2f}" if base_for else "—"
@@ -52,7 +57,7 @@ def table(report):
     lines += ["", "One integration step alone (linear hold of two samples, one substep, compose, re-project: the",
               "work the baseline does), without push()'s validation and history:", "",
               f"| method | {head} | n=2 / baseline | push n=2 / baseline |", "|---|" + "---:|" * (len(ORDERS) + 2)]
-    for m in TARGETS:
+    for m in STEPS:
         cells = [med.get(f"step/{m}/linear/n:{n}") for n in ORDERS]
         push = med.get(f"push/{m}/linear/n:2")
         ratio = f"{cells[1] / base:.2f}" if (cells[1] and base) else "—"
@@ -80,6 +85,20 @@ def table(report):
             pushes = [med.get(f"push/{m}/linear/n:2") for m in METHODS]
             ratios = [f"{x / p:.2f}" if (x and p) else "—" for x, p in zip(cells, pushes)]
             lines.append(f"| {what} | " + " | ".join(fmt(x) for x in cells) + " | " + " | ".join(ratios) + " |")
+    sophus = med.get(SOPHUS)
+    if sophus and base:
+        lines += ["", "Issue 22: the BodyTimeline push (history 0.5 s, linear, n = 2) against a Sophus "
+                  "`SE3d::exp(h xi) * T` step and the 4x4 baseline of the same run:", "",
+                  "| method | timeline (ns) | / Sophus | / 4x4 baseline |", "|---|---:|---:|---:|"]
+        for m in METHODS:
+            t = med.get(f"timeline/{m}/history:0.5s")
+            if t:
+                lines.append(f"| `{m}` | {fmt(t)} | {t / sophus:.2f} | {t / base:.2f} |")
+        t = med.get("timeline/cayley-magnus4/history:0.5s")
+        if t:
+            verdict = "met" if t / sophus <= GOAL else "**missed**"
+            lines += ["", f"- `cayley-magnus4` (the default) at {t / sophus:.2f}x Sophus against a goal of "
+                      f"{GOAL}x: {verdict}."]
     return "\n".join(lines)
 
 

@@ -21,7 +21,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-COLOURS = {"cayley-exact": "tab:blue", "cayley-rk4": "tab:orange", "rodrigues-rk4": "tab:green"}
+COLOURS = {"cayley-exact": "tab:blue", "cayley-rk4": "tab:orange", "rodrigues-rk4": "tab:green",
+           "cayley-magnus4": "tab:red"}
 MARKERS = {"forward": "v", "backward": "^", "linear": "o", "cubic": "s"}
 FLOOR = 1e-16  # errors below (exact to rounding) are drawn at the floor
 

@@ -32,7 +32,7 @@ namespace dualpose::cli {
 namespace {
 
 struct IntegrateOptions {
-  std::string method = to_string(Method::CayleyRk4);
+  std::string method = to_string(IntegratorConfig{}.method);
   std::string hold = to_string(Hold::Linear);
   int order = 2;
   std::vector<std::string> to{std::string(json::form_name(json::Form::DualQuaternion))};

@@ -111,7 +111,7 @@ inline constexpr double kSetPoseUnitTolerance = 1e-6;
 
 /// What restore() takes: everything a body's future depends on, plain data.
 struct TimelineSnapshot {
-  Method method = Method::CayleyRk4;  ///< the configuration it was taken under: what the chart means
+  Method method = IntegratorConfig{}.method;  ///< the configuration it was taken under: what the chart means
   std::uint8_t order = 2;
   BodyState core;
   SessionState session;

@@ -59,8 +59,12 @@ struct DualQuaternion {
     return *this;
   }
 
-  /// @return true when every component is a finite number
-  DUALPOSE_HOT_INLINE bool allFinite() const noexcept { return real.coeffs().allFinite() && dual.coeffs().allFinite(); }
+  /// @return true when every component is a finite number. Each component times 0 is 0 when it
+  /// is finite and NaN otherwise, so the sum of those is 0 exactly for a finite quaternion: the
+  /// same answer as Eigen's allFinite(), branch-free (every integration step ends with it).
+  DUALPOSE_HOT_INLINE bool allFinite() const noexcept {
+    return (real.coeffs() * 0.0 + dual.coeffs() * 0.0).sum() == 0.0;
+  }
 };
 
 /// Dual scalar times dual quaternion.

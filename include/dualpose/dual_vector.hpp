@@ -32,8 +32,9 @@ struct DualVector {
     return *this;
   }
 
-  /// @return true when every component is a finite number
-  DUALPOSE_HOT_INLINE bool allFinite() const noexcept { return primal.allFinite() && dual.allFinite(); }
+  /// @return true when every component is a finite number (as DualQuaternion::allFinite: the
+  /// components times 0 sum to 0 exactly when all are finite; branch-free)
+  DUALPOSE_HOT_INLINE bool allFinite() const noexcept { return (primal * 0.0 + dual * 0.0).sum() == 0.0; }
 };
 
 /// @return a + b, a - b, -a

@@ -120,7 +120,9 @@ inline constexpr double kMinStepAngle = 1e-6;
 
 /// How a body is integrated; one configuration serves every body (docs/protocol.md §Integration).
 struct IntegratorConfig {
-  Method method = Method::CayleyRk4;
+  /// cayley-magnus4 since issue 22: as accurate as cayley-rk4 on every benchmark motion and hold
+  /// (more, once the hold's own error is set apart), at about half its cost (BENCHMARKS.md).
+  Method method = Method::CayleyMagnus4;
   Hold hold = Hold::Linear;
   int order = 2;                            ///< n of the Cayley map, 1..16
   double max_step_s = 1e-3;                 ///< longer intervals are split into substeps

@@ -110,18 +110,11 @@ inline std::optional<DualVector> rk4_local_chart_step(const StepTwists& w, doubl
   return detail::rk4_after_first_stage(DualVector::zero(), k1, w, h, order, frame);
 }
 
-/// Branch 0 of the chart point of a screw motion given by its dual rotation vector theta_hat =
-/// a_hat u_hat (Condurache eq. 4, k = 0): cay_n(dv) = exp(theta_hat) for
-///   dv = tan(|theta_hat| / (2n)) theta_hat / |theta_hat| = g(s) theta_hat,  s = theta_hat . theta_hat,
-///   g(s) = tan(z)/y = T(z^2)/(2n),  y = sqrt(s), z = y/(2n),  T(u) = tan(z)/z,
-///   g'(s) = T'(z^2)/(8 n^3)  (= [z sec^2 z - tan z] / (2 y^3) in closed form),
-/// evaluated as a dual function of s (never through |theta_hat|), so a pure translation is exact.
-/// Rotations of at most n/4 rad (z <= 1/8: every step of the default configuration, whose
-/// max_step_angle is 0.25 rad) use the series of T, larger ones std::tan.
-/// @param theta the dual rotation vector (rad, m); @param order n
-/// @return dv with cay_n(dv) = exp(theta_hat)
-DUALPOSE_HOT_INLINE DualVector chart_of_rotation_vector(const DualVector& theta, const CayleyOrder& order) noexcept {
-  const DualNumber s = dot(theta, theta);
+/// The dual scalar g(s) of chart_of_rotation_vector, dv = g(s) theta_hat (below).
+/// @param s theta_hat . theta_hat; @param order n
+/// @return g(s) as a dual number
+/// @pre s.re >= 0
+DUALPOSE_HOT_INLINE DualNumber chart_scale(DualNumber s, const CayleyOrder& order) noexcept {
   const double c = 0.5 * order.inverse_n();  // 1/(2n)
   const double u = s.re * (c * c);           // z^2
   double g, dg;
@@ -134,7 +127,21 @@ DUALPOSE_HOT_INLINE DualVector chart_of_rotation_vector(const DualVector& theta,
     g = t / y;
     dg = (z * (1.0 + t * t) - t) / (2.0 * y * s.re);
   }
-  return DualNumber{g, dg * s.du} * theta;
+  return {g, dg * s.du};
+}
+
+/// Branch 0 of the chart point of a screw motion given by its dual rotation vector theta_hat =
+/// a_hat u_hat (Condurache eq. 4, k = 0): cay_n(dv) = exp(theta_hat) for
+///   dv = tan(|theta_hat| / (2n)) theta_hat / |theta_hat| = g(s) theta_hat,  s = theta_hat . theta_hat,
+///   g(s) = tan(z)/y = T(z^2)/(2n),  y = sqrt(s), z = y/(2n),  T(u) = tan(z)/z,
+///   g'(s) = T'(z^2)/(8 n^3)  (= [z sec^2 z - tan z] / (2 y^3) in closed form),
+/// evaluated as a dual function of s (never through |theta_hat|), so a pure translation is exact.
+/// Rotations of at most n/4 rad (z <= 1/8: every step of the default configuration, whose
+/// max_step_angle is 0.25 rad) use the series of T, larger ones std::tan.
+/// @param theta the dual rotation vector (rad, m); @param order n
+/// @return dv with cay_n(dv) = exp(theta_hat)
+DUALPOSE_HOT_INLINE DualVector chart_of_rotation_vector(const DualVector& theta, const CayleyOrder& order) noexcept {
+  return chart_scale(dot(theta, theta), order) * theta;
 }
 
 /// The exact local step for a twist w_hat held constant over h (cayley-exact): the chart point of
@@ -152,6 +159,21 @@ DUALPOSE_HOT_INLINE DualVector exact_chart_step(const DualVector& w, double h, c
 inline constexpr double kGaussOffset = 0.28867513459481288225;
 /// sqrt(3), the scale of the twist's difference between the two Gauss points (magnus4_chart_step).
 inline constexpr double kSqrt3 = 1.73205080756887729353;
+
+namespace detail {
+/// Omega of magnus4_chart_step from a1 = h/2 (w1 + w2) and a2 = sqrt(3) h (w2 - w1). The two nested
+/// brackets in dot products: a1 . c = 0 (primal and dual part alike), so a1 x (a1 x c) =
+/// -(a1 . a1) c, and a2 x c = (a2 . a2) a1 - (a1 . a2) a2; the three dual scalars are independent
+/// of c, which shortens the step's dependency chain.
+DUALPOSE_HOT_INLINE DualVector magnus4_rotation_vector(const DualVector& a1, const DualVector& a2,
+                                                       Frame frame) noexcept {
+  const DualVector c = cross(a1, a2);
+  const DualNumber even = DualNumber(1.0 / 12.0) + DualNumber(1.0 / 720.0) * dot(a1, a1);
+  const DualNumber along_a1 = DualNumber(1.0) - DualNumber(1.0 / 240.0) * dot(a2, a2);
+  const DualNumber along_a2 = DualNumber(1.0 / 240.0) * dot(a1, a2);
+  return along_a1 * a1 + along_a2 * a2 + (frame == Frame::Space ? -even : even) * c;
+}
+}  // namespace detail
 
 /// The Magnus-type step of the local chart (cayley-magnus4; the derivation: docs/math.md §Magnus4).
 ///
@@ -180,12 +202,8 @@ inline constexpr double kSqrt3 = 1.73205080756887729353;
 DUALPOSE_HOT_INLINE DualVector magnus4_chart_step(const DualVector& w1, const DualVector& w2, double h,
                                                   const CayleyOrder& order, Frame frame) noexcept {
   DUALPOSE_PRECONDITION(h > 0.0, "a step has a positive length");
-  const DualVector a1 = (0.5 * h) * (w1 + w2), a2 = (kSqrt3 * h) * (w2 - w1);
-  const DualVector c = cross(a1, a2);
-  const double even = frame == Frame::Space ? 1.0 : -1.0;  // the sign of the even-degree brackets
-  const DualVector omega =
-      a1 + (-even / 12.0) * c + (-1.0 / 240.0) * cross(a2, c) + (even / 720.0) * cross(a1, cross(a1, c));
-  return chart_of_rotation_vector(omega, order);
+  return chart_of_rotation_vector(
+      detail::magnus4_rotation_vector((0.5 * h) * (w1 + w2), (kSqrt3 * h) * (w2 - w1), frame), order);
 }
 
 /// How far (in |q_r|^2 - 1 and 2 q_r.q_d / max(1, |q_d|)) a composed pose may drift off the unit
@@ -224,10 +242,26 @@ DUALPOSE_HOT_INLINE Pose apply_chart_step(const Pose& pose, const DualVector& dv
 /// The same composition split as cay_n(dv) = W + C dv (dual scalars W, C of cayley_coefficients,
 /// dv a pure dual quaternion): W Rh + C (dv Rh) (space) or W Rh + C (Rh dv) (body). It takes more
 /// operations, but the product with dv no longer waits for W and C, so their division overlaps
-/// with it. That pays where the step is one short dependency chain (cayley-exact), not after
-/// RK4's stages, which keep the plain form (BENCHMARKS.md, "Integrator", ns per step).
+/// with it. That pays where the step is one short dependency chain (cayley-exact, cayley-magnus4),
+/// not after RK4's stages, which keep the plain form (BENCHMARKS.md, "Integrator", ns per step).
+/// Here dv = G theta is given as a dual scale G of a direction theta with theta . theta known:
+/// the product with theta starts as soon as theta is known, before G.
+/// @param pose the pose at the step's start; @param scale G; @param direction theta
+/// @param direction_squared theta . theta; @param order n; @param frame as for apply_chart_step
+/// @return the pose at the step's end, apply_chart_step's for dv = G theta to rounding
+DUALPOSE_HOT_INLINE Pose apply_scaled_chart_step(const Pose& pose, DualNumber scale, const DualVector& direction,
+                                                 DualNumber direction_squared, const CayleyOrder& order,
+                                                 Frame frame) noexcept {
+  const DualQuaternion increment = DualQuaternion::from_scalar_vector(DualNumber(0.0), direction);
+  const DualQuaternion moved = frame == Frame::Space ? increment * pose.raw() : pose.raw() * increment;
+  const CayleyCoefficients k = cayley_coefficients(scale * scale * direction_squared, order);
+  Pose next = Pose::from_dual_quaternion(k.scalar * pose.raw() + (k.vector * scale) * moved);
+  reproject_if_needed(next);
+  return next;
+}
+
+/// apply_scaled_chart_step for dv itself (G = 1).
 /// @param pose, dv, order, frame as for apply_chart_step
-/// @return the pose at the step's end, equal to apply_chart_step's to rounding
 DUALPOSE_HOT_INLINE Pose apply_chart_step_split(const Pose& pose, const DualVector& dv, const CayleyOrder& order,
                                                 Frame frame) noexcept {
   const DualQuaternion increment = DualQuaternion::from_scalar_vector(DualNumber(0.0), dv);
@@ -261,9 +295,22 @@ DUALPOSE_HOT_INLINE Pose cayley_magnus4_substep(const Pose& pose, const HeldTwis
                                                 double fraction, double h, const CayleyOrder& order,
                                                 Frame frame) noexcept {
   DUALPOSE_PRECONDITION(detail::valid_substep(sigma0, fraction, h), "a substep lies inside its interval");
-  const double mid = sigma0 + 0.5 * fraction, offset = kGaussOffset * fraction;
-  const DualVector w1 = twist.at_fraction(mid - offset), w2 = twist.at_fraction(mid + offset);
-  return apply_chart_step_split(pose, magnus4_chart_step(w1, w2, h, order, frame), order, frame);
+  const double mid = sigma0 + 0.5 * fraction;
+  DualVector a1, a2;
+  if (twist.degree <= 1) {
+    // Linear (or constant): the Gauss points' mean is the mid-substep twist and sqrt(3) (w2 - w1)
+    // is the change over the substep, fraction c1, with no evaluation at the points themselves.
+    a1 = h * (twist.degree == 1 ? twist.at_fraction(mid) : twist.c[0]);
+    a2 = twist.degree == 1 ? (h * fraction) * twist.c[1] : DualVector::zero();
+  } else {
+    const double offset = kGaussOffset * fraction;
+    const DualVector w1 = twist.at_fraction(mid - offset), w2 = twist.at_fraction(mid + offset);
+    a1 = (0.5 * h) * (w1 + w2);
+    a2 = (kSqrt3 * h) * (w2 - w1);
+  }
+  const DualVector omega = detail::magnus4_rotation_vector(a1, a2, frame);
+  const DualNumber omega_squared = dot(omega, omega);
+  return apply_scaled_chart_step(pose, chart_scale(omega_squared, order), omega, omega_squared, order, frame);
 }
 
 /// One cayley-rk4 substep: RK4 on the local chart.

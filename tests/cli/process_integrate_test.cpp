@@ -117,7 +117,8 @@ TEST_P(ScrewMotion, ReproducesEveryCaseWithin1e9) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, ScrewMotion, ::testing::Values("cayley-rk4", "cayley-exact", "rodrigues-rk4"),
+INSTANTIATE_TEST_SUITE_P(Methods, ScrewMotion,
+                         ::testing::Values("cayley-rk4", "cayley-exact", "rodrigues-rk4", "cayley-magnus4"),
                          [](const ::testing::TestParamInfo<const char*>& param) {
                            std::string name = param.param;
                            for (char& ch : name)
@@ -162,6 +163,26 @@ TEST(Integrate, InterleavedBodiesGiveWhatEachGivesAlone) {
     EXPECT_TRUE(first.contains(key)) << key;
   EXPECT_EQ(first["rodrigues"]["order"], 3);
   EXPECT_EQ(first["dual_quaternion"], (Json{{"real", {1.0, 0.0, 0.0, 0.0}}, {"dual", {0.0, 0.0, 0.0, 0.0}}}));
+}
+
+// The default method is cayley-magnus4 (docs/protocol.md §Integration): no --method gives its poses,
+// line for line, not cayley-rk4's, and --help names it as the default.
+TEST(Integrate, DefaultMethodIsCayleyMagnus4) {
+  const auto bodies = three_bodies();
+  const std::vector<std::string>& lines = bodies.at("body1");
+  const Result plain = integrate(lines, "--to dual_quaternion");
+  const Result magnus = integrate(lines, "--method cayley-magnus4 --to dual_quaternion");
+  const Result rk4 = integrate(lines, "--method cayley-rk4 --to dual_quaternion");
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  ASSERT_EQ(plain.lines.size(), lines.size());
+  EXPECT_EQ(plain.lines, magnus.lines);
+  EXPECT_NE(plain.lines, rk4.lines);
+  const Result help = integrate({}, "--help");
+  ASSERT_EQ(help.status, 0) << help.err;
+  bool named = false;
+  for (const std::string& line : help.lines)
+    named = named || (line.find("--method") != std::string::npos && line.find("}=cayley-magnus4") != std::string::npos);
+  EXPECT_TRUE(named) << "--help does not show cayley-magnus4 as the default of --method";
 }
 
 TEST(Integrate, BadLinesGiveErrorsAndTheToolGoesOn) {

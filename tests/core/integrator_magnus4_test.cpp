@@ -199,7 +199,9 @@ TEST(Magnus4, LinearTwistAboutAFixedAxisIsExact) {
 }
 
 // A twist held constant (every hold, when the samples agree): the Gauss points read the same twist,
-// the commutator vanishes and the step is cayley-exact's, to the last bit.
+// the brackets vanish and the step is cayley-exact's closed form; only the composition's rounding
+// differs (dv applied as g(Omega.Omega) times Omega): within 1e-13 over 200 samples (0.6 s, up to
+// 2 rad), and within 1e-12 of the closed form.
 TEST(Magnus4, ConstantTwistGivesCayleyExactsPoses) {
   Rng rng(44);
   for (const Hold hold : kHolds) {
@@ -215,7 +217,9 @@ TEST(Magnus4, ConstantTwistGivesCayleyExactsPoses) {
           const TwistSample s = make_sample(k * 3 * kMs, k, twist, frame);
           ASSERT_TRUE(push_accepted(magnus, s));
           ASSERT_TRUE(push_accepted(exact, s));
-          ASSERT_EQ(pose_error(magnus.pose(), exact.pose()), 0.0) << describe(Method::CayleyMagnus4, hold, n, frame);
+          ASSERT_LE(pose_error(magnus.pose(), exact.pose()), 1e-13) << describe(Method::CayleyMagnus4, hold, n, frame);
+          ASSERT_TRUE(pose_near(magnus.pose(), constant_twist_pose(magnus_cfg.initial, twist, frame, k * 3e-3), 1e-12))
+              << describe(Method::CayleyMagnus4, hold, n, frame);
         }
       }
     }

@@ -56,7 +56,7 @@ TEST(Config, DefaultsAreTheContract) {
   EXPECT_EQ(c.prefix, wire::kDefaultTopicPrefix);
   EXPECT_EQ(c.rodrigues_orders, (std::vector<int>{1, 2}));
   EXPECT_EQ(c.topics.size(), 5u);
-  EXPECT_EQ(c.integrator.method, Method::CayleyRk4);
+  EXPECT_EQ(c.integrator.method, Method::CayleyMagnus4);
   EXPECT_EQ(c.integrator.hold, Hold::Linear);
   EXPECT_EQ(c.integrator.order, 2);
   EXPECT_FALSE(c.lcm_enabled);
@@ -268,7 +268,8 @@ TEST(ConfigSource, FlagErrorsNameTheFlag) {
       {{"--domain", "x"}, "--domain: \"x\" is not an integer"},
       {{"--domain", "99999999999"}, "--domain: \"99999999999\" is out of range"},
       {{"--order", "0"}, "--order: must be in 1..16, got 0"},
-      {{"--method", "euler"}, "--method: \"euler\" is not one of cayley-rk4, cayley-exact, rodrigues-rk4"},
+      {{"--method", "euler"},
+       "--method: \"euler\" is not one of cayley-rk4, cayley-exact, rodrigues-rk4, cayley-magnus4"},
       {{"--hold", "zero"}, "--hold: \"zero\" is not one of forward, backward, linear, cubic"},
       {{"--twist-durability", "durable"}, "--twist-durability: \"durable\" is not one of volatile, transient-local"},
       {{"--topics", "screw,euler"}, "--topics: \"euler\" is not one of dual_quaternion, dual_tensor"},
