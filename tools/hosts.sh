@@ -2,22 +2,28 @@
 # Several hosts on one machine (README "Several hosts"): network namespaces h1..hN (N = 2 or 3),
 # each with one interface eth0 (10.77.0.K/24) joined by a veth pair to a bridge in a namespace of
 # its own. Nothing else is attached: no uplink, so no packet can leave the machine. The interface
-# is called eth0 so that deploy/cyclonedds-lan.xml applies to it unchanged. Needs root (exit 77
-# without it, ctest's skip code).
+# is called eth0 so that deploy/cyclonedds-lan.xml applies to it unchanged.
+#
+# `run` needs no root: it makes its hosts inside private namespaces of its own (user, network,
+# mount, pid: unshare -rnmp), so that a normal user has the rights over them that ip netns, veth,
+# the bridge and nftables need, and whatever the run leaves behind ends with it. Where the kernel
+# refuses unprivileged user namespaces, a normal user's run exits 77 (ctest's skip code) saying so.
 #
 #   bash tools/hosts.sh run [--hosts N] [--on hK] -- COMMAND [ARGS...]
 #       makes the namespaces (named TAG-h1.., TAG-br, TAG unique to this run), runs COMMAND with
 #       DUALPOSE_HOSTS_TAG=TAG and DUALPOSE_HOSTS=N in its environment, then ends the processes
 #       left in the namespaces and deletes them, also on failure or a signal; exits with
 #       COMMAND's status. --on hK runs COMMAND inside host K, with CYCLONEDDS_URI set to
-#       deploy/cyclonedds-lan.xml and DUALPOSE_IN_NETNS=1 (the namespace is private).
+#       deploy/cyclonedds-lan.xml and DUALPOSE_IN_NETNS=1 (the namespace is private). COMMAND and
+#       everything it starts see the hosts (exec, link, loss and dropped below work from there).
 #   bash tools/hosts.sh exec TAG hK COMMAND [ARGS...]   COMMAND inside host K, CYCLONEDDS_URI set to
 #                                                       $DUALPOSE_HOSTS_CYCLONEDDS_URI if set, else lan.xml
 #   bash tools/hosts.sh link TAG hK down|up             cut or restore host K's cable (at the bridge)
 #   bash tools/hosts.sh loss TAG hK PERCENT             drop PERCENT % of the UDP packets host K sends
 #                                                       and receives, at random (nftables); 0 removes it
 #   bash tools/hosts.sh dropped TAG hK                  how many packets that rule has dropped so far
-#   bash tools/hosts.sh up TAG [N] / down TAG           make or delete the namespaces by hand
+#   bash tools/hosts.sh up TAG [N] / down TAG           make or delete the namespaces by hand, for
+#                                                       every process of the machine to see (root only)
 #   bash tools/hosts.sh addr K                          host K's address
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -26,7 +32,44 @@ lan_config="file://$root/deploy/cyclonedds-lan.xml"
 
 die() { echo "hosts.sh: $*" >&2; exit 2; }
 addr() { echo "10.77.0.$1"; }
-need_root() { [ "$(id -u)" -eq 0 ] || { echo "hosts.sh: needs root (ip netns): skipped" >&2; exit 77; }; }
+skip() { echo "hosts.sh: skipped: $*" >&2; exit 77; }
+# Root of the machine, not of a user namespace (tools/netns.sh makes one for a normal user).
+machine_root() { [ "$(id -u)" -eq 0 ] && [ -w /run ]; }
+need_machine_root() { machine_root || skip "$1 needs root (the namespaces outlive the command: use run)"; }
+
+# `run`, first half: the same command again inside namespaces of its own. For a normal user, a
+# user namespace (-r) gives the capabilities the rest needs, over these namespaces only (root has
+# them: no user namespace, which would map root's files only). The network namespace is the one
+# the hosts' namespaces are made from and torn down back into; the mount namespace holds a /run of
+# its own for `ip netns`; in the pid namespace every process of the run ends with it (unshare
+# --kill-child), also when this script is killed.
+enter_private_namespaces() {  # enter_private_namespaces ARGS...: never returns
+  local userns="" why
+  if machine_root; then
+    sweep_stale
+  else
+    why=$(unshare -r true 2>&1) || skip "not root, and this kernel refuses a normal user a user namespace (unshare -r: $why)"
+    userns=-r
+  fi
+  DUALPOSE_HOSTS_PRIVATE=1 exec unshare $userns -nmp --fork --kill-child --mount-proc --propagation private \
+    bash "$0" run "$@"
+}
+
+# `ip netns` keeps its names in /run/netns. A user namespace may not write /run: /run becomes an
+# overlay (this mount namespace only) whose writes go to a tmpfs, every file of /run still there.
+private_run_dir() {
+  local scratch
+  scratch=$(mktemp -d)
+  mount -n -t tmpfs dphosts "$scratch"
+  mkdir "$scratch/upper" "$scratch/work"
+  if ! mount -n -t overlay dphosts -o "lowerdir=/run,upperdir=$scratch/upper,workdir=$scratch/work,userxattr" /run 2>/dev/null; then
+    mount -n -t tmpfs dphosts /run  # a kernel without overlayfs in user namespaces: an empty /run
+  fi
+  # The overlay holds its tmpfs: the mount point and the directory can go.
+  umount -n -l "$scratch"
+  rmdir "$scratch"
+  mkdir -p /run/netns
+}
 
 up() {  # up TAG N
   local tag=$1 n=$2 k
@@ -79,7 +122,13 @@ cmd=${1:-}
 shift
 case "$cmd" in
   run)
-    need_root
+    [ "${DUALPOSE_HOSTS_PRIVATE:-}" = 1 ] || enter_private_namespaces "$@"
+    unset DUALPOSE_HOSTS_PRIVATE
+    private_run_dir
+    # The namespace the run itself is in (COMMAND's without --on): loopback only, as tools/netns.sh.
+    ip link set lo up
+    ip link set lo multicast on
+    ip route add 224.0.0.0/4 dev lo
     n=3 on=""
     while [ $# -gt 0 ] && [ "$1" != "--" ]; do
       case "$1" in
@@ -90,7 +139,6 @@ case "$cmd" in
     done
     [ "${1:-}" = "--" ] && shift
     [ $# -gt 0 ] || die "run: no COMMAND"
-    sweep_stale
     tag="$prefix-$$-$RANDOM"
     trap 'down "$tag"' EXIT
     trap 'exit 130' INT
@@ -140,7 +188,8 @@ EOF
       awk '/counter packets/ { for (i = 1; i < NF; i++) if ($i == "packets") n += $(i + 1) } END { print n + 0 }'
     ;;
   up)
-    need_root
+    need_machine_root up
+    sweep_stale
     [ $# -ge 1 ] || die "up TAG [N]"
     up "$1" "${2:-3}"
     ;;
