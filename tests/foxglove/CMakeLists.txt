@@ -14,11 +14,13 @@ foreach(name channels slow_client bad_input page ros2_cdr)
       "node or tests/foxglove/node_modules missing: run bash tools/setup.sh (npm ci in tests/foxglove)")
     set_tests_properties(foxglove.${name} PROPERTIES WILL_FAIL ON)
   else()
+    # run_file.mjs: node's test runner, exiting 77 when every test of the file skipped (outside
+    # tools/netns.sh), so that ctest shows it as skipped, not passed.
     add_test(NAME foxglove.${name}
-      COMMAND ${NODE_EXECUTABLE} --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/${name}.test.mjs)
+      COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/run_file.mjs ${CMAKE_CURRENT_SOURCE_DIR}/${name}.test.mjs)
   endif()
   set_tests_properties(foxglove.${name} PROPERTIES LABELS "foxglove;network" TIMEOUT 240
-    ENVIRONMENT "${foxglove_env}")
+    ENVIRONMENT "${foxglove_env}" SKIP_RETURN_CODE 77)
 endforeach()
 # Chromium takes both cores for a while: the page test gets them to itself (it timed out beside
 # other tests under ctest -j2).
