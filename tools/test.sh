@@ -2,6 +2,10 @@
 # The test command: installs what is missing, builds, and runs every test (ctest) inside a private
 # loopback-only network namespace (the 60 s soak included: ctest soak.short); then runs the core's tests
 # again under ASan/UBSan, and every fuzz harness for 30 s.
+# No root needed: tools/netns.sh makes the namespace inside a user namespace for a normal user, and
+# tools/hosts.sh its hosts. Where this kernel refuses that, ctest runs outside a namespace and the
+# networked tests skip (ctest shows them as skipped); either way the run ends with a table of
+# passed, skipped and failed tests per label and every skip's reason (tools/test_summary.py).
 # Usage: bash tools/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,7 +15,17 @@ phase() { echo "test.sh: $1 done at $((SECONDS - started)) s" >&2; }
 
 bash tools/setup.sh
 phase "setup and build"
-bash tools/netns.sh ctest --test-dir build --output-on-failure -j"$jobs" --timeout 600
+in_netns=(bash tools/netns.sh)
+if ! why=$(bash tools/netns.sh true 2>&1); then
+  echo "$why" >&2
+  echo "test.sh: ctest runs outside a private network namespace: every networked test skips" >&2
+  in_netns=()
+fi
+junit=$PWD/build/Testing/junit.xml
+status=0
+"${in_netns[@]}" ctest --test-dir build --output-on-failure -j"$jobs" --timeout 600 --output-junit "$junit" || status=$?
+python3 tools/test_summary.py --test-dir build "$junit"
+[ "$status" -eq 0 ] || exit "$status"
 phase "tests"
 
 # The core is header-only: its tests under the sanitizers catch UB and out-of-bounds in the math.

@@ -6,7 +6,9 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME lint.format COMMAND ${BASH_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/format.sh --check)
 add_test(NAME lint.tree COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_tree.py --root ${PROJECT_SOURCE_DIR})
 add_test(NAME lint.tree_self_test COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_tree.py --self-test)
-set_tests_properties(lint.format lint.tree lint.tree_self_test PROPERTIES LABELS lint TIMEOUT 120)
+# tools/test.sh's summary of a ctest run (skips and their reasons) on planted results.
+add_test(NAME lint.test_summary_self_test COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/test_summary.py --self-test)
+set_tests_properties(lint.format lint.tree lint.tree_self_test lint.test_summary_self_test PROPERTIES LABELS lint TIMEOUT 120)
 
 # clang-tidy with .clang-tidy's checks over the product code (client/ and service/; the core's
 # headers through the files that include them): the short form CI runs, about two minutes on two
