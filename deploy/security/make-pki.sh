@@ -5,13 +5,24 @@
 #   bash deploy/security/make-pki.sh DIR                     # CAs, governance, and the identities
 #                                                            # service, client, reader
 #   bash deploy/security/make-pki.sh DIR issue NAME ROLE     # one more identity in DIR/NAME, signed
-#                                                            # by DIR's CAs; ROLE: service | client | reader
+#                                                            # by DIR's CAs; ROLE: see below
 #
-# Roles (README "Security"): `service` publishes <prefix>pose/*, <prefix>status and <prefix>status2
-# and reads <prefix>twist and <prefix>set_pose; `client` publishes <prefix>twist and
-# <prefix>set_pose and reads poses and status; `reader` only reads
-# poses and status. Anything not granted is denied.
-# Env: DUALPOSE_PREFIX (topic prefix, default "dualpose/"), DUALPOSE_DOMAINS (domain ids the
+# Roles (README "Security"), each granted exactly the topics it uses; anything not granted is
+# denied:
+#   service     publishes <prefix>pose/*, <prefix>status and <prefix>status2, reads <prefix>twist
+#               and <prefix>set_pose: dualposed over DDS (LCM and the Foxglove server are not DDS:
+#               they need no grant).
+#   service+state  also publishes and reads <prefix>state: a dualposed with a state topic
+#               (--liveliness-lease > 0: the active instance, a --standby, --shard).
+#   service+ros2   also reads rt/<ns>/twist and publishes rt/tf and rt/<ns>/*/odom: --ros2.
+#               The features combine: service+state+ros2.
+#   client      publishes <prefix>twist and <prefix>set_pose, reads poses and status: the dualpose
+#               CLI (send, set-pose, echo, demo).
+#   reader      only reads poses and status.
+#   ros2-node   publishes rt/<ns>/twist, reads rt/tf and rt/<ns>/*/odom: a ROS 2 node feeding and
+#               reading the ROS 2 profile.
+# Env: DUALPOSE_PREFIX (topic prefix, default "dualpose/"), DUALPOSE_ROS2_NAMESPACE (the ROS 2
+# profile's namespace <ns>, default "dualpose"), DUALPOSE_DOMAINS (domain ids the
 # documents cover, "MIN-MAX" within 0-230, Cyclone's limit; default 0-230), DAYS (validity of
 # certificates and grants, default 3650), ORG (the O= of every subject, default "dualpose test").
 #
@@ -29,6 +40,7 @@ usage() {
 dir=$1
 shift
 prefix=${DUALPOSE_PREFIX:-dualpose/}
+ros2_ns=${DUALPOSE_ROS2_NAMESPACE:-dualpose}
 domains=${DUALPOSE_DOMAINS:-0-230}
 days=${DAYS:-3650}
 org=${ORG:-dualpose test}
@@ -36,6 +48,12 @@ domain_min=${domains%-*}
 domain_max=${domains#*-}
 if ! [[ $domains =~ ^[0-9]+-[0-9]+$ ]] || [ "$domain_min" -gt "$domain_max" ] || [ "$domain_max" -gt 230 ]; then
   echo "make-pki: DUALPOSE_DOMAINS must be MIN-MAX within 0-230, got $domains" >&2
+  exit 2
+fi
+# ROS 2's rule for a topic path (service/ros2/names.hpp): tokens [A-Za-z0-9_]+ joined by single
+# '/', none starting with a digit. It also keeps fnmatch's special characters out of the grants.
+if ! [[ $ros2_ns =~ ^[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$ ]]; then
+  echo "make-pki: DUALPOSE_ROS2_NAMESPACE must be a ROS 2 topic path (a/b_2), got '$ros2_ns'" >&2
   exit 2
 fi
 command -v openssl >/dev/null || { echo "make-pki: openssl is not installed (apt-get install openssl)" >&2; exit 2; }
@@ -88,19 +106,53 @@ EOF
   sign "$dir/governance.xml" "$dir/governance.p7s"
 }
 
-topics() {  # topics NAME...: <topic> elements, each NAME after the prefix
+dds_topics() {  # dds_topics NAME...: <topic> elements, each NAME after the prefix
   local t
   for t in "$@"; do printf '<topic>%s%s</topic>' "$prefix" "$t"; done
+}
+ros2_topics() {  # ros2_topics NAME...: <topic> elements of ROS 2 topics /NAME (DDS: rt/NAME)
+  local t
+  for t in "$@"; do printf '<topic>rt/%s</topic>' "$t"; done
+}
+
+# Which topics a ROLE (see the top) publishes and reads: sets `publish` and `subscribe`.
+grants_of() {  # grants_of ROLE
+  local feature
+  local -a features
+  IFS=+ read -r -a features <<<"$1"
+  case "${features[0]}" in
+    service) publish=$(dds_topics 'pose/*' status status2) subscribe=$(dds_topics twist set_pose) ;;
+    client) publish=$(dds_topics twist set_pose) subscribe=$(dds_topics 'pose/*' status status2) ;;
+    reader) publish="" subscribe=$(dds_topics 'pose/*' status status2) ;;
+    ros2-node) publish=$(ros2_topics "$ros2_ns/twist") subscribe=$(ros2_topics tf "$ros2_ns/*/odom") ;;
+  esac
+  for feature in "${features[@]:1}"; do
+    case "$feature" in
+      state) publish+=$(dds_topics state) subscribe+=$(dds_topics state) ;;
+      ros2) publish+=$(ros2_topics tf "$ros2_ns/*/odom") subscribe+=$(ros2_topics "$ros2_ns/twist") ;;
+    esac
+  done
+}
+
+# Why ROLE is not one of the roles at the top, or nothing when it is.
+role_problem() {  # role_problem ROLE
+  local base=${1%%+*} feature seen=+
+  case "$base" in service | client | reader | ros2-node) ;; *) echo "unknown role '$base' (service, client, reader or ros2-node)"; return ;; esac
+  [ "$base" = "$1" ] && return
+  [ "$base" = service ] || { echo "only the service role takes features (+state, +ros2), got '$1'"; return; }
+  local -a features
+  IFS=+ read -r -a features <<<"${1#*+}"
+  for feature in "${features[@]}"; do
+    case "$feature" in state | ros2) ;; *) echo "unknown feature '$feature' in '$1' (state or ros2)"; return ;; esac
+    case "$seen" in *"+$feature+"*) echo "feature '$feature' twice in '$1'"; return ;; esac
+    seen+="$feature+"
+  done
 }
 
 # The grant of one subject: publish and subscribe lists by role.
 write_permissions() {  # write_permissions NAME ROLE SUBJECT
   local name=$1 role=$2 subject=$3 publish subscribe
-  case "$role" in
-    service) publish=$(topics 'pose/*' status status2) subscribe=$(topics twist set_pose) ;;
-    client) publish=$(topics twist set_pose) subscribe=$(topics 'pose/*' status status2) ;;
-    reader) publish="" subscribe=$(topics 'pose/*' status status2) ;;
-  esac
+  grants_of "$role"
   local from until
   from=$(date -u +%Y-%m-%dT%H:%M:%S -d '-1 day')
   until=$(date -u +%Y-%m-%dT%H:%M:%S -d "+$days days")
@@ -117,7 +169,7 @@ write_permissions() {  # write_permissions NAME ROLE SUBJECT
         <domains><id_range><min>$domain_min</min><max>$domain_max</max></id_range></domains>
 EOF
     [ -z "$publish" ] || echo "        <publish><topics>$publish</topics></publish>"
-    echo "        <subscribe><topics>$subscribe</topics></subscribe>"
+    [ -z "$subscribe" ] || echo "        <subscribe><topics>$subscribe</topics></subscribe>"
     cat <<EOF
       </allow_rule>
       <default>DENY</default>
@@ -132,7 +184,9 @@ EOF
 issue() {  # issue NAME ROLE
   local name=$1 role=$2
   case "$name" in "" | *[!A-Za-z0-9._-]*) echo "make-pki: identity name must be [A-Za-z0-9._-]+, got '$name'" >&2; exit 2 ;; esac
-  case "$role" in service | client | reader) ;; *) echo "make-pki: unknown role '$role' (service, client or reader)" >&2; exit 2 ;; esac
+  local problem
+  problem=$(role_problem "$role")
+  [ -z "$problem" ] || { echo "make-pki: $problem" >&2; exit 2; }
   for f in identity_ca.pem identity_ca.key permissions_ca.pem permissions_ca.key; do
     [ -f "$dir/$f" ] || { echo "make-pki: $dir/$f missing: run 'make-pki.sh $dir' first" >&2; exit 2; }
   done

@@ -108,7 +108,7 @@ bool RawReader::wait_for_data(std::chrono::milliseconds timeout) const {
   return dds_waitset_wait(waitset_, nullptr, 0, DDS_MSECS(timeout.count())) > 0;
 }
 
-Node::Node(dds_domainid_t domain, const std::string& ns) : ns_(ns) {
+Node::Node(dds_domainid_t domain, const std::string& ns, OwnTwists own) : ns_(ns) {
   participant_ = check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant");
   twist_topic_ = check(dds_create_topic(participant_, &geometry_msgs_msg_dds__TwistStamped__desc,
                                         ("rt/" + ns + "/twist").c_str(), nullptr, nullptr),
@@ -116,8 +116,9 @@ Node::Node(dds_domainid_t domain, const std::string& ns) : ns_(ns) {
   dds_qos_t* q = ros_qos();
   twist_writer_ = check(dds_create_writer(participant_, twist_topic_, q, nullptr), "dds_create_writer");
   dds_delete_qos(q);
-  own_twists_ =
-      std::make_unique<RawReader>(participant_, &geometry_msgs_msg_dds__TwistStamped__desc, "rt/" + ns + "/twist");
+  if (own == OwnTwists::read_back)
+    own_twists_ =
+        std::make_unique<RawReader>(participant_, &geometry_msgs_msg_dds__TwistStamped__desc, "rt/" + ns + "/twist");
   tf_ = std::make_unique<RawReader>(participant_, &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf");
 }
 
@@ -133,8 +134,9 @@ bool Node::wait_for_service(std::chrono::milliseconds timeout) const {
   const bool matched = poll_until(
       [this] {
         dds_publication_matched_status_t s;
-        // Two subscriptions: our own loop-back reader and dualposed's.
-        return dds_get_publication_matched_status(twist_writer_, &s) == DDS_RETCODE_OK && s.current_count >= 2;
+        // dualposed's subscription, and our own loop-back reader's if there is one.
+        const std::int32_t readers = own_twists_ ? 2 : 1;
+        return dds_get_publication_matched_status(twist_writer_, &s) == DDS_RETCODE_OK && s.current_count >= readers;
       },
       timeout);
   return matched && tf_->wait_for_writer(timeout);
@@ -152,6 +154,7 @@ bool Node::send(const char* frame_id, std::int32_t sec, std::uint32_t nanosec, c
 }
 
 std::vector<Received<geometry_msgs_msg_dds__TwistStamped_>> Node::take_own_twists() {
+  if (!own_twists_) throw std::logic_error("take_own_twists on a node made with OwnTwists::not_read");
   std::vector<Bytes> cdr;
   std::vector<std::shared_ptr<void>> samples;
   // Keep one serdata of the topic for send_cdr: Cyclone needs the topic's type object to wrap bytes.

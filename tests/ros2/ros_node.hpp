@@ -59,8 +59,11 @@ class RawReader {
 
 class Node {
  public:
+  /// Whether the node also reads its own TwistStamped back (take_own_twists, send_cdr): a
+  /// subscription to the twist topic, which a node under DDS Security may not be granted.
+  enum class OwnTwists { read_back, not_read };
   /// A participant on `domain` with the profile's endpoints under namespace `ns`.
-  Node(dds_domainid_t domain, const std::string& ns);
+  Node(dds_domainid_t domain, const std::string& ns, OwnTwists own = OwnTwists::read_back);
   ~Node();
   Node(const Node&) = delete;
   Node& operator=(const Node&) = delete;

@@ -20,6 +20,7 @@
 #include "harness.hpp"
 #include "ros2/cdr.hpp"
 #include "ros_node.hpp"
+#include "ros_poses.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -34,8 +35,6 @@ using Odometry = nav_msgs_msg_dds__Odometry_;
 /// The tests' DDS domains: 180 + the test's rank (the harness numbers from 20 in every binary, and
 /// these run beside the integration tests).
 constexpr std::uint32_t kFirstRos2Domain = 180;
-
-constexpr std::int64_t kNsPerSecond = 1'000'000'000;
 
 // ---- JSON forms of the ROS messages: the field names of the .msg files, as the serializer has them
 
@@ -100,43 +99,11 @@ Bytes encoded(service::ros2::CdrEncoder& encoder, const Msg& msg) {
   return Bytes(p, p + bytes.size());
 }
 
-/// One sample of the harness's stream as the TwistStamped fields.
-struct RosTwist {
-  std::string body;
-  std::int32_t sec;
-  std::uint32_t nanosec;
-  double linear[3], angular[3];
-};
-RosTwist ros_twist(const Json& sample) {
-  EXPECT_EQ(sample.at("frame"), "body");
-  const std::int64_t ns = sample.at("stamp_ns").get<std::int64_t>();
-  RosTwist t{sample.at("body").get<std::string>(),
-             static_cast<std::int32_t>(ns / kNsPerSecond),
-             static_cast<std::uint32_t>(ns % kNsPerSecond),
-             {},
-             {}};
-  for (int i = 0; i < 3; ++i) {
-    t.linear[i] = sample.at("twist").at("dual").at(i).get<double>();
-    t.angular[i] = sample.at("twist").at("primal").at(i).get<double>();
-  }
-  return t;
-}
 Json ros_twist_json(const RosTwist& t) {
   return {{"header", {{"stamp", {{"sec", t.sec}, {"nanosec", t.nanosec}}}, {"frame_id", t.body}}},
           {"twist",
            {{"linear", {{"x", t.linear[0]}, {"y", t.linear[1]}, {"z", t.linear[2]}}},
             {"angular", {{"x", t.angular[0]}, {"y", t.angular[1]}, {"z", t.angular[2]}}}}}};
-}
-
-std::int64_t stamp_of(const std_msgs_msg_dds__Header_& h) {
-  return static_cast<std::int64_t>(h.stamp.sec) * kNsPerSecond + h.stamp.nanosec;
-}
-
-/// The position_quaternion JSON form (docs/protocol.md §JSON forms) of a ROS pose.
-/// (A position is a Vector3 in a Transform, a Point in a Pose.)
-template <class Position>
-Json position_quaternion(const Position& p, const geometry_msgs_msg_dds__Quaternion_& q) {
-  return {{"position", {p.x, p.y, p.z}}, {"orientation", {q.w, q.x, q.y, q.z}}};
 }
 
 class Ros2Wire : public ProcessTest {
@@ -214,35 +181,6 @@ class Ros2Wire : public ProcessTest {
   std::optional<ChildProcess> service_;
   std::unique_ptr<ros2_node::Node> node_;
 };
-
-// Bodies by name from the transforms.
-std::map<std::string, std::vector<const geometry_msgs_msg_dds__TransformStamped_*>> transforms_by_body(
-    const std::vector<ros2_node::Received<TFMessage>>& messages) {
-  std::map<std::string, std::vector<const geometry_msgs_msg_dds__TransformStamped_*>> out;
-  for (const auto& m : messages)
-    for (std::uint32_t i = 0; i < m.msg->transforms._length; ++i)
-      out[m.msg->transforms._buffer[i].child_frame_id].push_back(&m.msg->transforms._buffer[i]);
-  return out;
-}
-std::map<std::string, std::vector<Json>> by_body(const std::vector<Json>& lines) {
-  std::map<std::string, std::vector<Json>> out;
-  for (const Json& line : lines) out[line.at("body").get<std::string>()].push_back(line);
-  return out;
-}
-
-/// The transforms of one body equal its offline integration (stamp and pose, bitwise).
-void expect_tf_equals(const std::vector<const geometry_msgs_msg_dds__TransformStamped_*>& got,
-                      const std::vector<Json>& expected, const std::string& world) {
-  ASSERT_EQ(got.size(), expected.size());
-  for (std::size_t i = 0; i < got.size(); ++i) {
-    const auto& t = *got[i];
-    EXPECT_STREQ(t.header.frame_id, world.c_str());
-    EXPECT_EQ(stamp_of(t.header), expected[i].at("stamp_ns").get<std::int64_t>());
-    expect_bitwise_equal(position_quaternion(t.transform.translation, t.transform.rotation),
-                         expected[i].at("position_quaternion"),
-                         "tf " + std::string(t.child_frame_id) + " #" + std::to_string(i));
-  }
-}
 
 // ---- the tests ----------------------------------------------------------------------------------
 
