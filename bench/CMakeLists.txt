@@ -87,7 +87,8 @@ if(TARGET dualposed_lib AND TARGET dualpose_dds AND TARGET dualpose_lcm)
     # both cores of the ctest -j budget, so at most light tests run beside it.
     add_test(NAME soak.short COMMAND bash ${PROJECT_SOURCE_DIR}/tools/soak.sh --seconds 60 --bodies 10 --rate 100
                                      --build-dir ${PROJECT_BINARY_DIR})
-    set_tests_properties(soak.short PROPERTIES LABELS soak PROCESSORS 2 TIMEOUT 300)
+    # 77: tools/netns.sh could not make the private namespace here (it says why).
+    set_tests_properties(soak.short PROPERTIES LABELS soak PROCESSORS 2 TIMEOUT 300 SKIP_RETURN_CODE 77)
   endif()
 endif()
 # ---- end dualpose_soak ----------------------------------------------------------------------------

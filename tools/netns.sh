@@ -16,7 +16,7 @@ for flags in "${candidates[@]}"; do
     exec unshare "$flags" sh -c 'ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo; exec "$@"' netns "$@"
   fi
 done
-echo "netns.sh: cannot make a private network namespace here (unshare $flags: $why):" \
+echo "netns.sh: skipped: no private network namespace can be made here (unshare $flags: $why):" \
   "the kernel refuses this user a user namespace (see user.max_user_namespaces," \
   "kernel.unprivileged_userns_clone, kernel.apparmor_restrict_unprivileged_userns)" >&2
 exit 77

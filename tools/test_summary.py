@@ -88,7 +88,9 @@ def summary(results, labels):
     if by_reason:
         lines.append(f"skipped, {total['skipped']} tests:")
         for reason, names in sorted(by_reason.items(), key=lambda item: -len(item[1])):
-            shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+            # A parameterised test's name ends with its parameter ("  # GetParam() = ..."): cut.
+            short = [name.split("  #")[0] for name in names]
+            shown = ", ".join(short[:3]) + (f" and {len(short) - 3} more" if len(short) > 3 else "")
             lines.append(f"  {len(names):>4} x {reason}  ({shown})")
     return lines
 
