@@ -93,7 +93,7 @@ up() {  # up TAG N
 
 down() {  # down TAG: ends what still runs in the namespaces, then deletes them
   local tag=$1 ns pids
-  for ns in $(ip netns list | awk '{print $1}' | grep -E "^$tag-(h[0-9]+|br)$" || true); do
+  for ns in $(ip netns list 2>/dev/null | awk '{print $1}' | grep -E "^$tag-(h[0-9]+|br)$" || true); do
     pids=$(ip netns pids "$ns" 2>/dev/null || true)
     # shellcheck disable=SC2086
     [ -z "$pids" ] || kill -KILL $pids 2>/dev/null || true
@@ -102,9 +102,10 @@ down() {  # down TAG: ends what still runs in the namespaces, then deletes them
 }
 
 # Namespaces of a run whose script was killed (SIGKILL skips the trap): their pid is gone.
+# (`ip netns list` complains on stderr about namespaces other runs delete meanwhile: not ours.)
 sweep_stale() {
   local ns pid
-  for ns in $(ip netns list | awk '{print $1}' | grep -E "^$prefix-[0-9]+-" || true); do
+  for ns in $(ip netns list 2>/dev/null | awk '{print $1}' | grep -E "^$prefix-[0-9]+-" || true); do
     pid=${ns#"$prefix"-}
     pid=${pid%%-*}
     kill -0 "$pid" 2>/dev/null || down "$prefix-$pid"
@@ -113,7 +114,7 @@ sweep_stale() {
 
 host_ns() {  # host_ns TAG hK
   [[ $2 =~ ^h[0-9]+$ ]] || die "host must be h1, h2 or h3, got $2"
-  ip netns list | awk '{print $1}' | grep -qx "$1-$2" || die "no namespace $1-$2"
+  ip netns list 2>/dev/null | awk '{print $1}' | grep -qx "$1-$2" || die "no namespace $1-$2"
   echo "$1-$2"
 }
 
