@@ -9,7 +9,7 @@
 #
 # Roles (README "Security"), each granted exactly the topics it uses; anything not granted is
 # denied:
-#   service     publishes <prefix>pose/*, <prefix>status and <prefix>status2, reads <prefix>twist
+#   service     publishes <prefix>pose/*, <prefix>status, <prefix>status2 and <prefix>status/counters, reads <prefix>twist
 #               and <prefix>set_pose: dualposed over DDS (LCM and the Foxglove server are not DDS:
 #               they need no grant).
 #   service+state  also publishes and reads <prefix>state: a dualposed with a state topic
@@ -121,9 +121,9 @@ grants_of() {  # grants_of ROLE
   local -a features
   IFS=+ read -r -a features <<<"$1"
   case "${features[0]}" in
-    service) publish=$(dds_topics 'pose/*' status status2) subscribe=$(dds_topics twist set_pose) ;;
-    client) publish=$(dds_topics twist set_pose) subscribe=$(dds_topics 'pose/*' status status2) ;;
-    reader) publish="" subscribe=$(dds_topics 'pose/*' status status2) ;;
+    service) publish=$(dds_topics 'pose/*' status status2 status/counters) subscribe=$(dds_topics twist set_pose) ;;
+    client) publish=$(dds_topics twist set_pose) subscribe=$(dds_topics 'pose/*' status status2 status/counters) ;;
+    reader) publish="" subscribe=$(dds_topics 'pose/*' status status2 status/counters) ;;
     ros2-node) publish=$(ros2_topics "$ros2_ns/twist") subscribe=$(ros2_topics tf "$ros2_ns/*/odom") ;;
   esac
   for feature in "${features[@]:1}"; do

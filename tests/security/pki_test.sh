@@ -29,7 +29,7 @@ expect_grant() {  # expect_grant ID publish|subscribe TOPIC...: exactly these to
   want=$(printf '%s\n' "${@:3}" | sed '/^$/d' | sort)
   [ "$(granted "$1" "$2")" = "$want" ] || fail "$1 may $2: $(granted "$1" "$2" | tr '\n' ' ')(expected: $(echo "$want" | tr '\n' ' '))"
 }
-service_pub=(dualpose/pose/\* dualpose/status dualpose/status2) service_sub=(dualpose/twist dualpose/set_pose)
+service_pub=(dualpose/pose/\* dualpose/status dualpose/status2 dualpose/status/counters) service_sub=(dualpose/twist dualpose/set_pose)
 expect_grant service publish "${service_pub[@]}"
 expect_grant service subscribe "${service_sub[@]}"
 expect_grant service-state publish "${service_pub[@]}" dualpose/state
@@ -37,9 +37,9 @@ expect_grant service-state subscribe "${service_sub[@]}" dualpose/state
 expect_grant service-ros2 publish "${service_pub[@]}" rt/tf "rt/dualpose/*/odom"
 expect_grant service-ros2 subscribe "${service_sub[@]}" rt/dualpose/twist
 expect_grant client publish dualpose/twist dualpose/set_pose
-expect_grant client subscribe dualpose/pose/\* dualpose/status dualpose/status2
+expect_grant client subscribe dualpose/pose/\* dualpose/status dualpose/status2 dualpose/status/counters
 expect_grant reader publish ""
-expect_grant reader subscribe dualpose/pose/\* dualpose/status dualpose/status2
+expect_grant reader subscribe dualpose/pose/\* dualpose/status dualpose/status2 dualpose/status/counters
 expect_grant ros2-node publish rt/dualpose/twist
 expect_grant ros2-node subscribe rt/tf "rt/dualpose/*/odom"
 grep -q "<publish>" "$scratch/reader.xml" && fail "the reader may publish"
@@ -50,7 +50,7 @@ DUALPOSE_PREFIX=lab/ DUALPOSE_ROS2_NAMESPACE=robots/r_1 bash "$make_pki" "$scrat
   fail "make-pki.sh refused service+state+ros2"
 openssl smime -verify -in "$scratch/both/permissions.p7s" -CAfile "$pki/permissions_ca.pem" -out "$scratch/both.xml" \
   2>/dev/null || fail "both: permissions.p7s does not verify"
-expect_grant both publish lab/pose/\* lab/status lab/status2 lab/state rt/tf "rt/robots/r_1/*/odom"
+expect_grant both publish lab/pose/\* lab/status lab/status2 lab/status/counters lab/state rt/tf "rt/robots/r_1/*/odom"
 expect_grant both subscribe lab/twist lab/set_pose lab/state rt/robots/r_1/twist
 
 # Refusals: an unknown role, a feature of a role other than service, an unknown or repeated
