@@ -17,6 +17,7 @@
   X(send)                        \
   X(echo)                        \
   X(set_pose)                    \
+  X(status)                      \
   X(demo)
 
 namespace dualpose::cli {

@@ -5,9 +5,10 @@
 #
 # The process harness (scratch directories, the binaries as children, JSON-lines files) is a library
 # of its own: tests/lcm's process tests link it too.
-add_library(dualpose_test_harness STATIC harness.cpp)
+# What the tests read of a running service is its counters (service_counters.hpp), over DDS.
+add_library(dualpose_test_harness STATIC harness.cpp service_counters.cpp)
 target_include_directories(dualpose_test_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dualpose_test_harness PUBLIC dualpose::process dualpose::json GTest::gtest)
+target_link_libraries(dualpose_test_harness PUBLIC dualpose::process dualpose::json dualpose::dds GTest::gtest)
 target_compile_definitions(dualpose_test_harness PRIVATE
   DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>"
   DUALPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

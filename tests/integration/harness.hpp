@@ -52,7 +52,9 @@ class ProcessTest : public ::testing::Test {
  protected:
   void SetUp() override;
 
-  /// dualposed --domain D --log-level info ARGS..., stderr in <name>.log.
+  /// dualposed --domain D ARGS..., stderr in <name>.log: the dualposed built beside the tests, or
+  /// the one $DUALPOSE_TEST_DUALPOSED names (another build's, e.g. to see a test fail on the code
+  /// before a fix: it speaks the same wire).
   ChildProcess start_service(const std::vector<std::string>& args = {}, const std::string& name = "dualposed");
   /// dualpose SUBCOMMAND --domain D ARGS..., stdin from `in` (a path or "" for /dev/null),
   /// stdout into <name>.out, stderr into <name>.err.

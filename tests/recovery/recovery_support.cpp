@@ -135,6 +135,13 @@ void expect_pose_near(const double (&have)[8], const Json& line, double toleranc
 }
 }  // namespace
 
+void expect_pose_near(const dualpose_msg_DualQuaternion& pose, const Json& line, double tolerance,
+                      const std::string& what) {
+  const double have[8] = {pose.real.w, pose.real.x, pose.real.y, pose.real.z,
+                          pose.dual.w, pose.dual.x, pose.dual.y, pose.dual.z};
+  expect_pose_near(have, line, tolerance, what);
+}
+
 void expect_checkpointed_poses(const std::string& path, const std::map<std::string, Json>& expected, double tolerance) {
   const auto states = service::read_checkpoint(path);
   ASSERT_TRUE(states.has_value()) << path;
@@ -191,10 +198,7 @@ void expect_final_poses(const std::map<std::string, PoseWatcher::Body>& watched,
     ASSERT_TRUE(watched.count(body)) << body;
     const PoseWatcher::Body& b = watched.at(body);
     EXPECT_EQ(b.last.seq, line.at("seq").get<std::uint64_t>()) << body;
-    const dualpose_msg_DualQuaternion& got = b.last.pose;
-    const double have[8] = {got.real.w, got.real.x, got.real.y, got.real.z,
-                            got.dual.w, got.dual.x, got.dual.y, got.dual.z};
-    expect_pose_near(have, line, tolerance, body);
+    expect_pose_near(b.last.pose, line, tolerance, body);
   }
 }
 
@@ -251,6 +255,14 @@ bool PosesByWriter::wait_for_seq(std::size_t bodies, std::uint64_t seq, std::chr
     if (std::chrono::steady_clock::now() >= deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+}
+
+std::uint64_t PosesByWriter::lowest_last_seq() {
+  std::lock_guard lock(mutex_);
+  if (last_seq_.empty()) return 0;
+  return std::min_element(last_seq_.begin(), last_seq_.end(), [](const auto& a, const auto& b) {
+           return a.second < b.second;
+         })->second;
 }
 
 std::map<std::string, std::set<dds_instance_handle_t>> writers_by_body(const std::vector<PosesByWriter::Pose>& poses,

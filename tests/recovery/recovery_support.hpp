@@ -91,6 +91,8 @@ class PosesByWriter {
   std::vector<Pose> poses();
   /// Waits at most `timeout` until `bodies` bodies have had a pose of seq `seq` or later; whether they did.
   bool wait_for_seq(std::size_t bodies, std::uint64_t seq, std::chrono::milliseconds timeout);
+  /// The lowest of the bodies' highest seqs so far (0 before any pose): how far the stream got.
+  std::uint64_t lowest_last_seq();
   /// How often an instance was seen NOT_ALIVE_DISPOSED (a body that left, not one that moved).
   std::uint64_t disposed() const { return disposed_.load(); }
 
@@ -135,6 +137,11 @@ void expect_checkpointed_poses(const std::string& path, const std::map<std::stri
 /// output file `integrate_output`) for the same body and seq, and to have one there.
 void expect_every_pose(const std::vector<dualpose_msg_DualQuaternionPose>& poses, const std::string& integrate_output,
                        double tolerance);
+/// Expects `pose` to equal the `dual_quaternion` of `line` (a line of `dualpose integrate`) to
+/// `tolerance`, each of the 8 numbers.
+void expect_pose_near(const dualpose_msg_DualQuaternion& pose, const Json& line, double tolerance,
+                      const std::string& what);
+
 /// Expects the last pose of each body watched to equal `expected` to `tolerance` (each of the 8
 /// numbers) and its seq to be the last seq integrated.
 void expect_final_poses(const std::map<std::string, PoseWatcher::Body>& watched,

@@ -6,12 +6,16 @@
 
 #include <algorithm>
 #include <iostream>
+#include <map>
+#include <memory>
 #include <random>
+#include <set>
 #include <thread>
 
 #include <gtest/gtest.h>
 
 #include "recovery_support.hpp"
+#include "service_counters.hpp"
 
 namespace dualpose::it {
 namespace {
@@ -134,6 +138,82 @@ TEST_F(Standby, APrimaryStartedBesideAnActiveInstanceStandsBy) {
   watcher.wait_quiet(500ms, 20s);
   EXPECT_EQ(watcher.total(), 1002u);
   EXPECT_EQ(second.stop(10s), 0);
+}
+
+// A standby publishes nothing, whatever the moment a reader matches (issue 19, defect 1: its
+// catch-up for a new reader was consumed after the gate was checked and went out through the
+// ungated sink). Pose readers come and go, five at a time, a hundred in all, while the primary
+// publishes a stream: every pose any of them received is the primary's.
+TEST_F(Standby, NeverPublishesWhateverTheMomentReadersMatch) {
+  constexpr int kBursts = 20, kPerBurst = 5;
+  const dds::Participant participant(domain_);
+  PosesByWriter all(participant);
+  const std::string lease = std::to_string(kLease);
+  ChildProcess primary = start_service({"--liveliness-lease", lease, "--topics", "dual_quaternion", "--instance",
+                                        "primary"},
+                                       "primary");
+  // Long enough for every burst; stopped once they are done.
+  ChildProcess send = start_cli({"send", "--motion", "coning", "--bodies", "5", "--rate", "200", "--duration", "120",
+                                 "--wait-readers", "2", "--quiet"},
+                                "send");
+  ASSERT_TRUE(all.wait_for_seq(5, 1, 30s)) << read_text(scratch_.path("primary.log"));
+  const std::set<dds_instance_handle_t> primary_writer =
+      all_writers(writers_by_body(all.poses(), {}, std::chrono::steady_clock::now()));
+  ASSERT_EQ(primary_writer.size(), 1u);
+  ChildProcess standby = start_service({"--standby", "--liveliness-lease", lease, "--topics", "dual_quaternion",
+                                        "--instance", "standby"},
+                                       "standby");
+  ASSERT_TRUE(wait_for_text(scratch_.path("standby.log"), "bodies synced from the active instance", 20s))
+      << read_text(scratch_.path("standby.log"));
+
+  std::map<dds_instance_handle_t, std::uint64_t> poses_by_writer;
+  int readers_with_a_pose = 0;
+  for (int burst = 0; burst < kBursts; ++burst) {
+    std::vector<std::unique_ptr<dds::Reader<dualpose_msg_DualQuaternionPose>>> readers;
+    for (int i = 0; i < kPerBurst; ++i)
+      readers.push_back(std::make_unique<dds::Reader<dualpose_msg_DualQuaternionPose>>(
+          participant, dds::TopicNames{}.pose(wire::PoseKind::DualQuaternion), dds::pose_reader_qos(100)));
+    // Each reader lives until it has both writers matched and a pose of the stream after its
+    // first one: by then the primary has seen it, and so, as discovery goes, has the standby.
+    for (auto& reader : readers) {
+      ASSERT_TRUE(reader->wait_for_writers(2, 20s)) << "burst " << burst;
+      std::uint64_t first_seq = 0;
+      bool later = false;
+      const auto deadline = std::chrono::steady_clock::now() + 20s;
+      while (!later && std::chrono::steady_clock::now() < deadline) {
+        dualpose_msg_DualQuaternionPose sample{};
+        dds_sample_info_t info{};
+        void* ptr = &sample;
+        const dds_return_t n = dds_take(reader->handle(), &ptr, &info, 1, 1);
+        if (n <= 0) {
+          std::this_thread::sleep_for(1ms);
+          continue;
+        }
+        if (!info.valid_data) continue;
+        ++poses_by_writer[info.publication_handle];
+        if (first_seq == 0) first_seq = sample.seq, ++readers_with_a_pose;
+        later = sample.seq > first_seq;
+      }
+      EXPECT_TRUE(later) << "burst " << burst << ": no pose of the stream";
+    }
+  }
+  const auto readers_done = std::chrono::steady_clock::now();
+  EXPECT_EQ(send.stop(10s), 0) << read_text(scratch_.path("send.err"));
+  EXPECT_EQ(readers_with_a_pose, kBursts * kPerBurst);
+  std::uint64_t primary_poses = 0;
+  for (const auto& [writer, n] : poses_by_writer) {
+    EXPECT_EQ(primary_writer.count(writer), 1u) << n << " poses from writer " << writer << ", not the primary's";
+    if (primary_writer.count(writer) != 0) primary_poses += n;
+  }
+  std::cout << primary_poses << " poses from the primary to " << kBursts * kPerBurst << " short-lived readers\n";
+  // The long-lived reader too saw one writer only, and the standby counts nothing published.
+  EXPECT_EQ(all_writers(writers_by_body(all.poses(), {}, readers_done)), primary_writer);
+  const Counters c = counters_of(domain_, "standby", [](const Counters& k) { return counter(k, "standby") == 1u; }, 10s);
+  EXPECT_EQ(counter(c, "standby"), 1u);
+  EXPECT_EQ(counter(c, "poses_published"), 0u);
+  EXPECT_EQ(counter(c, "catch_up_poses"), 0u);
+  EXPECT_EQ(standby.stop(10s), 0);
+  EXPECT_EQ(primary.stop(10s), 0);
 }
 
 }  // namespace
