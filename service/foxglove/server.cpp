@@ -27,7 +27,7 @@
 #include <stdexcept>
 #include <thread>
 #include <unordered_map>
-#include <unordered_set>
+#include <utility>
 #include <vector>
 
 namespace dualpose::service::foxglove {
@@ -87,6 +87,7 @@ class Server::Impl {
     if (fd < 0) throw std::runtime_error(std::string("foxglove: eventfd: ") + std::strerror(errno));
     wake_.assign(fd);
     batch_.reserve(options_.max_batch);
+    batch_at_.reserve(options_.max_batch);
     session_id_ = std::to_string(std::chrono::system_clock::now().time_since_epoch().count());
   }
 
@@ -102,10 +103,16 @@ class Server::Impl {
       if (impl_.ring_.push(update)) impl_.wake();
       return {};  // Foxglove frames are not DDS/LCM messages: poses_published does not count them
     }
-    /// A body's own channels go with it (whether it is gone or moved to another shard).
+    /// A body's own channels go with it (whether it is gone or moved to another shard): the leave
+    /// goes in the ring, in order with the updates, or, when the ring is full, is marked on the
+    /// server's record of the body (see "Bodies and their leaves" below): it is never dropped.
     void forget(const BodyName& body, Leave) noexcept override {
       if (impl_.body_factories_.empty()) return;
-      if (impl_.ring_.push_gone(body)) impl_.wake();
+      if (impl_.ring_.full())  // the server thread may make room at any moment: a mark is as good
+        impl_.leave_without_room(body);
+      else
+        (void)impl_.ring_.push_gone(body);
+      impl_.wake();
     }
     /// A client subscribed to a pose channel (or the first one connected, with per-body channels).
     bool wants_catch_up() const noexcept override { return impl_.catch_up_wanted_.load(std::memory_order_relaxed); }
@@ -125,6 +132,26 @@ class Server::Impl {
     Impl& impl_;
     bool take_over_ = false;  // the catch-up under way (main loop)
   };
+
+  /// The receive path's side of a leave that found the ring full: marks the body's record, if the
+  /// server has one, with the ring's position now; and puts off new bodies from the updates
+  /// before it, as the body may be among them.
+  void leave_without_room(const BodyName& body) noexcept {
+    {
+      std::lock_guard lock(bodies_mutex_);
+      const std::uint64_t at = ring_.pushed();
+      defer_before_ = at;
+      if (const auto it = bodies_.find(body.view()); it != bodies_.end()) {
+        Body& b = it->second;
+        b.left_at = at;
+        if (!b.left) {
+          b.left = true;
+          b.next_left = std::exchange(left_, &b);
+        }
+      }
+    }
+    leaves_marked_.store(true, std::memory_order_release);
+  }
 
   /// The sink wants a catch-up (every body's latest pose, for a new subscriber); server thread.
   void request_catch_up() noexcept {
@@ -205,19 +232,27 @@ class Server::Impl {
     }
     if (status) fan_out_status(*status);
     batch_.clear();
+    batch_at_.clear();
     std::size_t taken = 0;
     PoseRing::Entry e;
-    while (taken < options_.max_batch && ring_.pop(e)) {
+    for (std::uint64_t at = ring_.popped(); taken < options_.max_batch && ring_.pop(e); ++at) {
       ++taken;
       if (!e.gone) {
         batch_.push_back(e);
+        batch_at_.push_back(at);
         continue;
       }
       fan_out_poses();  // the poses from before the body left go out first
       batch_.clear();
+      batch_at_.clear();
       body_gone(e.body.view());
     }
     fan_out_poses();
+    take_marked_leaves();
+    if (deferred_) {  // the live bodies among those put off get their channels from a catch-up's updates
+      deferred_ = false;
+      request_catch_up();
+    }
     // A full batch: let the sockets drain in between, then take the next one.
     if (taken == options_.max_batch) asio::post(ioc_, [this] { drain(); });
   }
@@ -234,7 +269,13 @@ class Server::Impl {
   /// The channels of the batch's bodies not seen before, made and advertised to every client.
   void advertise_new_bodies();
   void fan_out_per_body();
+  /// A leave from the ring: the body's channels are withdrawn.
   void body_gone(std::string_view body);
+  struct Body;
+  /// Withdraws the channels of a body no longer in bodies_.
+  void withdraw(const Body& gone);
+  /// The bodies marked by leave_without_room() that sent nothing since: withdrawn.
+  void take_marked_leaves();
   void remove_subscriber(std::uint32_t channel, WsSession& s, std::uint32_t subscription);
   struct Slot;
   /// messages_ = what encode(*slot.channel, messages_) makes; false (counted, logged) when it throws.
@@ -267,10 +308,48 @@ class Server::Impl {
   std::map<std::uint32_t, Slot> channels_;
   std::uint32_t next_channel_id_ = 0;
   std::vector<std::unique_ptr<BodyChannels>> body_factories_;  // set before start(), read by the sink
-  /// Bodies seen (while a client was connected) -> the ids of their own channels (none: a name no
-  /// factory takes). Server thread only.
-  std::unordered_map<std::string, std::vector<std::uint32_t>, Hash, std::equal_to<>> body_channels_;
-  std::unordered_set<std::string, Hash, std::equal_to<>> bodies_over_cap_;
+
+  // ---- Bodies and their leaves ----------------------------------------------------------------
+  // A body's leave (Sink::forget) normally travels in the ring, in order with its updates. A ring
+  // full of updates the server thread has not taken has no room for it, and the receive path may
+  // neither wait nor allocate; yet a lost leave would keep the body's channels advertised for
+  // ever. So such a leave is written where no capacity can run out: on the
+  // server's own record of the body (bodies_, one per body it took an update of), under a small
+  // mutex that the receive path takes only then, with the ring position at the leave. After each
+  // drain the server thread withdraws each marked body that sent nothing from after that position
+  // (one that did came back, and keeps its channels). A leave of a body with no record yet (its
+  // first updates still in the ring) has nothing to mark: then no update from before the latest
+  // such leave makes a new record (defer_before_), and the server asks for a catch-up instead,
+  // which brings every live body's latest pose again from after it: a live body gets its channels
+  // from that, a gone one never.
+  /// What the server knows of one body.
+  struct Body {
+    std::vector<std::uint32_t> ids;  ///< its own channels (none: a name no factory takes, or over the cap)
+    bool over_cap = false;           ///< had none for max_body_channels: tries again at each update
+    std::uint64_t seen_at = 0;       ///< ring position of its latest update taken (server thread)
+    // A leave that found the ring full (leave_without_room), under bodies_mutex_:
+    bool left = false;                  ///< on the list of marked bodies (left_)
+    std::uint64_t left_at = 0;          ///< the ring's pushed() then: the updates before it came before the leave
+    Body* next_left = nullptr;          ///< the list
+    const std::string* name = nullptr;  ///< its key in bodies_
+  };
+  using Bodies = std::unordered_map<std::string, Body, Hash, std::equal_to<>>;
+  /// The record of `name`, made at its update at ring position `at`; end() when that update may
+  /// come from before the body left (defer_before_): put off.
+  Bodies::iterator add_body(std::string_view name, std::uint64_t at);
+  /// Removes a marked body from the list (under bodies_mutex_).
+  void unlink_left(Body& body) noexcept;
+  /// Bodies the server took an update of (while a client was connected). Changed by the server
+  /// thread only, under bodies_mutex_; read by it freely; the receive path looks a body up here
+  /// (under the mutex) only to mark its leave.
+  Bodies bodies_;
+  std::mutex bodies_mutex_;
+  Body* left_ = nullptr;            // the marked bodies, under bodies_mutex_
+  std::uint64_t defer_before_ = 0;  // under bodies_mutex_: no new record from an update before this
+  std::atomic<bool> leaves_marked_{false};
+  bool deferred_ = false;      // server thread: a new body was put off since the last drain
+  std::vector<Body> leaving_;  // server thread: the marked bodies withdrawn by one take_marked_leaves()
+  std::size_t bodies_over_cap_ = 0;
   std::size_t bodies_with_channels_ = 0;
   bool cap_logged_ = false;
   std::function<void()> wake_main_loop_;
@@ -294,6 +373,7 @@ class Server::Impl {
   std::set<std::shared_ptr<WsSession>> sessions_;
   std::vector<std::weak_ptr<HttpSession>> http_sessions_;  // open plain HTTP connections (closed by stop())
   std::vector<PoseRing::Entry> batch_;
+  std::vector<std::uint64_t> batch_at_;  // the ring position of each of batch_
   Messages messages_;
   std::uint64_t dropped_logged_ = 0, updates_dropped_logged_ = 0;
   std::thread thread_;
@@ -680,46 +760,64 @@ void Server::Impl::send_to_all(const std::string& text) {
   for (const auto& s : sessions_) s->send_text(text);
 }
 
+Server::Impl::Bodies::iterator Server::Impl::add_body(std::string_view name, std::uint64_t at) {
+  std::lock_guard lock(bodies_mutex_);
+  if (at < defer_before_) {
+    deferred_ = true;
+    return bodies_.end();
+  }
+  const auto it = bodies_.try_emplace(std::string(name)).first;
+  it->second.name = &it->first;
+  it->second.seen_at = at;
+  return it;
+}
+
 void Server::Impl::advertise_new_bodies() {
   std::vector<std::pair<std::uint32_t, const ChannelSpec*>> added;
-  for (const PoseRing::Entry& e : batch_) {
-    const std::string_view body = e.body.view();
-    if (body_channels_.find(body) != body_channels_.end()) continue;
+  for (std::size_t i = 0; i < batch_.size(); ++i) {
+    const std::string_view name = batch_[i].body.view();
+    auto it = bodies_.find(name);
+    if (it != bodies_.end()) {
+      it->second.seen_at = batch_at_[i];
+      if (!it->second.over_cap) continue;  // it has its channels, or none to have
+    } else if (it = add_body(name, batch_at_[i]); it == bodies_.end()) {
+      continue;
+    }
+    Body& body = it->second;
     if (bodies_with_channels_ >= options_.max_body_channels) {
-      if (bodies_over_cap_.emplace(body).second)
-        stats_.bodies_over_cap.store(static_cast<std::uint32_t>(bodies_over_cap_.size()), std::memory_order_relaxed);
+      if (!body.over_cap) ++bodies_over_cap_;
+      body.over_cap = true;
       if (!cap_logged_)
         log_->warn(
             "foxglove: {} bodies have channels of their own (foxglove.max_body_channels); \"{}\" and later ones "
             "get none",
-            options_.max_body_channels, body);
+            options_.max_body_channels, name);
       cap_logged_ = true;
       continue;
     }
-    std::vector<std::uint32_t> ids;
+    if (body.over_cap) --bodies_over_cap_;
+    body.over_cap = false;
     for (const auto& factory : body_factories_) {
       try {
-        if (std::unique_ptr<Channel> c = factory->make(body)) ids.push_back(add_channel_slot(std::move(c), true));
+        if (std::unique_ptr<Channel> c = factory->make(name)) body.ids.push_back(add_channel_slot(std::move(c), true));
       } catch (const std::exception& ex) {
         stats_.encode_failures.fetch_add(1, std::memory_order_relaxed);
-        log_->warn("foxglove: no channel for body \"{}\": {}", body, ex.what());
+        log_->warn("foxglove: no channel for body \"{}\": {}", name, ex.what());
       }
     }
-    for (const std::uint32_t id : ids) added.emplace_back(id, &channels_.at(id).channel->spec());
-    if (!ids.empty()) ++bodies_with_channels_;
-    if (const auto over = bodies_over_cap_.find(body); over != bodies_over_cap_.end()) bodies_over_cap_.erase(over);
-    body_channels_.emplace(std::string(body), std::move(ids));
+    for (const std::uint32_t id : body.ids) added.emplace_back(id, &channels_.at(id).channel->spec());
+    if (!body.ids.empty()) ++bodies_with_channels_;
   }
   stats_.body_channels.store(static_cast<std::uint32_t>(bodies_with_channels_), std::memory_order_relaxed);
-  stats_.bodies_over_cap.store(static_cast<std::uint32_t>(bodies_over_cap_.size()), std::memory_order_relaxed);
+  stats_.bodies_over_cap.store(static_cast<std::uint32_t>(bodies_over_cap_), std::memory_order_relaxed);
   if (!added.empty() && !sessions_.empty()) send_to_all(advertise(added));
 }
 
 void Server::Impl::fan_out_per_body() {
   for (const PoseRing::Entry& e : batch_) {
-    const auto it = body_channels_.find(e.body.view());
-    if (it == body_channels_.end()) continue;
-    for (const std::uint32_t id : it->second) {
+    const auto it = bodies_.find(e.body.view());
+    if (it == bodies_.end()) continue;
+    for (const std::uint32_t id : it->second.ids) {
       Slot& slot = channels_.at(id);
       slot.last = e;
       // A catch-up repeats the latest pose: its subscribers had it (a new one gets `last`).
@@ -734,22 +832,62 @@ void Server::Impl::send_last(Slot& slot, WsSession& s, std::uint32_t subscriptio
   for (const auto& [log_time, payload] : messages_.items()) s.send_data(subscription, log_time, payload);
 }
 
-void Server::Impl::body_gone(std::string_view body) {
-  if (const auto over = bodies_over_cap_.find(body); over != bodies_over_cap_.end()) bodies_over_cap_.erase(over);
-  stats_.bodies_over_cap.store(static_cast<std::uint32_t>(bodies_over_cap_.size()), std::memory_order_relaxed);
-  const auto it = body_channels_.find(body);
-  if (it == body_channels_.end()) return;
-  const std::vector<std::uint32_t> ids = std::move(it->second);
-  body_channels_.erase(it);
-  if (ids.empty()) return;
-  for (const std::uint32_t id : ids) {
+void Server::Impl::unlink_left(Body& body) noexcept {
+  for (Body** p = &left_; *p != nullptr; p = &(*p)->next_left) {
+    if (*p == &body) {
+      *p = body.next_left;
+      break;
+    }
+  }
+  body.left = false;
+  body.next_left = nullptr;
+}
+
+void Server::Impl::body_gone(std::string_view name) {
+  Body gone;
+  {
+    std::lock_guard lock(bodies_mutex_);
+    const auto it = bodies_.find(name);
+    if (it == bodies_.end()) return;
+    if (it->second.left) unlink_left(it->second);  // marked before it came back: gone now anyway
+    gone = std::move(it->second);
+    bodies_.erase(it);
+  }
+  withdraw(gone);
+}
+
+void Server::Impl::take_marked_leaves() {
+  if (!leaves_marked_.exchange(false, std::memory_order_acquire)) return;
+  leaving_.clear();
+  {
+    std::lock_guard lock(bodies_mutex_);
+    for (Body* b = std::exchange(left_, nullptr); b != nullptr;) {
+      Body* const next = std::exchange(b->next_left, nullptr);
+      b->left = false;
+      if (b->seen_at < b->left_at) {  // nothing of it since it left
+        const auto it = bodies_.find(*b->name);
+        leaving_.push_back(std::move(it->second));
+        bodies_.erase(it);
+      }
+      b = next;
+    }
+  }
+  for (const Body& gone : leaving_) withdraw(gone);
+  leaving_.clear();
+}
+
+void Server::Impl::withdraw(const Body& gone) {
+  if (gone.over_cap) --bodies_over_cap_;
+  stats_.bodies_over_cap.store(static_cast<std::uint32_t>(bodies_over_cap_), std::memory_order_relaxed);
+  if (gone.ids.empty()) return;
+  for (const std::uint32_t id : gone.ids) {
     const auto slot = channels_.find(id);
     for (const auto& [session, subscription] : slot->second.subscribers) session->subscriptions.erase(subscription);
     channels_.erase(slot);
   }
   --bodies_with_channels_;
   stats_.body_channels.store(static_cast<std::uint32_t>(bodies_with_channels_), std::memory_order_relaxed);
-  send_to_all(unadvertise(ids));
+  send_to_all(unadvertise(gone.ids));
   update_wants_poses();
 }
 

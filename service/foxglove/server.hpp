@@ -8,10 +8,11 @@
 //
 // The receive path never waits for the server: with no pose subscription the sink does nothing;
 // otherwise it copies the update into a fixed ring (a full ring drops it, counted) and writes an
-// eventfd at most once per batch. Every client has a bounded queue of Message Data frames: when a
-// client does not read (slow, stalled, gone without closing) its oldest frame is dropped, counted
-// per client and in total, and logged once per drop_log_interval_s; other clients and the DDS path
-// are not affected. One thread (Boost.Asio's io_context) runs every socket.
+// eventfd at most once per batch. A body's leave is never dropped: one that finds the ring full is
+// marked on the server's record of the body instead (server.cpp, "Bodies and their leaves"). Every client has a bounded
+// queue of Message Data frames: when a client does not read (slow, stalled, gone without closing) its oldest frame is
+// dropped, counted per client and in total, and logged once per drop_log_interval_s; other clients and the DDS path are
+// not affected. One thread (Boost.Asio's io_context) runs every socket.
 #include "foxglove/channel.hpp"
 #include "pipeline/counters.hpp"
 #include "pipeline/pose_ring.hpp"

@@ -42,6 +42,15 @@ class PoseRing {
   bool push_gone(const BodyName& body) noexcept;
   bool pop(Entry& out) noexcept;
   bool empty() const noexcept;
+  /// The producer's side: no push can succeed now (the consumer may make room at any time).
+  bool full() const noexcept {
+    return head_.load(std::memory_order_relaxed) - tail_.load(std::memory_order_acquire) >= slots_.size();
+  }
+  /// The producer's side: entries pushed so far, i.e. the position in the ring's order that the
+  /// next push gets (from 0; drops take none).
+  std::uint64_t pushed() const noexcept { return head_.load(std::memory_order_relaxed); }
+  /// The consumer's side: entries popped so far, i.e. the position of the next pop().
+  std::uint64_t popped() const noexcept { return tail_.load(std::memory_order_relaxed); }
   std::size_t capacity() const noexcept { return slots_.size(); }
   std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
 

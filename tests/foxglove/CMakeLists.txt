@@ -25,3 +25,12 @@ endforeach()
 # Chromium takes both cores for a while: the page test gets them to itself (it timed out beside
 # other tests under ctest -j2).
 set_tests_properties(foxglove.page PROPERTIES PROCESSORS 2)
+
+# The server's hand-over from the receive path (server.hpp), with a Boost.Beast WebSocket client on
+# loopback in the test itself: bodies' leaves whatever the state of the ring (issue 19).
+find_package(Boost 1.74 REQUIRED)
+add_executable(dualpose_foxglove_server_tests server_test.cpp)
+target_link_libraries(dualpose_foxglove_server_tests PRIVATE
+  dualposed_foxglove Boost::headers nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+dualpose_set_warnings(dualpose_foxglove_server_tests)
+gtest_discover_tests(dualpose_foxglove_server_tests PROPERTIES LABELS foxglove TIMEOUT 60 DISCOVERY_TIMEOUT 60)
