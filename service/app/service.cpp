@@ -96,6 +96,7 @@ int run(const ServiceConfig& config) {
   status.mirror_to(transports.foxglove());
   std::vector<Periodic*> parts{&catch_up, &recovery, &expiry, &status};
   if (shard) parts.push_back(&*shard);
+  for (Periodic* part : transports.parts()) parts.push_back(part);
 
   transports.start_inputs(pipeline);  // samples flow from here on
   // Whatever unwinds from here, no reader outlives the pipeline it feeds.

@@ -57,7 +57,7 @@ Transports::Transports(const ServiceConfig& config, const dds::Participant& part
       dds_sink_(participant, names_, config.topics, config.rodrigues_orders, coalesce_window(config), wake) {
   sinks_.push_back(&dds_sink_);
   if (config.lcm_enabled) sinks_.push_back(&lcm_.emplace(lcm_bridge_options(config), log_).sink());
-  if (config.ros2_enabled) sinks_.push_back(&ros2_sink_.emplace(participant, ros2_sink_options(config), log_));
+  if (config.ros2_enabled) sinks_.push_back(&ros2_sink_.emplace(participant, ros2_sink_options(config), log_, wake));
   if (config.foxglove_enabled) {
     foxglove_.emplace(foxglove_options(config), log_);
     for (auto& channel : foxglove::json_channels({config.prefix, config.rodrigues_orders, config.ros2_world_frame}))
@@ -106,6 +106,12 @@ void Transports::wait_for_acks(std::chrono::steady_clock::time_point deadline) n
   dds_sink_.wait_for_acks(deadline - std::chrono::steady_clock::now());
   // The ROS 2 writers get what the DDS writers left of the time.
   if (ros2_sink_) ros2_sink_->wait_for_acks(deadline - std::chrono::steady_clock::now());
+}
+
+std::vector<Periodic*> Transports::parts() noexcept {
+  std::vector<Periodic*> out;
+  if (ros2_sink_) out.push_back(&*ros2_sink_);
+  return out;
 }
 
 void Transports::stop() noexcept {

@@ -9,6 +9,7 @@
 #include "foxglove/server.hpp"
 #include "lcm_transport/lcm_bridge.hpp"
 #include "pipeline/counters.hpp"
+#include "pipeline/periodic.hpp"
 #include "pipeline/pipeline.hpp"
 #include "ros2/tf_odom_sink.hpp"
 #include "ros2/twist_stamped_source.hpp"
@@ -48,6 +49,8 @@ class Transports {
   /// The Foxglove server's connections close.
   void stop() noexcept;
 
+  /// The transports' parts with work of their own on the main loop (the ROS 2 profile's writers).
+  std::vector<Periodic*> parts() noexcept;
   LcmBridge* lcm() noexcept { return lcm_ ? &*lcm_ : nullptr; }
   foxglove::Server* foxglove() noexcept { return foxglove_ ? &*foxglove_ : nullptr; }
   void add_counters(Counters& counters) const;
@@ -61,7 +64,7 @@ class Transports {
   std::shared_ptr<spdlog::logger> log_;
   DdsPoseSink dds_sink_;
   std::optional<LcmBridge> lcm_;               // lcm.enabled: its own thread and lcm_t
-  std::optional<ros2::TfOdomSink> ros2_sink_;  // ros2.enabled: rt/tf and rt/<ns>/<body>/odom
+  std::optional<ros2::TfOdomSink> ros2_sink_;  // ros2.enabled: rt/tf and rt/<ns>/<body>/odom (made on the main loop)
   std::optional<foxglove::Server> foxglove_;   // foxglove.enabled: its own thread
   std::vector<PoseSink*> sinks_;
   std::optional<DdsTwistSource> twists_;

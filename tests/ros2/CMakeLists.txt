@@ -30,3 +30,11 @@ target_compile_definitions(dualpose_ros2_wire_tests PRIVATE
 add_dependencies(dualpose_ros2_wire_tests dualposed dualpose)
 dualpose_set_warnings(dualpose_ros2_wire_tests)
 gtest_discover_tests(dualpose_ros2_wire_tests PROPERTIES LABELS ros2 TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+
+# The sink in this process against the node (tf_odom_sink.hpp): stamps sent once, odometry writers
+# made on the main loop only. Inside tools/netns.sh only (they skip elsewhere).
+add_executable(dualpose_ros2_sink_tests sink_test.cpp)
+target_link_libraries(dualpose_ros2_sink_tests PRIVATE
+  dualpose_test_harness dualpose_ros2_test_node dualposed_ros2 GTest::gtest GTest::gtest_main)
+dualpose_set_warnings(dualpose_ros2_sink_tests)
+gtest_discover_tests(dualpose_ros2_sink_tests PROPERTIES LABELS ros2 TIMEOUT 120 DISCOVERY_TIMEOUT 60)
