@@ -20,6 +20,15 @@ namespace dualpose::it {
 
 inline constexpr std::int64_t kNsPerSecond = 1'000'000'000;
 
+/// The harness's body-frame stream as a ROS 2 node sends it: TwistStamped has no seq, and the
+/// service takes each sample's stamp (ns) as its seq (service/ros2/convert.hpp), so the offline
+/// integration gets the same samples with seq = stamp_ns.
+inline std::vector<Json> ros_stream(const std::vector<std::string>& bodies, int count) {
+  std::vector<Json> samples = twist_stream(bodies, count, "body");
+  for (Json& s : samples) s["seq"] = s.at("stamp_ns").get<std::int64_t>();
+  return samples;
+}
+
 /// One sample of the harness's stream as the TwistStamped fields.
 struct RosTwist {
   std::string body;

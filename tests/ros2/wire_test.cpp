@@ -1,15 +1,19 @@
 // The ROS 2 profile on the wire, with real processes: dualposed --ros2, and a ROS 2 node built
 // only from idl/ros2/ and Cyclone's C API (ros_node.hpp) on the same domain, in the private
 // loopback namespace (tools/netns.sh). The node sends TwistStamped and reads /tf and odometry;
-// the poses equal `dualpose integrate` bit for bit; the bytes on the wire are what the
-// independent ROS 2 serializer @foxglove/rosmsg2-serialization (tests/ros2/node) reads and writes;
-// discovery shows ROS 2's topic names, type names and QoS.
+// the poses equal `dualpose integrate` bit for bit (over the same samples with their stamps as
+// seqs, as the service numbers TwistStamped); a late sample is put in its place; a corrected pose
+// never goes out twice at one stamp; the bytes on the wire are what the independent ROS 2
+// serializer @foxglove/rosmsg2-serialization (tests/ros2/node) reads and writes; discovery shows
+// ROS 2's topic names, type names and QoS.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -17,6 +21,8 @@
 
 #include <Eigen/Geometry>
 
+#include "dds/pose_subscriber.hpp"
+#include "dds/pubsub.hpp"
 #include "harness.hpp"
 #include "ros2/cdr.hpp"
 #include "ros_node.hpp"
@@ -143,6 +149,57 @@ class Ros2Wire : public ProcessTest {
     }
     return all;
   }
+  /// Every transform on /tf until one of `body` at `stamp_ns` arrived (or 20 s passed), in order
+  /// of arrival: one writer's messages arrive in the order written, so any message written before
+  /// that one is among them.
+  std::vector<ros2_node::Received<TFMessage>> tf_messages_until(const std::string& body, std::int64_t stamp_ns) {
+    std::vector<ros2_node::Received<TFMessage>> all;
+    const auto arrived = [&] {
+      for (const auto& m : all)
+        for (std::uint32_t i = 0; i < m.msg->transforms._length; ++i)
+          if (body == m.msg->transforms._buffer[i].child_frame_id &&
+              stamp_of(m.msg->transforms._buffer[i].header) == stamp_ns)
+            return true;
+      return false;
+    };
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    while (!arrived() && std::chrono::steady_clock::now() < deadline) {
+      node_->wait_for_tf(100ms);
+      for (auto& m : node_->take_tf()) all.push_back(std::move(m));
+    }
+    EXPECT_TRUE(arrived()) << body << " at " << stamp_ns << " never came on /tf";
+    return all;
+  }
+  /// The service's counters (<prefix>status/counters, published once a status period) once
+  /// `done(counters)` holds, or the last ones after 20 s.
+  std::map<std::string, std::uint64_t> counters_when(
+      const std::function<bool(const std::map<std::string, std::uint64_t>&)>& done) {
+    if (!counters_) {
+      participant_.emplace(domain_);
+      counters_.emplace(dds::make_counters_reader(*participant_));
+    }
+    std::map<std::string, std::uint64_t> last;
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      const auto msg = counters_->wait(200ms);
+      if (!msg) continue;
+      last.clear();
+      for (std::uint32_t i = 0; i < msg->count && i < 256; ++i) last[msg->counters[i].name] = msg->counters[i].value;
+      if (done(last)) return last;
+    }
+    ADD_FAILURE() << "the counters never reached the expected values";
+    return last;
+  }
+  /// Waits until a file holds `n` whole lines (an echo's output, written line by line).
+  bool wait_for_lines(const std::string& path, std::size_t n) {
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    for (;;) {
+      const std::string text = read_text(path);
+      if (static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) >= n) return true;
+      if (std::chrono::steady_clock::now() >= deadline) return false;
+      std::this_thread::sleep_for(10ms);
+    }
+  }
   /// A body's odometry for its `n` samples: at least those from its second on (the topic appears
   /// with the first pose, which a reader matched in time also gets), in order of arrival.
   std::vector<ros2_node::Received<Odometry>> odometry(const std::string& body, std::size_t n) {
@@ -180,17 +237,19 @@ class Ros2Wire : public ProcessTest {
 
   std::optional<ChildProcess> service_;
   std::unique_ptr<ros2_node::Node> node_;
+  std::optional<dds::Participant> participant_;  // the test's own, for the counters
+  std::optional<dds::Reader<dualpose_msg_ServiceCounters>> counters_;
 };
 
 // ---- the tests ----------------------------------------------------------------------------------
 
 // Three bodies (one of them with a '/' in its name) stream body-frame TwistStamped; every sample's
 // pose comes back on /tf and on the body's odometry, bitwise equal to `dualpose integrate` over
-// the same samples numbered 1..N, and the dualpose pose topics carry those numbers.
+// the same samples with their stamps as seqs, and the dualpose pose topics carry those seqs.
 TEST_F(Ros2Wire, PosesOnTfAndOdometryEqualIntegrate) {
   const std::vector<std::string> bodies{"arm", "robot/wrist", "base_2"};
   constexpr int kCount = 80;
-  const std::vector<Json> samples = twist_stream(bodies, kCount, "body");
+  const std::vector<Json> samples = ros_stream(bodies, kCount);
   const std::string input = scratch_.path("twists.jsonl");
   write_json_lines(input, samples);
   const auto expected = by_body(integrate_offline(input, {"--to", "position_quaternion"}));
@@ -239,8 +298,7 @@ TEST_F(Ros2Wire, PosesOnTfAndOdometryEqualIntegrate) {
     }
   }
 
-  // The same poses on the dualpose topic, with seq 1..N per body (ROS gives none: the service
-  // numbers each body's accepted samples).
+  // The same poses on the dualpose topic, each with its sample's stamp as seq (ROS gives none).
   ASSERT_EQ(wait_exit(echo, 30s, "echo"), 0) << read_text(scratch_.path("echo.err"));
   const auto dds = by_body(read_json_lines(scratch_.path("echo.out")));
   for (const std::string& body : bodies) {
@@ -417,10 +475,10 @@ TEST_F(Ros2Wire, MaxOdomBodiesCapsTheOdometryTopics) {
 }
 
 // Malformed TwistStamped are refused with a reason and change nothing: the poses of the good
-// samples around them still equal the offline integration, numbered without gaps. Body names
-// that ROS cannot use get what they can: tf without odometry, or odometry without tf.
+// samples around them still equal the offline integration, seq for seq. Body names that ROS
+// cannot use get what they can: tf without odometry, or odometry without tf.
 TEST_F(Ros2Wire, BadMessagesAreRejectedAndCounted) {
-  const std::vector<Json> samples = twist_stream({"arm"}, 5, "body");
+  const std::vector<Json> samples = ros_stream({"arm"}, 5);
   const std::string input = scratch_.path("twists.jsonl");
   write_json_lines(input, samples);
   const auto expected = by_body(integrate_offline(input, {"--to", "position_quaternion"}));
@@ -511,6 +569,100 @@ TEST_F(Ros2Wire, BodiesFromDualposeTopicsAppearOnRos2) {
     expect_bitwise_equal(position_quaternion(o.pose.pose.position, o.pose.pose.orientation),
                          expected.at("dds_arm")[first + k].at("position_quaternion"), "odom");
   }
+  stop_service();
+}
+
+// Issue 19, defect 11, over real DDS: a TwistStamped 2 ms late inside a 50 ms reorder window is
+// put in its place (its stamp is its seq), not refused: the final pose on /tf and on the dualpose
+// topic equals `dualpose integrate` over the samples in order, bit for bit, and the counters say
+// one sample was reordered and none refused. Defect 10: the reorder corrects the pose at the
+// latest stamp, which /tf already had: it is not sent again there (the next sample carries it).
+TEST_F(Ros2Wire, ATwistStampedLateInsideTheReorderWindowIsPutInItsPlace) {
+  constexpr int kCount = 40;
+  constexpr std::size_t kLate = 20;  // sent after the two samples that follow it: 2 ms late
+  const std::vector<Json> samples = ros_stream({"arm"}, kCount);
+  const std::string input = scratch_.path("twists.jsonl");
+  write_json_lines(input, samples);
+  const std::vector<Json> expected = integrate_offline(input, {"--to", "position_quaternion"});
+  ASSERT_EQ(expected.size(), samples.size());
+
+  start({"--reorder-window-s", "0.05"});
+  ChildProcess echo = start_echo("position_quaternion", kCount, "echo");
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (i == kLate) continue;
+    send(samples[i]);
+    if (i == kLate + 2) send(samples[kLate]);
+  }
+  const auto tf = tf_messages_until("arm", samples.back().at("stamp_ns").get<std::int64_t>());
+  const auto arm = transforms_by_body(tf).at("arm");
+  // One transform per sample but the late one, whose correction is at a stamp /tf had.
+  ASSERT_EQ(arm.size(), samples.size() - 1);
+  for (std::size_t i = 1; i < arm.size(); ++i)
+    EXPECT_GT(stamp_of(arm[i]->header), stamp_of(arm[i - 1]->header)) << "transform #" << i;
+  expect_bitwise_equal(position_quaternion(arm.back()->transform.translation, arm.back()->transform.rotation),
+                       expected.back().at("position_quaternion"), "the last transform");
+  // The dualpose topic has every pose, the correction among them (seq = stamp_ns of the latest).
+  ASSERT_EQ(wait_exit(echo, 30s, "echo"), 0) << read_text(scratch_.path("echo.err"));
+  const std::vector<Json> dds = read_json_lines(scratch_.path("echo.out"));
+  ASSERT_EQ(dds.size(), samples.size());
+  expect_bitwise_equal(dds.back(), expected.back(), "the last pose on the dualpose topic");
+  for (std::size_t i = 0; i < kLate; ++i) expect_bitwise_equal(dds[i], expected[i], "pose #" + std::to_string(i));
+  expect_bitwise_equal(dds[kLate + 2], expected[kLate + 2], "the correction");
+  const auto counters = counters_when([](const auto& c) { return c.count("reordered") && c.at("reordered") == 1; });
+  EXPECT_EQ(counters.at("reordered"), 1u);
+  EXPECT_EQ(counters.at("twists_rejected"), 0u);
+  EXPECT_EQ(counters.at("rejected_stamp_not_after_last"), 0u);
+  EXPECT_EQ(counters.at("ros2_repeated_stamps"), 1u);
+  stop_service();
+}
+
+// Issue 19, defect 10: `dualpose set-pose` at a body's latest stamp corrects the pose /tf and the
+// odometry already have at that stamp; tf2 listeners would refuse a second transform there
+// (TF_REPEATED_DATA), so neither output sends it again: the correction goes out with the next
+// sample, integrated from the pose set, bit for bit as `dualpose integrate` over the same lines.
+TEST_F(Ros2Wire, ASetPoseAtTheLatestStampSendsNothingAgainAtThatStamp) {
+  constexpr int kCount = 6;
+  const std::vector<Json> samples = ros_stream({"arm"}, kCount);
+  const std::int64_t latest = samples[kCount - 2].at("stamp_ns").get<std::int64_t>();
+  const Json pose = {{"position_quaternion", {{"position", {1.0, -2.0, 0.5}}, {"orientation", {0.0, 0.6, 0.0, 0.8}}}}};
+  std::vector<Json> lines(samples.begin(), samples.end() - 1);
+  lines.push_back({{"body", "arm"}, {"stamp_ns", latest}, {"set_pose", pose}});
+  lines.push_back(samples.back());
+  write_json_lines(scratch_.path("lines.jsonl"), lines);
+  const std::vector<Json> expected = integrate_offline(scratch_.path("lines.jsonl"), {"--to", "position_quaternion"});
+  ASSERT_EQ(expected.size(), lines.size());
+
+  start();
+  ChildProcess echo = start_echo("position_quaternion", lines.size(), "echo");
+  send(samples[0]);
+  ASSERT_TRUE(node_->subscribe_odometry("arm", 20s));
+  std::this_thread::sleep_for(300ms);  // the writer's side of the match
+  for (int i = 1; i < kCount - 1; ++i) send(samples[static_cast<std::size_t>(i)]);
+  ASSERT_TRUE(wait_for_lines(scratch_.path("echo.out"), kCount - 1));
+  ChildProcess set =
+      start_cli({"set-pose", "--body", "arm", "--pose", pose.dump(), "--stamp-ns", std::to_string(latest)}, "set_pose");
+  ASSERT_EQ(wait_exit(set, 30s, "dualpose set-pose"), 0) << read_text(scratch_.path("set_pose.err"));
+  // The correction is published on the dualpose topic (at the same stamp) before the next sample.
+  ASSERT_TRUE(wait_for_lines(scratch_.path("echo.out"), kCount)) << read_text(scratch_.path("dualposed.log"));
+  send(samples.back());
+
+  const auto tf = tf_messages_until("arm", samples.back().at("stamp_ns").get<std::int64_t>());
+  const auto arm = transforms_by_body(tf).at("arm");
+  ASSERT_EQ(arm.size(), samples.size()) << "a transform came twice at one stamp";
+  for (std::size_t i = 1; i < arm.size(); ++i)
+    EXPECT_GT(stamp_of(arm[i]->header), stamp_of(arm[i - 1]->header)) << "transform #" << i;
+  expect_bitwise_equal(position_quaternion(arm.back()->transform.translation, arm.back()->transform.rotation),
+                       expected.back().at("position_quaternion"), "the transform after the set pose");
+  const auto odom = odometry("arm", kCount);
+  for (std::size_t i = 1; i < odom.size(); ++i)
+    EXPECT_GT(stamp_of(odom[i].msg->header), stamp_of(odom[i - 1].msg->header)) << "odometry #" << i;
+  ASSERT_EQ(wait_exit(echo, 30s, "echo"), 0) << read_text(scratch_.path("echo.err"));
+  const std::vector<Json> dds = read_json_lines(scratch_.path("echo.out"));
+  ASSERT_EQ(dds.size(), expected.size());
+  for (std::size_t i = 0; i < dds.size(); ++i) expect_bitwise_equal(dds[i], expected[i], "pose #" + std::to_string(i));
+  const auto counters =
+      counters_when([](const auto& c) { return c.count("set_pose_applied") && c.at("set_pose_applied") == 1; });
+  EXPECT_EQ(counters.at("ros2_repeated_stamps"), 2u) << "the transform and the odometry at the latest stamp";
   stop_service();
 }
 
