@@ -612,6 +612,7 @@ TEST_F(Ros2Wire, ATwistStampedLateInsideTheReorderWindowIsPutInItsPlace) {
   EXPECT_EQ(counters.at("reordered"), 1u);
   EXPECT_EQ(counters.at("twists_rejected"), 0u);
   EXPECT_EQ(counters.at("rejected_stamp_not_after_last"), 0u);
+  EXPECT_EQ(counters.at("seqs_missed"), 0u) << "a stamp as seq leaves gaps that count nothing missing";
   EXPECT_EQ(counters.at("ros2_repeated_stamps"), 1u);
   stop_service();
 }
