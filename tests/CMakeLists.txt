@@ -5,12 +5,15 @@ include(GoogleTest)
 # variable, not a cache entry, so that a build tree configured before they moved into the
 # repository does not keep pointing at the old place.
 set(DUALPOSE_VECTORS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data/vectors")
+# What the code itself gave before a change that must keep those bits (tests/data/baseline/README.md).
+set(DUALPOSE_BASELINE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data/baseline")
 
 # Unit and property tests of the header-only core (also run under ASan/UBSan in CI).
 file(GLOB DUALPOSE_CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
 add_executable(dualpose_core_tests ${DUALPOSE_CORE_TEST_SOURCES})
 target_link_libraries(dualpose_core_tests PRIVATE dualpose::core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
-target_compile_definitions(dualpose_core_tests PRIVATE DUALPOSE_VECTORS_DIR="${DUALPOSE_VECTORS_DIR}")
+target_compile_definitions(dualpose_core_tests PRIVATE DUALPOSE_VECTORS_DIR="${DUALPOSE_VECTORS_DIR}"
+                                                      DUALPOSE_BASELINE_DIR="${DUALPOSE_BASELINE_DIR}")
 dualpose_set_warnings(dualpose_core_tests)
 # Each file instantiates much of Eigen and the core again: compiled in batches (unity build), the
 # core's tests build in about half the time (most of a clean build, twice in CI with the sanitizers).

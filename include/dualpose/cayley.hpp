@@ -41,10 +41,19 @@ struct CayleyCoefficients {
 };
 
 namespace detail {
-/// cayley_coefficients for s > CayleyOrder::kLargeS (|v| > 1e8), where p_n and (1+s)^(n/2) would
-/// overflow long before w and c do: the scaled polynomials. Kept apart, off the step's path.
+/// Above this s = v.v (|v| > 10) cayley_coefficients takes the scaled polynomials. The direct form
+/// loses the dual parts there for even n: w = p_n(s) / (1+s)^(n/2) tends to +-1 and its dual part,
+/// ~n s.du / s^2, is the difference of two terms ~s.du / s, whose rounding is s times the value and
+/// goes into q_r . q_d (1e-9 of |q_d| at |v| = 1e6, 1e-3 at 1e13). In the scaled form no dual part
+/// cancels: cay_n(v) is within ~1e-14 of the exact one at any |v| (tests/core/cayley_test.cpp).
+/// The integrators' chart steps stay far below it (|v| <= 1 and one step), so they keep their bits.
+inline constexpr double kCayleyScaledAboveS = 100.0;
+
+/// cayley_coefficients for s > kCayleyScaledAboveS, by the scaled polynomials, which also keep
+/// p_n and (1+s)^(n/2) from overflowing beyond CayleyOrder::kLargeS (|v| > 1e8). Kept apart, off
+/// the step's path.
 inline CayleyCoefficients cayley_coefficients_large(DualNumber s, const CayleyOrder& order) noexcept {
-  const DualNumber b = DualNumber(1.0) / (DualNumber(1.0) + s), a = s * b;
+  const auto [a, b] = CayleyOrder::scaled_arguments(s);
   // v.v overflowed (|v| beyond ~1e154): b is 0, outside sqrt's domain, and no pose is finite. NaN,
   // as for any overflow, which every caller's finiteness check refuses.
   if (!(b.re > 0.0)) {
@@ -64,20 +73,33 @@ inline CayleyCoefficients cayley_coefficients_large(DualNumber s, const CayleyOr
 /// @pre s.re >= 0 (s is the dual square of a dual vector)
 DUALPOSE_HOT_INLINE CayleyCoefficients cayley_coefficients(DualNumber s, const CayleyOrder& order) noexcept {
   DUALPOSE_PRECONDITION(!(s.re < 0.0), "s = v.v has a non-negative primal part");
-  if (s.re > CayleyOrder::kLargeS) return detail::cayley_coefficients_large(s, order);
+  if (s.re > detail::kCayleyScaledAboveS) return detail::cayley_coefficients_large(s, order);
   const DualNumber inv = inverse_half_power(DualNumber(1.0) + s, order.n());  // (1+s)^(-n/2)
   return {order.p(s) * inv, order.q(s) * inv};
 }
 
+namespace detail {
+/// cay_n(v) beyond |v| = 10 on SE(3): the dual part's component along the real part, which is
+/// rounding only, taken away, so that q_r . q_d = 0 to an ulp of |q_d| however large v is.
+/// @param dq cay_n(v) as computed, |q_r| = 1 to rounding
+/// @return its pose
+[[gnu::cold, gnu::noinline]] inline Pose cayley_of_large_vector(DualQuaternion dq) noexcept {
+  dq.dual.coeffs() -= dq.real.coeffs().dot(dq.dual.coeffs()) * dq.real.coeffs();
+  return pose_of_computed(dq);
+}
+}  // namespace detail
+
 /// cay_n(v) as a pose (Condurache eq. 5 in quaternion form).
 /// @param v any dual vector (dimensionless primal part, dual part in m)
 /// @param order n
-/// @return the pose cay_n(v): a unit dual quaternion to rounding, where "rounding" is that of v
-///   itself: next to a pole of its branch (|v| >> 1, e.g. 1e12 for a branch k >= 1 of a rotation
-///   by 1e-12 rad) q_r . q_d is off by up to about eps |v| |q_d|; Pose::normalize() projects it back
+/// @return the pose cay_n(v), a unit dual quaternion to rounding at any |v| (beyond |v| = 10 its
+///   parts are made orthogonal); NaN where v.v overflows
 DUALPOSE_HOT_INLINE Pose cayley(const DualVector& v, const CayleyOrder& order) noexcept {
-  const CayleyCoefficients k = cayley_coefficients(dot(v, v), order);
-  return detail::pose_of_computed(DualQuaternion::from_scalar_vector(k.scalar, k.vector * v));
+  const DualNumber s = dot(v, v);
+  const CayleyCoefficients k = cayley_coefficients(s, order);
+  const DualQuaternion dq = DualQuaternion::from_scalar_vector(k.scalar, k.vector * v);
+  if (s.re > detail::kCayleyScaledAboveS) return detail::cayley_of_large_vector(dq);
+  return detail::pose_of_computed(dq);
 }
 
 /// cay_n(v) as an orthogonal dual tensor, exactly as printed (Condurache eq. 5).

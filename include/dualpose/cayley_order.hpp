@@ -92,6 +92,20 @@ class CayleyOrder {
   /// switch to the polynomials scaled by a power of b = 1/(1+s), evaluated in a = s/(1+s) and b
   /// (docs/math.md §Tangent). Above this s they must.
   static constexpr double kLargeS = 1e16;
+  /// The arguments of the scaled polynomials, a = s/(1+s) and b = 1/(1+s), as dual numbers.
+  struct ScaledArguments {
+    DualNumber a;  ///< s/(1+s)
+    DualNumber b;  ///< 1/(1+s)
+  };
+  /// a's dual part is taken as -b's (a + b = 1 exactly): the product rule on s b adds s.du b and
+  /// s b.du, two terms of size s.du/s that cancel to s.du/s^2 and leave their rounding, eps s.du/s,
+  /// s times the value (cay_2 of a vector of 7.5e9 came 3.6e-12 off SE(3); tests/fuzz/pose_json).
+  /// @param s v.v, s.re >= 0
+  /// @return a and b at s
+  static ScaledArguments scaled_arguments(DualNumber s) noexcept {
+    const DualNumber b = DualNumber(1.0) / (DualNumber(1.0) + s);
+    return {DualNumber(s.re * b.re, -b.du), b};
+  }
   /// @param a s/(1+s); @param b 1/(1+s)
   /// @return p_n(s) b^floor(n/2)
   /// @pre a and b in [0, 1] (they are s/(1+s) and 1/(1+s) of some s >= 0); the same for the next two

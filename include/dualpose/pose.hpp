@@ -60,10 +60,9 @@ inline bool near_homogeneous(const Eigen::Matrix4d& m) noexcept {
          (m.row(3) - Eigen::RowVector4d(0.0, 0.0, 0.0, 1.0)).cwiseAbs().maxCoeff() <= kPreconditionTolerance;
 }
 
-/// The pose of a dual quaternion the core computed itself, unit only to the rounding of that
-/// computation: cay_n of a vector next to a pole of its branch amplifies the rounding of the
-/// vector's dual part (see cayley()), so the result need not meet from_dual_quaternion's
-/// tolerance. Not for input: a value from outside goes through Pose::from_dual_quaternion.
+/// The pose of a dual quaternion the core computed itself and knows to be unit to its rounding
+/// (cay_n, see cayley()), without from_dual_quaternion's check of a caller's value. Not for input:
+/// a value from outside goes through Pose::from_dual_quaternion.
 Pose pose_of_computed(const DualQuaternion& dq) noexcept;
 }  // namespace detail
 

@@ -71,7 +71,7 @@ DUALPOSE_HOT_INLINE DualVector apply_tangent_s(const TangentCoefficients& k, con
 inline DualTensor tangent_t(const DualVector& v, const CayleyOrder& order) noexcept {
   const DualNumber s = dot(v, v);
   if (s.re > CayleyOrder::kLargeS) {  // |v| > 1e8: scaled so that nothing overflows (T -> 0 as |v| grows)
-    const DualNumber b = DualNumber(1.0) / (DualNumber(1.0) + s), a = s * b;
+    const auto [a, b] = CayleyOrder::scaled_arguments(s);
     const DualNumber ps = order.p_scaled(a, b), qs = order.q_scaled(a, b);
     const DualNumber skew_b = order.n() % 2 ? b : b * b;
     return isotropic_skew_outer(DualNumber(2.0) * qs * ps * b, DualNumber(2.0) * qs * qs * skew_b,

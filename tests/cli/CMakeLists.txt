@@ -7,7 +7,8 @@ if(TARGET dualpose)  # only with DUALPOSE_BUILD_SERVICE
 endif()
 add_executable(dualpose_cli_tests ${DUALPOSE_CLI_TEST_SOURCES})
 target_link_libraries(dualpose_cli_tests PRIVATE dualpose::json GTest::gtest GTest::gtest_main)
-target_compile_definitions(dualpose_cli_tests PRIVATE DUALPOSE_VECTORS_DIR="${DUALPOSE_VECTORS_DIR}")
+target_compile_definitions(dualpose_cli_tests PRIVATE DUALPOSE_VECTORS_DIR="${DUALPOSE_VECTORS_DIR}"
+                                                     DUALPOSE_BASELINE_DIR="${DUALPOSE_BASELINE_DIR}")
 if(TARGET dualpose)
   target_compile_definitions(dualpose_cli_tests PRIVATE DUALPOSE_CLI="$<TARGET_FILE:dualpose>")
   add_dependencies(dualpose_cli_tests dualpose)

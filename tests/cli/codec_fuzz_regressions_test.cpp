@@ -1,5 +1,6 @@
 // Inputs the fuzz harnesses (tests/fuzz) broke the JSON codecs with, one test each, named by what
 // went wrong; each input is also in tests/fuzz/corpus/<harness>/crash-<what>.
+#include <cmath>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -29,6 +30,17 @@ TEST(PoseCodecFuzzRegressions, ExponentialTooLargeForAFinitePoseIsRefused) {
 TEST(PoseCodecFuzzRegressions, RodriguesTooLargeForAFinitePoseIsRefused) {
   EXPECT_EQ(refusal(R"({"rodrigues":{"order":1,"vector":{"primal":[1e300,0,0],"dual":[0,1e300,0]}}})"),
             "rodrigues: too large: the pose is not finite");
+}
+
+// pose_json: cay_2 of a Rodrigues vector of 7.5e9 came 3.6e-12 off SE(3), beyond the harness's
+// 1e-12: w's dual part was the rounding of two cancelling terms (tests/core, CoreFuzzRegressions).
+TEST(PoseCodecFuzzRegressions, RodriguesOfAHugeVectorIsOnSE3) {
+  const Pose pose = pose_from_json(Json::parse(
+      R"({"rodrigues":{"order":2,"branch":1,"vector":{"primal":[3.405995358726047,-1.41950562561385042164,7536686553],)"
+      R"("dual":[92.25509372810669,-63.94759015531953,98407511773010]}}})"));
+  const DualQuaternion& dq = pose.raw();
+  EXPECT_LE(std::abs(dq.real.coeffs().dot(dq.dual.coeffs())), 1e-15 * dq.dual.norm());
+  EXPECT_NEAR(dq.real.norm(), 1.0, 1e-15);
 }
 
 // pose_json: a position of 1e300 m was accepted, but its screw (|rho| overflows) has a null

@@ -31,6 +31,34 @@ double pose_distance(const Pose& a, const Pose& b) {
   return std::max(rot, pos);
 }
 
+// ---- bits a change must keep ------------------------------------------------------------------
+
+// tests/data/baseline/typical_poses.jsonl: typical poses in every form, and the dual quaternion
+// `dualpose convert` gave for each before cay_n took the scaled form beyond |v| = 10 (the fix of
+// orthogonality for large Rodrigues vectors). Every input still decodes to those bits but the
+// Rodrigues vectors beyond |v| = 10, which move by rounding only.
+TEST(PoseCodecBaseline, TypicalPosesDecodeToTheBitsTheyHadBefore) {
+  const auto lines = test::read_json_lines(test::baseline_file("typical_poses.jsonl"));
+  int same = 0, moved = 0;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const Json& input = lines[i].at("input");
+    const Json& expected = lines[i].at("dual_quaternion");
+    const Json got = dual_quaternion_to_json(pose_from_json(input).dual_quaternion());
+    const bool large =
+        input.contains("rodrigues") && rodrigues_from_json(input.at("rodrigues")).vector->primal.squaredNorm() > 100.0;
+    if (large) {
+      EXPECT_EQ(json_mismatch(got, expected, 1e-14, 1e-15), "") << "line " << i + 1 << ": " << input.dump();
+      ++moved;
+    } else {
+      // The shortest text that reads back as the same double: equal text, equal bits.
+      EXPECT_EQ(got.dump(), expected.dump()) << "line " << i + 1 << ": " << input.dump();
+      ++same;
+    }
+  }
+  EXPECT_GE(same, 500);
+  EXPECT_GE(moved, 10);
+}
+
 // ---- reference vectors --------------------------------------------------------------------------
 
 TEST(PoseCodecVectors, EveryFormDecodesToThePoseThatEncodesToEveryOtherForm) {

@@ -24,6 +24,8 @@ inline std::vector<Json> read_json_lines(const std::string& path) {
 }
 
 inline std::string vectors_file(const std::string& name) { return std::string(DUALPOSE_VECTORS_DIR) + "/" + name; }
+/// A file of tests/data/baseline: what the code gave before a change that keeps those bits.
+inline std::string baseline_file(const std::string& name) { return std::string(DUALPOSE_BASELINE_DIR) + "/" + name; }
 
 inline double max_abs(const Json& array) {
   double m = 0.0;

@@ -251,5 +251,102 @@ TEST(Cayley, PureTranslationIsPureDual) {
   }
 }
 
+// ---- cay_n of large vectors ----------------------------------------------------------------
+
+/// A dual vector whose primal part is 10^[lo, hi] long and dual part 10^[-3, 25], uniform in the
+/// exponents: the Rodrigues vectors from the chart steps up to those next to a branch's pole.
+DualVector log_uniform_vector(Rng& rng, double lo, double hi) {
+  return {std::pow(10.0, uniform(rng, lo, hi)) * random_unit_vector(rng),
+          std::pow(10.0, uniform(rng, -3.0, 25.0)) * random_unit_vector(rng)};
+}
+
+TEST(Cayley, IsAUnitDualQuaternionAtEverySize) {
+  Rng rng(3015);
+  for (int n = 1; n <= CayleyOrder::kMaxOrder; ++n) {
+    const CayleyOrder order(n);
+    for (int i = 0; i < kRandomCases / 2; ++i) {
+      const DualVector v = log_uniform_vector(rng, -3.0, 15.0);
+      const DualQuaternion dq = cayley(v, order).raw();
+      // Orthogonality relative to |q_d| itself: a dual part far below 1 m is held to it too.
+      ASSERT_LE(std::abs(dq.real.coeffs().dot(dq.dual.coeffs())), 1e-14 * dq.dual.norm()) << n << fmt(v);
+      ASSERT_LE(std::abs(dq.real.squaredNorm() - 1.0), 2e-14) << n << fmt(v);
+    }
+  }
+}
+
+// The closed forms of orders 1 and 2, whose dual parts have no cancelling terms:
+//   cay_1(v) = (1, v) / sqrt(1 + s),  cay_2(v) = (1 - s, 2 v) / (1 + s),  s = v.v (dual).
+// Beyond |v| = 10 the direct form lost w's dual part for even n (1e-3 of |q_d| at |v| = 1e13).
+TEST(Cayley, OfOrdersOneAndTwoIsTheClosedFormAtEverySize) {
+  Rng rng(3016);
+  for (int n : {1, 2}) {
+    for (int i = 0; i < kRandomCases; ++i) {
+      const DualVector v = log_uniform_vector(rng, -3.0, 15.0);
+      const DualNumber s = dot(v, v);
+      const double one_plus_s = 1.0 + s.re;
+      DualNumber w, c;
+      if (n == 1) {
+        const double root = std::sqrt(one_plus_s);
+        w = c = DualNumber(1.0 / root, -0.5 * s.du / (one_plus_s * root));
+      } else {
+        const double du = -2.0 * s.du / (one_plus_s * one_plus_s);
+        w = DualNumber((1.0 - s.re) / one_plus_s, du);
+        c = DualNumber(2.0 / one_plus_s, du);
+      }
+      const DualQuaternion expected = DualQuaternion::from_scalar_vector(w, c * v);
+      const DualQuaternion got = cayley(v, CayleyOrder(n)).raw();
+      // The dual part to the size of the terms it sums (c v_d and c_du v_p may cancel).
+      const double scale = std::abs(w.du) + std::abs(c.re) * v.dual.norm() + std::abs(c.du) * v.primal.norm();
+      ASSERT_LE((got.real.coeffs() - expected.real.coeffs()).norm(), 2e-15) << n << fmt(v);
+      ASSERT_LE((got.dual.coeffs() - expected.dual.coeffs()).norm(), 1e-14 * scale) << n << fmt(v);
+    }
+  }
+}
+
+// Branch n/2 of an even order has its pole at zero rotation: |v| ~ 2n / alpha. Its pose comes back
+// on SE(3) (before the scaled form, q_r . q_d was 7e-4 of |q_d| at alpha = 1e-12, n = 2).
+TEST(Cayley, BranchNextToItsPoleGivesThePoseBackOnSE3) {
+  Rng rng(3017);
+  for (int n : {2, 4, 6, 16}) {
+    const CayleyOrder order(n);
+    for (int i = 0; i < 1000; ++i) {
+      const double alpha = std::pow(10.0, uniform(rng, -12.0, -3.0));
+      const Pose pose =
+          Pose::from_rotation_position(quaternion_angle_axis(alpha, random_unit_vector(rng)), random_vector(rng, 10.0));
+      const RodriguesVector v = rodrigues(pose, order, n / 2);
+      ASSERT_TRUE(v.vector.has_value()) << n << " " << alpha;
+      const Pose back = cayley(*v.vector, order);
+      const DualQuaternion dq = back.raw();
+      ASSERT_LE(std::abs(dq.real.coeffs().dot(dq.dual.coeffs())), 1e-14 * dq.dual.norm()) << n << " " << alpha;
+      ASSERT_TRUE(same_pose(back, pose, {1e-14, 1e-14})) << n << " " << alpha;
+    }
+  }
+}
+
+// tests/data/baseline/typical_poses.jsonl holds cay_n(v) and exp(w) as the code gave them before
+// the scaled form took over beyond |v| = 10: every vector up to it must still give those bits (the
+// integrators' chart steps among them), so that no pose any path computed has changed.
+TEST(Cayley, VectorsUpToTenKeepTheBitsTheyHadBefore) {
+  int rodrigues_checked = 0, exponential_checked = 0;
+  for (const JsonLine& line : read_jsonl(baseline_path("typical_poses.jsonl"))) {
+    const nlohmann::json& input = line.value.at("input");
+    const DualQuaternion expected = json_dual_quaternion(line.value.at("dual_quaternion"));
+    if (input.contains("rodrigues")) {
+      const nlohmann::json& r = input.at("rodrigues");
+      const DualVector v = json_dual_vector(r.at("vector"));
+      if (v.primal.squaredNorm() > detail::kCayleyScaledAboveS) continue;
+      EXPECT_TRUE(same_bits(cayley(v, CayleyOrder(r.at("order").get<int>())).dual_quaternion(), expected))
+          << "line " << line.number;
+      ++rodrigues_checked;
+    } else if (input.contains("exponential")) {
+      EXPECT_TRUE(same_bits(exp(json_dual_vector(input.at("exponential"))).dual_quaternion(), expected))
+          << "line " << line.number;
+      ++exponential_checked;
+    }
+  }
+  EXPECT_GE(rodrigues_checked, 400);
+  EXPECT_GE(exponential_checked, 40);
+}
+
 }  // namespace
 }  // namespace dualpose::test

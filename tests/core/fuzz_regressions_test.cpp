@@ -107,5 +107,18 @@ TEST(CoreFuzzRegressions, CayleyOfAVectorWhoseSquareOverflowsIsNotFinite) {
   for (int n : {1, 2, 3, 4}) EXPECT_FALSE(cayley(v, CayleyOrder(n)).allFinite()) << n;
 }
 
+// pose_json: cay_2 of a Rodrigues vector of 7.5e9 (branch 1 of a rotation by 5e-10 rad) was
+// 3.6e-12 off SE(3): w's dual part, -9.2e-16, came out as -3.6e-12, the rounding of two terms of
+// 2.6e4 that the product rule on a = s/(1+s) cancels. In closed form it is -2 s.du / (1+s)^2.
+TEST(CoreFuzzRegressions, CayleyOfAHugeVectorIsOnSE3) {
+  const DualVector v{Eigen::Vector3d(3.405995358726047, -1.41950562561385042164, 7536686553),
+                     Eigen::Vector3d(92.25509372810669, -63.94759015531953, 98407511773010)};
+  const DualQuaternion dq = cayley(v, CayleyOrder(2)).raw();
+  const DualNumber s = dot(v, v);
+  const double w_du = -2.0 * s.du / ((1.0 + s.re) * (1.0 + s.re));
+  EXPECT_NEAR(dq.dual.w(), w_du, 1e-15 * dq.dual.norm());
+  EXPECT_LE(std::abs(dq.real.coeffs().dot(dq.dual.coeffs())), 1e-15 * dq.dual.norm());
+}
+
 }  // namespace
 }  // namespace dualpose

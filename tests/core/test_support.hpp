@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <optional>
 #include <random>
@@ -186,6 +187,8 @@ struct JsonLine {
 };
 
 inline std::string vectors_path(const std::string& file) { return std::string(DUALPOSE_VECTORS_DIR) + "/" + file; }
+/// A file of tests/data/baseline: what the code gave before a change that keeps those bits.
+inline std::string baseline_path(const std::string& file) { return std::string(DUALPOSE_BASELINE_DIR) + "/" + file; }
 
 /// Every line of a JSON-lines file (blank lines are an error: nothing is skipped silently).
 inline std::vector<JsonLine> read_jsonl(const std::string& path) {
@@ -233,6 +236,12 @@ inline DualTensor json_dual_tensor(const nlohmann::json& j) {
 }
 inline DualQuaternion json_dual_quaternion(const nlohmann::json& j) {
   return {json_quat(j.at("real")), json_quat(j.at("dual"))};
+}
+
+/// @return true when a and b hold the same bits, component by component (so 0 and -0 differ)
+inline bool same_bits(const DualQuaternion& a, const DualQuaternion& b) {
+  const Eigen::Vector4d pa[] = {a.real.coeffs(), a.dual.coeffs()}, pb[] = {b.real.coeffs(), b.dual.coeffs()};
+  return std::memcmp(pa, pb, sizeof pa) == 0;
 }
 
 // ---- small independent references ------------------------------------------------------------
