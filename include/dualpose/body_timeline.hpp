@@ -24,14 +24,21 @@
 /// push() and set_pose() never throw and allocate nothing unless the history pool grows (see
 /// sample_history.hpp); snapshot(true) and restore() of a snapshot with history are not hot.
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "dualpose/cayley_order.hpp"
+#include "dualpose/dual_quaternion.hpp"
+#include "dualpose/dual_vector.hpp"
 #include "dualpose/integrator.hpp"
+#include "dualpose/integrator_steps.hpp"
+#include "dualpose/pose.hpp"
 #include "dualpose/sample_history.hpp"
 #include "dualpose/session_rule.hpp"
 

@@ -13,6 +13,7 @@
 /// are divided here exactly, as polynomials, so S and T are smooth everywhere.
 
 #include <array>
+#include <cstddef>
 #include <initializer_list>
 #include <stdexcept>
 #include <string>

@@ -11,6 +11,9 @@
 #include <cmath>
 
 #include "dualpose/detail/half_angle_vector.hpp"
+#include "dualpose/dual_number.hpp"
+#include "dualpose/dual_quaternion.hpp"
+#include "dualpose/dual_vector.hpp"
 #include "dualpose/pose.hpp"
 
 namespace dualpose {

@@ -26,7 +26,11 @@
 #include <string_view>
 
 #include "dualpose/cayley.hpp"
+#include "dualpose/cayley_order.hpp"
 #include "dualpose/detail/precondition.hpp"
+#include "dualpose/dual_number.hpp"
+#include "dualpose/dual_vector.hpp"
+#include "dualpose/enum_names.hpp"
 #include "dualpose/exponential.hpp"
 #include "dualpose/integrator_steps.hpp"
 #include "dualpose/pose.hpp"

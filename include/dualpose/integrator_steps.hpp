@@ -9,14 +9,21 @@
 /// S(dv)^T wB_hat (body). The step returns dv at the end of the step.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 
 #include "dualpose/cayley.hpp"
+#include "dualpose/cayley_order.hpp"
 #include "dualpose/detail/inline.hpp"
 #include "dualpose/detail/precondition.hpp"
 #include "dualpose/detail/tan_series.hpp"
+#include "dualpose/dual_number.hpp"
+#include "dualpose/dual_quaternion.hpp"
+#include "dualpose/dual_vector.hpp"
 #include "dualpose/enum_names.hpp"
+#include "dualpose/pose.hpp"
 #include "dualpose/tangent.hpp"
 #include "dualpose/twist_hold.hpp"
 

@@ -7,6 +7,7 @@
 /// velocity of the body point at the world origin. Given N >= 3 non-collinear points this is
 /// solved for the dual twist w_hat = w + eps v0 (rad/s, m/s, space frame) by least squares.
 
+#include <cmath>
 #include <optional>
 
 #include <Eigen/Core>

@@ -15,12 +15,17 @@
 /// Not thread-safe: one owner (the service's pipeline lock) serializes every body and the pool.
 
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <new>
 #include <vector>
 
+#include "dualpose/dual_quaternion.hpp"
+#include "dualpose/dual_vector.hpp"
 #include "dualpose/integrator.hpp"
+#include "dualpose/integrator_steps.hpp"
+#include "dualpose/pose.hpp"
 
 namespace dualpose {
 

@@ -12,7 +12,10 @@
 
 #include "dualpose/detail/half_angle_vector.hpp"
 #include "dualpose/detail/precondition.hpp"
+#include "dualpose/dual_number.hpp"
+#include "dualpose/dual_quaternion.hpp"
 #include "dualpose/dual_tensor.hpp"
+#include "dualpose/dual_vector.hpp"
 #include "dualpose/pose.hpp"
 
 namespace dualpose {

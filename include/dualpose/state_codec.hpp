@@ -30,12 +30,21 @@
 /// and a record without history has one size (kRecordBytes). decode() checks the format and then
 /// the values (snapshot_problem()): a record it accepts is a state a body can be in.
 
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <initializer_list>
 #include <utility>
 #include <vector>
 
 #include "dualpose/body_timeline.hpp"
+#include "dualpose/dual_quaternion.hpp"
+#include "dualpose/dual_vector.hpp"
+#include "dualpose/integrator.hpp"
+#include "dualpose/integrator_steps.hpp"
+#include "dualpose/pose.hpp"
+#include "dualpose/sample_history.hpp"
+#include "dualpose/session_rule.hpp"
 
 namespace dualpose {
 

@@ -17,7 +17,9 @@
 
 #include "dualpose/cayley_order.hpp"
 #include "dualpose/detail/inline.hpp"
+#include "dualpose/dual_number.hpp"
 #include "dualpose/dual_tensor.hpp"
+#include "dualpose/dual_vector.hpp"
 
 namespace dualpose {
 

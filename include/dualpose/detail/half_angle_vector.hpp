@@ -13,6 +13,7 @@
 
 #include "dualpose/detail/precondition.hpp"
 #include "dualpose/dual_quaternion.hpp"
+#include "dualpose/dual_vector.hpp"
 
 namespace dualpose::detail {
 
