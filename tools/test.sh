@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The test command: installs what is missing, builds, and runs every test (ctest) inside a private
 # loopback-only network namespace (the 60 s soak included: ctest soak.short); then runs the core's tests
-# again under ASan/UBSan, and every fuzz harness for 30 s.
+# again under ASan/UBSan, and every fuzz harness for a fixed number of inputs (about 20 s each).
 # Usage: bash tools/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,8 +24,9 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print
   ctest --test-dir build-asan --output-on-failure -L core -j"$jobs"
 phase "sanitizer tests"
 
-# Fuzzing, the short form: every harness of tests/fuzz for 30 s from a fixed seed (clang, ASan +
-# UBSan, build-fuzz), so a CI run is repeatable. The long form, with fresh seeds:
+# Fuzzing, the short form: every harness of tests/fuzz for a fixed number of inputs from seed 1
+# (clang, ASan + UBSan, build-fuzz; the numbers are in tools/fuzz.sh), so that every CI run, on any
+# machine, explores the same inputs. The long form, for a time with fresh seeds:
 # bash tools/fuzz.sh --seconds 3600 (README, "Fuzzing and soak").
-bash tools/fuzz.sh --seconds 30 --seed 1
+bash tools/fuzz.sh --ci
 phase "fuzzing"
