@@ -131,8 +131,9 @@ for h in "${harnesses[@]}"; do
   added=$(awk '/stat::new_units_added/ {print $2}' "$scratch/$h.log")
   # Coverage and features at the end: equal on two machines when they explored the same inputs.
   reached=$(awk '/DONE/ {for (i = 1; i < NF; i++) if ($i == "cov:" || $i == "ft:") printf "%s %s ", $i, $(i + 1)}' "$scratch/$h.log")
+  used_seed=$(awk '/INFO: Seed:/ {print $3; exit}' "$scratch/$h.log")  # libFuzzer's own pick for seed 0
   ms=$(cat "$scratch/$h.ms" 2>/dev/null || echo 0)
-  echo "fuzz: $h: ${execs:-?} inputs in $((ms / 1000)).$(printf '%03d' $((ms % 1000))) s (${rate:-?}/s, seed $seed)," \
+  echo "fuzz: $h: ${execs:-?} inputs in $((ms / 1000)).$(printf '%03d' $((ms % 1000))) s (${rate:-?}/s, seed ${used_seed:-$seed})," \
        "${reached}${added:-?} new, corpus $(ls "tests/fuzz/corpus/$h" | wc -l) committed"
 done
 for h in "${failed[@]}"; do
