@@ -69,6 +69,14 @@ inline CayleyCoefficients cayley_coefficients_large(DualNumber s, const CayleyOr
 }
 }  // namespace detail
 
+namespace detail {
+/// cayley_coefficients for s <= kCayleyScaledAboveS: p_n(s) and q_n(s) over (1+s)^(n/2).
+DUALPOSE_HOT_INLINE CayleyCoefficients cayley_coefficients_direct(DualNumber s, const CayleyOrder& order) noexcept {
+  const DualNumber inv = inverse_half_power(DualNumber(1.0) + s, order.n());  // (1+s)^(-n/2)
+  return {order.p(s) * inv, order.q(s) * inv};
+}
+}  // namespace detail
+
 /// The coefficients of cay_n(v) = (w, c v) as a unit dual quaternion (docs/math.md §Cayley).
 /// @param s v.v, a dual number
 /// @param order n
@@ -77,16 +85,19 @@ inline CayleyCoefficients cayley_coefficients_large(DualNumber s, const CayleyOr
 DUALPOSE_HOT_INLINE CayleyCoefficients cayley_coefficients(DualNumber s, const CayleyOrder& order) noexcept {
   DUALPOSE_PRECONDITION(!(s.re < 0.0), "s = v.v has a non-negative primal part");
   if (s.re > detail::kCayleyScaledAboveS) return detail::cayley_coefficients_large(s, order);
-  const DualNumber inv = inverse_half_power(DualNumber(1.0) + s, order.n());  // (1+s)^(-n/2)
-  return {order.p(s) * inv, order.q(s) * inv};
+  return detail::cayley_coefficients_direct(s, order);
 }
 
 namespace detail {
-/// cay_n(v) beyond |v| = 10 on SE(3): the dual part's component along the real part, which is
-/// rounding only, taken away, so that q_r . q_d = 0 to an ulp of |q_d| however large v is.
-/// @param dq cay_n(v) as computed, |q_r| = 1 to rounding
-/// @return its pose
-[[gnu::cold, gnu::noinline]] inline Pose cayley_of_large_vector(DualQuaternion dq) noexcept {
+/// cay_n(v) beyond |v| = 10, on SE(3): by the scaled polynomials, and the dual part's component
+/// along the real part, which is rounding only, taken away, so that q_r . q_d = 0 to an ulp of
+/// |q_d| however large v is. Out of line: the steps' path never comes here.
+/// @param v the vector; @param s v.v, s.re > kCayleyScaledAboveS; @param order n
+/// @return cay_n(v)
+[[gnu::cold, gnu::noinline]] inline Pose cayley_of_large_vector(const DualVector& v, DualNumber s,
+                                                                 const CayleyOrder& order) noexcept {
+  const CayleyCoefficients k = cayley_coefficients_large(s, order);
+  DualQuaternion dq = DualQuaternion::from_scalar_vector(k.scalar, k.vector * v);
   dq.dual.coeffs() -= dq.real.coeffs().dot(dq.dual.coeffs()) * dq.real.coeffs();
   return pose_of_computed(dq);
 }
@@ -99,10 +110,9 @@ namespace detail {
 ///   parts are made orthogonal); NaN where v.v overflows
 DUALPOSE_HOT_INLINE Pose cayley(const DualVector& v, const CayleyOrder& order) noexcept {
   const DualNumber s = dot(v, v);
-  const CayleyCoefficients k = cayley_coefficients(s, order);
-  const DualQuaternion dq = DualQuaternion::from_scalar_vector(k.scalar, k.vector * v);
-  if (s.re > detail::kCayleyScaledAboveS) return detail::cayley_of_large_vector(dq);
-  return detail::pose_of_computed(dq);
+  if (s.re > detail::kCayleyScaledAboveS) return detail::cayley_of_large_vector(v, s, order);
+  const CayleyCoefficients k = detail::cayley_coefficients_direct(s, order);
+  return detail::pose_of_computed(DualQuaternion::from_scalar_vector(k.scalar, k.vector * v));
 }
 
 /// cay_n(v) as an orthogonal dual tensor, exactly as printed (Condurache eq. 5).
