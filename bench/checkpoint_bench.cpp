@@ -1,7 +1,7 @@
-// The cost of a checkpoint (README "Restart without loss"): encoding 10^4 bodies' states, and
-// writing the file atomically (temporary file, fsync, rename, fsync of the directory), beside a
-// baseline in the same run: the same bytes written with no fsync (what the page cache alone
-// costs). The file's size is reported as a counter.
+// The cost of a checkpoint (docs/state-and-recovery.md §Restart without loss): encoding 10^4
+// bodies' states, and writing the file atomically (temporary file, fsync, rename, fsync of the
+// directory), beside a baseline in the same run: the same bytes written with no fsync (what the
+// page cache alone costs). The file's size is reported as a counter.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>

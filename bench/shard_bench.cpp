@@ -1,4 +1,4 @@
-// What a shard pays per twist (README "Scaling out"), in the pipeline alone (no DDS), beside a
+// What a shard pays per twist (docs/scaling.md §Shards), in the pipeline alone (no DDS), beside a
 // baseline in the same run: an unsharded pipeline's twist (validate, integrate, publish to a sink
 // that keeps the pose). A shard's twist of a body it owns costs that plus the owner check; a twist of
 // another shard's body is checked and kept for a take-over (ShardBacklog) instead. 1000 bodies, the

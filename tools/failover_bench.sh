@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The hot standby's failover gap (README "Hot standby", BENCHMARKS.md): runs the kill -9 test of
+# The hot standby's failover gap (docs/state-and-recovery.md, BENCHMARKS.md): runs the kill -9 test of
 # tests/recovery/standby_test.cpp N times (default 20) inside the loopback namespace and prints the
 # gap from the kill to the first standby pose a contract subscriber receives, p50 and max, in ms.
 #   bash tools/failover_bench.sh [N] [build dir]

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Several hosts on one machine (README "Several hosts"): network namespaces h1..hN (N = 2 or 3),
+# Several hosts on one machine (docs/deployment.md): network namespaces h1..hN (N = 2 or 3),
 # each with one interface eth0 (10.77.0.K/24) joined by a veth pair to a bridge in a namespace of
 # its own. Nothing else is attached: no uplink, so no packet can leave the machine. The interface
 # is called eth0 so that deploy/cyclonedds-lan.xml applies to it unchanged.

@@ -40,6 +40,6 @@ phase "sanitizer tests"
 
 # Fuzzing, the short form: every harness of tests/fuzz for 30 s from a fixed seed (clang, ASan +
 # UBSan, build-fuzz), so a CI run is repeatable. The long form, with fresh seeds:
-# bash tools/fuzz.sh --seconds 3600 (README, "Fuzzing and soak").
+# bash tools/fuzz.sh --seconds 3600 (docs/building-and-testing.md §Fuzzing).
 bash tools/fuzz.sh --seconds 30 --seed 1
 phase "fuzzing"

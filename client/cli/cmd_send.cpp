@@ -224,12 +224,12 @@ void register_send(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--depth", options->depth,
                   "Writer keep-last depth per body; to lose nothing across a network cut, at least the rate per body "
-                  "times the cut (README \"Several hosts\")")
+                  "times the cut (docs/deployment.md §When the network fails)")
       ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();
   sub->add_option("--durability", options->durability,
                   "transient-local: a dualposed that restarts (or joins) replays the last --depth samples of each "
-                  "body (README \"Restart without loss\"); volatile: samples sent while it is down are lost")
+                  "body (docs/state-and-recovery.md); volatile: samples sent while it is down are lost")
       ->transform(CLI::CheckedTransformer(std::map<std::string, dds::Durability>{
           {"volatile", dds::Durability::Volatile}, {"transient-local", dds::Durability::TransientLocal}}))
       ->capture_default_str();

@@ -5,7 +5,7 @@
 // docs/protocol.md §JSON forms): one DualQuaternionPose on <prefix>set_pose (DDS; its seq is 0 and
 // ignored) or one dual_quaternion_pose_t on DUALPOSE_SET_POSE (LCM). The default stamp is the wall
 // clock now, the clock `dualpose send --motion` stamps with. What the service does with it is
-// README "State and recovery"; its outcome is counted in <prefix>status2.
+// docs/state-and-recovery.md; its outcome is counted in <prefix>status2.
 #include <chrono>
 #include <cstdint>
 #include <memory>

@@ -9,7 +9,7 @@ dds_return_t check(dds_return_t rc, const char* what) {
   if (rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
     throw std::runtime_error(std::string(what) +
                              ": not allowed by DDS Security (the permissions document of this identity does not grant "
-                             "it; README \"Security\")");
+                             "it; docs/deployment.md §Security)");
   if (rc < 0) throw std::runtime_error(std::string(what) + ": " + dds_strretcode(rc));
   return rc;
 }

@@ -10,7 +10,8 @@
 
 namespace dualpose::dds {
 
-/// Per body: 1 s at 1 kHz, what a restarted dualposed can replay (README "Restart without loss").
+/// Per body: 1 s at 1 kHz, what a restarted dualposed can replay (docs/state-and-recovery.md
+/// §Restart without loss).
 inline constexpr std::int32_t kDefaultTwistDepth = 1000;
 
 struct TwistPublisherOptions {

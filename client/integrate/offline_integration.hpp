@@ -7,10 +7,10 @@
 /// Each body has its own BodyTimeline, the very code the service runs on a live stream (sessions,
 /// retained history, reorder window; every sample from one unknown writer, as on LCM); bodies are
 /// independent and may be interleaved. A sample the body rejects fails its line
-/// ("<body>: <reason>") and changes nothing (but may count towards a take-over, README "State and
-/// recovery"). A line {"body":..,"stamp_ns":..,"set_pose":POSE_OBJECT} sets the body's pose at
-/// that stamp as `dualpose set-pose` does; it outputs the corrected latest pose when the body had
-/// started.
+/// ("<body>: <reason>") and changes nothing (but may count towards a take-over,
+/// docs/state-and-recovery.md). A line {"body":..,"stamp_ns":..,"set_pose":POSE_OBJECT} sets the
+/// body's pose at that stamp as `dualpose set-pose` does; it outputs the corrected latest pose when
+/// the body had started.
 
 #include <cstdint>
 #include <functional>

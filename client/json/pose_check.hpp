@@ -1,6 +1,6 @@
 #pragma once
 /// @file json/pose_check.hpp
-/// The input tolerances (README, "Input tolerances"): a pose from the numbers of one form,
+/// The input tolerances (docs/protocol.md §Input tolerances): a pose from the numbers of one form,
 /// checked and projected exactly onto SE(3), or InputError naming the field and the fault. The
 /// JSON decoders (json/pose_json.hpp) read the numbers and call these; so does every other reader
 /// of a pose from outside (the Python module's arrays), so that every door has the same tolerances
@@ -26,7 +26,7 @@
 namespace dualpose::json {
 
 /// How far (absolute, on dimensionless quantities; relative to max(1, size) on lengths) an
-/// input may be from a valid pose before it is rejected. See README, "Input tolerances".
+/// input may be from a valid pose before it is rejected. See docs/protocol.md §Input tolerances.
 inline constexpr double kInputTolerance = 1e-6;
 
 /// The largest position coordinate (m) a decoder accepts (one beyond it by at most

@@ -6,7 +6,7 @@
 ///
 /// Encoders take core values and never fail. Decoders check the input and throw InputError
 /// naming the field; a value within kInputTolerance of a valid pose is accepted and projected
-/// exactly onto SE(3) (README, "Input tolerances"; the checks are json/pose_check.hpp's).
+/// exactly onto SE(3) (docs/protocol.md §Input tolerances; the checks are json/pose_check.hpp's).
 
 #include <array>
 #include <cstdint>

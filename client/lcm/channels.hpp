@@ -33,7 +33,7 @@ inline constexpr std::string_view kStatusChannel = "DUALPOSE_STATUS";
 inline constexpr std::string_view kStatus2Channel = "DUALPOSE_STATUS2";
 /// service_counters_t: every counter of the service by name (docs/protocol.md §Counters).
 inline constexpr std::string_view kCountersChannel = "DUALPOSE_COUNTERS";
-/// In: dual_quaternion_pose_t, seq ignored (README "State and recovery").
+/// In: dual_quaternion_pose_t, seq ignored (docs/state-and-recovery.md).
 inline constexpr std::string_view kSetPoseChannel = "DUALPOSE_SET_POSE";
 
 /// The message of each pose kind, in wire::PoseKind order.

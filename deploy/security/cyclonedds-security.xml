@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  DDS Security for dualpose (README "Security"): authentication, access control and encryption
+  DDS Security for dualpose (docs/deployment.md): authentication, access control and encryption
   with the Cyclone DDS plugins Debian ships (libdds_security_auth, _crypto, _ac). Add it after the
   network configuration in CYCLONEDDS_URI (a comma-separated list of files, merged in order), and
   name the identity of the process:

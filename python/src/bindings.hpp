@@ -47,9 +47,9 @@ order, branch: of the rodrigues form (input: the order; output: order and branch
 branch is singular, e.g. order 1 at a half turn).
 
 Raises ValueError naming the row (e.g. "row 3: dual_quaternion.real: quaternion norm 1.5 is not 1
-(tolerance 1e-06)") for an input that is not a valid pose with the CLI's tolerances (README
-"Input tolerances"), a NaN where the form has no null, or a wrong shape; TypeError for an input
-that is not numbers.
+(tolerance 1e-06)") for an input that is not a valid pose with the CLI's tolerances
+(docs/protocol.md §Input tolerances), a NaN where the form has no null, or a wrong shape;
+TypeError for an input that is not numbers.
 
 )doc";
 

@@ -159,7 +159,7 @@ void add_flags(CLI::App& app, Flags& f) {
                    "service.standby: a hot standby, publishing nothing until the active instance's liveliness is lost");
   f.shard_option = app.add_flag("--shard", f.shard,
                                 "service.shard = auto: split the bodies with the other shards on the domain "
-                                "(README \"Scaling out\"; needs --liveliness-lease)");
+                                "(docs/scaling.md §Shards; needs --liveliness-lease)");
   app.add_flag("--print-config", f.print_config, "print the effective configuration as TOML and exit");
   app.set_version_flag("--version", "dualposed 0.1.0");
 }

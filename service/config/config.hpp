@@ -86,7 +86,7 @@ inline constexpr double kMaxBodyIdle = 86400.0;
 /// integrator.history_max_samples at most: some 80 MiB of one body's history.
 inline constexpr std::uint32_t kMaxHistorySamples = 1u << 20;
 
-/// service.shard: whether this instance is one shard of several (README "Scaling out").
+/// service.shard: whether this instance is one shard of several (docs/scaling.md §Shards).
 enum class ShardMode : std::uint8_t { Off, Auto };
 
 }  // namespace dualpose::service
@@ -111,8 +111,8 @@ struct ServiceConfig {
   /// Transient-local: the reader also gets each transient-local writer's retained history (a
   /// restart replays what it missed) and still reads volatile writers (service/twist_source.hpp).
   dds::Durability twist_durability = dds::Durability::TransientLocal;
-  /// The state writer's liveliness lease (s) for a standby to watch; 0: no state topic (README
-  /// "Hot standby").
+  /// The state writer's liveliness lease (s) for a standby to watch; 0: no state topic
+  /// (docs/state-and-recovery.md §Hot standby).
   double liveliness_lease_s = 0.0;
   std::vector<wire::PoseKind> topics{wire::kAllPoseKinds.begin(), wire::kAllPoseKinds.end()};
   std::vector<int> rodrigues_orders{wire::kDefaultRodriguesOrders.begin(), wire::kDefaultRodriguesOrders.end()};
@@ -124,10 +124,10 @@ struct ServiceConfig {
   std::uint32_t max_bodies = 100000;
   double status_period_s = 1.0;
   double shutdown_ack_timeout_s = 2.0;
-  std::string checkpoint;            ///< the checkpoint file; empty: none (README "Restart without loss")
+  std::string checkpoint;            ///< the checkpoint file; empty: none (docs/state-and-recovery.md)
   double checkpoint_period_s = 0.1;  ///< between checkpoint writes, and state topic writes
   bool standby = false;              ///< a hot standby: publish nothing until the active instance is gone
-  ShardMode shard = ShardMode::Off;  ///< split the bodies with the other shards on the domain (README "Scaling out")
+  ShardMode shard = ShardMode::Off;  ///< split the bodies with the other shards on the domain (docs/scaling.md)
   double body_idle_s = 0.0;          ///< a body this long without an accepted twist is forgotten; 0: never
   // [log]
   spdlog::level::level_enum log_level = spdlog::level::info;
@@ -136,7 +136,7 @@ struct ServiceConfig {
   // [lcm]
   bool lcm_enabled = false;
   std::string lcm_url{wire::kDefaultLcmUrl};
-  // [ros2]: the ROS 2 profile (service/ros2/, README "ROS 2")
+  // [ros2]: the ROS 2 profile (service/ros2/, docs/ros2.md)
   bool ros2_enabled = false;
   std::string ros2_namespace{wire::ros2::kDefaultNamespace};
   std::string ros2_world_frame{wire::ros2::kDefaultWorldFrame};

@@ -49,7 +49,8 @@ class WriterIds {
 class DdsTwistSource {
  public:
   /// Starts delivering at once; `pipeline` must outlive this object (or stop()). `log` gets a
-  /// line each time a twist publisher is matched or goes away (README "Several hosts").
+  /// line each time a twist publisher is matched or goes away (docs/deployment.md §When the network
+  /// fails).
   DdsTwistSource(const dds::Participant& participant, const dds::TopicNames& names, const dds::Qos& qos,
                  Pipeline& pipeline, std::shared_ptr<spdlog::logger> log, Writers writers = Writers::All);
   /// Deletes the reader; Cyclone waits for a listener call in progress, so after stop() the

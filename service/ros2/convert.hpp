@@ -2,7 +2,7 @@
 // ROS 2 messages <-> core, the profile's thin adapters (like client/dds/convert.hpp): copies and
 // renames only; noexcept and allocation-free, for Cyclone's receive thread.
 //
-// Conventions (README "ROS 2"): a TwistStamped is a body-frame twist (ROS's child-frame twist):
+// Conventions (docs/ros2.md): a TwistStamped is a body-frame twist (ROS's child-frame twist):
 // twist.angular is w_B (the primal part), twist.linear the body origin's velocity in body axes
 // (the dual part). geometry_msgs Quaternion is (x, y, z, w); the orientation sent is the pose's
 // rotation with w >= 0, as on every dualpose topic.
@@ -38,7 +38,7 @@ DualVector body_twist(const Pose& pose, const DualVector& twist, Frame frame) no
 void fill(TransformStamped& msg, const Time& stamp, const char* world_frame, const char* body,
           const Pose& pose) noexcept;
 /// The pose in world_frame and `twist_in_body` in the body frame; covariances are all zero (the
-/// pose is the integral of the twists received, with no noise model: README "ROS 2").
+/// pose is the integral of the twists received, with no noise model: docs/ros2.md).
 void fill(Odometry& msg, const Time& stamp, const char* world_frame, const char* body, const Pose& pose,
           const DualVector& twist_in_body) noexcept;
 

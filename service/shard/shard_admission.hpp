@@ -1,6 +1,6 @@
 #pragma once
-// A shard's side of admission (README "Scaling out"): which samples this instance integrates when
-// it is one of several that split the bodies between them.
+// A shard's side of admission (docs/scaling.md §Shards): which samples this instance integrates
+// when it is one of several that split the bodies between them.
 //   - A body another member owns: its twists are kept (shard_backlog.hpp), for a take-over.
 //   - A body this instance owns and does not have yet (a member left, or it just joined): it starts
 //     from its last owner's state record and the twists kept here since, so that it continues

@@ -1,5 +1,5 @@
 #pragma once
-// The twists of bodies another shard owns (README "Scaling out"). Every instance receives every
+// The twists of bodies another shard owns (docs/scaling.md §Shards). Every instance receives every
 // twist: publishers know nothing of shards, and DDS delivers a topic's samples to every matched
 // reader. An instance integrates only its own bodies and keeps the others' recent twists here,
 // for one purpose: when their owner dies, the instance that inherits a body restores it from the

@@ -1,5 +1,5 @@
 #pragma once
-// `dualposed --shard` (README "Scaling out"; docs/protocol.md §Shards): several instances on one
+// `dualposed --shard` (docs/scaling.md §Shards; docs/protocol.md §Shards): several instances on one
 // domain split the bodies between them, with nothing but DDS between them.
 //
 // - Members: every shard writes `<prefix>state` (the state topic of the hot standby) with a writer

@@ -1,5 +1,5 @@
 #pragma once
-// Which shard owns a body (README "Scaling out"): rendezvous (highest random weight) hashing of
+// Which shard owns a body (docs/scaling.md §Shards): rendezvous (highest random weight) hashing of
 // the body name over the names of the live instances. Every instance computes the same owner from
 // the same member set, with no coordination; adding or removing one of N instances moves only the
 // bodies it wins or held, about 1/N of them. Pure: no DDS, no allocation on lookup.

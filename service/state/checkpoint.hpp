@@ -1,7 +1,8 @@
 #pragma once
-// The checkpoint file (`dualposed --checkpoint FILE`, README "Restart without loss"): every body's
-// state, written atomically (a temporary file beside it, fsync, rename, fsync of the directory), so
-// that the file on disk is always one whole checkpoint, the last one or the one before.
+// The checkpoint file (`dualposed --checkpoint FILE`, docs/state-and-recovery.md §Restart without
+// loss): every body's state, written atomically (a temporary file beside it, fsync, rename, fsync
+// of the directory), so that the file on disk is always one whole checkpoint, the last one or the
+// one before.
 //
 // File format version 1 (docs/protocol.md §Checkpoint file), every number little-endian:
 //
@@ -16,7 +17,7 @@
 //
 // A missing file is a first start (no bodies). A file that is there but cannot be read back whole
 // (truncated, another format, a checksum or a record that does not check) is an error: dualposed
-// refuses to start rather than publish poses from the identity (README, "a lost checkpoint file").
+// refuses to start rather than publish poses from the identity (docs/state-and-recovery.md).
 #include "pipeline/registry.hpp"
 
 #include <dualpose/body_timeline.hpp>

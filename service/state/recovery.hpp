@@ -1,8 +1,8 @@
 #pragma once
-// What survives: the checkpoint file and the hot standby, around the pipeline (README "State and
-// recovery"). Owned by the assembly: start() before the twist readers exist, tick() on the main
-// loop, shutdown() after the readers are gone. Its admissions (the replay filter, the standby
-// gate) sit in front of the pipeline as every admission does.
+// What survives: the checkpoint file and the hot standby, around the pipeline
+// (docs/state-and-recovery.md). Owned by the assembly: start() before the twist readers exist,
+// tick() on the main loop, shutdown() after the readers are gone. Its admissions (the replay
+// filter, the standby gate) sit in front of the pipeline as every admission does.
 #include "config/config.hpp"
 #include "pipeline/catch_up.hpp"
 #include "pipeline/periodic.hpp"

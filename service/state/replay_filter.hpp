@@ -1,11 +1,11 @@
 #pragma once
 // After a restart from a checkpoint, or a standby's sync, a transient-local twist reader gets each
-// writer's retained history again, most of it integrated already (README "Restart without loss").
-// This admission tells those samples apart, for every transport alike: for each body given a
-// state, until its first sample past that state, a sample whose stamp and seq are both not after
-// the state's is already integrated (it is skipped and counted, not rejected). The first sample
-// past the state ends the body's horizon, so that a later stream going back (a clock or seq reset)
-// meets the session rule as any other.
+// writer's retained history again, most of it integrated already (docs/state-and-recovery.md
+// §Restart without loss). This admission tells those samples apart, for every transport alike: for
+// each body given a state, until its first sample past that state, a sample whose stamp and seq are
+// both not after the state's is already integrated (it is skipped and counted, not rejected). The
+// first sample past the state ends the body's horizon, so that a later stream going back (a clock
+// or seq reset) meets the session rule as any other.
 #include "pipeline/admission.hpp"
 #include "pipeline/counters.hpp"
 

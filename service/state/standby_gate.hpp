@@ -1,9 +1,9 @@
 #pragma once
-// `dualposed --standby` (README "Hot standby"), and a primary that found an active instance alive
-// at its start: a standby integrates every twist as the active instance does and publishes
-// nothing until it takes over. The gate is the admission's word on publishing: the pipeline reads
-// it under its lock before every publication, a catch-up's included, so nothing leaves a standby
-// whatever the moment a reader matches. Opening it is one relaxed store.
+// `dualposed --standby` (docs/state-and-recovery.md §Hot standby), and a primary that found an
+// active instance alive at its start: a standby integrates every twist as the active instance does
+// and publishes nothing until it takes over. The gate is the admission's word on publishing: the
+// pipeline reads it under its lock before every publication, a catch-up's included, so nothing
+// leaves a standby whatever the moment a reader matches. Opening it is one relaxed store.
 #include "pipeline/admission.hpp"
 
 #include <atomic>

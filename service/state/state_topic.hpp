@@ -1,7 +1,7 @@
 #pragma once
-// Hot standby over DDS (README "Hot standby", docs/protocol.md §State topic): the active dualposed
-// writes every body's state on `<prefix>state` (BodyStateRecord; reliable, keep-last 1 per body,
-// transient-local) and keeps that writer's liveliness (manual by topic, lease
+// Hot standby over DDS (docs/state-and-recovery.md §Hot standby, docs/protocol.md §State topic):
+// the active dualposed writes every body's state on `<prefix>state` (BodyStateRecord; reliable,
+// keep-last 1 per body, transient-local) and keeps that writer's liveliness (manual by topic, lease
 // dds.liveliness_lease_s) asserted from a thread of its own. A standby reads the topic: once at
 // start, to take every body's state from the active instance, and then only for the writer's
 // liveliness, whose loss is its signal to take over. Neither side changes what pose subscribers

@@ -191,8 +191,9 @@ test("every body gets its own /dualpose/<body>/odom channel at run time, as ROS 
         assert.deepEqual([p.position.x, p.position.y, p.position.z], want.position_quaternion.position);
         const q = [p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z];
         assert.deepEqual(q, want.position_quaternion.orientation);
-        // The twist in the body's own axes (README "ROS 2"): a body-frame sample as sent; a space-frame
-        // one (arm) as R^T w and R^T (v + w x p), p the body's position (the adjoint of the inverse pose).
+        // The twist in the body's own axes (docs/ros2.md): a body-frame sample as sent; a
+        // space-frame one (arm) as R^T w and R^T (v + w x p), p the body's position (the adjoint of
+        // the inverse pose).
         const t = odom.twist.twist;
         const got = [t.angular.x, t.angular.y, t.angular.z, t.linear.x, t.linear.y, t.linear.z];
         let wantTwist;

@@ -5,8 +5,8 @@
 //     nothing in the state non-finite.
 // Configurations IntegratorConfig::validate() refuses are skipped (after checking that it throws
 // invalid_argument and nothing else), as are those whose worst case needs more than 10^4 substeps
-// per sample (a push's cost is its substep count, which the configuration bounds: see the
-// README's fuzzing notes), so that each input runs in well under a millisecond.
+// per sample (a push's cost is its substep count, which the configuration bounds: see
+// docs/building-and-testing.md §Fuzzing), so that each input runs in well under a millisecond.
 #include <cmath>
 #include <cstdint>
 #include <cstring>

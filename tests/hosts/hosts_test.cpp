@@ -191,8 +191,9 @@ TEST_F(Hosts, PosesEqualOfflineIntegrateAcrossHosts) {
 // every twist reaches the service after the cut (its count, and each body's last pose equal to
 // the offline integration of all of its samples), and every pose a subscriber gets is exact. A
 // writer that keeps 100 samples per body must lose twists across the same cut: the depth is what
-// matters (README "Several hosts"). The poses of the backlog go out in a burst; pose topics keep
-// the last pose only, so a subscriber that falls behind may skip some (counted, not failed).
+// matters (docs/deployment.md §When the network fails). The poses of the backlog go out in a burst;
+// pose topics keep the last pose only, so a subscriber that falls behind may skip some (counted,
+// not failed).
 TEST_F(Hosts, ShortCutLosesNothingWithEnoughWriterHistory) {
   constexpr int kCount = 3000;  // per body, 6 s at 500 Hz a body
   constexpr auto kCut = 3s;

@@ -158,7 +158,7 @@ TEST_F(Service, LateSubscriberGetsLatestPoseAtOnce) {
 // Restart of both clients: an echo is stopped and a new one started, a sender ends and a new one
 // continues the stream; the service carries the bodies across, the new echo gets the latest pose
 // at once and then the continuation. The new sender is a new DDS writer, so its first sample starts
-// a new session (README "State and recovery": the pose kept, nothing integrated across the
+// a new session (docs/state-and-recovery.md: the pose kept, nothing integrated across the
 // restart): from its third sample on the poses are those of `dualpose integrate` over the two
 // runs with the second renumbered from seq 1 (there the same re-anchor, by take-over).
 TEST_F(Service, ClientRestart) {

@@ -1,7 +1,7 @@
-// Hot standby (README "Hot standby"): a standby started later syncs every body's state from the
-// active dualposed over the state topic, publishes nothing while the active one is alive, and takes
-// over within the liveliness lease after a kill -9; a contract subscriber sees poses equal to
-// `dualpose integrate` over the samples sent, with no gap beyond the lease.
+// Hot standby (docs/state-and-recovery.md §Hot standby): a standby started later syncs every body's
+// state from the active dualposed over the state topic, publishes nothing while the active one is
+// alive, and takes over within the liveliness lease after a kill -9; a contract subscriber sees
+// poses equal to `dualpose integrate` over the samples sent, with no gap beyond the lease.
 #include <signal.h>
 
 #include <algorithm>

@@ -224,7 +224,7 @@ TEST_F(Ros2Wire, PosesOnTfAndOdometryEqualIntegrate) {
       EXPECT_EQ(stamp_of(o.header), want.at("stamp_ns").get<std::int64_t>());
       expect_bitwise_equal(position_quaternion(o.pose.pose.position, o.pose.pose.orientation),
                            want.at("position_quaternion"), "odom " + body);
-      // The twist is the sample's own body-frame twist, as sent (README: the velocity at the stamp).
+      // The twist is the sample's own body-frame twist, as sent (docs/ros2.md: the velocity at the stamp).
       const std::size_t column =
           static_cast<std::size_t>(std::find(bodies.begin(), bodies.end(), body) - bodies.begin());
       const RosTwist sent = ros_twist(samples[(first + k) * bodies.size() + column]);
@@ -473,9 +473,9 @@ TEST_F(Ros2Wire, BodiesFromDualposeTopicsAppearOnRos2) {
   const std::vector<Json> samples = twist_stream({"dds_arm"}, 40, "space");
   const std::string input = scratch_.path("twists.jsonl");
   write_json_lines(input, samples);
-  // Two senders, two DDS writers: the second one's samples are a new session of the body (README
-  // "State and recovery"), which goes on from the body's pose then, integrating nothing across the
-  // boundary. So the poses are the first sample's, then those of the rest integrated on their own.
+  // Two senders, two DDS writers: the second one's samples are a new session of the body
+  // (docs/state-and-recovery.md §Sessions), which goes on from the body's pose then, integrating
+  // nothing across the boundary. So the poses are the first sample's, then those of the rest integrated on their own.
   write_json_lines(scratch_.path("first.jsonl"), {samples[0]});
   write_json_lines(scratch_.path("rest.jsonl"), std::vector<Json>(samples.begin() + 1, samples.end()));
   auto expected = by_body(integrate_offline(scratch_.path("first.jsonl"), {"--to", "position_quaternion"}));

@@ -102,8 +102,8 @@ TEST_F(Secure, OutsidersDiscoverNothingAndCannotInject) {
   EXPECT_EQ(service.stop(10s), 0);
 }
 
-// README "Security", issuing a new client identity: `make-pki.sh DIR issue NAME client` with the
-// same CAs gives an identity the running service accepts without a restart.
+// docs/deployment.md §Security, issuing a new client identity: `make-pki.sh DIR issue NAME client`
+// with the same CAs gives an identity the running service accepts without a restart.
 TEST_F(Secure, NewlyIssuedClientIdentityIsAccepted) {
   const std::string dir = scratch_.path("pki");
   fs::create_directory(dir);
