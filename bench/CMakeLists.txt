@@ -1,6 +1,6 @@
 # Benchmarks (Google Benchmark), each beside a baseline measured in the same run.
 
-# ---- dualpose_core_bench: kinematics core (issue 2, item 5) -----------------------------------
+# ---- dualpose_core_bench: kinematics core -----------------------------------------------------
 # ns per call of cay_n, its inverse, S, T, every conversion, composition and inverse, beside plain
 # Eigen 4x4 baselines in the same binary. Table: python3 tools/bench_table.py (BENCHMARKS.md).
 find_package(benchmark REQUIRED)
@@ -9,7 +9,7 @@ target_link_libraries(dualpose_core_bench PRIVATE dualpose::core benchmark::benc
 dualpose_set_warnings(dualpose_core_bench)
 # ---- end dualpose_core_bench --------------------------------------------------------------------
 
-# ---- dualpose_integrator_bench, dualpose_accuracy_cost: the integrator (issue 3, item 6) -------
+# ---- dualpose_integrator_bench, dualpose_accuracy_cost: the integrator -------------------------
 # ns per BodyIntegrator::push (method x hold x order) beside a 4x4 SE(3)-exponential baseline in the
 # same binary (table: python3 tools/integrator_bench_table.py); and the accuracy-versus-cost study,
 # a plain executable printing CSV (plot: python3 tools/plot_accuracy.py). See BENCHMARKS.md.
@@ -22,7 +22,7 @@ target_link_libraries(dualpose_accuracy_cost PRIVATE dualpose::core dualpose::mo
 dualpose_set_warnings(dualpose_accuracy_cost)
 # ---- end dualpose_integrator_bench, dualpose_accuracy_cost --------------------------------------
 
-# ---- dualpose_lcm_raw_bench: raw LCM baseline (issue 5, item 5) --------------------------------
+# ---- dualpose_lcm_raw_bench: raw LCM baseline --------------------------------------------------
 # One-way publish -> subscribe latency (paced, percentiles) and burst throughput of a twist_t-sized
 # message over liblcm; the service's LCM twist -> pose figures are read against it. Networked: run
 # inside tools/netns.sh. Prints JSON lines.
@@ -34,7 +34,7 @@ if(TARGET dualpose_lcm)
 endif()
 # ---- end dualpose_lcm_raw_bench ------------------------------------------------------------------
 
-# ---- dualpose_lcm_bridge_bench: LCM twist -> LCM pose through dualposed (issue 5, item 5) -------
+# ---- dualpose_lcm_bridge_bench: LCM twist -> LCM pose through dualposed -------------------------
 # Starts build/bin/dualposed --lcm and measures twist -> pose latency and burst throughput beside the
 # raw baseline of lcm_raw.cpp, in the same run. Networked: run inside tools/netns.sh.
 if(TARGET dualpose_lcm AND TARGET dualposed)
@@ -51,7 +51,7 @@ if(TARGET dualpose_lcm AND TARGET dualposed)
 endif()
 # ---- end dualpose_lcm_bridge_bench ---------------------------------------------------------------
 
-# ---- relay: the thinnest possible service, the latency baseline (issue 4 item 6) -------------
+# ---- relay: the thinnest possible service, the latency baseline ------------------------------
 # A plain Cyclone C program; self-contained so that the Google Benchmark targets need nothing of it.
 if(DUALPOSE_BUILD_SERVICE AND TARGET dualpose::idl_dds)
   add_executable(dualpose_relay relay.c)
@@ -61,7 +61,7 @@ if(DUALPOSE_BUILD_SERVICE AND TARGET dualpose::idl_dds)
 endif()
 # ---- end relay -----------------------------------------------------------------------------------
 
-# ---- dualpose_service_load: the service over DDS (issue 4, item 6) ------------------------------
+# ---- dualpose_service_load: the service over DDS ------------------------------------------------
 # Load side of the latency / throughput / memory benchmarks against dualposed, the relay and a raw
 # twist sink, one JSON line per result. Networked: tools/bench_service.sh runs it inside
 # tools/netns.sh and prints the tables of BENCHMARKS.md ("Service over DDS").
@@ -73,7 +73,7 @@ if(DUALPOSE_BUILD_SERVICE AND TARGET dualpose_dds)
 endif()
 # ---- end dualpose_service_load ------------------------------------------------------------------
 
-# ---- dualpose_soak: the soak's meter (issue 10, item 4) ----------------------------------------
+# ---- dualpose_soak: the soak's meter -----------------------------------------------------------
 # Counts every pose of every DDS topic and LCM channel of dualposed against what `dualpose send`
 # wrote, latency per interval, dualposed's RSS. tools/soak.sh runs it (and the ctest soak.short).
 if(TARGET dualposed_app AND TARGET dualpose_dds AND TARGET dualpose_lcm)
@@ -93,7 +93,7 @@ if(TARGET dualposed_app AND TARGET dualpose_dds AND TARGET dualpose_lcm)
 endif()
 # ---- end dualpose_soak ----------------------------------------------------------------------------
 
-# ---- dualpose_million_bodies: one instance with 10^6 bodies (issue 12, item 3) -----------------
+# ---- dualpose_million_bodies: one instance with 10^6 bodies ------------------------------------
 # RSS per body, body creation, push cost with 10^6 live, and a catch-up's worst twist latency
 # under one lock vs in chunks, with the real Pipeline and a real DdsPoseSink. JSON lines. Networked:
 # run inside tools/netns.sh (BENCHMARKS.md "A million bodies").
@@ -105,7 +105,7 @@ if(TARGET dualposed_app)
 endif()
 # ---- end dualpose_million_bodies ----------------------------------------------------------------
 
-# ---- dualpose_checkpoint_bench: the checkpoint file (issue 9, item 4) ---------------------------
+# ---- dualpose_checkpoint_bench: the checkpoint file ---------------------------------------------
 # Encoding and atomically writing 10^4 bodies' states, beside a plain write of the same bytes.
 if(TARGET dualposed_app)
   add_executable(dualpose_checkpoint_bench checkpoint_bench.cpp)
@@ -114,7 +114,7 @@ if(TARGET dualposed_app)
 endif()
 # ---- end dualpose_checkpoint_bench --------------------------------------------------------------
 
-# ---- dualpose_shard_bench: a shard's twist, owned or kept (issue 12, item 1) -------------------
+# ---- dualpose_shard_bench: a shard's twist, owned or kept --------------------------------------
 # ns per twist through the pipeline: unsharded (the baseline), a shard's own body, another's (kept).
 if(TARGET dualposed_app)
   add_executable(dualpose_shard_bench shard_bench.cpp)

@@ -1,4 +1,4 @@
-// dualpose_accuracy_cost: accuracy versus cost of the integrator (issue 3, item 6).
+// dualpose_accuracy_cost: accuracy versus cost of the integrator (BENCHMARKS.md "Accuracy versus cost").
 //
 // For every method x hold x order n = 1..6 x sample rate, integrates two body-frame motions
 // with closed-form truth (client/motions) over 1 s from their exact initial pose:

@@ -1,4 +1,4 @@
-// dualpose_core_bench: ns per call of the kinematics core (issue 2, item 5), beside the naive
+// dualpose_core_bench: ns per call of the kinematics core, beside the naive
 // baselines a user would write with plain Eigen 4x4 homogeneous matrices, measured in the same run.
 //
 // Every benchmark reads its inputs from a pre-generated ring buffer of random values (kRing

@@ -1,4 +1,4 @@
-// dualpose_integrator_bench: ns per integration step of the per-body integrator (issue 3, item 6),
+// dualpose_integrator_bench: ns per integration step of the per-body integrator,
 // beside a baseline stepping a 4x4 homogeneous matrix with the closed-form SE(3) exponential,
 // measured in the same run.
 //
@@ -9,11 +9,11 @@
 // the figures are latencies per step.
 //
 // Names: "push/<method>/<hold>/n:<order>" (space frame), "push_body/<method>/<hold>/n:<order>",
-// "baseline/se3_exp_matrix4d[_body]" (the issue-3 baseline, the one BENCHMARKS.md's earlier ratios and
-// issue 22's "Sophus" figures were read against) and "baseline/sophus_se3_exp[_body]" (Sophus's
+// "baseline/se3_exp_matrix4d[_body]" (the 4x4 baseline, the one BENCHMARKS.md's earlier ratios and
+// the first "Sophus" figures were read against) and "baseline/sophus_se3_exp[_body]" (Sophus's
 // SE3d::exp(h xi) * T, its quaternion algorithm written out). Table: python3 tools/integrator_bench_table.py.
 //
-// The body as the service will keep it (BodyTimeline, issue 9), read against push/<method>/linear/
+// The body as the service keeps it (BodyTimeline), read against push/<method>/linear/
 // n:2 of the same run: "timeline/<method>/history:off" (the session rule on top of push),
 // "timeline/<method>/history:0.5s" (the retained history kept: an entry per sample, a checkpoint
 // per block), "timeline_reorder/<method>/late_every:8" (one sample in 8 arrives one place late

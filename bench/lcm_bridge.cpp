@@ -1,4 +1,4 @@
-// dualpose_lcm_bridge_bench (issue 5, item 5): LCM twist -> LCM pose through a real dualposed
+// dualpose_lcm_bridge_bench: LCM twist -> LCM pose through a real dualposed
 // --lcm process, beside the raw LCM publish -> subscribe baseline, in the same run and on the same
 // URL. Latency: twists at --rate on DUALPOSE_TWIST whose stamp_ns is the send time (the steady
 // clock, shared by every process on the host); each pose carries its twist's stamp, so the
@@ -10,7 +10,7 @@
 //       [--rounds N] [--baseline PATH] [--sweep HZ,HZ,...] [--sweep-s S]
 // Each service run is made twice: "own socket" (the bridge reads DUALPOSE_TWIST from its own
 // filtered socket, the default) and "liblcm input" (DUALPOSE_LCM_INPUT=liblcm: liblcm's receive
-// thread, as before issue 11). --rounds repeats the latency runs (raw, then each service) in
+// thread, as before the bridge read its own socket). --rounds repeats the latency runs (raw, then each service) in
 // alternating rounds; --baseline adds a second dualposed (e.g. an older build) to every round;
 // --sweep runs, after the rounds, paced streams of --sweep-s seconds at each rate, raw and through
 // the service (one parameterization), and reports what was lost: the largest loss-free paced rate.

@@ -1,4 +1,4 @@
-// dualpose_lcm_raw_bench: the raw LCM baseline of issue 5, item 5: one-way publish -> subscriber
+// dualpose_lcm_raw_bench: the raw LCM baseline of the LCM bridge benchmark: one-way publish -> subscriber
 // latency and burst throughput of a twist_t-sized message (body "arm": 81 bytes encoded), with
 // nothing of dualpose in between but the checked decode. The service benchmark (twist in -> pose
 // out over LCM) is read against these figures.

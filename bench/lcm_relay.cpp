@@ -1,5 +1,5 @@
-// dualpose_lcm_relay: two raw LCM hops, literally, the baseline the LCM bridge is held to (issue 11,
-// item 4). A separate process that republishes every message of one channel, unchanged and
+// dualpose_lcm_relay: two raw LCM hops, literally, the baseline the LCM bridge is held to (at
+// most 1.2x, p50 and p99). A separate process that republishes every message of one channel, unchanged and
 // undecoded, on another: sender -> relay -> receiver is two raw hops, with the process
 // boundaries, thread wakeups and vCPU crossings of sender -> dualposed -> receiver and nothing of
 // dualpose in between. bench/lcm_bridge.cpp --interleaved starts it and runs its stream beside the

@@ -1,4 +1,4 @@
-// dualpose_million_bodies: one instance with 10^6 bodies (issue 12, item 3), with the real Pipeline
+// dualpose_million_bodies: one instance with 10^6 bodies (BENCHMARKS.md "A million bodies"), with the real Pipeline
 // and Registry and, for the catch-up, a real DdsPoseSink on a real participant with a matched pose
 // reader. Every figure beside a baseline of the same run; one JSON line per result:
 //
@@ -171,7 +171,7 @@ int main(int argc, char** argv) {
   dds::Reader<dualpose_msg_DualQuaternionPose> reader(participant, topics.pose(wire::PoseKind::DualQuaternion),
                                                       dds::pose_qos());
   // Not a sink of the pipeline: the twists publish nothing (as with no reader matched when the
-  // bodies come); only the catch-up writes, as in service.cpp.
+  // bodies come); only the catch-up writes, as the service's CatchUp does.
   Pipeline p(config, hc, static_cast<std::uint32_t>(n + 1), {}, null_log(), 1'000'000'000);
 
   // Creation beside pushes to one known body.

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The Python module's speed, each figure beside its baseline measured in the same run (issue 20):
+"""The Python module's speed, each figure beside its baseline measured in the same run:
 
   1. convert dual_quaternion -> matrix over 10^6 poses, against scipy's
      Rotation.from_quat(...).as_matrix() plus the translation, and a pure-numpy version;

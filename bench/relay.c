@@ -1,6 +1,6 @@
 /*
- * relay: the thinnest possible dualpose service, the baseline of the latency benchmark (issue 4
- * item 6). A plain Cyclone DDS C program: a data-available listener (on Cyclone's receive
+ * relay: the thinnest possible dualpose service, the baseline of the latency benchmark
+ * (tools/bench_service.sh). A plain Cyclone DDS C program: a data-available listener (on Cyclone's receive
  * thread, as in dualposed) takes each Twist and writes a DualQuaternionPose (identity) with the
  * same body, stamp and seq, with the same QoS as dualposed; nothing else.
  *

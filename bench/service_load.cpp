@@ -1,4 +1,4 @@
-// dualpose_service_load: the load side of the service benchmarks (issue 4, item 6). One binary,
+// dualpose_service_load: the load side of the service benchmarks (tools/bench_service.sh). One binary,
 // four modes; every result is one JSON line on stdout (tools/bench_service.sh makes the tables).
 //
 //   latency    --rate HZ --duration S        one body: twist written -> pose received (steady

@@ -1,4 +1,4 @@
-// dualpose_soak: the meter of the soak (issue 10, item 4; tools/soak.sh runs it). It subscribes to
+// dualpose_soak: the meter of the soak (tools/soak.sh runs it). It subscribes to
 // every pose stream dualposed publishes, on DDS (each <prefix>pose/<kind> topic, Rodrigues per
 // order) and on LCM (each DUALPOSE_POSE_* channel), counts every pose of every body against the
 // samples the senders (`dualpose send --count K`) wrote, measures twist stamped -> pose received
@@ -52,7 +52,7 @@
 #include "dds/convert.hpp"
 #include "dds/pose_subscriber.hpp"
 #include "lcm/subscriber.hpp"
-#include "pipeline/stats.hpp"  // service/stats.hpp: the service's own latency histogram
+#include "pipeline/stats.hpp"  // pipeline/stats.hpp: the service's own latency histogram
 #include "wire/limits.hpp"
 #include "wire/pose_kinds.hpp"
 

@@ -1,17 +1,17 @@
 #!/usr/bin/env bash
-# The service benchmarks of issue 4 (BENCHMARKS.md, "Service over DDS"), each beside its baseline
+# The service benchmarks (BENCHMARKS.md, "Service over DDS"), each beside its baseline
 # in the same run, inside the private loopback-only network namespace:
 #   - latency twist written -> pose received, one body at 1 kHz: dualposed vs the relay (the
 #     thinnest Cyclone program with the same QoS), and ddsperf ping/pong on the same loopback;
 #   - throughput: the largest twist rate held with zero loss for 1, 100, 10000 bodies, dualposed
 #     vs raw DDS one-way (the same twists, the same QoS, to a plain counting reader);
 #   - memory: dualposed's VmRSS before and after 10^5 bodies;
-#   - foxglove (issue 11): the same latency with the Foxglove server off, on with no client, on
+#   - foxglove: the same latency with the Foxglove server off, on with no client, on
 #     with a connected client subscribed to every channel, and with one that stopped reading
 #     (needs node and tests/foxglove/node_modules);
-#   - security (issue 10): the latency above with DDS Security off and on (deploy/security), in
+#   - security: the latency above with DDS Security off and on (deploy/security), in
 #     alternating rounds;
-#   - loss (issue 10): the latency across two hosts (tools/hosts.sh: dualposed on h1, the load on
+#   - loss: the latency across two hosts (tools/hosts.sh: dualposed on h1, the load on
 #     h2, deploy/cyclonedds-lan.xml), with no loss and with 5% of UDP packets dropped at random on
 #     the service's host (nftables), in alternating rounds.
 # Usage: bash tools/bench_service.sh [BUILD_DIR]      (default build; needs the targets dualposed,

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Shards (issue 12, item 5; BENCHMARKS.md "Scaling out"): the same twist stream into 1 unsharded
+# Shards (BENCHMARKS.md "Scaling out"): the same twist stream into 1 unsharded
 # dualposed (the baseline), then 1, 2 and 3 shards, all on this machine's loopback inside a private
 # network namespace. Per run: each instance's CPU seconds (utime + stime at the end) per million
 # twists it received and per million it integrated, and whether every twist sent was integrated by

@@ -2,7 +2,7 @@
 """Runs dualpose_core_bench and prints its figures as a Markdown table (BENCHMARKS.md).
 
 Each core operation is shown beside the naive Eigen baseline it replaces, measured in the same
-run, with the ratio core / baseline (below 1: the core is faster) and the issue-2 target.
+run, with the ratio core / baseline (below 1: the core is faster) and the core's target.
 
     python3 tools/bench_table.py [--binary build/bin/dualpose_core_bench] [--repetitions 5]
     python3 tools/bench_table.py --from-json run.json     # format a saved run
@@ -39,7 +39,7 @@ BASELINES = {
     "core/to_dual_tensor": "baseline/quaternion_position_to_matrix4d",
 }
 
-# Issue 2 targets: every conversion and cay_n (n <= 4) under 60 ns, a composition under 15 ns.
+# The core's targets: every conversion and cay_n (n <= 4) under 60 ns, a composition under 15 ns.
 CONVERSIONS = {
     "core/to_dual_quaternion", "core/to_dual_tensor", "core/to_matrix", "core/to_position",
     "core/to_rotation", "core/to_rotation_matrix", "core/to_screw", "core/log",

@@ -4,11 +4,11 @@
 One row per method and hold, one column per order n = 1..6 (space frame), each the median over
 the repetitions of the CPU time per push; then the ratio to the SE(3)-exponential baseline of
 the same run at n = 2, the body-frame figures; then one integration step alone (step/..., the work
-the baseline does) and the issue-3 targets (a cayley-exact step under 40 ns, a cayley-rk4 step
+the baseline does) and the targets (a cayley-exact step under 40 ns, a cayley-rk4 step
 under 150 ns, read at the default hold `linear`, n = 2), with the whole push beside them; then the
 body as the service keeps it (BodyTimeline: session rule, retained history, reordering, a set pose
-rewinding 100 ms), each against the plain push of the same run; then the issue-22 goal, the
-default method's BodyTimeline push at most 1.5x a Sophus `SE3d::exp(h xi) * T` step.
+rewinding 100 ms), each against the plain push of the same run; then the default method's goal, its
+BodyTimeline push at most 1.5x a Sophus `SE3d::exp(h xi) * T` step.
 
     python3 tools/integrator_bench_table.py [--binary build/bin/dualpose_integrator_bench] [--repetitions 5]
     python3 tools/integrator_bench_table.py --from-json run.json     # format a saved run
@@ -30,7 +30,7 @@ TARGETS = {"cayley-exact": 40.0, "cayley-rk4": 150.0}
 STEPS = ["cayley-exact", "cayley-rk4", "cayley-magnus4"]  # the methods with a step/... benchmark
 BASELINE = "baseline/se3_exp_matrix4d"
 SOPHUS = "baseline/sophus_se3_exp"
-GOAL = 1.5  # issue 22: the default method's BodyTimeline push at most 1.5x a Sophus step
+GOAL = 1.5  # the default method's BodyTimeline push at most 1.5x a Sophus step
 
 
 def table(report):

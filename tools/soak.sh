@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The soak (issue 10, item 4; BENCHMARKS.md "Soak"): dualposed with DDS and LCM both on, N bodies at
+# The soak (docs/building-and-testing.md §Soak; BENCHMARKS.md "Soak"): dualposed with DDS and LCM both on, N bodies at
 # R Hz each for S seconds, half of them sent over DDS and half over LCM (`dualpose send --motion
 # screw`), and a meter (bench/soak.cpp) subscribed to every DDS pose topic and every LCM pose
 # channel. Fails (exit 1) on any loss (twists sent but not integrated; a DDS body's last pose

@@ -7,7 +7,7 @@
 #   bash deploy/security/make-pki.sh DIR issue NAME ROLE     # one more identity in DIR/NAME, signed
 #                                                            # by DIR's CAs; ROLE: see below
 #
-# Roles (docs/deployment.md §Security), each granted exactly the topics it uses; anything not granted is
+# Roles (docs/deployment.md), each granted exactly the topics it uses; anything not granted is
 # denied:
 #   service     publishes <prefix>pose/*, <prefix>status, <prefix>status2 and <prefix>status/counters, reads <prefix>twist
 #               and <prefix>set_pose: dualposed over DDS (LCM and the Foxglove server are not DDS:

@@ -120,7 +120,7 @@ inline constexpr double kMinStepAngle = 1e-6;
 
 /// How a body is integrated; one configuration serves every body (docs/protocol.md §Integration).
 struct IntegratorConfig {
-  /// cayley-magnus4 since issue 22: as accurate as cayley-rk4 on every benchmark motion and hold
+  /// cayley-magnus4: as accurate as cayley-rk4 on every benchmark motion and hold
   /// (more, once the hold's own error is set apart), at about half its cost (BENCHMARKS.md).
   Method method = Method::CayleyMagnus4;
   Hold hold = Hold::Linear;

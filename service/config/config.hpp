@@ -109,14 +109,14 @@ struct ServiceConfig {
   std::string instance;  // ServiceStatus key; empty in a file means "dualposed@<hostname>"
   std::int32_t twist_depth = dds::kDefaultTwistDepth;
   /// Transient-local: the reader also gets each transient-local writer's retained history (a
-  /// restart replays what it missed) and still reads volatile writers (service/twist_source.hpp).
+  /// restart replays what it missed) and still reads volatile writers (dds_transport/dds_twist_source.hpp).
   dds::Durability twist_durability = dds::Durability::TransientLocal;
   /// The state writer's liveliness lease (s) for a standby to watch; 0: no state topic
   /// (docs/state-and-recovery.md §Hot standby).
   double liveliness_lease_s = 0.0;
   std::vector<wire::PoseKind> topics{wire::kAllPoseKinds.begin(), wire::kAllPoseKinds.end()};
   std::vector<int> rodrigues_orders{wire::kDefaultRodriguesOrders.begin(), wire::kDefaultRodriguesOrders.end()};
-  double coalesce_us = 100.0;  // pose-write coalescing window (service/write_coalescer.hpp); 0: off
+  double coalesce_us = 100.0;  // pose-write coalescing window (dds_transport/write_coalescer.hpp); 0: off
   // [integrator]
   IntegratorConfig integrator{};
   HistoryConfig history{};  // integrator.history_s, .history_max_samples, .reorder_window_s

@@ -1,4 +1,4 @@
-# The Foxglove WebSocket server and the web view of dualposed (issue 11; server.hpp). Boost.Beast
+# The Foxglove WebSocket server and the web view of dualposed (server.hpp). Boost.Beast
 # and Boost.Asio are header-only: they are compiled in server.cpp alone.
 find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -1,5 +1,5 @@
 #pragma once
-// dualposed's Foxglove WebSocket server (issue 11): protocol foxglove.websocket.v1 (protocol.hpp)
+// dualposed's Foxglove WebSocket server (docs/foxglove.md): protocol foxglove.websocket.v1 (protocol.hpp)
 // and, on the same port, plain HTTP for the web view (GET / and its modules, compiled in).
 //
 //   receive path --Server::sink(): copy into a PoseRing, wake--> server thread

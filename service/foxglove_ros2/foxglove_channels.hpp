@@ -1,7 +1,7 @@
 #pragma once
-// The ROS 2 profile's Foxglove channels (issue 11): with --ros2 and --foxglove, the server offers
-// the profile's messages as ROS 2 CDR, as a ROS 2 Foxglove bridge would, encoding "cdr",
-// schemaEncoding "ros2msg":
+// The ROS 2 profile's Foxglove channels (docs/foxglove.md §ROS 2 CDR channels): with --ros2 and
+// --foxglove, the server offers the profile's messages as ROS 2 CDR, as a ROS 2 Foxglove bridge
+// would, encoding "cdr", schemaEncoding "ros2msg":
 //   /tf                 tf2_msgs/msg/TFMessage, world_frame -> every body (the transforms of rt/tf),
 //                       one message per batch of updates;
 //   /<ns>/<body>/odom   nav_msgs/msg/Odometry of one body (rt/<ns>/<body>/odom's messages), one

@@ -1,13 +1,13 @@
 #pragma once
-// The LCM bridge (docs/protocol.md §LCM, issue 5). Its own thread and its own lcm_t:
+// The LCM bridge (docs/lcm.md; docs/protocol.md §LCM). Its own thread and its own lcm_t:
 //   DUALPOSE_TWIST --decode (client/lcm)--> Pipeline::on_twist (the same integrators as DDS)
 //   DUALPOSE_SET_POSE --decode--> Pipeline::on_set_pose
-//   every pose update --LcmPoseSink: copy into a ring--> bridge thread --> DUALPOSE_POSE_* channels
+//   every pose update --LcmBridge::Sink: copy into a ring--> bridge thread --> DUALPOSE_POSE_* channels
 //   the service's status, once a period --> DUALPOSE_STATUS and DUALPOSE_STATUS2
 // The DDS side never waits for LCM: the sink only copies the update into a fixed ring (a full ring
 // drops the update and counts it) and, when the bridge thread sleeps, writes one eventfd.
 // On udpm:// the bridge thread reads DUALPOSE_TWIST from a socket of its own, filtered to that
-// channel in the kernel (service/lcm_udpm_input.hpp): a twist wakes one thread, the one that
+// channel in the kernel (lcm_transport/lcm_udpm_input.hpp): a twist wakes one thread, the one that
 // integrates it and sends its poses, and the poses it sends do not wake it. On any other provider
 // liblcm receives (its own thread, then a pipe to the bridge thread).
 #include "lcm_transport/lcm_udpm_input.hpp"

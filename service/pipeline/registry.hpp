@@ -80,8 +80,8 @@ class Registry {
 
   /// The state of every body, in slot order: f(std::string_view name, const
   /// TimelineSnapshot&). With `with_history` each snapshot carries the body's retained history
-  /// (allocates); without, a snapshot allocates nothing. Checkpoints and state sync use this and
-  /// restore() (issue 9: the shared API).
+  /// (allocates); without, a snapshot allocates nothing. The whole registry under one walk: for tests
+  /// (checkpoints and state records take their snapshots a chunk at a time, Pipeline::snapshot_chunk).
   template <class F>
   void for_each_state(F&& f, bool with_history = false) const {
     for_each([&](const BodyEntry& b) { f(b.name.view(), b.timeline.snapshot(with_history)); });

@@ -112,7 +112,7 @@ struct Stats {
   std::atomic<std::uint64_t> session_restarts{0};
   std::atomic<std::uint64_t> clock_resets{0};
   std::atomic<std::uint64_t> reordered{0};
-  /// Bodies forgotten after service.body_idle_s without an accepted twist (Pipeline::expire_idle).
+  /// Bodies forgotten after service.body_idle_s without an accepted twist (IdleExpiry, pipeline/idle_expiry.hpp).
   std::atomic<std::uint64_t> bodies_expired{0};
   /// Set poses by outcome (SetPoseStatus), and those refused before a body was found (a bad body
   /// name, the registry full, a message that did not decode).

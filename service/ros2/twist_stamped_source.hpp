@@ -1,6 +1,6 @@
 #pragma once
 // rt/<ns>/twist (geometry_msgs/msg/TwistStamped) -> Pipeline, inside a data-available listener
-// on Cyclone's receive thread, as the dualpose twist topic (service/twist_source.hpp).
+// on Cyclone's receive thread, as the dualpose twist topic (dds_transport/dds_twist_source.hpp).
 //
 // The body is header.frame_id verbatim (at most 63 bytes), the twist a body-frame twist, the stamp
 // header.stamp. ROS messages carry no seq: a sample's seq is its stamp in nanoseconds (ros2/convert.hpp),

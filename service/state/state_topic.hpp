@@ -33,7 +33,7 @@ const char* from_wire(const dualpose_msg_BodyStateRecord& msg, NamedState& out);
 /// The active instance's side.
 class StatePublisher {
  public:
-  /// `user_data`: what the writer tells discovery (a shard's name, service/shard.hpp).
+  /// `user_data`: what the writer tells discovery (a shard's name, shard/shard_coordinator.hpp).
   /// @throws std::runtime_error if the writer cannot be created.
   StatePublisher(const dds::Participant& participant, const dds::TopicNames& names, double lease_s,
                  std::string_view user_data = {});

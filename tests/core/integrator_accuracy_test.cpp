@@ -1,5 +1,5 @@
 /// @file integrator_accuracy_test.cpp
-/// Accuracy of BodyIntegrator against closed forms (issue 3 item 5, docs/protocol.md §Integration):
+/// Accuracy of BodyIntegrator against closed forms (docs/protocol.md §Integration):
 /// constant twists in both frames for every method and order, cayley-exact over 10^5 steps,
 /// tests/data/vectors/screw_motion.jsonl, 4th-order convergence on twists linear in time, the
 /// coning motion for every hold, staying on SE(3) over 10^7 steps, long pure translations and
@@ -276,7 +276,7 @@ TEST(IntegratorAccuracy, ConingClosedFormsAreConsistent) {
 }
 
 // Coning (half-angle 0.1 rad, 10 Hz, body frame, 1 s) sampled at 1 kHz, every hold: the hold, not
-// the method, limits the accuracy. Issue 3: linear about 2e-4 rad, cubic about 4e-6 or better.
+// the method, limits the accuracy: linear about 2e-4 rad, cubic about 4e-6 or better.
 TEST(IntegratorAccuracy, ConingMotionForEveryHold) {
   const Coning coning;
   for (const Method method : kMethods) {
@@ -294,8 +294,8 @@ TEST(IntegratorAccuracy, ConingMotionForEveryHold) {
       if (method == Method::CayleyExact) continue;  // its mid-step twist adds a 2nd-order method error
       // The bounds pin the errors this test reports (BENCHMARKS.md, "Accuracy versus cost", coning per
       // hold; cayley-rk4 and rodrigues-rk4 alike and unchanged with 0.01 ms substeps, so they are the
-      // hold's error, not the method's) within a small margin, so that a regression fails. Issue 3
-      // asks for the cubic "near 4e-6 or better"; it is a little above 4e-6, hence the 4.2e-6 bound.
+      // hold's error, not the method's) within a small margin, so that a regression fails. The
+      // cubic is expected "near 4e-6 or better"; it is a little above 4e-6, hence the 4.2e-6 bound.
       switch (hold) {
         case Hold::Forward:
         case Hold::Backward:

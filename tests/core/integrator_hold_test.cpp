@@ -1,5 +1,5 @@
 /// @file integrator_hold_test.cpp
-/// The holds of twist_hold.hpp (docs/protocol.md §Integration, issue 3 item 2): forward/backward/linear
+/// The holds of twist_hold.hpp (docs/protocol.md §Integration): forward/backward/linear
 /// reproduce their polynomials, the cubic hold reproduces an exact cubic (coefficients and values,
 /// uniform and jittered stamps), falls back to linear for the first samples (and after a gap
 /// reset), and integrates a cubic twist to the method's accuracy.

@@ -1,5 +1,5 @@
 /// @file integrator_validation_test.cpp
-/// Validation of each twist sample by BodyIntegrator::push (issue 3 item 3, docs/protocol.md §Integration):
+/// Validation of each twist sample by BodyIntegrator::push (docs/protocol.md §Integration):
 /// every SampleStatus reason, "a rejected sample changes nothing" (the state's bytes are identical
 /// before and after), "accepted data is never lost" (after rejections the integrator is bit-for-bit
 /// the twin that only saw the good samples), gap policies, config validation, int64 stamp edges.

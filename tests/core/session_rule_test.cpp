@@ -1,5 +1,5 @@
 /// @file session_rule_test.cpp
-/// The session rule's state machine alone (session_rule.hpp, issue 9 item 1): every row of its
+/// The session rule's state machine alone (session_rule.hpp; docs/state-and-recovery.md §Sessions): every row of its
 /// table, the candidate (extend, restart, complete), and how a take-over is classified.
 
 #include <gtest/gtest.h>

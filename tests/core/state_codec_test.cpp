@@ -1,5 +1,5 @@
 /// @file state_codec_test.cpp
-/// The state that survives (issue 9 item 4): a body restored from the bytes of its snapshot and
+/// The state that survives (state_codec.hpp): a body restored from the bytes of its snapshot and
 /// fed the same samples is the uninterrupted body bit for bit, after every sample, for every
 /// method, hold and frame, cut anywhere (mid-candidate, after a session restart, a clock reset, a
 /// set pose); with its history also for late samples and set poses reaching back before the cut.

@@ -1,10 +1,10 @@
 /// @file timeline_reorder_test.cpp
-/// Late data and the retained history (issue 9 item 3): a late sample inside the reorder window is
-/// put in its place and the body is bit for bit the integration of the same samples in stamp order
-/// (random permutations within the window, every method, hold and frame, gaps included); outside
-/// the window, a duplicate, a seq that does not fit, another frame or session: rejected without
-/// effect. The history stays within its span and cap, allocates nothing per sample, and survives
-/// an exhausted pool. SampleHistory's block operations on their own.
+/// Late data and the retained history (docs/state-and-recovery.md §Late data): a late sample inside
+/// the reorder window is put in its place and the body is bit for bit the integration of the same
+/// samples in stamp order (random permutations within the window, every method, hold and frame,
+/// gaps included); outside the window, a duplicate, a seq that does not fit, another frame or
+/// session: rejected without effect. The history stays within its span and cap, allocates nothing
+/// per sample, and survives an exhausted pool. SampleHistory's block operations on their own.
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 /// @file timeline_sessions_test.cpp
-/// Sessions through BodyTimeline::push (issue 9 item 1): in order it is BodyIntegrator bit for
+/// Sessions through BodyTimeline::push (docs/state-and-recovery.md §Sessions): in order it is BodyIntegrator bit for
 /// bit; a restarted publisher (new DDS writer, LCM seq starting over), a clock reset and a single
 /// far-future stamp resume the body with its pose kept and nothing lost; isolated out-of-order
 /// samples and duplicates are still rejected without effect; two live writers do not flap; and,

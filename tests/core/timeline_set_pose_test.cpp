@@ -1,5 +1,5 @@
 /// @file timeline_set_pose_test.cpp
-/// BodyTimeline::set_pose (issue 9 item 2): a body not started starts there; a stamp at or after
+/// BodyTimeline::set_pose (docs/state-and-recovery.md §Set pose): a body not started starts there; a stamp at or after
 /// the last applies at that instant (the next twist integrates from it, the hold restarted); a
 /// stamp inside the history rewinds, and the result is bit for bit the set pose arriving on time;
 /// older than the history, or a bad pose: rejected, nothing changed.

@@ -1,4 +1,4 @@
-# Foxglove WebSocket server and web view (issue 11), tested with the real third-party clients:
+# Foxglove WebSocket server and web view (docs/foxglove.md), tested with the real third-party clients:
 # @foxglove/ws-protocol (a user's Foxglove), ajv (the advertised JSON Schemas) and Debian's
 # Chromium driven by playwright-core (the page). Node packages: package.json / package-lock.json
 # here, installed by tools/setup.sh (`npm ci`). Inside the loopback-only namespace:

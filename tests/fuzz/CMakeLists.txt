@@ -1,4 +1,4 @@
-# Fuzz harnesses (issue 10): tests/fuzz/<name>_fuzz.cpp each defines LLVMFuzzerTestOneInput and
+# Fuzz harnesses (docs/building-and-testing.md §Fuzzing): tests/fuzz/<name>_fuzz.cpp each defines LLVMFuzzerTestOneInput and
 # has its corpus in corpus/<name>/ (seeds, minimized runs, and every crash input found).
 #   - DUALPOSE_BUILD_FUZZ (clang, its own build directory): dualpose_<name>_fuzz, the libFuzzer
 #     binary (bash tools/fuzz.sh builds and runs them).

@@ -1,4 +1,4 @@
-// Fuzzes dualposed's configuration (service/config.hpp): parse_config(text, source) on any text,
+// Fuzzes dualposed's configuration (service/config/config.hpp): parse_config(text, source) on any text,
 // then validate(). Invariants: the only exception either throws is ConfigError (a one-line message
 // dualposed prints before exiting); and a configuration both accept prints as TOML (to_toml, what
 // --print-config shows) that parses and validates back to the same configuration: every field

@@ -1,4 +1,4 @@
-# Several hosts (issue 10, item 2): each test makes its own namespaces h1..h3 joined through a
+# Several hosts (docs/deployment.md): each test makes its own namespaces h1..h3 joined through a
 # bridge namespace (tools/hosts.sh run; no uplink, gone with the test) and runs on h1 beside
 # dualposed, with deploy/cyclonedds-lan.xml on every host (label hosts). No root needed: a normal
 # user's hosts are made inside a user namespace; where the kernel refuses one, hosts.sh exits 77

@@ -1,4 +1,4 @@
-// Several hosts (issue 10, item 2): network namespaces h1, h2, h3 joined through a bridge
+// Several hosts (docs/deployment.md): network namespaces h1, h2, h3 joined through a bridge
 // namespace (tools/hosts.sh; no uplink), deploy/cyclonedds-lan.xml on each host's eth0. This
 // binary runs on h1 beside dualposed (tools/hosts.sh run --on h1, as ctest does); publishers run
 // on h2, subscribers on h3. A subscriber on h1 records everything the service published.
@@ -376,7 +376,7 @@ TEST_F(Hosts, RandomLossLosesNoTwistAndEveryPoseIsExact) {
   EXPECT_EQ(service.stop(10s), 0);
 }
 
-// Scale out (issue 12, item 2): three shards, one per host, split 3000 bodies; the one on h2 is
+// Scale out (docs/scaling.md §Shards): three shards, one per host, split 3000 bodies; the one on h2 is
 // killed with SIGKILL mid-stream. Before the kill and from one lease after it, every body has
 // exactly one publisher; the killed shard's bodies continue on the survivors from its last state
 // plus the twists after it: every pose a subscriber gets, before and after, equals `dualpose

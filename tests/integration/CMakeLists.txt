@@ -1,4 +1,4 @@
-# Integration tests (issue 4): dualposed and dualpose run as separate processes and talk over real
+# Integration tests: dualposed and dualpose run as separate processes and talk over real
 # Cyclone DDS, each test on its own domain id so that parallel ctest jobs do not see each other.
 # They must run inside the private loopback-only network namespace (they skip otherwise):
 #   bash tools/netns.sh ctest --test-dir build -L integration --output-on-failure

@@ -1,4 +1,4 @@
-// Idle expiry (issue 12, item 4; service.body_idle_s): the real dualposed over real Cyclone DDS.
+// Idle expiry (service.body_idle_s, docs/scaling.md §Idle expiry): the real dualposed over real Cyclone DDS.
 // A subscriber sees an idle body disposed, a returning body starts afresh, and a fleet whose body
 // names churn keeps the service's RSS flat and is never refused a body.
 #include <array>
@@ -214,7 +214,7 @@ TEST_F(Expiry, AnIdleBodyIsDisposedAndAReturningOneStartsAfresh) {
   EXPECT_EQ(service.stop(10s), 0);
 }
 
-// Bodies come and go (issue 12, item 4): N distinct names over time, at most ~10^4 alive at once,
+// Bodies come and go: N distinct names over time, at most ~10^4 alive at once,
 // max_bodies 20 000: no body is refused, every twist is accepted, and the service's RSS grows by at
 // most 8 MiB + 32 bytes a body from N/2 bodies to N. Measured (BENCHMARKS.md "A million bodies"):
 // some 9 MB over the second 10^5 bodies of a fresh service, then ever less (14 MB from 10^5 to

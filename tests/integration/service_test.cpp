@@ -1,4 +1,4 @@
-// Integration tests of issue 4: the real dualposed and dualpose processes over real Cyclone DDS.
+// Integration tests of the service over DDS: the real dualposed and dualpose processes over real Cyclone DDS.
 #include <csignal>
 #include <map>
 #include <ostream>

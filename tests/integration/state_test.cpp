@@ -1,6 +1,7 @@
-// Integration tests of issue 9 (sessions, set pose, late data): the real dualposed, `dualpose send`,
-// `dualpose set-pose` and `dualpose echo` processes over real Cyclone DDS and LCM, each result
-// compared with `dualpose integrate` over the same lines (the same BodyTimeline code).
+// Integration tests of sessions, set pose and late data (docs/state-and-recovery.md): the real
+// dualposed, `dualpose send`, `dualpose set-pose` and `dualpose echo` processes over real Cyclone
+// DDS and LCM, each result compared with `dualpose integrate` over the same lines (the same
+// BodyTimeline code).
 #include <algorithm>
 #include <chrono>
 #include <optional>

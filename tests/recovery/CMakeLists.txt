@@ -1,4 +1,4 @@
-# Restart without loss and hot standby (issue 9; docs/state-and-recovery.md): the checkpoint file's
+# Restart without loss and hot standby (docs/state-and-recovery.md): the checkpoint file's
 # format (no network), and dualposed processes killed with SIGKILL mid-stream over real Cyclone DDS
 # (inside tools/netns.sh only; they skip elsewhere). Domains 160 and up (recovery_test.cpp).
 # What the recovery and the several-host tests watch (recovery_support.hpp): the recorded twists,

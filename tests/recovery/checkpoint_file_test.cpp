@@ -1,4 +1,4 @@
-// The checkpoint file (service/checkpoint.hpp): states round-trip bit for bit, and a file that is
+// The checkpoint file (service/state/checkpoint.hpp): states round-trip bit for bit, and a file that is
 // damaged in any byte, cut short or of another format is refused with a message, never half-read.
 #include <filesystem>
 #include <fstream>

@@ -1,4 +1,4 @@
-// Restart without loss and hot standby (issue 9, items 4 and 5; docs/state-and-recovery.md): the
+// Restart without loss and hot standby (docs/state-and-recovery.md): the
 // real dualposed and dualpose processes over real Cyclone DDS, inside tools/netns.sh. The poses a
 // contract subscriber gets are checked against `dualpose integrate` over the very samples sent
 // (recorded off the wire by this process), and never at the identity once a body has moved.

@@ -1,4 +1,4 @@
-// Scale out (issue 12, item 1): shards on one machine's loopback (inside tools/netns.sh). A shard
+// Scale out (docs/scaling.md §Shards): shards on one machine's loopback (inside tools/netns.sh). A shard
 // that joins a running one takes about half of the bodies, the other gives exactly those up; one
 // that stops hands its bodies over at once. Through both, every body has one publisher once the
 // members agree, and every pose a contract subscriber gets equals `dualpose integrate`'s for its

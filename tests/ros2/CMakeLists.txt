@@ -1,4 +1,4 @@
-# The ROS 2 profile (issue 11), label ros2.
+# The ROS 2 profile (docs/ros2.md), label ros2.
 #   dualpose_ros2_tests: names, stamps, conversions, the CDR encoder, [ros2] config, seq numbering.
 #   dualpose_ros2_wire_tests: dualposed --ros2 against a ROS 2 node made of idl/ros2/ and Cyclone's
 #     C API only (ros_node.*), and the independent serializer @foxglove/rosmsg2-serialization (node/,

@@ -385,7 +385,7 @@ TEST_F(SeqTest, PosesEqualTheOfflineIntegratorWithTheStampsAsSeqs) {
   });
 }
 
-// Issue 19, defect 11: a TwistStamped 2 ms late inside the reorder window used to get the next
+// A TwistStamped 2 ms late inside the reorder window used to get the next
 // number with an earlier stamp and be refused (stamp_not_after_last); its stamp is its seq now, so
 // it is put in its place and the body ends exactly where the samples in order take it.
 TEST_F(SeqTest, ALateSampleInsideTheReorderWindowIsReorderedToTheInOrderBits) {

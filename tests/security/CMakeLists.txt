@@ -1,6 +1,6 @@
-# DDS Security (issue 10, item 1; issue 19, item 12): dualposed, the CLI and a ROS 2 node with the
-# identities of deploy/security/make-pki.sh, over Cyclone's security plugins (label security;
-# inside tools/netns.sh only, which needs no root). The PKI is made at test time into the build
+# DDS Security (docs/deployment.md §Security), every feature under its own grant: dualposed, the CLI
+# and a ROS 2 node with the identities of deploy/security/make-pki.sh, over Cyclone's security
+# plugins (label security; inside tools/netns.sh only, which needs no root). The PKI is made at test time into the build
 # tree by the fixture security.pki (make_test_pki.sh; no private key is ever committed):
 #   bash tools/netns.sh ctest --test-dir build -L security --output-on-failure
 find_program(OPENSSL_EXECUTABLE openssl)

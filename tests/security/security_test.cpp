@@ -1,4 +1,4 @@
-// DDS Security (issue 10, item 1): dualposed and the CLI with the identities and signed documents
+// DDS Security (docs/deployment.md §Security): dualposed and the CLI with the identities and signed documents
 // of deploy/security/make-pki.sh (made at test time by the ctest fixture security.pki) and
 // deploy/security/cyclonedds-security.xml, over real Cyclone DDS with its security plugins, inside
 // the loopback-only namespace.

@@ -1,4 +1,4 @@
-// The LCM bridge as processes (issue 5): build/bin/dualposed --lcm, the dualpose CLI over LCM, and
+// The LCM bridge as processes (docs/lcm.md): build/bin/dualposed --lcm, the dualpose CLI over LCM, and
 // the real LCM tools (lcm-logger records, lcm-logplayer replays); logs are decoded with liblcm's
 // lcm_eventlog_* API and every pose is compared bit for bit with `dualpose integrate` offline.
 // Inside tools/netns.sh only (the fixture skips otherwise); each test has its own LCM port and DDS

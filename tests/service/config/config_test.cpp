@@ -167,7 +167,7 @@ TEST(Config, LcmFlagWithAndWithoutUrl) {
   EXPECT_EQ(c.lcm_url, "udpm://239.255.76.67:7670?ttl=0");
 }
 
-// [foxglove] (issue 11)
+// [foxglove]
 TEST(Config, FoxgloveKeysAndFlag) {
   const ServiceConfig d = parse({}).config;
   EXPECT_FALSE(d.foxglove_enabled);

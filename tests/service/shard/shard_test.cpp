@@ -1,4 +1,4 @@
-// Shards without a network (issue 12): the owner function (rendezvous hashing: deterministic,
+// Shards without a network: the owner function (rendezvous hashing: deterministic,
 // balanced, ~1/N of the bodies move when a member comes or goes), the backlog of the others'
 // twists, and the pipeline's take-over: a body restored from its last owner's state record plus
 // the twists kept after it poses exactly as if one instance had integrated every sample.

@@ -1,8 +1,8 @@
 // The state's admissions in front of a pipeline, without a network: a standby integrates every
 // sample and publishes nothing, whatever the moment a reader comes, catch-ups included, until it
-// takes over and catches every sink up (issue 19, defect 1: the gate used to be checked, then the
-// catch-up published through ungated sinks); the replay filter skips what a restored state holds
-// for every transport alike.
+// takes over and catches every sink up (the gate used to be checked, then the catch-up published
+// through ungated sinks: a reader that matched between the two made a standby publish); the replay
+// filter skips what a restored state holds for every transport alike.
 #include "pipeline/catch_up.hpp"
 #include "pipeline/pipeline.hpp"
 #include "state/replay_filter.hpp"
