@@ -41,6 +41,6 @@ phase "sanitizer tests"
 # Fuzzing, the short form: every harness of tests/fuzz for a fixed number of inputs from seed 1
 # (clang, ASan + UBSan, build-fuzz; the numbers are in tools/fuzz.sh), so that every CI run, on any
 # machine, explores the same inputs. The long form, for a time with fresh seeds:
-# bash tools/fuzz.sh --seconds 3600 (README, "Fuzzing and soak").
+# bash tools/fuzz.sh --seconds 3600 (docs/building-and-testing.md §Fuzzing).
 bash tools/fuzz.sh --ci
 phase "fuzzing"

@@ -1,4 +1,4 @@
-// Several hosts (issue 10, item 2): network namespaces h1, h2, h3 joined through a bridge
+// Several hosts (docs/deployment.md): network namespaces h1, h2, h3 joined through a bridge
 // namespace (tools/hosts.sh; no uplink), deploy/cyclonedds-lan.xml on each host's eth0. This
 // binary runs on h1 beside dualposed (tools/hosts.sh run --on h1, as ctest does); publishers run
 // on h2, subscribers on h3. A subscriber on h1 records everything the service published.
@@ -191,8 +191,9 @@ TEST_F(Hosts, PosesEqualOfflineIntegrateAcrossHosts) {
 // every twist reaches the service after the cut (its count, and each body's last pose equal to
 // the offline integration of all of its samples), and every pose a subscriber gets is exact. A
 // writer that keeps 100 samples per body must lose twists across the same cut: the depth is what
-// matters (README "Several hosts"). The poses of the backlog go out in a burst; pose topics keep
-// the last pose only, so a subscriber that falls behind may skip some (counted, not failed).
+// matters (docs/deployment.md §When the network fails). The poses of the backlog go out in a burst;
+// pose topics keep the last pose only, so a subscriber that falls behind may skip some (counted,
+// not failed).
 TEST_F(Hosts, ShortCutLosesNothingWithEnoughWriterHistory) {
   constexpr int kCount = 3000;  // per body, 6 s at 500 Hz a body
   constexpr auto kCut = 3s;
@@ -375,7 +376,7 @@ TEST_F(Hosts, RandomLossLosesNoTwistAndEveryPoseIsExact) {
   EXPECT_EQ(service.stop(10s), 0);
 }
 
-// Scale out (issue 12, item 2): three shards, one per host, split 3000 bodies; the one on h2 is
+// Scale out (docs/scaling.md §Shards): three shards, one per host, split 3000 bodies; the one on h2 is
 // killed with SIGKILL mid-stream. Before the kill and from one lease after it, every body has
 // exactly one publisher; the killed shard's bodies continue on the survivors from its last state
 // plus the twists after it: every pose a subscriber gets, before and after, equals `dualpose

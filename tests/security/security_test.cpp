@@ -1,4 +1,4 @@
-// DDS Security (issue 10, item 1): dualposed and the CLI with the identities and signed documents
+// DDS Security (docs/deployment.md §Security): dualposed and the CLI with the identities and signed documents
 // of deploy/security/make-pki.sh (made at test time by the ctest fixture security.pki) and
 // deploy/security/cyclonedds-security.xml, over real Cyclone DDS with its security plugins, inside
 // the loopback-only namespace.
@@ -102,8 +102,8 @@ TEST_F(Secure, OutsidersDiscoverNothingAndCannotInject) {
   EXPECT_EQ(service.stop(10s), 0);
 }
 
-// README "Security", issuing a new client identity: `make-pki.sh DIR issue NAME client` with the
-// same CAs gives an identity the running service accepts without a restart.
+// docs/deployment.md §Security, issuing a new client identity: `make-pki.sh DIR issue NAME client`
+// with the same CAs gives an identity the running service accepts without a restart.
 TEST_F(Secure, NewlyIssuedClientIdentityIsAccepted) {
   const std::string dir = scratch_.path("pki");
   fs::create_directory(dir);
