@@ -40,6 +40,14 @@ dualpose_client_library(motions dualpose::core)
 # tests and the benchmarks that run the real binaries.
 dualpose_client_library(process Threads::Threads)
 
+# MCAP files (mcap.dev/spec, docs/mcap.md): writer, indexed reader, linear scan, recovery and the
+# recorder's queue and writer thread; chunks compressed with Debian's libzstd and liblz4.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+dualpose_client_library(mcap PkgConfig::ZSTD PkgConfig::LZ4 Threads::Threads)
+target_compile_definitions(dualpose_mcap PRIVATE DUALPOSE_VERSION="${PROJECT_VERSION}")
+
 if(DUALPOSE_BUILD_SERVICE)
   # DDS adapters (RAII wrappers, wire <-> core conversions, twist publisher, pose subscriber).
   dualpose_client_library(dds dualpose::wire dualpose::idl_dds)
@@ -56,7 +64,8 @@ if(DUALPOSE_CLI_SOURCES AND DUALPOSE_BUILD_SERVICE)
   add_library(dualpose_cli_lib STATIC ${DUALPOSE_CLI_SOURCES})
   target_include_directories(dualpose_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(dualpose_cli_lib PUBLIC dualpose::json dualpose::motions dualpose::process CLI11::CLI11
-    $<TARGET_NAME_IF_EXISTS:dualpose_dds> $<TARGET_NAME_IF_EXISTS:dualpose_lcm>)
+    $<TARGET_NAME_IF_EXISTS:dualpose_dds> $<TARGET_NAME_IF_EXISTS:dualpose_lcm>
+    $<TARGET_NAME_IF_EXISTS:dualpose_recording>)
   dualpose_set_warnings(dualpose_cli_lib)
   add_executable(dualpose cli/main.cpp)
   target_link_libraries(dualpose PRIVATE dualpose_cli_lib)
