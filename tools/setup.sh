@@ -15,6 +15,7 @@ packages=(
   clang-format clang-tidy
   libboost-dev chromium
   clang libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes for tests/fuzz (tools/fuzz.sh)
+  libzstd-dev liblz4-dev    # MCAP chunk compression (client/mcap)
 )
 # Node.js and npm for the Foxglove tests (tests/foxglove): Debian's, unless a node is already there.
 command -v node >/dev/null && command -v npm >/dev/null || packages+=(nodejs npm)
@@ -41,6 +42,10 @@ fi
 # The Foxglove tests' npm packages, exactly as locked (tests/foxglove/package-lock.json).
 if ! cmp -s tests/foxglove/package-lock.json tests/foxglove/node_modules/.installed-from-lock; then
   (cd tests/foxglove && npm ci --no-audit --no-fund && cp package-lock.json node_modules/.installed-from-lock)
+fi
+# The MCAP tests' reference libraries (@mcap/core, @mcap/support, @foxglove/omgidl-*), as locked.
+if ! cmp -s tests/mcap/package-lock.json tests/mcap/node_modules/.installed-from-lock; then
+  (cd tests/mcap && npm ci --no-audit --no-fund && cp package-lock.json node_modules/.installed-from-lock)
 fi
 
 if [ "${1:-}" != "--no-build" ]; then
