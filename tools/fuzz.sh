@@ -7,7 +7,7 @@
 #                    form, fixes it so that a CI run explores the same inputs each time
 #   --update-corpus  afterwards, minimize the committed corpus together with the run's new inputs
 #                    (libFuzzer -merge=1) into tests/fuzz/corpus/<harness>; crash-* inputs stay
-#   HARNESS          any of twist_json pose_json lcm_codec config integrator (default: all)
+#   HARNESS          any of twist_json pose_json lcm_codec config integrator mcap (default: all)
 # A crash, leak, timeout (10 s an input) or broken invariant fails the run (exit 1); libFuzzer saves
 # the input as DIR/fuzz-artifacts/<harness>-crash-<sha1> and the log says what broke. Copy the input
 # to tests/fuzz/corpus/<harness>/crash-<what> (the gcc build replays it: ctest -L fuzz) and add a
@@ -30,7 +30,7 @@ while [ $# -gt 0 ]; do
     *) harnesses+=("$1"); shift ;;
   esac
 done
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(twist_json pose_json lcm_codec config integrator)
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(twist_json pose_json lcm_codec config integrator mcap)
 jobs=$(nproc)
 
 launcher=()
@@ -52,6 +52,7 @@ dictionary() {  # the libFuzzer dictionary of a harness (keys and edge values of
   case "$1" in
     twist_json | pose_json) echo "-dict=tests/fuzz/json.dict" ;;
     config) echo "-dict=tests/fuzz/config.dict" ;;
+    mcap) echo "-dict=tests/fuzz/mcap.dict" ;;
   esac
 }
 run_one() {  # run_one HARNESS: a scratch corpus first (new inputs go there), the committed one read-only

@@ -8,10 +8,11 @@
 
 namespace dualpose::mcap {
 namespace {
-// A stream that does not state its size gets no more output memory than it could plausibly fill:
-// LZ4 expands at most 255-fold; zstd far more, but every zstd writer we know states the size.
+// A chunk gets no more output memory than its compressed bytes could fill: an LZ4 block expands
+// at most 255-fold; a zstd block of 128 KiB takes at least a few bytes (an RLE block), so zstd
+// stays far below 2^16-fold. A size claimed beyond that is a lie, refused before it is allocated.
 constexpr std::uint64_t kLz4MaxRatio = 255;
-constexpr std::uint64_t kMaxUnsizedRatio = 4096;
+constexpr std::uint64_t kZstdMaxRatio = 1u << 16;
 }  // namespace
 
 std::optional<Compression> compression_from_field(std::string_view field) noexcept {
@@ -96,11 +97,9 @@ void Decompressor::decompress(Compression c, std::span<const std::uint8_t> in, s
                                       ? std::string("zstd chunk does not start with a zstd frame header")
                                       : "zstd chunk holds a frame of " + std::to_string(framed) +
                                             " bytes, but its header says " + std::to_string(expected_size));
-      if (ZSTD_getFrameContentSize(in.data(), in.size()) == ZSTD_CONTENTSIZE_UNKNOWN &&
-          expected_size > kMaxUnsizedRatio * in.size() + (1u << 20))
-        throw FormatError(offset, "zstd chunk of " + std::to_string(in.size()) +
-                                      " bytes without a stated size claims " + std::to_string(expected_size) +
-                                      " uncompressed");
+      if (expected_size > kZstdMaxRatio * in.size() + (1u << 20))
+        throw FormatError(offset, "zstd chunk of " + std::to_string(in.size()) + " bytes claims " +
+                                      std::to_string(expected_size) + " uncompressed, more than zstd can expand to");
       out.resize(static_cast<std::size_t>(expected_size));
       const std::size_t n = ZSTD_decompressDCtx(contexts_->zstd, out.data(), out.size(), in.data(), in.size());
       if (ZSTD_isError(n) != 0u)

@@ -193,7 +193,7 @@ void Reader::complete_from_scan() {
 }
 
 bool Reader::selected(const ReadOptions& options, const Channel& channel, Timestamp log_time) const {
-  return log_time >= options.start && log_time < options.end &&
+  return log_time >= options.start && (!options.end || log_time < *options.end) &&
          (!options.channel_filter || options.channel_filter(channel));
 }
 
@@ -225,7 +225,7 @@ void Reader::read_messages_indexed(const ReadOptions& options, const std::functi
   // The chunks that may hold a selected message, by their first log time.
   std::vector<const ChunkIndex*> order;
   for (const ChunkIndex& ci : chunk_indexes_) {
-    if (ci.message_end_time < options.start || ci.message_start_time >= options.end) continue;
+    if (ci.message_end_time < options.start || (options.end && ci.message_start_time >= *options.end)) continue;
     if (options.channel_filter && !ci.message_index_offsets.empty()) {
       bool any = false;
       for (const auto& [id, offset] : ci.message_index_offsets) {

@@ -26,8 +26,8 @@
 namespace dualpose::mcap {
 
 struct ReadOptions {
-  Timestamp start = 0;                                    ///< messages with log_time >= start
-  Timestamp end = std::numeric_limits<Timestamp>::max();  ///< ... and log_time < end
+  Timestamp start = 0;           ///< messages with log_time >= start
+  std::optional<Timestamp> end;  ///< ... and log_time < end (none: every later one)
   /// Which channels; empty: every channel.
   std::function<bool(const Channel&)> channel_filter;
 };

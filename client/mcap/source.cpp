@@ -41,6 +41,7 @@ void FileSource::read(std::uint64_t offset, std::span<std::uint8_t> out) const {
 }
 
 void MemorySource::read(std::uint64_t offset, std::span<std::uint8_t> out) const {
+  if (out.empty()) return;  // memcpy of nothing from (or to) a null pointer is still undefined
   std::memcpy(out.data(), bytes_.data() + offset, out.size());
 }
 

@@ -7,6 +7,7 @@
 
 #include "mcap/bytes.hpp"
 #include "mcap/crc32.hpp"
+#include "mcap/recover.hpp"
 #include "mcap/scan.hpp"
 #include "mcap_support.hpp"
 
@@ -142,13 +143,16 @@ Bytes four_chunks(Compression c, std::vector<std::uint64_t>* messages_per_chunk 
 }
 
 // A file cut at any byte: the indexed reader refuses it at open (no footer), a strict scan
-// throws, a recovering scan returns every message of the chunks the cut left whole.
+// throws, a recovering scan returns every message of the chunks the cut left whole, and recovery
+// writes exactly those to a complete file.
 TEST(BadFiles, CutAtEveryByteIsRefusedAndRecoversEveryWholeChunk) {
   std::vector<std::uint64_t> per_chunk;
   const Bytes whole = four_chunks(Compression::None, &per_chunk);
   auto reader = test::read_memory(whole);
   const std::vector<ChunkIndex> chunks = reader->chunk_indexes();
   ASSERT_GE(chunks.size(), 4u);
+  Cursor header_length(std::span<const std::uint8_t>(whole).subspan(kMagic.size() + 1, 8), 0, "test");
+  const std::uint64_t header_end = kMagic.size() + kRecordPrefixBytes + header_length.u64();
   for (std::size_t cut = 0; cut < whole.size(); ++cut) {
     const Bytes part(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(cut));
     const FormatError open = expect_format_error([&] { test::read_memory(part); }, "open at " + std::to_string(cut));
@@ -161,9 +165,9 @@ TEST(BadFiles, CutAtEveryByteIsRefusedAndRecoversEveryWholeChunk) {
       std::uint64_t messages = 0;
       void message(const MessageView&) override { ++messages; }
     } count;
-    ScanOptions recover;
-    recover.recover = true;
-    const ScanReport report = scan(source, count, recover);
+    ScanOptions recovering;
+    recovering.recover = true;
+    const ScanReport report = scan(source, count, recovering);
     std::uint64_t expected = 0;
     for (std::size_t i = 0; i < chunks.size(); ++i)
       if (chunks[i].chunk_start_offset + chunks[i].chunk_length <= cut) expected += per_chunk[i];
@@ -171,6 +175,18 @@ TEST(BadFiles, CutAtEveryByteIsRefusedAndRecoversEveryWholeChunk) {
     EXPECT_FALSE(report.complete);
     EXPECT_FALSE(report.problem.empty());
     EXPECT_LE(report.stopped_at, cut);
+    // And recovery writes them to a complete, indexed file (given a whole Header to start from).
+    if (cut < header_end) {
+      MemorySink nowhere;
+      expect_format_error([&] { recover(source, nowhere, WriterOptions{}); }, "recover");
+      continue;
+    }
+    MemorySink rescued;
+    const RecoverReport r = recover(source, rescued, WriterOptions{});
+    EXPECT_EQ(r.messages, expected);
+    auto reader_of_rescued = test::read_memory(rescued.data());
+    ASSERT_EQ(reader_of_rescued->statistics()->message_count, expected) << "cut at " << cut;
+    ASSERT_EQ(test::read_all(*reader_of_rescued).size(), expected);
   }
 }
 

@@ -180,7 +180,7 @@ TEST(WriterReader, TimeRangeAndChannelFilterSelectExactlyTheirMessages) {
   o.channel_filter = [](const Channel& c) { return c.topic != "topic/2"; };
   std::vector<Sent> expected;
   for (const Sent& s : sent)
-    if (s.header.log_time >= o.start && s.header.log_time < o.end && s.header.channel_id != 2) expected.push_back(s);
+    if (s.header.log_time >= o.start && s.header.log_time < *o.end && s.header.channel_id != 2) expected.push_back(s);
   EXPECT_EQ(read_all(*reader, o), expected);
 }
 
