@@ -53,6 +53,15 @@ if(DUALPOSE_BUILD_SERVICE)
   dualpose_client_library(dds dualpose::wire dualpose::idl_dds)
   # LCM adapters (RAII lcm_t, wire <-> core conversions).
   dualpose_client_library(lcm dualpose::wire dualpose::idl_lcm)
+  # MCAP recordings of the DDS topics (docs/mcap.md): the layout (topics, schemas, the frames
+  # channel), raw CDR readers and writers, capture, play, and a recording's inputs for integrate.
+  include(${CMAKE_CURRENT_SOURCE_DIR}/recording/embed_text.cmake)
+  file(GLOB DUALPOSE_ROS2_MSGS RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
+       ${PROJECT_SOURCE_DIR}/idl/ros2/msg/*/msg/*.msg)
+  dualpose_embed_text(OUT ${CMAKE_CURRENT_BINARY_DIR}/recording_embedded_text.cpp
+                      FILES idl/dualpose.idl client/recording/schemas/FrameTransforms.json ${DUALPOSE_ROS2_MSGS})
+  dualpose_client_library(recording dualpose::mcap dualpose::dds dualpose::json dualpose::idl_ros2)
+  target_sources(dualpose_recording PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/recording_embedded_text.cpp)
 endif()
 
 # The CLI: cli/main.cpp dispatches to one cli/cmd_<name>.cpp per subcommand. Everything but main()

@@ -24,8 +24,9 @@ QUOTED = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 ANGLED = re.compile(r"^\s*#\s*include\s+<([^>]+)>", re.M)
 FOREIGN_SOURCE = re.compile(r"(\$\{(?:PROJECT|CMAKE)_SOURCE_DIR\}/|\.\./)[^\s)\"]*\.(?:c|cc|cpp)\b")
 TEST_CASE = re.compile(r"^\s*(?:TEST|TEST_F|TEST_P|TYPED_TEST)\s*\(", re.M)
-# Headers generated at build time from idl/ (idlc: dualpose.h; lcm-gen: dualpose/<type>_t.hpp).
-GENERATED = re.compile(r"^(dualpose\.h|dualpose/\w+_t\.hpp)$")
+# Headers generated at build time from idl/ (idlc: dualpose.h and the ROS 2 profile's
+# <package>.h of idl/ros2; lcm-gen: dualpose/<type>_t.hpp).
+GENERATED = re.compile(r"^(dualpose\.h|dualpose/\w+_t\.hpp|(builtin_interfaces|std_msgs|geometry_msgs|nav_msgs|tf2_msgs)\.h)$")
 
 
 def files_under(root, top, suffixes):
