@@ -1,6 +1,6 @@
 // dualpose integrate [--method M] [--hold H] [--order n] [--to NAME,...] [--initial POSE_JSON]
 //                    [--max-step S] [--gap-policy reset|hold] [--max-gap-ns N]
-//                    [--history-s S] [--reorder-window-s S]                       (docs/protocol.md §CLI)
+//                    [--history-s S] [--reorder-window-s S] [--input FILE.mcap]  (docs/protocol.md §CLI)
 //
 // Twist samples in (docs/protocol.md §Twist samples), one pose out after each accepted sample:
 // {"body":..,"stamp_ns":..,"seq":..,NAME:..}. Each body has its own BodyTimeline, the very code
@@ -10,7 +10,10 @@
 // count towards a take-over, README "State and recovery"). A line
 // {"body":..,"stamp_ns":..,"set_pose":POSE_OBJECT} sets the body's pose at that stamp as
 // `dualpose set-pose` does; it prints the corrected latest pose when the body had started.
+// --input FILE.mcap reads a recording's twists and set poses instead of stdin (docs/mcap.md): each
+// message becomes the line above that it stands for, in log-time order, and runs the same code.
 #include <cstdint>
+#include <iostream>
 #include <memory>
 #include <optional>
 #include <set>
@@ -25,6 +28,8 @@
 #include "dualpose/integrator.hpp"
 #include "json/pose_json.hpp"
 #include "json/twist_json.hpp"
+#include "mcap/reader.hpp"
+#include "recording/inputs.hpp"
 #include "wire/enum_text.hpp"
 
 namespace dualpose::cli {
@@ -41,6 +46,7 @@ struct IntegrateOptions {
   std::string gap_policy = to_string(IntegratorConfig{}.gap_policy);
   std::int64_t max_gap_ns = IntegratorConfig{}.max_gap_ns;
   HistoryConfig history;
+  std::string input;            // an MCAP recording instead of stdin
   std::set<std::string> given;  // the flags on the command line ("--order", ...)
 };
 
@@ -121,7 +127,7 @@ void run_integrate(const IntegrateOptions& options) {
     return bodies.try_emplace(name, config, options.history, pool).first->second;
   };
 
-  run_json_lines_or_fail("integrate", [&](const json::Json& input) -> std::optional<json::Json> {
+  const LineHandler handler = [&](const json::Json& input) -> std::optional<json::Json> {
     if (const std::optional<SetPoseLine> set = set_pose_from_json(input)) {
       BodyTimeline& body = body_of(set->body);
       const SetPoseStatus status = body.set_pose(set->stamp_ns, set->pose);
@@ -140,7 +146,16 @@ void run_integrate(const IntegrateOptions& options) {
     for (json::Form form : forms)
       out[std::string(json::form_name(form))] = json::pose_to_json(body.pose(), form, order);
     return out;
+  };
+  if (options.input.empty()) return run_json_lines_or_fail("integrate", handler);
+  mcap::Reader reader(options.input);
+  bool failed = false;
+  recording::for_each_input(reader, [&](const json::Json& line, const std::string& where) {
+    const bool ok = run_json_input(line, std::cout, std::cerr, "integrate", where, handler);
+    failed = failed || !ok;
+    return ok;
   });
+  if (failed) throw CLI::RuntimeError(1);
 }
 
 }  // namespace
@@ -179,6 +194,9 @@ void register_integrate(CLI::App& app) {
   sub->add_option("--reorder-window-s", options->history.reorder_window_s,
                   "A sample this late (s) is put in stamp order (0: off)")
       ->capture_default_str();
+  sub->add_option("--input", options->input,
+                  "Read the twists and set poses of an MCAP recording (dualpose record) instead of stdin")
+      ->check(CLI::ExistingFile);
   sub->callback([options, sub] {
     for (const CLI::Option* o : sub->get_options())
       if (o->count() > 0) options->given.insert(o->get_name());

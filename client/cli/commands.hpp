@@ -17,7 +17,10 @@
   X(send)                        \
   X(echo)                        \
   X(set_pose)                    \
-  X(demo)
+  X(demo)                        \
+  X(record)                      \
+  X(play)                        \
+  X(mcap)
 
 namespace dualpose::cli {
 #define DUALPOSE_CLI_DECLARE(name) void register_##name(CLI::App& app);

@@ -27,4 +27,10 @@ int run_json_lines(std::istream& in, std::ostream& out, std::ostream& err, std::
 /// what a subcommand's callback calls.
 void run_json_lines_or_fail(std::string_view tool, const LineHandler& handler);
 
+/// One input object that did not come from a line of text (e.g. a recorded message): handled and
+/// reported exactly as a line of run_json_lines is, `where` standing in for "line N"; an input
+/// {"error": "..."} fails at once with that message. Returns whether it succeeded.
+bool run_json_input(const json::Json& input, std::ostream& out, std::ostream& err, std::string_view tool,
+                    std::string_view where, const LineHandler& handler);
+
 }  // namespace dualpose::cli
