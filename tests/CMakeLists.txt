@@ -26,7 +26,6 @@ gtest_discover_tests(dualpose_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOU
 add_subdirectory(repo)  # the repository stands alone; every vector file is used
 add_subdirectory(cli)
 add_subdirectory(client)
-add_subdirectory(mcap)  # MCAP recordings: the format library, and (with the service) record/play
 add_subdirectory(lint)  # formatting, layering and naming of the tree itself
 if(DUALPOSE_BUILD_SERVICE)
   # A test binary that runs dualposed and dualpose as processes with tests/integration's harness.
@@ -45,3 +44,4 @@ if(DUALPOSE_BUILD_SERVICE)
     add_subdirectory(${suite})
   endforeach()
 endif()
+add_subdirectory(mcap)  # MCAP recordings: the format library, and (with the service) record and play

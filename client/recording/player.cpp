@@ -9,6 +9,7 @@ namespace dualpose::recording {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+constexpr auto kReaderSettle = std::chrono::milliseconds(500);
 
 std::string channel_name(const mcap::Channel& c) {
   return "channel " + std::to_string(c.id) + " (\"" + c.topic + "\")";
@@ -58,6 +59,10 @@ bool Player::wait_for_readers(std::int32_t n, std::chrono::nanoseconds timeout) 
   const auto deadline = Clock::now() + timeout;
   for (const auto& w : writers_)
     if (!w->wait_for_readers(n, std::max<std::chrono::nanoseconds>(deadline - Clock::now(), {}))) return false;
+  // The writer learns of a reader before (or after) the reader learns of the writer, and a
+  // volatile reader (a ROS 2 node's, a recorder's set_pose) misses what is written before its own
+  // side of the match: the readers get a moment to see the player too.
+  std::this_thread::sleep_for(kReaderSettle);
   return true;
 }
 

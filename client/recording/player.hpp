@@ -44,6 +44,8 @@ class Player {
   const std::vector<PlayedChannel>& channels() const noexcept { return channels_; }
   /// Readers matched on the writer of the channel with the fewest (e.g. a dualposed on twist).
   std::int32_t matched_readers() const;
+  /// True once every writer has `n` matched readers, and 0.5 s later (the readers' side of the
+  /// match: a volatile reader misses what is written before it).
   bool wait_for_readers(std::int32_t n, std::chrono::nanoseconds timeout) const;
   /// Plays; returns the messages written. `stop` is polled between messages and while waiting.
   /// Throws std::runtime_error if Cyclone refuses a message (bytes that are not a valid sample).
