@@ -121,3 +121,15 @@ if(TARGET dualposed_lib)
   dualpose_set_warnings(dualpose_shard_bench)
 endif()
 # ---- end dualpose_shard_bench --------------------------------------------------------------------
+
+# ---- dualpose_mcap_bench: the MCAP recorder (issue 21) -------------------------------------------
+# Recording rate with zstd, lz4 and none, CPU per message and bytes per pose update, for `dualpose
+# record`'s path and the service's flight recorder's, beside raw writes of the same bytes; and one
+# push's cost beside one memcpy. No network. See BENCHMARKS.md, "MCAP recorder".
+if(TARGET dualpose_recording)
+  find_package(benchmark REQUIRED)
+  add_executable(dualpose_mcap_bench mcap_bench.cpp)
+  target_link_libraries(dualpose_mcap_bench PRIVATE dualpose::recording benchmark::benchmark)
+  dualpose_set_warnings(dualpose_mcap_bench)
+endif()
+# ---- end dualpose_mcap_bench -------------------------------------------------------------------

@@ -25,6 +25,9 @@ constexpr std::uint16_t kMessage = 0, kWrap = 1;
 
 constexpr std::uint64_t align8(std::uint64_t n) { return (n + 7) & ~std::uint64_t{7}; }
 
+/// The writer thread looks at the queue at least this often when little comes in.
+constexpr auto kIdleWake = std::chrono::milliseconds(10);
+
 }  // namespace
 
 struct Recorder::Declaration {
@@ -38,12 +41,15 @@ struct Recorder::Declaration {
 struct Recorder::Queue {
   explicit Queue(std::size_t bytes)
       : capacity(std::max<std::uint64_t>(align8(bytes), 4096)),
-        ring(std::make_unique<std::uint8_t[]>(static_cast<std::size_t>(capacity))) {}
+        ring(std::make_unique_for_overwrite<std::uint8_t[]>(static_cast<std::size_t>(capacity))) {}
   std::mutex mutex;
   std::condition_variable data, room;
   std::uint64_t capacity;
   std::unique_ptr<std::uint8_t[]> ring;
   std::uint64_t write = 0, read = 0;
+  /// A producer wakes the waiting writer once this much is queued (a producer waiting for room
+  /// always finds the writer at work: it is at most an eighth of the ring).
+  std::uint64_t wake_bytes = std::min<std::uint64_t>(256 * 1024, capacity / 8);
   bool closing = false;
   bool writer_waiting = false;
   int producers_waiting = 0;
@@ -112,6 +118,10 @@ bool Recorder::push(std::uint16_t channel, std::uint32_t sequence, Timestamp log
       dropped_.fetch_add(1, std::memory_order_relaxed);
       return false;
     }
+    if (q.writer_waiting) {  // a full queue is worth a wake-up
+      q.writer_waiting = false;
+      q.data.notify_one();
+    }
     ++q.producers_waiting;
     q.room.wait(lock);
     --q.producers_waiting;
@@ -130,7 +140,10 @@ bool Recorder::push(std::uint16_t channel, std::uint32_t sequence, Timestamp log
   std::memcpy(q.ring.get() + at, &h, sizeof h);
   if (!payload.empty()) std::memcpy(q.ring.get() + at + sizeof h, payload.data(), payload.size());
   q.write += need;
-  const bool wake = q.writer_waiting;
+  // The writer is woken once a batch is worth it (or by its own timer): one wake-up per message
+  // would cost the producer a system call each.
+  const bool wake = q.writer_waiting && q.write - q.read >= q.wake_bytes;
+  if (wake) q.writer_waiting = false;
   lock.unlock();
   if (wake) q.data.notify_one();
   return true;
@@ -234,19 +247,15 @@ void Recorder::run() noexcept {
     std::vector<Declaration> new_channels;
     {
       std::unique_lock lock(q.mutex);
-      while (q.read == q.write && !q.closing) {
+      // Until a batch is there, the open chunk is due, or a little while has passed with less.
+      auto until = std::chrono::steady_clock::now() + kIdleWake;
+      if (options_.chunk_interval.count() > 0 && writer_->open_chunk_bytes() > 0)
+        until = std::min(until, chunk_opened_ + options_.chunk_interval);
+      while (q.write - q.read < q.wake_bytes && !q.closing) {
         q.writer_waiting = true;
-        const bool timed = options_.chunk_interval.count() > 0 && writer_ != nullptr && writer_->open_chunk_bytes() > 0;
-        if (timed) {
-          if (q.data.wait_until(lock, chunk_opened_ + options_.chunk_interval) == std::cv_status::timeout) {
-            q.writer_waiting = false;
-            break;
-          }
-        } else {
-          q.data.wait(lock);
-        }
-        q.writer_waiting = false;
+        if (q.data.wait_until(lock, until) == std::cv_status::timeout) break;
       }
+      q.writer_waiting = false;
       end = q.write;
       closing = q.closing;
       new_schemas.assign(schemas_.begin() + static_cast<std::ptrdiff_t>(schemas_taken_), schemas_.end());

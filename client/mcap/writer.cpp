@@ -127,7 +127,7 @@ void Writer::write(const MessageHeader& header, std::span<const std::uint8_t> da
 void Writer::flush_chunk() {
   if (chunk_messages_ == 0) return;
   const std::uint32_t crc = crc32(chunk_records_);
-  compressor_.compress(chunk_records_, compressed_);
+  if (options_.compression != Compression::None) compressor_.compress(chunk_records_, compressed_);
   // A chunk that does not shrink is stored as it is: never larger than its records plus the header.
   const bool keep = options_.compression != Compression::None && compressed_.size() < chunk_records_.size();
   const std::string compression = keep ? compression_field(options_.compression) : "";

@@ -35,7 +35,7 @@ struct WriterOptions {
   std::string profile;                   ///< "" (dualpose's own topics) or "ros2"
   std::string library = library_name();  ///< the Header's library field
   Compression compression = Compression::Zstd;
-  int zstd_level = 3;                      ///< libzstd's level (3: its default)
+  int zstd_level = 1;                      ///< libzstd's level (1: its fastest)
   std::uint64_t chunk_size = 1024 * 1024;  ///< a chunk is closed once its records reach this many bytes
 };
 
