@@ -163,10 +163,10 @@ dualpose_msg_ScrewPose decode(std::span<const std::uint8_t> cdr) {
   return m;
 }
 
-template <>
-dualpose_msg_ServiceStatus decode(std::span<const std::uint8_t> cdr) {
-  CdrReader r(cdr);
-  dualpose_msg_ServiceStatus m{};
+namespace {
+/// The members ServiceStatus and ServiceStatus2 share, in their order.
+template <class Msg>
+void read_status(CdrReader& r, Msg& m) {
   r.bounded_string(m.instance);
   m.stamp_ns = r.i64();
   m.bodies = r.u32();
@@ -175,6 +175,14 @@ dualpose_msg_ServiceStatus decode(std::span<const std::uint8_t> cdr) {
   m.poses_published = r.u64();
   m.latency_p50_us = r.f64();
   m.latency_p99_us = r.f64();
+}
+}  // namespace
+
+template <>
+dualpose_msg_ServiceStatus decode(std::span<const std::uint8_t> cdr) {
+  CdrReader r(cdr);
+  dualpose_msg_ServiceStatus m{};
+  read_status(r, m);
   return m;
 }
 
@@ -182,14 +190,7 @@ template <>
 dualpose_msg_ServiceStatus2 decode(std::span<const std::uint8_t> cdr) {
   CdrReader r(cdr);
   dualpose_msg_ServiceStatus2 m{};
-  r.bounded_string(m.instance);
-  m.stamp_ns = r.i64();
-  m.bodies = r.u32();
-  m.twists_received = r.u64();
-  m.twists_rejected = r.u64();
-  m.poses_published = r.u64();
-  m.latency_p50_us = r.f64();
-  m.latency_p99_us = r.f64();
+  read_status(r, m);
   for (std::uint64_t* c : {&m.gap_resets, &m.session_restarts, &m.clock_resets, &m.reordered, &m.writer_replaced,
                            &m.set_pose_applied, &m.set_pose_rewound, &m.set_pose_too_old, &m.set_pose_rejected})
     *c = r.u64();

@@ -147,6 +147,15 @@ TEST(Recorder, KeepFilesKeepsTheNewestOnly) {
   EXPECT_EQ(seqs.at(channel).back(), kCount - 1);  // the newest messages are the ones kept
 }
 
+/// A channel whose first message (sequence 0) stops the writer thread at `gate`.
+std::uint16_t gated_channel(Recorder& r, Gate& gate) {
+  ChannelHooks hooks;
+  hooks.derive = [&gate](const MessageHeader& h, std::span<const std::uint8_t>, DerivedOutput&) {
+    if (h.sequence == 0) gate.wait();
+  };
+  return r.add_channel({0, r.add_schema({0, "s", "", ""}), "t", "cdr", {}}, std::move(hooks));
+}
+
 TEST(Recorder, DropOverflowRefusesAndCountsWhatDoesNotFit) {
   test::ScratchDir dir;
   RecorderOptions o;
@@ -155,12 +164,7 @@ TEST(Recorder, DropOverflowRefusesAndCountsWhatDoesNotFit) {
   o.overflow = Overflow::Drop;
   Recorder r(o);
   Gate gate;
-  const std::uint16_t schema = r.add_schema({0, "s", "", ""});
-  ChannelHooks hooks;
-  hooks.derive = [&gate](const MessageHeader& h, std::span<const std::uint8_t>, DerivedOutput&) {
-    if (h.sequence == 0) gate.wait();
-  };
-  const std::uint16_t channel = r.add_channel({0, schema, "t", "cdr", {}}, std::move(hooks));
+  const std::uint16_t channel = gated_channel(r, gate);
   ASSERT_TRUE(r.push(channel, 0, 0, 0, payload(0)));
   gate.wait_reached();  // the writer thread is stuck: the queue can only fill
   std::uint64_t accepted = 1, refused = 0;
@@ -181,12 +185,7 @@ TEST(Recorder, BlockOverflowWaitsAndLosesNothing) {
   o.queue_bytes = 4096;
   Recorder r(o);
   Gate gate;
-  const std::uint16_t schema = r.add_schema({0, "s", "", ""});
-  ChannelHooks hooks;
-  hooks.derive = [&gate](const MessageHeader& h, std::span<const std::uint8_t>, DerivedOutput&) {
-    if (h.sequence == 0) gate.wait();
-  };
-  const std::uint16_t channel = r.add_channel({0, schema, "t", "cdr", {}}, std::move(hooks));
+  const std::uint16_t channel = gated_channel(r, gate);
   std::atomic<std::uint32_t> pushed{0};
   std::thread producer([&] {
     for (std::uint32_t i = 0; i < 2000; ++i) r.push(channel, i, i, i, payload(i)), ++pushed;

@@ -37,6 +37,23 @@ std::vector<Sent> write_random(Writer& w, std::mt19937_64& rng, int count, int c
   return sent;
 }
 
+/// A closed file of `count` random messages on `channels` channels, chunks of `chunk_size` bytes.
+struct RandomFile {
+  MemoryFile file;
+  std::vector<Sent> sent;
+};
+RandomFile random_file(std::uint64_t seed, std::uint64_t chunk_size, int count, int channels,
+                       Compression c = Compression::Zstd) {
+  std::mt19937_64 rng(seed);
+  WriterOptions options;
+  options.chunk_size = chunk_size;
+  options.compression = c;
+  RandomFile out{MemoryFile(options), {}};
+  out.sent = write_random(*out.file.writer, rng, count, channels);
+  out.file.writer->close();
+  return out;
+}
+
 std::vector<Sent> in_log_time_order(std::vector<Sent> v) {
   std::stable_sort(v.begin(), v.end(),
                    [](const Sent& a, const Sent& b) { return a.header.log_time < b.header.log_time; });
@@ -84,14 +101,10 @@ TEST(WriterReader, RandomFilesReadBackInLogTimeOrderWithMatchingStatistics) {
 
 // A strict linear scan of the same files sees every message in file order and every CRC right.
 TEST(WriterReader, AStrictScanSeesEveryMessageInFileOrderAndEveryCrcHolds) {
-  std::mt19937_64 rng(5);
   for (Compression c : {Compression::None, Compression::Zstd, Compression::Lz4}) {
-    WriterOptions options;
-    options.compression = c;
-    options.chunk_size = 4096;
-    MemoryFile file(options);
-    const std::vector<Sent> sent = write_random(*file.writer, rng, 2000, 3);
-    file.writer->close();
+    const RandomFile f = random_file(5, 4096, 2000, 3, c);
+    const MemoryFile& file = f.file;
+    const std::vector<Sent>& sent = f.sent;
     struct Collect final : ScanVisitor {
       std::vector<Sent> messages;
       int footers = 0, data_ends = 0;
@@ -111,12 +124,8 @@ TEST(WriterReader, AStrictScanSeesEveryMessageInFileOrderAndEveryCrcHolds) {
 }
 
 TEST(WriterReader, TheSummaryHasEveryGroupWithSummaryOffsetsAndACrc) {
-  std::mt19937_64 rng(9);
-  WriterOptions options;
-  options.chunk_size = 1000;
-  MemoryFile file(options);
-  write_random(*file.writer, rng, 100, 2);
-  file.writer->close();
+  const RandomFile f = random_file(9, 1000, 100, 2);
+  const MemoryFile& file = f.file;
   struct Summary final : ScanVisitor {
     bool after_data_end = false;
     std::map<std::uint8_t, SummaryOffset> offsets;
@@ -144,12 +153,8 @@ TEST(WriterReader, TheSummaryHasEveryGroupWithSummaryOffsetsAndACrc) {
 }
 
 TEST(WriterReader, EveryChunkIsFollowedByOneMessageIndexPerChannelInIt) {
-  std::mt19937_64 rng(11);
-  WriterOptions options;
-  options.chunk_size = 2000;
-  MemoryFile file(options);
-  write_random(*file.writer, rng, 500, 4);
-  file.writer->close();
+  const RandomFile f = random_file(11, 2000, 500, 4);
+  const MemoryFile& file = f.file;
   auto reader = test::read_memory(file.bytes());
   const Bytes& b = file.bytes();
   for (const ChunkIndex& ci : reader->chunk_indexes()) {
@@ -167,12 +172,9 @@ TEST(WriterReader, EveryChunkIsFollowedByOneMessageIndexPerChannelInIt) {
 }
 
 TEST(WriterReader, TimeRangeAndChannelFilterSelectExactlyTheirMessages) {
-  std::mt19937_64 rng(13);
-  WriterOptions options;
-  options.chunk_size = 3000;
-  MemoryFile file(options);
-  const std::vector<Sent> sent = in_log_time_order(write_random(*file.writer, rng, 1500, 3));
-  file.writer->close();
+  const RandomFile f = random_file(13, 3000, 1500, 3);
+  const MemoryFile& file = f.file;
+  const std::vector<Sent> sent = in_log_time_order(f.sent);
   auto reader = test::read_memory(file.bytes());
   ReadOptions o;
   o.start = sent[300].header.log_time;
@@ -185,10 +187,8 @@ TEST(WriterReader, TimeRangeAndChannelFilterSelectExactlyTheirMessages) {
 }
 
 TEST(WriterReader, AVisitorThatReturnsFalseStopsTheRead) {
-  std::mt19937_64 rng(17);
-  MemoryFile file;
-  write_random(*file.writer, rng, 100, 1);
-  file.writer->close();
+  const RandomFile f = random_file(17, WriterOptions{}.chunk_size, 100, 1);
+  const MemoryFile& file = f.file;
   auto reader = test::read_memory(file.bytes());
   int seen = 0;
   reader->read_messages({}, [&](const MessageView&) { return ++seen < 10; });
