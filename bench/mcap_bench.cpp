@@ -5,7 +5,7 @@
 // twist, its dual_quaternion, dual_tensor, position_quaternion, two rodrigues (orders 1 and 2) and
 // screw poses, as Cyclone serializes them; recording it also writes one /dualpose/frames message.
 //
-//   BM_Record/<compression>       `dualpose record`'s path: CDR bytes pushed, frames derived,
+//   BM_Record/<compression>/<zstd level>  `dualpose record`'s path: CDR bytes pushed, frames derived,
 //                                 chunks compressed and written; updates/s, CPU per update and per
 //                                 message (all threads), file bytes per update.
 //   BM_FlightRecorder/<c>         the service's path (item 3): the fixed-size structs pushed, the
@@ -176,7 +176,9 @@ void BM_Record(benchmark::State& state) {
   const auto compression = static_cast<mcap::Compression>(state.range(0));
   const WireUpdates& wire = wire_updates();
   using PushAll = std::function<std::uint64_t()>;
-  run_recording<PushAll>(state, options(scratch_file("record.mcap"), compression), [&wire](mcap::Recorder& recorder) {
+  mcap::RecorderOptions o = options(scratch_file("record.mcap"), compression);
+  if (state.range(1) > 0) o.writer.zstd_level = static_cast<int>(state.range(1));
+  run_recording<PushAll>(state, o, [&wire](mcap::Recorder& recorder) {
     const std::vector<recording::TopicSpec> topics = update_topics();
     const std::uint16_t frames = recording::declare_frames_channel(recorder);
     std::vector<std::uint16_t> channels;
@@ -306,10 +308,11 @@ void BM_CopyBaseline(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Record)
-    ->ArgName("compression")
-    ->Arg(static_cast<int>(mcap::Compression::Zstd))
-    ->Arg(static_cast<int>(mcap::Compression::Lz4))
-    ->Arg(static_cast<int>(mcap::Compression::None))
+    ->ArgNames({"compression", "zstd_level"})
+    ->Args({static_cast<int>(mcap::Compression::Zstd), 1})  // the default
+    ->Args({static_cast<int>(mcap::Compression::Zstd), 3})  // zstd's own default level
+    ->Args({static_cast<int>(mcap::Compression::Lz4), 0})
+    ->Args({static_cast<int>(mcap::Compression::None), 0})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FlightRecorder)

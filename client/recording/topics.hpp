@@ -1,6 +1,6 @@
 #pragma once
 /// @file recording/topics.hpp
-/// The topics a recording knows (docs/mcap.md §Layout, CONTRACT §4 and §8): for each, its DDS
+/// The topics a recording knows (docs/mcap.md §Layout, docs/protocol.md §DDS and §QoS): for each, its DDS
 /// topic and type, its MCAP channel (topic, schema name and encoding, metadata), the QoS a
 /// recorder reads it with (the contract's reliability and durability, so that it matches every
 /// writer the contract allows, with a deep history so that it loses nothing) and the QoS a player

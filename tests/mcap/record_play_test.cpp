@@ -98,7 +98,8 @@ class Mcap : public ProcessTest {
   /// A live run: dualposed, one recorder per entry of `recorder_args`, the samples of `input`
   /// (`samples` of them) sent; each recording's path.
   std::vector<std::string> record_live_run(const std::string& input, std::uint64_t samples,
-                                           const std::vector<std::vector<std::string>>& recorder_args) {
+                                           const std::vector<std::vector<std::string>>& recorder_args,
+                                           int stop_signal = SIGINT) {
     ChildProcess service = start_service();
     std::vector<ChildProcess> recorders;
     std::vector<std::string> files;
@@ -109,8 +110,11 @@ class Mcap : public ProcessTest {
     ChildProcess echo = start_echo("position_quaternion", samples, "echo");
     send_to(input, 1 + static_cast<int>(recorders.size()));
     wait_for_poses(echo, "echo");
-    for (std::size_t i = 0; i < recorders.size(); ++i)
-      EXPECT_EQ(recorders[i].stop(20s), 0) << read_text(scratch_.path("record" + std::to_string(i) + ".err"));
+    for (std::size_t i = 0; i < recorders.size(); ++i) {
+      recorders[i].signal(stop_signal);
+      EXPECT_EQ(wait_exit(recorders[i], 20s, "dualpose record"), 0)
+          << read_text(scratch_.path("record" + std::to_string(i) + ".err"));
+    }
     EXPECT_EQ(service.stop(10s), 0);
     return files;
   }
@@ -297,11 +301,11 @@ TEST_F(Mcap, ARecorderKilledOutrightIsRecovered) {
 }
 
 // --max-bytes: the run is split into numbered files, each complete and within the size, that
-// together hold every twist once.
+// together hold every twist once; SIGTERM finishes the last one as SIGINT does.
 TEST_F(Mcap, RotationSplitsARunIntoCompleteFiles) {
   const std::string input = scratch_.path("twists.jsonl");
   write_json_lines(input, twist_stream(kBodies, 300, "body"));
-  const std::string base = record_live_run(input, 900, {{"--max-bytes", "64KiB", "--chunk-size", "8KiB"}})[0];
+  const std::string base = record_live_run(input, 900, {{"--max-bytes", "64KiB", "--chunk-size", "8KiB"}}, SIGTERM)[0];
   std::uint64_t twists = 0;
   int files = 0;
   for (int n = 1;; ++n) {
