@@ -14,6 +14,11 @@ gtest_discover_tests(dualpose_mcap_tests PROPERTIES LABELS mcap TIMEOUT 60 DISCO
 # the loopback-only namespace (they skip elsewhere); domains 210 and up:
 #   bash tools/netns.sh ctest --test-dir build -L mcap --output-on-failure
 if(COMMAND dualpose_add_process_tests)
+  # The recording layout alone (schemas, CDR, frames, topics): no network.
+  add_executable(dualpose_recording_tests recording_test.cpp)
+  target_link_libraries(dualpose_recording_tests PRIVATE dualpose::recording GTest::gtest GTest::gtest_main)
+  dualpose_set_warnings(dualpose_recording_tests)
+  gtest_discover_tests(dualpose_recording_tests PROPERTIES LABELS mcap TIMEOUT 60 DISCOVERY_TIMEOUT 60)
   dualpose_add_process_tests(dualpose_mcap_process_tests record_play_test.cpp)
   target_link_libraries(dualpose_mcap_process_tests PRIVATE dualpose::recording)
   gtest_discover_tests(dualpose_mcap_process_tests PROPERTIES LABELS mcap TIMEOUT 120 DISCOVERY_TIMEOUT 60)

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -193,6 +194,21 @@ TEST(WriterReader, AVisitorThatReturnsFalseStopsTheRead) {
   int seen = 0;
   reader->read_messages({}, [&](const MessageView&) { return ++seen < 10; });
   EXPECT_EQ(seen, 10);
+}
+
+// Fuzzing found it (tests/fuzz/corpus/mcap/crash-max-log-time-excluded-by-default-end): a read
+// with no end must not stop short of the largest timestamp.
+TEST(WriterReader, AMessageAtTheLargestLogTimeIsRead) {
+  MemoryFile file;
+  test::declare_channels(*file.writer, 1);
+  const Timestamp last = std::numeric_limits<Timestamp>::max();
+  file.writer->write({1, 0, last, last}, Bytes{1});
+  file.writer->write({1, 1, 5, 5}, Bytes{2});
+  file.writer->close();
+  auto reader = test::read_memory(file.bytes());
+  const std::vector<Sent> got = read_all(*reader);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[1].header.log_time, last);
 }
 
 TEST(WriterReader, AnEmptyFileHasASummaryAndNoMessages) {
