@@ -4,7 +4,9 @@
 // bit; a recorder killed outright is recovered; rotation splits a run into complete files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <thread>
@@ -13,6 +15,8 @@
 #include "harness.hpp"
 #include "mcap/reader.hpp"
 #include "mcap/scan.hpp"
+#include "mcap/sink.hpp"
+#include "mcap/writer.hpp"
 #include "recording/cdr.hpp"
 #include "recording/sample_cdr.hpp"
 
@@ -323,13 +327,85 @@ TEST_F(Mcap, RotationSplitsARunIntoCompleteFiles) {
   EXPECT_EQ(twists, 900u);
 }
 
+// --start and --duration play exactly the messages of that stretch of the recording; --loop plays
+// it again and again until SIGINT.
+TEST_F(Mcap, PlayHonoursStartDurationAndLoop) {
+  const std::string input = scratch_.path("twists.jsonl");
+  write_json_lines(input, twist_stream(kBodies, 200, "body"));
+  const std::string file = record_live_run(input, 600, {{}})[0];
+  std::vector<mcap::Timestamp> times;
+  {
+    mcap::Reader reader(file);
+    reader.read_messages({}, [&](const mcap::MessageView& m) {
+      if (m.channel.topic == "dualpose/twist") times.push_back(m.header.log_time);
+      return true;
+    });
+  }
+  ASSERT_EQ(times.size(), 600u);
+  mcap::Reader reader(file);
+  const mcap::Timestamp first = reader.statistics()->message_start_time;
+  const double start_s = static_cast<double>(times[150] - first) * 1e-9;
+  const double duration_s = static_cast<double>(times[450] - times[150]) * 1e-9;
+  const auto expected = std::count_if(times.begin(), times.end(), [&](mcap::Timestamp t) {
+    return t >= first + static_cast<mcap::Timestamp>(start_s * 1e9) &&
+           t < first + static_cast<mcap::Timestamp>(start_s * 1e9) + static_cast<mcap::Timestamp>(duration_s * 1e9);
+  });
+  char start[32], duration[32];
+  std::snprintf(start, sizeof start, "%.9f", start_s);
+  std::snprintf(duration, sizeof duration, "%.9f", duration_s);
+
+  const std::string part = scratch_.path("part.mcap");
+  ChildProcess recorder = start_record(part, {"--topics", "twist"}, "record_part");
+  ChildProcess play = start_cli({"play", file, "--domain", domain(), "--wait-readers", "1", "--start", start,
+                                 "--duration", duration, "--topics", "twist"},
+                                "play_part");
+  ASSERT_EQ(wait_exit(play, 60s, "dualpose play"), 0) << read_text(scratch_.path("play_part.err"));
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(recorder.stop(20s), 0);
+  EXPECT_EQ(read_recording(part).by_topic.at("dualpose/twist").size(), static_cast<std::size_t>(expected));
+
+  const std::string looped = scratch_.path("looped.mcap");
+  ChildProcess again = start_record(looped, {"--topics", "twist"}, "record_loop");
+  ChildProcess loop = start_cli(
+      {"play", file, "--domain", domain(), "--wait-readers", "1", "--rate", "0", "--loop", "--topics", "twist"},
+      "play_loop");
+  EXPECT_TRUE(wait_for_text(scratch_.path("play_loop.err"), "-> DDS", 20s));
+  std::this_thread::sleep_for(2s);
+  EXPECT_EQ(loop.stop(20s), 0) << read_text(scratch_.path("play_loop.err"));
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(again.stop(20s), 0);
+  EXPECT_GT(read_recording(looped).by_topic.at("dualpose/twist").size(), 2 * times.size());
+}
+
+// A cdr channel without a schema cannot be put on DDS: play says which, and why.
+TEST_F(Mcap, PlayRefusesAChannelWithoutASchema) {
+  const std::string file = scratch_.path("schemaless.mcap");
+  {
+    mcap::Writer w(std::make_unique<mcap::FileSink>(file), {});
+    w.add_channel({1, 0, "dualpose/twist", "cdr", {}});
+    w.write({1, 0, 1, 1}, mcap::Bytes{0, 1, 0, 0});
+    w.close();
+  }
+  EXPECT_NE(run_cli({"play", file, "--domain", domain(), "--topics", "dualpose/twist"}, "play"), 0);
+  const std::string err = read_text(scratch_.path("play.err"));
+  EXPECT_NE(err.find("channel 1 (\"dualpose/twist\") has no schema"), std::string::npos) << err;
+}
+
 // Bad input files: play and integrate refuse them with the offset of what is wrong.
 TEST_F(Mcap, PlayAndIntegrateRefuseACorruptFileNamingTheOffset) {
   const std::string input = scratch_.path("twists.jsonl");
   write_json_lines(input, twist_stream({"only"}, 100, "body"));
   const std::string file = record_live_run(input, 100, {{"--compression", "none", "--chunk-size", "2KiB"}})[0];
   mcap::Reader reader(file);
-  const mcap::ChunkIndex chunk = reader.chunk_indexes().at(1);
+  // A chunk after the first that holds twists (a chunk of poses only, play and integrate skip).
+  std::uint16_t twist_channel = 0;
+  for (const auto& [id, c] : reader.channels())
+    if (c.topic == "dualpose/twist") twist_channel = id;
+  std::vector<mcap::ChunkIndex> with_twists;
+  for (const mcap::ChunkIndex& c : reader.chunk_indexes())
+    if (c.message_index_offsets.count(twist_channel) != 0) with_twists.push_back(c);
+  ASSERT_GE(with_twists.size(), 2u);
+  const mcap::ChunkIndex chunk = with_twists[1];
   std::string bytes = read_text(file);
   bytes[chunk.chunk_start_offset + chunk.chunk_length - 5] ^= 0x40;  // inside its records: the CRC fails
   const std::string bad = scratch_.path("bad.mcap");
