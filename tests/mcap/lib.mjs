@@ -37,13 +37,14 @@ export async function waitFor(what, pred, timeoutMs = 30000) {
   }
 }
 
-/// A child process with its streams collected; exited resolves with its exit code.
+/// A child process with its streams collected; exited resolves with its exit code. `input`: what
+/// goes to its stdin (undefined: nothing; null: a pipe the caller writes to, child.stdin).
 export function start(path, args, input) {
   const child = spawn(path, args, { env: env(), stdio: [input === undefined ? "ignore" : "pipe", "pipe", "pipe"] });
   let out = "", err = "";
   child.stdout.on("data", (d) => (out += d));
   child.stderr.on("data", (d) => (err += d));
-  if (input !== undefined) child.stdin.end(input);
+  if (input !== undefined && input !== null) child.stdin.end(input);
   const exited = new Promise((resolve) => child.on("exit", (code, signal) => resolve(code ?? `signal ${signal}`)));
   return { child, exited, out: () => out, err: () => err, stop: () => (child.kill("SIGINT"), exited) };
 }

@@ -24,7 +24,13 @@ test("a --ros2 recording is a rosbag2-style MCAP whose poses are integrate's", {
     recorder = await startRecord(file, DOMAIN, ["--ros2"]);
     const echo = start(DUALPOSE, ["echo", "--topic", "position_quaternion", "--count", String(twists.length), "--timeout", "60", "--domain", DOMAIN]);
     await waitFor("echo matched", () => echo.err().includes("matched"));
-    const send = start(DUALPOSE, ["send", "--domain", DOMAIN, "--wait-readers", "1", "--rate", "300", "--quiet"], input);
+    // A body's odometry topic appears with the body, and a recorder records it from the moment it
+    // has found it (volatile, as rosbag2 records it): one sender, that sends each body's first
+    // sample, then, once the recorder has had time to find the three topics, the rest.
+    const send = start(DUALPOSE, ["send", "--domain", DOMAIN, "--wait-readers", "1", "--rate", "2000", "--quiet"], null);
+    send.child.stdin.write(toJsonl(twists.slice(0, 3)));
+    await new Promise((r) => setTimeout(r, 1500));
+    send.child.stdin.end(toJsonl(twists.slice(3)));
     assert.equal(await send.exited, 0, send.err());
     assert.equal(await echo.exited, 0, echo.err());
     await new Promise((r) => setTimeout(r, 1000));
@@ -71,14 +77,10 @@ test("a --ros2 recording is a rosbag2-style MCAP whose poses are integrate's", {
       seen.odom.set(msg.child_frame_id, [...(seen.odom.get(msg.child_frame_id) ?? []), msg.header.stamp.nanosec]);
     }
   }
-  // Every pose on /tf (its topic is there before the first pose). A body's odometry topic appears
-  // with the body, and is recorded from the moment the recorder finds it (volatile, as rosbag2
-  // records it): a gapless run of the body's poses with a twist up to its last.
+  // Every pose on /tf; every pose with a twist (all but each body's first) on its odometry topic.
   assert.equal(seen.tf, twists.length);
   for (const body of ["arm", "tool", "probe"]) {
     const stamps = twists.filter((t) => t.body === body).slice(1).map((t) => t.stamp_ns % 1e9);
-    const got = seen.odom.get(body) ?? [];
-    assert.ok(got.length >= stamps.length * 0.9, `${body}: only ${got.length} of ${stamps.length} odometry messages`);
-    assert.deepEqual(got, stamps.slice(stamps.length - got.length), `${body}: odometry is not the tail of its poses`);
+    assert.deepEqual(seen.odom.get(body) ?? [], stamps, `${body}: not every odometry message`);
   }
 });
