@@ -207,16 +207,10 @@ void BM_FlightRecorder(benchmark::State& state) {
   run_recording<PushAll>(state, o, [](mcap::Recorder& recorder) {
     const std::vector<recording::TopicSpec> topics = update_topics();
     std::vector<std::uint16_t> channels;
-    for (std::size_t k = 0; k < topics.size(); ++k) {
-      if (k == 5) {
-        channels.push_back(channels[4]);
-        continue;
-      }
-      const std::uint16_t schema =
-          recorder.add_schema({0, topics[k].schema_name, topics[k].schema_encoding, topics[k].schema_data()});
-      channels.push_back(recorder.add_channel({0, schema, topics[k].channel_topic, "cdr", {}},
-                                              recording::encode_on_write(*topics[k].descriptor)));
-    }
+    for (std::size_t k = 0; k < topics.size(); ++k)  // two rodrigues entries: one channel
+      channels.push_back(k == 5
+                             ? channels[4]
+                             : recording::declare_channel(recorder, topics[k], 0, "world", recording::Payload::Sample));
     return PushAll([&recorder, channels, t = std::uint64_t{1'700'000'000'000'000'000ull}]() mutable {
       const auto as_bytes = [](const auto& m) {
         return std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(&m), sizeof m);

@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "recording/frames.hpp"
+#include "recording/sample_cdr.hpp"
 #include "recording/schemas.hpp"
 
 namespace dualpose::recording {
@@ -36,9 +37,10 @@ std::uint16_t declare_frames_channel(mcap::Recorder& recorder) {
 }
 
 std::uint16_t declare_channel(mcap::Recorder& recorder, const TopicSpec& spec, std::uint16_t frames_channel,
-                              const std::string& world_frame) {
+                              const std::string& world_frame, Payload payload) {
   const std::uint16_t schema = recorder.add_schema({0, spec.schema_name, spec.schema_encoding, spec.schema_data()});
   mcap::ChannelHooks hooks;
+  if (payload == Payload::Sample) hooks = encode_on_write(*spec.descriptor);
   if (frames_channel != 0) {
     std::string (*frames)(std::string_view, std::span<const std::uint8_t>) = nullptr;
     switch (spec.pose_kind) {

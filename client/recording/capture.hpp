@@ -30,10 +30,15 @@ struct CaptureOptions {
   std::string ros2_namespace{"dualpose"};
 };
 
+/// What a channel's pushes hold: a sample's CDR as it came off the wire (`dualpose record`), or
+/// the sample itself, the fixed-size struct of its type, encoded to CDR on the recorder's writer
+/// thread (a process that holds samples, not their bytes: the service's flight recorder).
+enum class Payload : std::uint8_t { Cdr, Sample };
+
 /// The channel of one spec in `recorder`, declared with its schema (and, for the frames' source
 /// pose topic, the hook that derives them; `frames_channel` 0: none).
 std::uint16_t declare_channel(mcap::Recorder& recorder, const TopicSpec& spec, std::uint16_t frames_channel = 0,
-                              const std::string& world_frame = "world");
+                              const std::string& world_frame = "world", Payload payload = Payload::Cdr);
 /// The /dualpose/frames channel.
 std::uint16_t declare_frames_channel(mcap::Recorder& recorder);
 /// The spec among `topics` the frames are derived from, or nullptr.

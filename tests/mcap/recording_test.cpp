@@ -4,13 +4,18 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 
 #include "dds/convert.hpp"
 #include "mcap/format.hpp"
+#include "mcap/reader.hpp"
+#include "mcap/recorder.hpp"
+#include "recording/capture.hpp"
 #include "recording/cdr.hpp"
 #include "recording/frames.hpp"
 #include "recording/sample_cdr.hpp"
@@ -220,6 +225,44 @@ TEST(Topics, ARecordedChannelIsKnownByItsSchemaAndTopic) {
   const auto twist = spec_of_channel({5, 2, "/ns/twist", "cdr", {}}, &ros);
   ASSERT_TRUE(twist);
   EXPECT_EQ(twist->dds_topic, "rt/ns/twist");
+}
+
+// The flight recorder's channels: a pushed struct is written as the CDR Cyclone would put on the
+// wire for it, and the frames are derived from it as from a recorded sample.
+TEST(Recording, ASampleChannelWritesTheSamplesCdrAndDerivesFrames) {
+  const std::string path = (std::filesystem::temp_directory_path() / "dualpose-sample-channel.mcap").string();
+  dualpose_msg_PositionQuaternionPose pq{};
+  char key[dds::kKeyBytes]{};
+  (void)dds::set_key(key, "tool");
+  dds::set_header(pq, key, 2000000000, 7);
+  dds::fill(pq, Pose::from_rotation_position(Eigen::Quaterniond(std::sqrt(0.5), 0, std::sqrt(0.5), 0),
+                                             Eigen::Vector3d(1, 2, 3)));
+  {
+    mcap::RecorderOptions o;
+    o.path = path;
+    o.overflow = mcap::Overflow::Drop;
+    mcap::Recorder recorder(o);
+    const TopicSpec spec = select_topics(dualpose_topics("dualpose/"), {"pose/position_quaternion"}).front();
+    const std::uint16_t frames = declare_frames_channel(recorder);
+    const std::uint16_t channel = declare_channel(recorder, spec, frames, "world", Payload::Sample);
+    ASSERT_TRUE(recorder.push(channel, 7, 10, 9, {reinterpret_cast<const std::uint8_t*>(&pq), sizeof pq}));
+    recorder.close();
+  }
+  mcap::Reader reader(path);
+  std::map<std::string, mcap::Bytes> got;
+  reader.read_messages({}, [&](const mcap::MessageView& m) {
+    got[m.channel.topic].assign(m.data.begin(), m.data.end());
+    return true;
+  });
+  SampleEncoder encoder;
+  mcap::Bytes expected;
+  encoder.encode(dualpose_msg_PositionQuaternionPose_desc, &pq, expected);
+  EXPECT_EQ(got.at("dualpose/pose/position_quaternion"), expected);
+  const auto frame =
+      nlohmann::json::parse(std::string(got.at("/dualpose/frames").begin(), got.at("/dualpose/frames").end()));
+  EXPECT_EQ(frame["transforms"][0]["child_frame_id"], "tool");
+  EXPECT_EQ(frame["transforms"][0]["translation"]["z"].get<double>(), pq.position.z);
+  std::filesystem::remove(path);
 }
 
 TEST(Topics, TheSequenceIsTheLow32BitsOfSeq) {
