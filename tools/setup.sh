@@ -12,6 +12,7 @@ packages=(
   libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev
   python3 openssl nftables
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-scipy python3-matplotlib  # python/, tests/python
   clang-format clang-tidy
   libboost-dev chromium
   clang libclang-rt-14-dev  # libFuzzer and the sanitizers' runtimes for tests/fuzz (tools/fuzz.sh)
@@ -24,8 +25,16 @@ for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || {
+      echo "setup: missing Debian packages: ${missing[*]}. Installing them needs root and sudo is not" \
+        "installed: as root, run apt-get install -y --no-install-recommends ${missing[*]} (or this script)" >&2
+      exit 1
+    }
+    SUDO=sudo
+  fi
   echo "setup: installing ${missing[*]}" >&2
-  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
   $SUDO apt-get update
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
 fi
