@@ -43,11 +43,28 @@ dualpose_client_library(integrate dualpose::json)
 # tests and the benchmarks that run the real binaries.
 dualpose_client_library(process Threads::Threads)
 
+# MCAP files (mcap.dev/spec, docs/mcap.md): writer, indexed reader, linear scan, recovery and the
+# recorder's queue and writer thread; chunks compressed with Debian's libzstd and liblz4.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+dualpose_client_library(mcap PkgConfig::ZSTD PkgConfig::LZ4 Threads::Threads)
+target_compile_definitions(dualpose_mcap PRIVATE DUALPOSE_VERSION="${PROJECT_VERSION}")
+
 if(DUALPOSE_BUILD_SERVICE)
   # DDS adapters (RAII wrappers, wire <-> core conversions, twist publisher, pose subscriber).
   dualpose_client_library(dds dualpose::wire dualpose::idl_dds)
   # LCM adapters (RAII lcm_t, wire <-> core conversions).
   dualpose_client_library(lcm dualpose::wire dualpose::idl_lcm)
+  # MCAP recordings of the DDS topics (docs/mcap.md): the layout (topics, schemas, the frames
+  # channel), raw CDR readers and writers, capture, play, and a recording's inputs for integrate.
+  include(${CMAKE_CURRENT_SOURCE_DIR}/recording/embed_text.cmake)
+  file(GLOB DUALPOSE_ROS2_MSGS RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
+       ${PROJECT_SOURCE_DIR}/idl/ros2/msg/*/msg/*.msg)
+  dualpose_embed_text(OUT ${CMAKE_CURRENT_BINARY_DIR}/recording_embedded_text.cpp
+                      FILES idl/dualpose.idl client/recording/schemas/FrameTransforms.json ${DUALPOSE_ROS2_MSGS})
+  dualpose_client_library(recording dualpose::mcap dualpose::dds dualpose::json dualpose::idl_ros2)
+  target_sources(dualpose_recording PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/recording_embedded_text.cpp)
 endif()
 
 # The CLI: cli/main.cpp dispatches to one cli/cmd_<name>.cpp per subcommand. Everything but main()
@@ -59,7 +76,8 @@ if(DUALPOSE_CLI_SOURCES AND DUALPOSE_BUILD_SERVICE)
   add_library(dualpose_cli_lib STATIC ${DUALPOSE_CLI_SOURCES})
   target_include_directories(dualpose_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(dualpose_cli_lib PUBLIC dualpose::json dualpose::integrate dualpose::motions dualpose::process CLI11::CLI11
-    $<TARGET_NAME_IF_EXISTS:dualpose_dds> $<TARGET_NAME_IF_EXISTS:dualpose_lcm>)
+    $<TARGET_NAME_IF_EXISTS:dualpose_dds> $<TARGET_NAME_IF_EXISTS:dualpose_lcm>
+    $<TARGET_NAME_IF_EXISTS:dualpose_recording>)
   dualpose_set_warnings(dualpose_cli_lib)
   add_executable(dualpose cli/main.cpp)
   target_link_libraries(dualpose PRIVATE dualpose_cli_lib)

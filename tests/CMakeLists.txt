@@ -47,3 +47,4 @@ if(DUALPOSE_BUILD_SERVICE)
     add_subdirectory(${suite})
   endforeach()
 endif()
+add_subdirectory(mcap)  # MCAP recordings: the format library, and (with the service) record and play

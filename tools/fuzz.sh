@@ -6,13 +6,13 @@
 #   --ci             the CI form (tools/test.sh): seed 1 and a fixed number of inputs a harness,
 #                    chosen so that each takes about 20 s of CPU (20-25 s on the idle 2-core
 #                    machine, 2 at a time; 30-50 s while it is shared): twist_json 400000,
-#                    pose_json 300000, lcm_codec 6000000, config 250000, integrator 65000 (ci_runs)
+#                    pose_json 300000, lcm_codec 6000000, config 250000, integrator 65000, mcap 100000 (ci_runs)
 #   --runs N         N inputs a harness (libFuzzer -runs=N) instead of a time
 #   --seconds N      N seconds a harness (default 30); the long form is e.g. --seconds 3600
 #   --seed S         libFuzzer's random seed (default: a new one each run; --ci: 1)
 #   --update-corpus  afterwards, minimize the committed corpus together with the run's new inputs
 #                    (libFuzzer -merge=1) into tests/fuzz/corpus/<harness>; crash-* inputs stay
-#   HARNESS          any of twist_json pose_json lcm_codec config integrator (default: all)
+#   HARNESS          any of twist_json pose_json lcm_codec config integrator mcap (default: all)
 # A run counted in inputs (--ci, --runs) is made repeatable: the same seed and count give the same
 # inputs however fast or loaded the machine is (the summary's cov and ft show it). Two runs from one
 # seed used to part after a few thousand inputs, because what the harnesses cover depended on
@@ -49,7 +49,7 @@ while [ $# -gt 0 ]; do
     *) harnesses+=("$1"); shift ;;
   esac
 done
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(twist_json pose_json lcm_codec config integrator)
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(twist_json pose_json lcm_codec config integrator mcap)
 [ -n "$seed" ] || { [ "$runs" = ci ] && seed=1 || seed=0; }
 jobs=$(nproc)
 
@@ -72,6 +72,7 @@ dictionary() {  # the libFuzzer dictionary of a harness (keys and edge values of
   case "$1" in
     twist_json | pose_json) echo "-dict=tests/fuzz/json.dict" ;;
     config) echo "-dict=tests/fuzz/config.dict" ;;
+    mcap) echo "-dict=tests/fuzz/mcap.dict" ;;
   esac
 }
 ci_runs() {  # the inputs a harness of the CI form runs: about 20 s of CPU each
@@ -81,6 +82,7 @@ ci_runs() {  # the inputs a harness of the CI form runs: about 20 s of CPU each
     lcm_codec) echo 6000000 ;;
     config) echo 250000 ;;
     integrator) echo 65000 ;;
+    mcap) echo 100000 ;;
   esac
 }
 bound() {  # the libFuzzer options that end a harness's run: a number of inputs, or a time

@@ -1,11 +1,14 @@
 // dualpose integrate [--method M] [--hold H] [--order n] [--to NAME,...] [--initial POSE_JSON]
 //                    [--max-step S] [--gap-policy reset|hold] [--max-gap-ns N]
-//                    [--history-s S] [--reorder-window-s S]                       (docs/protocol.md §CLI)
+//                    [--history-s S] [--reorder-window-s S] [--input FILE.mcap]  (docs/protocol.md §CLI)
 //
 // Twist samples in (docs/protocol.md §Twist samples), one pose out after each accepted sample:
 // {"body":..,"stamp_ns":..,"seq":..,NAME:..}; a line that fails prints {"error":"..."}. The
 // computation, line by line, is integrate/offline_integration.hpp's (shared with the Python
-// module).
+// module). --input FILE.mcap reads a recording's twists and set poses instead of stdin
+// (docs/mcap.md): each message becomes the line it stands for, in log-time order, and runs the
+// same code.
+#include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -13,26 +16,38 @@
 #include "cli/commands.hpp"
 #include "cli/jsonl.hpp"
 #include "integrate/offline_integration.hpp"
+#include "mcap/reader.hpp"
+#include "recording/inputs.hpp"
 #include "wire/enum_text.hpp"
 
 namespace dualpose::cli {
 
 namespace {
 
-void run_integrate(const integrate::Options& options) {
+void run_integrate(const integrate::Options& options, const std::string& input_file) {
   std::optional<integrate::OfflineIntegration> integration;
   try {
     integration.emplace(options);
   } catch (const integrate::OptionError& e) {
     throw CLI::ValidationError(e.option(), e.what());
   }
-  run_json_lines_or_fail("integrate", [&](const json::Json& input) { return integration->line(input); });
+  const LineHandler handler = [&](const json::Json& input) { return integration->line(input); };
+  if (input_file.empty()) return run_json_lines_or_fail("integrate", handler);
+  mcap::Reader reader(input_file);
+  bool failed = false;
+  recording::for_each_input(reader, [&](const json::Json& line, const std::string& where) {
+    const bool ok = run_json_input(line, std::cout, std::cerr, "integrate", where, handler);
+    failed = failed || !ok;
+    return ok;
+  });
+  if (failed) throw CLI::RuntimeError(1);
 }
 
 }  // namespace
 
 void register_integrate(CLI::App& app) {
   auto options = std::make_shared<integrate::Options>();
+  auto input = std::make_shared<std::string>();  // an MCAP recording instead of stdin
   CLI::App* sub = app.add_subcommand(
       "integrate",
       "Integrate twist samples (one JSON object a line, docs/protocol.md §Twist samples) into poses, per body");
@@ -65,10 +80,13 @@ void register_integrate(CLI::App& app) {
   sub->add_option("--reorder-window-s", options->history.reorder_window_s,
                   "A sample this late (s) is put in stamp order (0: off)")
       ->capture_default_str();
-  sub->callback([options, sub] {
+  sub->add_option("--input", *input,
+                  "Read the twists and set poses of an MCAP recording (dualpose record) instead of stdin")
+      ->check(CLI::ExistingFile);
+  sub->callback([options, input, sub] {
     for (const CLI::Option* o : sub->get_options())
       if (o->count() > 0) options->given.insert(o->get_name());
-    run_integrate(*options);
+    run_integrate(*options, *input);
   });
 }
 

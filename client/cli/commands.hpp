@@ -18,7 +18,10 @@
   X(echo)                        \
   X(set_pose)                    \
   X(status)                      \
-  X(demo)
+  X(demo)                        \
+  X(record)                      \
+  X(play)                        \
+  X(mcap)
 
 namespace dualpose::cli {
 #define DUALPOSE_CLI_DECLARE(name) void register_##name(CLI::App& app);
