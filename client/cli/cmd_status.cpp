@@ -36,9 +36,9 @@ namespace {
 struct StatusOptions {
   std::optional<std::uint32_t> domain;
   std::string prefix{wire::kDefaultTopicPrefix};
-  std::string instance;       ///< only this instance; empty: every instance
-  std::uint64_t count = 0;    ///< exit after this many reports; 0: no limit
-  double timeout_s = 0.0;     ///< exit after this long; 0: no limit
+  std::string instance;     ///< only this instance; empty: every instance
+  std::uint64_t count = 0;  ///< exit after this many reports; 0: no limit
+  double timeout_s = 0.0;   ///< exit after this long; 0: no limit
 };
 
 json::Json status_json(const dualpose_msg_ServiceStatus2& s) {
@@ -128,9 +128,9 @@ int run_status(const StatusOptions& o) {
   const auto status2 = dds::make_status2_reader(participant, names, [&](const auto& m) { reports.add(m); });
   const auto counters = dds::make_counters_reader(participant, names, [&](const auto& m) { reports.add(m); });
   const auto deadline =
-      o.timeout_s > 0 ? Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                                           o.timeout_s))
-                      : Clock::time_point::max();
+      o.timeout_s > 0
+          ? Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.timeout_s))
+          : Clock::time_point::max();
   std::uint64_t printed = 0;
   while (!process::stop_requested() && Clock::now() < deadline) {
     const std::optional<json::Json> line = reports.next(std::chrono::milliseconds(100));

@@ -95,7 +95,7 @@ namespace detail {
 /// @param v the vector; @param s v.v, s.re > kCayleyScaledAboveS; @param order n
 /// @return cay_n(v)
 [[gnu::cold, gnu::noinline]] inline Pose cayley_of_large_vector(const DualVector& v, DualNumber s,
-                                                                 const CayleyOrder& order) noexcept {
+                                                                const CayleyOrder& order) noexcept {
   const CayleyCoefficients k = cayley_coefficients_large(s, order);
   DualQuaternion dq = DualQuaternion::from_scalar_vector(k.scalar, k.vector * v);
   dq.dual.coeffs() -= dq.real.coeffs().dot(dq.dual.coeffs()) * dq.real.coeffs();

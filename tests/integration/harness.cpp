@@ -137,7 +137,8 @@ void ProcessTest::SetUp() {
 ChildProcess ProcessTest::start_service(const std::vector<std::string>& args, const std::string& name) {
   std::vector<std::string> argv = launcher_;
   const char* other = std::getenv("DUALPOSE_TEST_DUALPOSED");
-  argv.insert(argv.end(), {other != nullptr && *other != '\0' ? other : DUALPOSED_PATH, "--domain", std::to_string(domain_)});
+  argv.insert(argv.end(),
+              {other != nullptr && *other != '\0' ? other : DUALPOSED_PATH, "--domain", std::to_string(domain_)});
   argv.insert(argv.end(), args.begin(), args.end());
   ChildProcess::Options o = child_env_;
   o.stdin_path = "/dev/null";

@@ -260,9 +260,9 @@ bool PosesByWriter::wait_for_seq(std::size_t bodies, std::uint64_t seq, std::chr
 std::uint64_t PosesByWriter::lowest_last_seq() {
   std::lock_guard lock(mutex_);
   if (last_seq_.empty()) return 0;
-  return std::min_element(last_seq_.begin(), last_seq_.end(), [](const auto& a, const auto& b) {
-           return a.second < b.second;
-         })->second;
+  return std::min_element(last_seq_.begin(), last_seq_.end(),
+                          [](const auto& a, const auto& b) { return a.second < b.second; })
+      ->second;
 }
 
 std::map<std::string, std::set<dds_instance_handle_t>> writers_by_body(const std::vector<PosesByWriter::Pose>& poses,

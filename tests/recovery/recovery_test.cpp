@@ -69,7 +69,8 @@ void Recovery::kill_nine_and_restart(int bodies, int rate, std::uint64_t& replay
   PoseWatcher watcher(participant);
   CountersWatcher counters(participant);
   const std::string checkpoint = scratch_.path("state.dpck");
-  const std::vector<std::string> args{"--checkpoint", checkpoint, "--topics", "dual_quaternion", "--config", fast_status()};
+  const std::vector<std::string> args{"--checkpoint",    checkpoint, "--topics",
+                                      "dual_quaternion", "--config", fast_status()};
   ChildProcess service = start_service(with(args, {"--instance", "first"}), "dualposed-1");
   ASSERT_TRUE(wait_for_text(scratch_.path("dualposed-1.log"), "running:", 20s));
   // dualposed's two twist readers (transient-local and volatile) and the recorder.
@@ -95,7 +96,8 @@ void Recovery::kill_nine_and_restart(int bodies, int rate, std::uint64_t& replay
   ASSERT_EQ(wait_exit(send, 60s, "send"), 0) << read_text(scratch_.path("send.err"));
   watcher.wait_quiet(1500ms, 30s);
   // Its counters once every sample is in (the first report after the stream went quiet).
-  const Counters c = counters.wait("restarted", [](const Counters&) { return true; }, 10s, std::chrono::system_clock::now());
+  const Counters c = counters.wait(
+      "restarted", [](const Counters&) { return true; }, 10s, std::chrono::system_clock::now());
   EXPECT_EQ(restarted.stop(10s), 0);
   const std::string log = log_of("dualposed-2");
   EXPECT_NE(log.find(std::to_string(bodies) + " bodies restored"), std::string::npos) << log;
@@ -178,8 +180,8 @@ TEST_F(Recovery, MissingCheckpointIsAFirstStart) {
   const std::string input = scratch_.path("twists.jsonl");
   write_json_lines(input, twist_stream({"a", "b"}, 50));
   send_file(input);
-  const Counters c =
-      counters_of(domain_, "first-start", [](const Counters& k) { return counter(k, "twists_received") == 100u; }, 10s);
+  const Counters c = counters_of(
+      domain_, "first-start", [](const Counters& k) { return counter(k, "twists_received") == 100u; }, 10s);
   EXPECT_EQ(counter(c, "twists_received"), 100u);
   EXPECT_EQ(service.stop(10s), 0);
   const auto bodies = svc::read_checkpoint(checkpoint);
@@ -300,7 +302,8 @@ TEST_F(Recovery, ABodyRestoredWithoutHoldHistoryIntegratesItsFirstSamples) {
   ChildProcess service = start_service(
       {"--checkpoint", checkpoint, "--topics", "dual_quaternion", "--instance", "restored", "--config", fast_status()});
   // The service has seen the watcher (a new reader's catch-up) before the first sample: a pose for each.
-  counters.wait("restored", [](const Counters& c) { return counter(c, "catch_ups") >= 1u; }, 20s);
+  counters.wait(
+      "restored", [](const Counters& c) { return counter(c, "catch_ups") >= 1u; }, 20s);
   const std::string input = scratch_.path("twists.jsonl");
   write_json_lines(input, twist_stream({"fresh"}, 10));
   const std::vector<Json> expected = integrate_offline(input, {"--to", "dual_quaternion"});

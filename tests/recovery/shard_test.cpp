@@ -46,7 +46,8 @@ TEST_F(Shards, AJoiningShardTakesAboutHalfAndAStoppingOneHandsItsBodiesOver) {
   PosesByWriter poses(participant);
   CountersWatcher counters(participant);
   ChildProcess a = start_shard("shard-a");
-  ASSERT_EQ(counter(with_members(counters, "shard-a", 1), "shard_members"), 1u) << read_text(scratch_.path("shard-a.log"));
+  ASSERT_EQ(counter(with_members(counters, "shard-a", 1), "shard_members"), 1u)
+      << read_text(scratch_.path("shard-a.log"));
   ChildProcess send =
       start_cli({"send", "--motion", "coning", "--bodies", std::to_string(kBodies), "--rate", std::to_string(kRate),
                  "--count", std::to_string(kCount), "--wait-readers", "3", "--quiet"},
@@ -54,7 +55,8 @@ TEST_F(Shards, AJoiningShardTakesAboutHalfAndAStoppingOneHandsItsBodiesOver) {
   // The second shard joins a running stream (some 1.5 s of it in).
   ASSERT_TRUE(poses.wait_for_seq(kBodies, 37, 30s)) << read_text(scratch_.path("shard-a.log"));
   ChildProcess b = start_shard("shard-b");
-  ASSERT_EQ(counter(with_members(counters, "shard-b", 2), "shard_members"), 2u) << read_text(scratch_.path("shard-b.log"));
+  ASSERT_EQ(counter(with_members(counters, "shard-b", 2), "shard_members"), 2u)
+      << read_text(scratch_.path("shard-b.log"));
   const Counters a_shared = counters.wait(
       "shard-a",
       [](const Counters& c) { return counter(c, "shard_members") == 2u && counter(c, "shard_bodies_moved_out") > 0u; },
@@ -71,7 +73,8 @@ TEST_F(Shards, AJoiningShardTakesAboutHalfAndAStoppingOneHandsItsBodiesOver) {
   ASSERT_EQ(wait_exit(send, 60s, "send"), 0) << read_text(scratch_.path("send.err"));
   EXPECT_TRUE(poses.wait_for_seq(kBodies, kCount, 60s)) << "not every body's last pose arrived";
   const auto done = std::chrono::steady_clock::now();
-  const Counters b_done = counters.wait("shard-b", [](const Counters&) { return true; }, 10s, std::chrono::system_clock::now());
+  const Counters b_done = counters.wait(
+      "shard-b", [](const Counters&) { return true; }, 10s, std::chrono::system_clock::now());
   EXPECT_EQ(b.stop(15s), 0);
 
   const std::vector<PosesByWriter::Pose> got = poses.poses();

@@ -149,9 +149,8 @@ TEST_F(Standby, NeverPublishesWhateverTheMomentReadersMatch) {
   const dds::Participant participant(domain_);
   PosesByWriter all(participant);
   const std::string lease = std::to_string(kLease);
-  ChildProcess primary = start_service({"--liveliness-lease", lease, "--topics", "dual_quaternion", "--instance",
-                                        "primary"},
-                                       "primary");
+  ChildProcess primary =
+      start_service({"--liveliness-lease", lease, "--topics", "dual_quaternion", "--instance", "primary"}, "primary");
   // Long enough for every burst; stopped once they are done.
   ChildProcess send = start_cli({"send", "--motion", "coning", "--bodies", "5", "--rate", "200", "--duration", "120",
                                  "--wait-readers", "2", "--quiet"},
@@ -160,9 +159,8 @@ TEST_F(Standby, NeverPublishesWhateverTheMomentReadersMatch) {
   const std::set<dds_instance_handle_t> primary_writer =
       all_writers(writers_by_body(all.poses(), {}, std::chrono::steady_clock::now()));
   ASSERT_EQ(primary_writer.size(), 1u);
-  ChildProcess standby = start_service({"--standby", "--liveliness-lease", lease, "--topics", "dual_quaternion",
-                                        "--instance", "standby"},
-                                       "standby");
+  ChildProcess standby = start_service(
+      {"--standby", "--liveliness-lease", lease, "--topics", "dual_quaternion", "--instance", "standby"}, "standby");
   ASSERT_TRUE(wait_for_text(scratch_.path("standby.log"), "bodies synced from the active instance", 20s))
       << read_text(scratch_.path("standby.log"));
 
@@ -208,7 +206,8 @@ TEST_F(Standby, NeverPublishesWhateverTheMomentReadersMatch) {
   std::cout << primary_poses << " poses from the primary to " << kBursts * kPerBurst << " short-lived readers\n";
   // The long-lived reader too saw one writer only, and the standby counts nothing published.
   EXPECT_EQ(all_writers(writers_by_body(all.poses(), {}, readers_done)), primary_writer);
-  const Counters c = counters_of(domain_, "standby", [](const Counters& k) { return counter(k, "standby") == 1u; }, 10s);
+  const Counters c = counters_of(
+      domain_, "standby", [](const Counters& k) { return counter(k, "standby") == 1u; }, 10s);
   EXPECT_EQ(counter(c, "standby"), 1u);
   EXPECT_EQ(counter(c, "poses_published"), 0u);
   EXPECT_EQ(counter(c, "catch_up_poses"), 0u);
