@@ -125,13 +125,14 @@ const std::map<std::string, std::uint64_t>& generated_fingerprints() {
       {"screw_pose_t", generated<dualpose::screw_pose_t>()},
       {"service_status_t", generated<dualpose::service_status_t>()},
       {"service_status2_t", generated<dualpose::service_status2_t>()},
+      {"service_counters_t", generated<dualpose::service_counters_t>()},
   };
   return m;
 }
 
 TEST(LcmFingerprint, GeneratedCppMatchesContract) {
   const Structs contract = parse(contract_lcm_text());
-  ASSERT_EQ(contract.size(), 12u);
+  ASSERT_EQ(contract.size(), 13u);
   for (const auto& [name, members] : contract) {
     ASSERT_TRUE(generated_fingerprints().count(name)) << name << " is in the contract but not generated";
     EXPECT_EQ(generated_fingerprints().at(name), fingerprint(contract, name)) << name;
@@ -161,6 +162,7 @@ TEST(LcmFingerprint, ContractFingerprintsAreTheRecordedOnes) {
       {"screw_pose_t", 0x3e206f23b33b9a53ULL},
       {"service_status_t", 0x8f4e86c86af7f1ccULL},
       {"service_status2_t", 0xb00c428ba9f64b1bULL},
+      {"service_counters_t", 0xa01f7038a2155738ULL},
   };
   const Structs contract = parse(contract_lcm_text());
   std::map<std::string, std::uint64_t> computed;

@@ -87,7 +87,8 @@ TEST_F(Standby, ATakeOverCatchesEverySinkUpWithEveryBodyAndThenPublishes) {
   for (int k = 1; k <= 30; ++k) pipeline.on_twist(std::to_string(k % 3), sample(k), steady_ns());
   gate.open();
   catch_up.request_all();
-  EXPECT_LE(catch_up.next_tick(), Periodic::Clock::now());  // due at once
+  const Periodic::Clock::time_point due = catch_up.next_tick();  // before the now it is compared with
+  EXPECT_LE(due, Periodic::Clock::now());                        // due at once
   catch_up.tick(Periodic::Clock::now());
   EXPECT_EQ(sink.caught_up, 3);
   ASSERT_EQ(sink.reasons.size(), 1u);
