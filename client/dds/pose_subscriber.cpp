@@ -3,6 +3,7 @@
 #include "dds/convert.hpp"
 
 #include <utility>
+#include <variant>
 
 namespace dualpose::dds {
 namespace {
@@ -15,17 +16,30 @@ auto reader_for(const Participant& participant, const PoseSubscriberOptions& opt
   return Reader<Msg>(participant, options.names.pose(K), pose_reader_qos(options.depth), std::move(typed));
 }
 
+/// f(the message's alternative), without std::visit: that throws for a valueless variant, which a
+/// PoseMessage (C structs, copied without throwing) never is, but it makes every caller able to throw.
+template <class F, std::size_t... I>
+auto on_alternative(const PoseMessage& m, F&& f, std::index_sequence<I...>) noexcept {
+  decltype(f(*std::get_if<0>(&m))) out{};
+  ((m.index() == I ? (void)(out = f(*std::get_if<I>(&m))) : void()), ...);
+  return out;
+}
+template <class F>
+auto on_alternative(const PoseMessage& m, F&& f) noexcept {
+  return on_alternative(m, f, std::make_index_sequence<std::variant_size_v<PoseMessage>>{});
+}
+
 }  // namespace
 
 wire::PoseKind kind_of(const PoseMessage& m) noexcept { return static_cast<wire::PoseKind>(m.index()); }
 std::string_view body_of(const PoseMessage& m) noexcept {
-  return std::visit([](const auto& msg) { return key_view(msg.body); }, m);
+  return on_alternative(m, [](const auto& msg) { return key_view(msg.body); });
 }
 std::int64_t stamp_of(const PoseMessage& m) noexcept {
-  return std::visit([](const auto& msg) { return msg.stamp_ns; }, m);
+  return on_alternative(m, [](const auto& msg) { return msg.stamp_ns; });
 }
 std::uint64_t seq_of(const PoseMessage& m) noexcept {
-  return std::visit([](const auto& msg) { return msg.seq; }, m);
+  return on_alternative(m, [](const auto& msg) { return msg.seq; });
 }
 
 Qos pose_reader_qos(std::int32_t depth) {
