@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cctype>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
@@ -43,7 +44,7 @@ std::string contract_lcm_text() {
 
 struct Member {
   std::string type, name;
-  std::vector<std::string> dims;  // constant sizes only (the contract has no variable arrays)
+  std::vector<std::string> dims;  // a number (a constant size) or a member's name (a variable one)
 };
 using Structs = std::map<std::string, std::vector<Member>>;
 
@@ -96,7 +97,8 @@ std::uint64_t fingerprint(const Structs& s, const std::string& name) {
     if (primitive(m.type)) v = hash_string_update(v, m.type);
     v = hash_update(v, static_cast<char>(m.dims.size()));
     for (const std::string& d : m.dims) {
-      v = hash_update(v, 0);  // LCM_CONST
+      const bool constant = std::isdigit(static_cast<unsigned char>(d.front())) != 0;
+      v = hash_update(v, constant ? 0 : 1);  // LCM_CONST, LCM_VAR
       v = hash_string_update(v, d);
     }
   }
@@ -162,7 +164,7 @@ TEST(LcmFingerprint, ContractFingerprintsAreTheRecordedOnes) {
       {"screw_pose_t", 0x3e206f23b33b9a53ULL},
       {"service_status_t", 0x8f4e86c86af7f1ccULL},
       {"service_status2_t", 0xb00c428ba9f64b1bULL},
-      {"service_counters_t", 0xa01f7038a2155738ULL},
+      {"service_counters_t", 0xa01d6038a2155738ULL},
   };
   const Structs contract = parse(contract_lcm_text());
   std::map<std::string, std::uint64_t> computed;
