@@ -17,6 +17,7 @@
 #include "dds/qos.hpp"
 #include "dds/twist_publisher.hpp"
 #include "harness.hpp"
+#include "service_counters.hpp"
 
 namespace dualpose::it {
 namespace {
@@ -117,8 +118,8 @@ class Expiry : public ProcessTest {
     constexpr std::uint64_t kBurst = 15'000;
     Churn r;
     auto status = dds::make_status_reader(participant);
-    ChildProcess service =
-        start_service({"--body-idle-s", "0.5", "--max-bodies", "20000", "--topics", "dual_quaternion"});
+    ChildProcess service = start_service(
+        {"--body-idle-s", "0.5", "--max-bodies", "20000", "--topics", "dual_quaternion", "--instance", "churn"});
     dds::TwistPublisher twists(participant);
     EXPECT_TRUE(twists.wait_for_readers(1, 20s));
     const auto deadline = std::chrono::steady_clock::now() + 20s;
@@ -239,6 +240,7 @@ TEST_F(Expiry, ASubscriberSeesEveryChurnedBodyLeave) {
   constexpr std::uint64_t n = 50'000;
   dds::Participant participant(static_cast<dds_domainid_t>(domain_));
   PoseInstances poses(participant);
+  CountersWatcher counters(participant);
   churn(n, n / 2, participant, &poses);
   const std::uint64_t bodies = n + 15'000;  // and the burst's
   const auto drained = std::chrono::steady_clock::now() + 30s;
@@ -247,9 +249,13 @@ TEST_F(Expiry, ASubscriberSeesEveryChurnedBodyLeave) {
     std::this_thread::sleep_for(20ms);
   }
   // Pose topics keep the last pose of a body: a subscriber that falls behind may skip a body's
-  // earlier poses (the contract's QoS), so at least one of each body's three, and at most all.
+  // earlier poses (the contract's QoS), so at least one of each body's three, and at most all, and
+  // the latest poses the service republished when it matched this subscriber's reader (its
+  // catch-up: bodies of the burst already there if the match reached it after they came).
+  const std::optional<std::uint64_t> caught_up = counter(counters.latest("churn"), "catch_up_poses");
+  ASSERT_TRUE(caught_up.has_value());
   EXPECT_GE(poses.poses(), bodies);
-  EXPECT_LE(poses.poses(), bodies * 3);
+  EXPECT_LE(poses.poses(), bodies * 3 + *caught_up);
   EXPECT_EQ(poses.disposed(), bodies);  // every body left it
 }
 
