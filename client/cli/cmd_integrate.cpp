@@ -36,9 +36,7 @@ void run_integrate(const integrate::Options& options, const std::string& input_f
   mcap::Reader reader(input_file);
   bool failed = false;
   recording::for_each_input(reader, [&](const json::Json& line, const std::string& where) {
-    const bool ok = run_json_input(line, std::cout, std::cerr, "integrate", where, handler);
-    failed = failed || !ok;
-    return ok;
+    failed = !run_json_input(line, std::cout, std::cerr, "integrate", where, handler) || failed;
   });
   if (failed) throw CLI::RuntimeError(1);
 }

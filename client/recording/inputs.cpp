@@ -31,12 +31,15 @@ json::Json set_pose_line(std::span<const std::uint8_t> cdr) {
                     {"set_pose", {{"dual_quaternion", json::dual_quaternion_to_json(dds::to_core(m.pose))}}}};
 }
 
-json::Json ros_twist_line(std::span<const std::uint8_t> cdr, std::uint64_t seq) {
+/// A TwistStamped as the service reads it (service/ros2/convert.hpp): a body-frame sample whose
+/// seq is its stamp in nanoseconds, so that a late one is reordered as the service reorders it.
+json::Json ros_twist_line(std::span<const std::uint8_t> cdr) {
   const RosTwistStamped m = decode_ros_twist_stamped(cdr);
   if (m.nanosec >= kNsPerSecond) throw std::invalid_argument("header.stamp.nanosec is not below 10^9");
   TwistSample sample;
   sample.stamp_ns = static_cast<std::int64_t>(m.sec) * kNsPerSecond + static_cast<std::int64_t>(m.nanosec);
-  sample.seq = seq;
+  if (sample.stamp_ns < 0) throw std::invalid_argument("header.stamp is before 1970 (stamp_before_epoch)");
+  sample.seq = static_cast<std::uint64_t>(sample.stamp_ns);
   sample.frame = Frame::Body;
   sample.twist = DualVector{Eigen::Vector3d(m.angular[0], m.angular[1], m.angular[2]),
                             Eigen::Vector3d(m.linear[0], m.linear[1], m.linear[2])};
@@ -58,25 +61,20 @@ void for_each_input(mcap::Reader& reader, const InputVisitor& visit) {
   for (const auto& [id, kind] : kinds) twists = twists || kind != TopicKind::SetPose;
   if (!twists) throw std::invalid_argument("the recording has no twist channel (dualpose::msg::Twist or TwistStamped)");
 
-  std::map<std::string, std::uint64_t> ros_seq;  // per body: the seq of its last accepted twist
   mcap::ReadOptions options;
   options.channel_filter = [&kinds](const mcap::Channel& c) { return kinds.count(c.id) != 0; };
   reader.read_messages(options, [&](const mcap::MessageView& m) {
     const std::string where = "channel \"" + m.channel.topic + "\", log time " + std::to_string(m.header.log_time);
     const TopicKind kind = kinds.at(m.channel.id);
     json::Json line;
-    std::string body;
     try {
       if (kind == TopicKind::Twist) line = twist_line(m.data);
       if (kind == TopicKind::SetPose) line = set_pose_line(m.data);
-      if (kind == TopicKind::RosTwist) {
-        body = decode_ros_twist_stamped(m.data).frame_id;
-        line = ros_twist_line(m.data, ros_seq[body] + 1);
-      }
+      if (kind == TopicKind::RosTwist) line = ros_twist_line(m.data);
     } catch (const std::exception& e) {
       line = json::Json{{"error", e.what()}};
     }
-    if (visit(line, where) && kind == TopicKind::RosTwist && !line.contains("error")) ++ros_seq[body];
+    visit(line, where);
     return true;
   });
 }

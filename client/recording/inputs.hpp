@@ -6,7 +6,7 @@
 ///   - dualpose::msg::Twist -> {"body","stamp_ns","seq","frame","twist":{"primal","dual"}}
 ///   - set_pose (DualQuaternionPose) -> {"body","stamp_ns","set_pose":{"dual_quaternion":..}}
 ///   - ROS 2 geometry_msgs/msg/TwistStamped -> a body-frame twist of body header.frame_id, angular
-///     then linear, numbered per body as dualposed --ros2 numbers them (the last accepted seq + 1).
+///     then linear, its seq the stamp in ns as dualposed --ros2 reads it (service/ros2/convert.hpp).
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -16,9 +16,8 @@
 
 namespace dualpose::recording {
 
-/// What the consumer of one input line says: whether it took it (a ROS 2 twist that was refused
-/// uses no seq number, as in dualposed).
-using InputVisitor = std::function<bool(const json::Json& line, const std::string& where)>;
+/// The consumer of one input line (`where`: its channel and log time, for a message).
+using InputVisitor = std::function<void(const json::Json& line, const std::string& where)>;
 
 /// Calls `visit` for each input message of `reader`. A message that does not decode is passed
 /// as {"error": ...} (with `where` naming its channel and log time) and the file goes on.

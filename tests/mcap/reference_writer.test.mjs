@@ -3,7 +3,7 @@
 // them. `dualpose integrate --input` prints what integrate prints for the same samples as JSON
 // lines; `dualpose play` into a dualposed makes it publish exactly those poses. The same for the
 // ROS 2 profile: geometry_msgs/msg/TwistStamped (ros2msg, @foxglove/rosmsg2-serialization) played
-// into dualposed --ros2, and integrated offline, numbered per body as dualposed numbers them.
+// into dualposed --ros2, and integrated offline, each seq the stamp in ns as dualposed takes it.
 import assert from "node:assert/strict";
 import { writeFileSync } from "node:fs";
 import { join } from "node:path";
@@ -138,8 +138,8 @@ test("a reference-writer file of ROS 2 twists: play into dualposed --ros2 and in
   }));
   const file = join(dir, "ros2.mcap");
   await referenceFile(file, "ros2", [{ topic: "/dualpose/twist", schemaName: "geometry_msgs/msg/TwistStamped", schemaEncoding: "ros2msg", schema, encode: (v) => writer.writeMessage(v) }], messages);
-  // A TwistStamped is a body-frame twist numbered per body: the samples as dualposed --ros2 takes them.
-  const asSamples = twists.map((t) => ({ ...t, frame: "body" }));
+  // A TwistStamped is a body-frame twist whose seq is its stamp: the samples as dualposed --ros2 takes them.
+  const asSamples = twists.map((t) => ({ ...t, frame: "body", seq: t.stamp_ns }));
   const expected = jsonLines(cli(["integrate", "--to", "dual_quaternion"], toJsonl(asSamples)));
   assert.deepEqual(jsonLines(cli(["integrate", "--input", file, "--to", "dual_quaternion"])), expected);
   const played = await playIntoService(file, ROS2_DOMAIN, ["--ros2"], twists.length);
