@@ -3,6 +3,7 @@
 # each over a scratch copy of its committed corpus, $(nproc) harnesses at a time: for a time, or
 # for a fixed number of inputs (the CI form, which explores the same inputs on every machine).
 # Usage: bash tools/fuzz.sh [--ci | --runs N | --seconds N] [--seed S] [--update-corpus] [--build-dir DIR] [HARNESS...]
+#        bash tools/fuzz.sh --build-only [--build-dir DIR] [HARNESS...]   (tools/test.sh builds ahead)
 #   --ci             the CI form (tools/test.sh): seed 1 and a fixed number of inputs a harness,
 #                    chosen so that each takes about 20 s of CPU (20-25 s on the idle 2-core
 #                    machine, 2 at a time; 30-50 s while it is shared): twist_json 400000,
@@ -34,17 +35,19 @@ seconds=30
 runs=
 seed=
 update=0
+build_only=0
 build=build-fuzz
 harnesses=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --ci) runs=ci; shift ;;
+    --build-only) build_only=1; shift ;;
     --runs) runs=$2; shift 2 ;;
     --seconds) seconds=$2; runs=; shift 2 ;;
     --seed) seed=$2; shift 2 ;;
     --update-corpus) update=1; shift ;;
     --build-dir) build=$2; shift 2 ;;
-    -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,31p' "$0"; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) harnesses+=("$1"); shift ;;
   esac
@@ -62,6 +65,7 @@ cmake -S . -B "$build" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DD
 targets=()
 for h in "${harnesses[@]}"; do targets+=("dualpose_${h}_fuzz"); done
 cmake --build "$build" -j"$jobs" --target "${targets[@]}"
+[ "$build_only" -eq 0 ] || exit 0
 
 artifacts=$build/fuzz-artifacts
 scratch=$(mktemp -d)

@@ -1,21 +1,24 @@
 #!/usr/bin/env bash
 # clang-tidy (14, Debian) with the checks of .clang-tidy over the project's own translation units,
 # compiled as the build compiles them (its compile_commands.json; CMake writes it on every configure).
-# Usage: bash tools/tidy.sh [-p BUILD_DIR] [-j JOBS] [PATH_REGEX]
+# Usage: bash tools/tidy.sh [-p BUILD_DIR] [-j JOBS] [--idle] [PATH_REGEX]
 #   BUILD_DIR   a configured build tree (default build/)
+#   --idle      run clang-tidy in the idle scheduling class (SCHED_IDLE, else nice 19): ctest's
+#               lint.tidy, so that it takes only the CPU the tests beside it leave
 #   PATH_REGEX  which .c/.cpp files, matched against their repository path
 #               (default: every one of client/, service/, python/, bench/ and tests/; the core's headers are
 #               checked through the files that include them)
 # Prints the findings and exits 1 if there is any.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=build jobs=$(nproc) regex='^(client|service|python|bench|tests)/'
+build=build jobs=$(nproc) regex='^(client|service|python|bench|tests)/' idle=0
 while [ $# -gt 0 ]; do
   case "$1" in
     -p) build=$2; shift 2 ;;
     -j) jobs=$2; shift 2 ;;
     -j*) jobs=${1#-j}; shift ;;
-    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    --idle) idle=1; shift ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) regex=$1; shift ;;
   esac
 done
@@ -34,7 +37,12 @@ PY
 [ ${#units[@]} -gt 0 ] || { echo "tidy: no translation unit matches $regex in $db" >&2; exit 2; }
 # One clang-tidy per file, JOBS at a time; a file's output is printed only when it has findings.
 status=0
-printf '%s\0' "${units[@]}" | xargs -0 -n1 -P"$jobs" sh -c \
+priority=()
+if [ "$idle" -eq 1 ]; then
+  priority=(nice -n 19)
+  if chrt --idle 0 true 2>/dev/null; then priority=(chrt --idle 0 nice -n 19); fi
+fi
+printf '%s\0' "${units[@]}" | "${priority[@]}" xargs -0 -n1 -P"$jobs" sh -c \
   'out=$(clang-tidy -p "$0" --quiet "$1" 2>&1) || { printf "%s\n" "$out" | grep -v " warnings* generated\.$"; exit 1; }' \
   "$build" || status=$?
 if [ "$status" -ne 0 ]; then

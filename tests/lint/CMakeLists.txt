@@ -11,11 +11,13 @@ add_test(NAME lint.test_summary_self_test COMMAND ${Python3_EXECUTABLE} ${PROJEC
 set_tests_properties(lint.format lint.tree lint.tree_self_test lint.test_summary_self_test PROPERTIES LABELS lint TIMEOUT 120)
 
 # clang-tidy with .clang-tidy's checks over the product code (client/ and service/; the core's
-# headers through the files that include them): the short form CI runs, about two minutes on two
-# cores. The whole tree, tests and benchmarks too: bash tools/tidy.sh (about four times as long).
+# headers through the files that include them): the short form CI runs, about four minutes of CPU.
+# The whole tree, tests and benchmarks too: bash tools/tidy.sh (about four times as long).
+# It runs in the idle scheduling class beside the other tests (which mostly wait on processes and
+# the network), started first (its COST): it takes the CPU they leave and never competes with them.
 add_test(NAME lint.tidy COMMAND ${BASH_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/tidy.sh -p ${PROJECT_BINARY_DIR} -j 2
-                                "^(client|service)/")
-set_tests_properties(lint.tidy PROPERTIES LABELS "lint;tidy" PROCESSORS 2 TIMEOUT 1800)
+                                --idle "^(client|service)/")
+set_tests_properties(lint.tidy PROPERTIES LABELS "lint;tidy" COST 10000 TIMEOUT 1800)
 
 # The core promises C++17 (the rest of the project builds as C++20): every header of
 # include/dualpose compiles alone, as C++17, included twice (its include guard), preconditions
