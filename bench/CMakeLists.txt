@@ -95,7 +95,8 @@ endif()
 
 # ---- dualpose_million_bodies: one instance with 10^6 bodies ------------------------------------
 # RSS per body, body creation, push cost with 10^6 live, and a catch-up's worst twist latency
-# under one lock vs in chunks, with the real Pipeline and a real DdsPoseSink. JSON lines. Networked:
+# and a checkpoint's under one lock vs in chunks, with the real Pipeline and a real DdsPoseSink.
+# JSON lines. Networked:
 # run inside tools/netns.sh (BENCHMARKS.md "A million bodies").
 if(TARGET dualposed_app)
   find_package(Threads REQUIRED)

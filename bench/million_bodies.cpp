@@ -12,11 +12,15 @@
 //              p99) twist latency of another thread pushing meanwhile, with the registry under one
 //              lock (the old way) and in chunks of 256, 1024 and 4096 bodies; beside the same
 //              pushes with no catch-up running
+//   checkpoint a checkpoint's snapshot and encoding of N bodies (state/checkpoint.hpp; the file's
+//              write, which holds no lock, left out), and the same twist latencies meanwhile, with
+//              the registry under one lock (the old way) and in the service's chunks
 //
 // Networked (a DDS participant): run inside tools/netns.sh, e.g.
 //   bash tools/netns.sh build/bin/dualpose_million_bodies --bodies 1000000
 #include "dds_transport/dds_pose_sink.hpp"
 #include "pipeline/pipeline.hpp"
+#include "state/checkpoint.hpp"
 
 #include "dds/pubsub.hpp"
 #include "dds/qos.hpp"
@@ -240,6 +244,28 @@ int main(int argc, char** argv) {
       report("chunked", chunk, std::chrono::duration<double>(Clock::now() - t0).count(), l);
       drain();
     }
+  }
+
+  // A checkpoint as Recovery takes one: every body's state, then encoded (outside the lock).
+  const auto checkpoint = [&](const char* how, std::size_t chunk, const auto& take) {
+    std::size_t bytes = 0, bodies = 0;
+    const auto t0 = Clock::now();
+    Latencies l = probe_while(p, k, [&] {
+      const std::vector<NamedState> states = take();
+      bodies = states.size();
+      bytes = encode_checkpoint(states, 0).size();
+    });
+    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::printf(
+        "{\"bench\":\"checkpoint\",\"how\":\"%s\",\"chunk\":%zu,\"bodies\":%zu,\"bytes\":%zu,\"seconds\":%.3f,"
+        "\"probes\":%zu,\"worst_us\":%.1f,\"p99_us\":%.1f,\"p50_us\":%.1f}\n",
+        how, chunk, bodies, bytes, seconds, l.ns.size(), static_cast<double>(l.max()) * 1e-3,
+        static_cast<double>(l.quantile(0.99)) * 1e-3, static_cast<double>(l.quantile(0.5)) * 1e-3);
+    std::fflush(stdout);
+  };
+  for (int round = 0; round < 2; ++round) {
+    checkpoint("one_lock", n, [&] { return p.snapshot_under_one_lock(); });
+    checkpoint("chunked", kBodiesPerChunk, [&] { return p.snapshot(); });
   }
   return 0;
 }

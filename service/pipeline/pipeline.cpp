@@ -134,6 +134,9 @@ Pipeline::Chunk Pipeline::snapshot_chunk(std::size_t cursor, std::size_t max_slo
                                          std::vector<NamedState>& out) noexcept {
   Chunk c;
   try {
+    // Room for the whole chunk before the lock: a reallocation under it would move every state
+    // copied so far (at 10^6 bodies, ~0.7 GB: a twist waited 1.7 s, BENCHMARKS.md "A million bodies").
+    if (out.capacity() - out.size() < max_slots) out.reserve(std::max(out.size() + max_slots, 2 * out.capacity()));
     c.next = visit_chunk(cursor, max_slots, [&](BodyEntry& b) {
       if (changed_only && !b.state_unwritten) return;
       out.push_back(NamedState{std::string(b.name.view()), b.timeline.snapshot(false)});

@@ -120,7 +120,8 @@ class Pipeline {
   }
   /// Appends to `out` the state of every body in slots [cursor, cursor + max_slots) (without its
   /// history), or with `changed_only` of those whose state changed since their last snapshot of that
-  /// kind, under the lock for that chunk (checkpoints, the state topic).
+  /// kind, under the lock for that chunk (checkpoints, the state topic). Room for `max_slots` more
+  /// states is made in `out` before the lock is taken, so `max_slots` is a chunk's size.
   Chunk snapshot_chunk(std::size_t cursor, std::size_t max_slots, bool changed_only,
                        std::vector<NamedState>& out) noexcept;
   /// Every body's state (snapshot_chunk() over the whole registry, chunk by chunk).
@@ -138,6 +139,19 @@ class Pipeline {
     registry_.for_each([&](const BodyEntry& b) {
       if (b.timeline.started()) f(update_of(b));
     });
+  }
+
+  /// Every body's state under the lock for the whole registry, as checkpoints took it before they
+  /// were chunked: the benchmarks' baseline only (BENCHMARKS.md "A million bodies"); the service
+  /// calls snapshot().
+  std::vector<NamedState> snapshot_under_one_lock() {
+    std::vector<NamedState> out;
+    std::lock_guard lock(mutex_);
+    out.reserve(registry_.size());
+    registry_.for_each([&](const BodyEntry& b) {
+      out.push_back(NamedState{std::string(b.name.view()), b.timeline.snapshot(false)});
+    });
+    return out;
   }
 
   /// Gives body `body` the state `snapshot` (added if unknown), as BodyTimeline::restore. Publishes
