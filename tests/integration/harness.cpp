@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -152,7 +153,8 @@ ChildProcess ProcessTest::start_cli(const std::vector<std::string>& args, const 
   std::vector<std::string> argv = launcher_;
   argv.emplace_back(DUALPOSE_CLI_PATH);
   argv.insert(argv.end(), args.begin(), args.end());
-  if (!args.empty() && (args[0] == "send" || args[0] == "echo" || args[0] == "demo" || args[0] == "set-pose")) {
+  static const std::set<std::string> on_dds{"send", "echo", "demo", "set-pose", "status"};  // the networked ones
+  if (!args.empty() && on_dds.count(args[0]) != 0) {
     argv.emplace_back("--domain");
     argv.push_back(std::to_string(domain_));
   }

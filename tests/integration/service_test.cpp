@@ -231,6 +231,47 @@ TEST_F(Service, StatusTopic) {
   EXPECT_EQ(service.stop(10s), 0);
 }
 
+// `dualpose status` prints a running instance's report as one JSON line: its status numbers and
+// every counter by name, the two halves of one report (one stamp), for the instance asked for.
+TEST_F(Service, StatusCommandPrintsTheStatusAndEveryCounterOfAnInstance) {
+  const std::string input = scratch_.path("twists.jsonl");
+  std::vector<Json> lines = twist_stream({"s0", "s1"}, 25, "space");
+  lines.push_back(lines.front());  // s0's first sample again: rejected (its stamp is not after the last)
+  write_json_lines(input, lines);
+  dds::Participant participant(static_cast<dds_domainid_t>(domain_));
+  auto status = dds::make_status_reader(participant);
+  ChildProcess service = start_service({"--instance", "it-status-cli"});
+  send_file(input);
+  // Once a report has counted every sample.
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  std::optional<dualpose_msg_ServiceStatus> last;
+  while (std::chrono::steady_clock::now() < deadline && !(last && last->twists_received == 51)) {
+    if (const auto s = status.wait(500ms)) last = s;
+  }
+  ASSERT_TRUE(last && last->twists_received == 51u);
+  // The topics are transient-local: the first report printed is that one or a later one.
+  ChildProcess cli = start_cli({"status", "--instance", "it-status-cli", "--count", "1", "--timeout", "10"}, "status");
+  ASSERT_EQ(wait_exit(cli, 20s, "dualpose status"), 0)
+      << read_text(scratch_.path("status.err")) << read_text(scratch_.path("dualposed.log"));
+  const std::vector<Json> reports = read_json_lines(scratch_.path("status.out"));
+  ASSERT_EQ(reports.size(), 1u);
+  const Json& r = reports[0];
+  EXPECT_GE(r.at("stamp_ns").get<std::int64_t>(), last->stamp_ns);
+  EXPECT_EQ(r.at("instance"), "it-status-cli");
+  EXPECT_EQ(r.at("status").at("bodies"), 2);
+  EXPECT_EQ(r.at("status").at("twists_received"), 51);
+  EXPECT_EQ(r.at("status").at("twists_rejected"), 1);
+  const Json& counters = r.at("counters");
+  EXPECT_EQ(counters.at("twists_received"), 51);
+  EXPECT_EQ(counters.at("rejected_stamp_not_after_last"), 1);
+  EXPECT_GT(counters.size(), 20u);  // every counter, not a digest
+  // Another instance's name: nothing printed, exit 1 once the timeout passes.
+  ChildProcess none = start_cli({"status", "--instance", "not-running", "--count", "1", "--timeout", "2"}, "none");
+  EXPECT_EQ(wait_exit(none, 20s, "dualpose status"), 1);
+  EXPECT_TRUE(read_json_lines(scratch_.path("none.out")).empty());
+  EXPECT_EQ(service.stop(10s), 0);
+}
+
 // A bad configuration: non-zero exit and exactly one clear line naming the problem.
 struct BadConfig {
   const char* name;
