@@ -230,6 +230,7 @@ void Pipeline::on_twist(std::string_view body, const TwistArrival& twist) noexce
     return reject(slot(Reject::Internal), body, sample.seq, arrival_ns);
   }
   if (state == nullptr) return reject(slot(Reject::TooManyBodies), body, sample.seq, arrival_ns);
+  if (tap_ != nullptr) tap_->twist(state->name, twist);
   if (!push(*state, twist)) return;
   state->last_active_ns = arrival_ns;
   changed(*state);
@@ -303,6 +304,7 @@ std::optional<SetPoseStatus> Pipeline::on_set_pose(std::string_view body, std::i
     return bad_input("out of memory adding the body");
   }
   if (state == nullptr) return bad_input("a new body when service.max_bodies are known");
+  if (tap_ != nullptr) tap_->set_pose(state->name, stamp_ns, pose);
   const SetPoseStatus status = state->timeline.set_pose(stamp_ns, pose);
   stats_.set_pose[static_cast<std::size_t>(status)].fetch_add(1, std::memory_order_relaxed);
   if (applied(status)) {

@@ -11,6 +11,7 @@
 #include "pipeline/counters.hpp"
 #include "pipeline/pose_sink.hpp"
 #include "pipeline/registry.hpp"
+#include "pipeline/sample_tap.hpp"
 #include "pipeline/stats.hpp"
 #include "pipeline/steady_clock.hpp"
 
@@ -55,6 +56,10 @@ class Pipeline {
   Pipeline(const IntegratorConfig& config, const HistoryConfig&& history, std::uint32_t max_bodies,
            std::vector<PoseSink*> sinks, std::shared_ptr<spdlog::logger> log, std::int64_t reject_log_interval_ns,
            Admission* admission = nullptr) = delete;
+
+  /// Every sample handed to a body's timeline goes to `tap` too (nullptr: none). Set at assembly,
+  /// before samples flow; `tap` must outlive the pipeline.
+  void set_tap(SampleTap* tap) noexcept { tap_ = tap; }
 
   // ---- the receive threads ----------------------------------------------------------------------
 
@@ -260,6 +265,7 @@ class Pipeline {
   Admission* admission_;
   BodySeed seed_;  ///< reused under the lock: a seed's samples keep their storage
   std::vector<PoseSink*> sinks_;
+  SampleTap* tap_ = nullptr;
   std::shared_ptr<spdlog::logger> log_;
   std::int64_t reject_interval_ns_;
   std::atomic<std::uint64_t> changes_{0};
