@@ -40,9 +40,12 @@ dualposed_library(ros2 DEPENDS pipeline LIBS dualpose::dds dualpose::idl_ros2)
 add_subdirectory(foxglove)  # dualposed_foxglove: DEPENDS pipeline (the web view and schemas embedded)
 # The ROS 2 profile's messages (tf, odometry as CDR) as Foxglove channels: where the two meet.
 dualposed_library(foxglove_ros2 DEPENDS foxglove ros2)
+# The flight recorder (`--record`): what the pipeline integrated and published, into MCAP files
+# of `dualpose record`'s layout (client/recording).
+dualposed_library(flight_recorder DEPENDS pipeline config LIBS dualpose::recording)
 # The process: assembly of the parts, the main loop, signals, status.
 dualposed_library(app
-  DEPENDS config pipeline state shard dds_transport lcm_transport ros2 foxglove foxglove_ros2
+  DEPENDS config pipeline state shard dds_transport lcm_transport ros2 foxglove foxglove_ros2 flight_recorder
   LIBS dualpose::dds dualpose::lcm)
 
 add_executable(dualposed app/main.cpp)

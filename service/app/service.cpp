@@ -3,6 +3,7 @@
 #include "app/signals.hpp"
 #include "app/status_reporter.hpp"
 #include "app/transports.hpp"
+#include "flight_recorder/flight_recorder.hpp"
 #include "pipeline/admission.hpp"
 #include "pipeline/catch_up.hpp"
 #include "pipeline/counters.hpp"
@@ -69,14 +70,22 @@ int run(const ServiceConfig& config) {
   Waker waker;
   const auto wake = [&waker] { waker.wake(); };
   const StopSignals signals(waker);  // uninstalled when run() returns or throws
+  // The flight recorder's file first: a path that cannot be written stops the service before any
+  // DDS entity exists.
+  std::optional<FlightRecorder> recorder;
+  if (!config.record.empty()) recorder.emplace(config, log);
   const dds::TopicNames names{config.prefix};
   const dds::Participant participant(config.domain ? *config.domain : DDS_DOMAIN_DEFAULT);
 
   // Where poses go, who may integrate a sample, and the pipeline between them.
   Transports transports(config, participant, log, wake);
+  // The flight recorder sees every published pose as a sink, but no catch-up: it holds them all.
+  std::vector<PoseSink*> sinks = transports.sinks();
+  if (recorder) sinks.push_back(&*recorder);
   AdmissionChain admission;  // the parts below add theirs (replay filter, standby gate, shard)
-  Pipeline pipeline(config.integrator, config.history, config.max_bodies, transports.sinks(), log,
+  Pipeline pipeline(config.integrator, config.history, config.max_bodies, sinks, log,
                     log_interval_ns(config.reject_log_interval_s), &admission);
+  if (recorder) pipeline.set_tap(&*recorder);
   // The parts with work of their own on the main loop.
   CatchUp catch_up(pipeline, transports.sinks());
   Recovery recovery(config, participant, names, pipeline, admission, catch_up, log, wake);
@@ -91,6 +100,7 @@ int run(const ServiceConfig& config) {
   recovery.add_counters(counters);
   if (shard) shard->add_counters(counters);
   transports.add_counters(counters);
+  if (recorder) recorder->add_counters(counters);
   StatusReporter status(participant, config, pipeline, counters, log);
   status.mirror_to(transports.lcm());
   status.mirror_to(transports.foxglove());
@@ -104,10 +114,11 @@ int run(const ServiceConfig& config) {
                                                                           [](Transports* t) { t->stop_inputs(); });
   log->info(
       "running: domain {} topics {}twist -> {}pose/{{{}}} rodrigues orders {} method {} hold {} order {} instance "
-      "\"{}\"",
+      "\"{}\"{}",
       config.domain ? std::to_string(*config.domain) : std::string("default"), config.prefix, config.prefix,
       join_kinds(config.topics), fmt::join(config.rodrigues_orders, ","), to_string(config.integrator.method),
-      to_string(config.integrator.hold), config.integrator.order, config.instance);
+      to_string(config.integrator.hold), config.integrator.order, config.instance,
+      recorder ? " recording to " + recorder->files().back() : std::string());
   main_loop(parts, signals, waker);
 
   log->info("stopping");
@@ -119,6 +130,10 @@ int run(const ServiceConfig& config) {
   transports.wait_for_acks(std::chrono::steady_clock::now() +
                            std::chrono::duration_cast<std::chrono::nanoseconds>(
                                std::chrono::duration<double>(config.shutdown_ack_timeout_s)));
+  if (recorder) {
+    recorder->close();  // every sample in: the last file is complete and indexed
+    log->info("recorded: {}", fmt::join(recorder->files(), " "));
+  }
   const Stats& s = pipeline.stats();
   log->info("stopped: {} twists received, {} rejected, {} poses published", s.twists_received.load(),
             s.twists_rejected.load(), s.poses_published.load());

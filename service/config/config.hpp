@@ -86,6 +86,9 @@ inline constexpr double kMaxBodyIdle = 86400.0;
 /// integrator.history_max_samples at most: some 80 MiB of one body's history.
 inline constexpr std::uint32_t kMaxHistorySamples = 1u << 20;
 
+/// service.record_max_bytes at least (when not 0).
+inline constexpr std::uint64_t kMinRecordBytes = 4096;
+
 /// service.shard: whether this instance is one shard of several (docs/scaling.md §Shards).
 enum class ShardMode : std::uint8_t { Off, Auto };
 
@@ -124,11 +127,14 @@ struct ServiceConfig {
   std::uint32_t max_bodies = 100000;
   double status_period_s = 1.0;
   double shutdown_ack_timeout_s = 2.0;
-  std::string checkpoint;            ///< the checkpoint file; empty: none (docs/state-and-recovery.md)
-  double checkpoint_period_s = 0.1;  ///< between checkpoint writes, and state topic writes
-  bool standby = false;              ///< a hot standby: publish nothing until the active instance is gone
-  ShardMode shard = ShardMode::Off;  ///< split the bodies with the other shards on the domain (docs/scaling.md)
-  double body_idle_s = 0.0;          ///< a body this long without an accepted twist is forgotten; 0: never
+  std::string checkpoint;               ///< the checkpoint file; empty: none (docs/state-and-recovery.md)
+  double checkpoint_period_s = 0.1;     ///< between checkpoint writes, and state topic writes
+  bool standby = false;                 ///< a hot standby: publish nothing until the active instance is gone
+  ShardMode shard = ShardMode::Off;     ///< split the bodies with the other shards on the domain (docs/scaling.md)
+  double body_idle_s = 0.0;             ///< a body this long without an accepted twist is forgotten; 0: never
+  std::string record;                   ///< the flight recorder's MCAP file; empty: none (docs/mcap.md)
+  std::uint64_t record_max_bytes = 0;   ///< rotate: each file at most this size; 0: one file
+  std::uint32_t record_keep_files = 0;  ///< with rotation: keep the newest N files; 0: all
   // [log]
   spdlog::level::level_enum log_level = spdlog::level::info;
   std::uint32_t log_queue_size = 8192;

@@ -222,6 +222,9 @@ void parse_into(const toml::table& root, ServiceConfig& c) {
     s.get("standby", c.standby);
     s.get_enum("shard", c.shard);
     s.get("body_idle_s", c.body_idle_s);
+    s.get("record", c.record);
+    s.get("record_max_bytes", c.record_max_bytes);
+    s.get("record_keep_files", c.record_keep_files);
     s.finish();
   }
   {

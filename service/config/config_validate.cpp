@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 
 namespace dualpose::service {
 
@@ -85,6 +86,19 @@ void validate_dds(const ServiceConfig& c) {
   for (int n : c.rodrigues_orders) check_range(c, "dds.rodrigues_orders", n, 1, CayleyOrder::kMaxOrder);
 }
 
+/// The flight recorder's keys: whether the file can be created is known only at start.
+void validate_record(const ServiceConfig& c) {
+  if (c.record_max_bytes != 0) {
+    if (c.record.empty()) fail(c, "service.record_max_bytes", "needs service.record (the file to rotate)");
+    // Below a page a file would hold little but its own header and summary; above 2^63 - 1 the
+    // value would not print back as a TOML integer.
+    check_range(c, "service.record_max_bytes", c.record_max_bytes, kMinRecordBytes,
+                static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()));
+  }
+  if (c.record_keep_files != 0 && c.record_max_bytes == 0)
+    fail(c, "service.record_keep_files", "needs service.record_max_bytes > 0 (files to rotate)");
+}
+
 void validate_ros2(const ServiceConfig& c) {
   if (const char* why = wire::ros2::topic_path_error(c.ros2_namespace))
     fail(c, "ros2.namespace",
@@ -125,6 +139,7 @@ void validate(const ServiceConfig& c) {
   if (c.log_queue_size < 16) fail(c, "log.queue_size", fmt::format("must be >= 16, got {}", c.log_queue_size));
   check_range(c, "log.reject_interval_s", c.reject_log_interval_s, 0.0, kMaxRejectLogInterval);
   if (c.lcm_url.empty()) fail(c, "lcm.url", "must not be empty");
+  validate_record(c);
   validate_ros2(c);
   validate_foxglove(c);
 }
