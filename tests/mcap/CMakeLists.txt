@@ -22,6 +22,10 @@ if(COMMAND dualpose_add_process_tests)
   dualpose_add_process_tests(dualpose_mcap_process_tests record_play_test.cpp)
   target_link_libraries(dualpose_mcap_process_tests PRIVATE dualpose::recording)
   gtest_discover_tests(dualpose_mcap_process_tests PROPERTIES LABELS mcap TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+  # dualposed --record, the service's flight recorder: domains 224 and up.
+  dualpose_add_process_tests(dualpose_flight_recorder_tests flight_recorder_test.cpp)
+  target_link_libraries(dualpose_flight_recorder_tests PRIVATE dualpose::recording)
+  gtest_discover_tests(dualpose_flight_recorder_tests PROPERTIES LABELS mcap TIMEOUT 120 DISCOVERY_TIMEOUT 60)
 endif()
 
 # The reference TypeScript libraries (package.json / package-lock.json here, installed by
@@ -48,7 +52,7 @@ endfunction()
 # The committed conformance inputs are upstream's bytes (tests/data/mcap/conformance/README.md).
 dualpose_mcap_node_test(conformance_inputs "mcap;lint" ${CMAKE_CURRENT_SOURCE_DIR}/conformance_inputs.mjs --check)
 if(TARGET dualposed)
-  foreach(name record_read reference_writer ros2_record)
+  foreach(name record_read reference_writer ros2_record flight_recorder)
     dualpose_mcap_node_test(${name} "mcap;network"
       --test --test-reporter=spec ${CMAKE_CURRENT_SOURCE_DIR}/${name}.test.mjs)
     set_tests_properties(mcap.${name} PROPERTIES ENVIRONMENT
