@@ -49,6 +49,11 @@ struct RecorderOptions {
   std::size_t keep_files = 0;           ///< with max_bytes: keep the newest N files (0: all)
   std::size_t queue_bytes = 64u << 20;  ///< the queue's capacity (payloads plus 32 bytes each)
   Overflow overflow = Overflow::Block;
+  /// Touch every page of the queue at construction, so that no push takes a page fault (a fresh
+  /// page costs the producer a fault and the kernel's zeroing the first time round the ring: most
+  /// of a push's price in the service's first 64 MiB, BENCHMARKS.md "MCAP recorder"). Costs the
+  /// queue's size in resident memory from the start.
+  bool prefault = false;
   std::chrono::milliseconds chunk_interval{1000};  ///< 0: chunks close by size only
 };
 

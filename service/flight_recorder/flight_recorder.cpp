@@ -26,6 +26,7 @@ mcap::RecorderOptions recorder_options(const ServiceConfig& config) {
   o.max_bytes = config.record_max_bytes;
   o.keep_files = config.record_keep_files;
   o.overflow = mcap::Overflow::Drop;  // the pipeline never waits for the disk
+  o.prefault = true;                  // nor for the kernel's first touch of the queue's pages
   return o;
 }
 
