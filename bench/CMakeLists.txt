@@ -123,6 +123,15 @@ if(TARGET dualposed_app)
 endif()
 # ---- end dualpose_shard_bench --------------------------------------------------------------------
 
+# ---- dualpose_flight_recorder_bench: the flight recorder's cost per twist -----------------------
+# ns per twist through the pipeline with `--record` on (a real MCAP file) beside recording off.
+if(TARGET dualposed_app)
+  add_executable(dualpose_flight_recorder_bench flight_recorder_bench.cpp)
+  target_link_libraries(dualpose_flight_recorder_bench PRIVATE dualposed_app benchmark::benchmark)
+  dualpose_set_warnings(dualpose_flight_recorder_bench)
+endif()
+# ---- end dualpose_flight_recorder_bench ---------------------------------------------------------
+
 # ---- dualpose_mcap_bench: the MCAP recorder (issue 21) -------------------------------------------
 # Recording rate with zstd, lz4 and none, CPU per message and bytes per pose update, for `dualpose
 # record`'s path and the service's flight recorder's, beside raw writes of the same bytes; and one
