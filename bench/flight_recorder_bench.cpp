@@ -27,19 +27,12 @@
 #include "config/config.hpp"
 #include "flight_recorder/flight_recorder.hpp"
 #include "pipeline/pipeline.hpp"
+#include "round_robin_twists.hpp"
 
 namespace {
 
 using namespace dualpose;
 using namespace dualpose::service;
-
-struct KeepLast final : PoseSink {
-  DualQuaternion last{};
-  PublishCount publish(const PoseUpdate& u) noexcept override {
-    last = u.pose.dual_quaternion();
-    return {1, 0};
-  }
-};
 
 constexpr int kBodies = 1000;
 
@@ -48,7 +41,8 @@ constexpr int kBodies = 1000;
 class Bench {
  public:
   explicit Bench(bool recording)
-      : log_(std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>())) {
+      : log_(std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>())),
+        bodies_(bench::body_names(kBodies)) {
     const char* tmp = std::getenv("TMPDIR");
     dir_ = std::filesystem::path(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") / "dualpose_flight_recorder_bench";
     std::filesystem::create_directories(dir_);
@@ -58,7 +52,6 @@ class Bench {
     if (recording) sinks.push_back(&recorder_.emplace(service_config, log_));
     pipeline_.emplace(config_, history_, kBodies, sinks, log_, 1'000'000'000);
     if (recording) pipeline_->set_tap(&*recorder_);
-    for (int i = 0; i < kBodies; ++i) bodies_.push_back("body-" + std::to_string(i));
   }
   Bench(const Bench&) = delete;
   Bench& operator=(const Bench&) = delete;
@@ -66,14 +59,7 @@ class Bench {
 
   /// The next twist of the round-robin, into the pipeline.
   void twist() {
-    const std::string& body = bodies_[k_ % kBodies];
-    const std::uint64_t seq = k_ / kBodies + 1;
-    const double t = 0.01 * static_cast<double>(seq);
-    pipeline_->on_twist(
-        body,
-        TwistSample{static_cast<std::int64_t>(10'000'000 * seq), seq, Frame::Body,
-                    DualVector{Eigen::Vector3d(0.3, std::cos(t), std::sin(t)), Eigen::Vector3d(1, 0, 0)}},
-        static_cast<std::int64_t>(k_));
+    bench::push_round_robin(*pipeline_, bodies_, k_);
     ++k_;
   }
   /// Finishes the file; the recorder's messages written and dropped per twist as counters.
@@ -94,11 +80,11 @@ class Bench {
   static inline const IntegratorConfig config_{};
   static inline const HistoryConfig history_{};
   std::shared_ptr<spdlog::logger> log_;
+  std::vector<std::string> bodies_;
   std::filesystem::path dir_;
-  KeepLast keep_;
+  bench::KeepLast keep_;
   std::optional<FlightRecorder> recorder_;
   std::optional<Pipeline> pipeline_;
-  std::vector<std::string> bodies_;
   std::uint64_t k_ = 0;
 };
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pipeline/pipeline.hpp"
+#include "round_robin_twists.hpp"
 #include "shard/shard_admission.hpp"
 
 namespace {
@@ -18,44 +19,25 @@ namespace {
 using namespace dualpose;
 using namespace dualpose::service;
 
-struct KeepLast final : PoseSink {
-  DualQuaternion last{};
-  PublishCount publish(const PoseUpdate& u) noexcept override {
-    last = u.pose.dual_quaternion();
-    return {1, 0};
-  }
-};
-
 constexpr int kBodies = 1000;
-
-std::vector<std::string> names() {
-  std::vector<std::string> out;
-  for (int i = 0; i < kBodies; ++i) out.push_back("body-" + std::to_string(i));
-  return out;
-}
 
 /// mode 0: unsharded; 1: a shard that owns every body; 2: a shard that owns none.
 void BM_twist(benchmark::State& state) {
   const int mode = static_cast<int>(state.range(0));
   static const IntegratorConfig config{};
   static const HistoryConfig history{};
-  KeepLast sink;
+  bench::KeepLast sink;
   const auto log = std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>());
   ShardAdmission shard(mode == 1 ? ShardMap("me", {"me"}) : ShardMap("me", {"other"}),
                        ShardBacklog(1'000'000'000'000, 1 << 16), 0, {}, log);
   Pipeline pipeline(config, history, kBodies, {&sink}, log, 1'000'000'000, mode == 0 ? nullptr : &shard);
-  const std::vector<std::string> bodies = names();
+  const std::vector<std::string> bodies = bench::body_names(kBodies);
   std::vector<std::pair<std::string, std::uint64_t>> recorded;
   for (const std::string& b : bodies) recorded.emplace_back(b, 0);
   std::uint64_t k = 0;
   for (auto _ : state) {
-    const std::string& body = bodies[k % kBodies];
+    bench::push_round_robin(pipeline, bodies, k);
     const std::uint64_t seq = k / kBodies + 1;
-    const double t = 0.01 * static_cast<double>(seq);
-    pipeline.on_twist(body,
-                      TwistSample{static_cast<std::int64_t>(10'000'000 * seq), seq, Frame::Body,
-                                  DualVector{Eigen::Vector3d(0.3, std::cos(t), std::sin(t)), Eigen::Vector3d(1, 0, 0)}},
-                      static_cast<std::int64_t>(k));
     ++k;
     if (mode == 2 && k % (16 * kBodies) == 0) {  // a state record of every body came
       state.PauseTiming();

@@ -194,11 +194,8 @@ TEST_F(FlightRecorder, RotationKeepsTheNewestFilesEachComplete) {
   std::map<std::string, std::vector<std::uint64_t>> seqs;
   for (const auto& [n, path] : files) {
     EXPECT_LE(std::filesystem::file_size(path), 16384u) << path;
-    const Recorded r = read_recording(path);  // indexed: the summary is there
-    for (const auto& bytes : r.by_topic.at("dualpose/twist")) {
-      const auto m = recording::decode<dualpose_msg_Twist>(bytes);
-      seqs[std::string(dds::key_view(m.body))].push_back(m.seq);
-    }
+    for (const auto& [body, s] : twist_seqs(read_recording(path)))  // indexed: the summary is there
+      seqs[body].insert(seqs[body].end(), s.begin(), s.end());
   }
   for (const std::string& body : kBodies) {
     SCOPED_TRACE(body);
@@ -206,7 +203,7 @@ TEST_F(FlightRecorder, RotationKeepsTheNewestFilesEachComplete) {
     ASSERT_FALSE(s.empty());
     EXPECT_EQ(s.back(), 400u);
     EXPECT_GT(s.front(), 1u);  // the oldest files are gone
-    for (std::size_t i = 1; i < s.size(); ++i) EXPECT_EQ(s[i], s[i - 1] + 1) << i;
+    expect_gapless(s, s.front(), body);
   }
 }
 
@@ -233,13 +230,9 @@ TEST_F(FlightRecorder, AServiceKilledOutrightLeavesARecoverableFile) {
   const Recorded r = read_recording(fixed);
   ASSERT_EQ(r.by_topic.at("dualpose/twist").size(), 600u);
   EXPECT_EQ(r.by_topic.at("dualpose/pose/dual_quaternion").size(), 600u);
-  std::map<std::string, std::uint64_t> last;
-  for (const auto& bytes : r.by_topic.at("dualpose/twist")) {
-    const auto m = recording::decode<dualpose_msg_Twist>(bytes);
-    std::uint64_t& seq = last[std::string(dds::key_view(m.body))];
-    EXPECT_EQ(m.seq, seq + 1);
-    seq = m.seq;
-  }
+  const auto seqs = twist_seqs(r);
+  EXPECT_EQ(seqs.size(), kBodies.size());
+  for (const auto& [body, s] : seqs) expect_gapless(s, 1, body);
 }
 
 // A recording that cannot be made stops dualposed at start with one line naming the key and why:

@@ -54,6 +54,22 @@ std::map<std::string, std::vector<Msg>> poses_by_body(const Recorded& r, const s
   return out;
 }
 
+/// Per body, the seq of each recorded twist of `r`, in order.
+inline std::map<std::string, std::vector<std::uint64_t>> twist_seqs(const Recorded& r) {
+  std::map<std::string, std::vector<std::uint64_t>> out;
+  if (r.by_topic.count("dualpose/twist") == 0) return out;
+  for (const auto& bytes : r.by_topic.at("dualpose/twist")) {
+    const auto m = recording::decode<dualpose_msg_Twist>(bytes);
+    out[std::string(dds::key_view(m.body))].push_back(m.seq);
+  }
+  return out;
+}
+
+/// Expects `seqs` to count up by one from `first`: no sample lost, none twice.
+inline void expect_gapless(const std::vector<std::uint64_t>& seqs, std::uint64_t first, const std::string& what) {
+  for (std::size_t i = 0; i < seqs.size(); ++i) EXPECT_EQ(seqs[i], first + i) << what << " at " << i;
+}
+
 inline std::uint64_t bits(double x) {
   std::uint64_t b;
   std::memcpy(&b, &x, sizeof b);

@@ -199,13 +199,7 @@ TEST_F(Mcap, ARecorderKilledOutrightIsRecovered) {
   const auto& twists = r.by_topic.at("dualpose/twist");
   // Everything arrived long before the kill, and every chunk was closed within 0.1 s: all of it.
   EXPECT_EQ(twists.size(), 1200u) << read_text(scratch_.path("recover.err"));
-  std::map<std::string, std::uint64_t> last_seq;
-  for (const auto& bytes : twists) {
-    const auto m = recording::decode<dualpose_msg_Twist>(bytes);
-    std::uint64_t& last = last_seq[std::string(dds::key_view(m.body))];
-    EXPECT_EQ(m.seq, last + 1);
-    last = m.seq;
-  }
+  for (const auto& [body, seqs] : twist_seqs(r)) expect_gapless(seqs, 1, body);
 }
 
 // --max-bytes: the run is split into numbered files, each complete and within the size, that
