@@ -57,8 +57,8 @@ struct Recorder::Queue {
 
 Recorder::Recorder(RecorderOptions options)
     : options_(std::move(options)), queue_(std::make_unique<Queue>(options_.queue_bytes)) {
+  start_file();  // a path that cannot be written fails before the queue's pages are touched
   if (options_.prefault) std::memset(queue_->ring.get(), 0, static_cast<std::size_t>(queue_->capacity));
-  start_file();
   thread_ = std::thread([this] { run(); });
 }
 
