@@ -19,6 +19,8 @@ dualposed_unit_tests(pipeline)
 dualposed_unit_tests(state)
 dualposed_unit_tests(shard)  # the state topic's record codec through the shard library's DEPENDS
 dualposed_unit_tests(dds_transport)
+# The flight recorder's file read back as `dualpose integrate --input` reads it.
+dualposed_unit_tests(flight_recorder LIBS dualpose::integrate)
 
 # app/: the stop signals and run()'s setup failures (one case joins DDS: inside tools/netns.sh),
 # and a loopback test of the process (starts dualposed, talks to it over Cyclone on lo).

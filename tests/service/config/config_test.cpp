@@ -159,6 +159,44 @@ TEST(Config, ShardKeyFlagAndTheirNeeds) {
   EXPECT_EQ(error_of("[dds]\nliveliness_lease_s = 0.5\n[service]\nshard = \"auto\"\n"), "");
 }
 
+// [service] record, record_max_bytes, record_keep_files: the flight recorder.
+TEST(Config, RecordKeysFlagsAndTheirNeeds) {
+  const ServiceConfig d = parse({}).config;
+  EXPECT_EQ(d.record, "");  // off
+  EXPECT_EQ(d.record_max_bytes, 0u);
+  EXPECT_EQ(d.record_keep_files, 0u);
+  const ServiceConfig f =
+      parse_config("[service]\nrecord = \"/data/run.mcap\"\nrecord_max_bytes = 65536\nrecord_keep_files = 3\n");
+  EXPECT_EQ(f.record, "/data/run.mcap");
+  EXPECT_EQ(f.record_max_bytes, 65536u);
+  EXPECT_EQ(f.record_keep_files, 3u);
+  EXPECT_EQ(to_toml(parse_config(to_toml(f))), to_toml(f));
+  const ServiceConfig c = parse({"--record", "x.mcap", "--record-max-bytes", "4096", "--record-keep", "2"}).config;
+  EXPECT_EQ(c.record, "x.mcap");
+  EXPECT_EQ(c.record_max_bytes, 4096u);
+  EXPECT_EQ(c.record_keep_files, 2u);
+  EXPECT_EQ(c.sources.name("service.record"), "--record");
+
+  EXPECT_NE(flag_error_of({"--record-max-bytes", "65536"}).find("--record-max-bytes: needs service.record"),
+            std::string::npos);
+  EXPECT_NE(flag_error_of({"--record", "x.mcap", "--record-max-bytes", "4095"})
+                .find("--record-max-bytes: must be in [4096, 9223372036854775807], got 4095"),
+            std::string::npos);
+  EXPECT_NE(flag_error_of({"--record", "x.mcap", "--record-max-bytes", "9223372036854775808"})
+                .find("--record-max-bytes: must be in [4096"),
+            std::string::npos);
+  EXPECT_NE(flag_error_of({"--record", "x.mcap", "--record-keep", "2"})
+                .find("--record-keep: needs service.record_max_bytes > 0"),
+            std::string::npos);
+  EXPECT_NE(error_of("[service]\nrecord = \"x.mcap\"\nrecord_keep_files = 2\n")
+                .find("t.toml:3:21: service.record_keep_files: needs service.record_max_bytes > 0"),
+            std::string::npos)
+      << error_of("[service]\nrecord = \"x.mcap\"\nrecord_keep_files = 2\n");
+  EXPECT_NE(error_of("[service]\nrecord_max_bytes = -1\n").find("out of range"), std::string::npos);
+  EXPECT_NE(error_of("[service]\nrecord = 5\n").find("service.record must be a string"), std::string::npos);
+  for (const char* bad : {"x", "-1", "1e6"}) EXPECT_THROW(parse({"--record-keep", bad}), ConfigError) << bad;
+}
+
 TEST(Config, LcmFlagWithAndWithoutUrl) {
   EXPECT_TRUE(parse({"--lcm"}).config.lcm_enabled);
   EXPECT_EQ(parse({"--lcm"}).config.lcm_url, wire::kDefaultLcmUrl);

@@ -235,6 +235,61 @@ TEST_F(PipelineTest, SetPoseIsCountedAndPublished) {
   EXPECT_EQ(pipeline.stats().set_pose_bad_input.load(), 1u);
 }
 
+/// Writes down what the pipeline taps, in order ("twist arm 3", "set_pose arm 25000000").
+struct ListTap final : SampleTap {
+  std::vector<std::string> seen;
+  std::vector<DualQuaternion> poses;
+  void twist(const BodyName& body, const TwistArrival& t) noexcept override {
+    seen.push_back("twist " + std::string(body.view()) + " " + std::to_string(t.sample.seq));
+  }
+  void set_pose(const BodyName& body, std::int64_t stamp_ns, const Pose& pose) noexcept override {
+    seen.push_back("set_pose " + std::string(body.view()) + " " + std::to_string(stamp_ns));
+    poses.push_back(pose.raw());
+  }
+};
+
+/// Skips every sample of body "elsewhere" (another shard's, say).
+struct SkipElsewhere final : Admission {
+  Verdict admit_twist(std::string_view body, const TwistArrival&, Body, BodySeed&) noexcept override {
+    return body == "elsewhere" ? Verdict::Skip : Verdict::Integrate;
+  }
+  Verdict admit_set_pose(std::string_view body, Body, BodySeed&) noexcept override {
+    return body == "elsewhere" ? Verdict::Skip : Verdict::Integrate;
+  }
+};
+
+// The tap sees each sample handed to a body's timeline, in order, whatever the timeline says of
+// it (a stale twist, a set pose too old: integrate over the tapped samples rejects them alike);
+// not a sample refused before a timeline (a bad name, no room for a new body, a pose that is not
+// a unit dual quaternion, an admission's skip), and the set pose as the sender sent it.
+TEST_F(PipelineTest, TheTapSeesWhatReachesATimelineInOrder) {
+  SkipElsewhere admission;
+  Pipeline p(config, history, 2, {&sink},
+             std::make_shared<spdlog::logger>("null", std::make_shared<spdlog::sinks::null_sink_mt>()), kSecond,
+             &admission);
+  ListTap tap;
+  p.set_tap(&tap);
+  p.on_twist("arm", sample(2), steady_ns());
+  p.on_twist("arm", sample(1), steady_ns());  // stamp not after the last: rejected by the timeline
+  p.on_twist("", sample(3), steady_ns());
+  p.on_twist("elsewhere", sample(3), steady_ns());
+  p.on_twist("tool", sample(3), steady_ns());
+  p.on_twist("third", sample(3), steady_ns());  // a third body, two allowed
+  // The sign as sent: the service takes a set pose as it is (Pose::raw), so must the recording.
+  const Pose turned = Pose::from_rotation_position(Eigen::Quaterniond(-0.6, 0, 0.8, 0), Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(p.on_set_pose("arm", 25'000'000, turned.raw()), SetPoseStatus::Applied);
+  DualQuaternion not_unit = turned.raw();
+  not_unit.real.w() = 2.0;
+  EXPECT_EQ(p.on_set_pose("arm", 26'000'000, not_unit), SetPoseStatus::NotUnit);
+  EXPECT_EQ(p.on_set_pose("elsewhere", 26'000'000, turned), std::nullopt);
+  p.on_twist("arm", sample(30), steady_ns());
+  EXPECT_EQ(tap.seen, (std::vector<std::string>{"twist arm 2", "twist arm 1", "twist tool 3", "set_pose arm 25000000",
+                                                "twist arm 30"}));
+  ASSERT_EQ(tap.poses.size(), 1u);
+  EXPECT_EQ(tap.poses[0].real.coeffs(), turned.raw().real.coeffs());
+  EXPECT_EQ(tap.poses[0].dual.coeffs(), turned.raw().dual.coeffs());
+}
+
 // The shared API of checkpoints and state sync: every body's state out of one pipeline and into
 // another; both then publish the same bits for the same samples.
 TEST_F(PipelineTest, StatesRestoreIntoAnotherPipeline) {
