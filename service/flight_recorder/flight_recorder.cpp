@@ -10,6 +10,7 @@
 #include <cstring>
 #include <exception>
 #include <stdexcept>
+#include <system_error>
 #include <utility>
 
 namespace dualpose::service {
@@ -33,7 +34,7 @@ mcap::RecorderOptions recorder_options(const ServiceConfig& config) {
 std::unique_ptr<mcap::Recorder> open_recorder(const ServiceConfig& config) {
   try {
     return std::make_unique<mcap::Recorder>(recorder_options(config));
-  } catch (const std::exception& e) {
+  } catch (const std::system_error& e) {  // the file's creation (mcap::FileSink); anything else is no path's fault
     throw std::runtime_error(config.sources.name("service.record") + ": " + e.what() +
                              " (the directory must exist and be writable)");
   }
@@ -43,6 +44,7 @@ std::unique_ptr<mcap::Recorder> open_recorder(const ServiceConfig& config) {
 
 FlightRecorder::FlightRecorder(const ServiceConfig& config, std::shared_ptr<spdlog::logger> log)
     : log_(std::move(log)), recorder_(open_recorder(config)) {
+  // In the order asked for.
   const std::vector<recording::TopicSpec> topics = recording::select_topics(
       recording::dualpose_topics(config.prefix), {"twist", "set_pose", "pose/dual_quaternion"});
   const std::uint16_t frames = recording::declare_frames_channel(*recorder_);
