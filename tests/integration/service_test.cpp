@@ -46,6 +46,25 @@ TEST(DomainIds, AreDistinctAndValid) {
 
 class Service : public ProcessTest {
  protected:
+  /// Starts dualposed as `instance`, sends it two bodies of 25 twists and s0's first sample again
+  /// (rejected: its stamp is not after the last) and waits until its status has counted them all
+  /// (51 received, 2 bodies): that status (nullopt if none came within 10 s).
+  std::optional<dualpose_msg_ServiceStatus> run_two_bodies_and_a_repeat(const std::string& instance,
+                                                                       std::optional<ChildProcess>& service) {
+    const std::string input = scratch_.path("twists.jsonl");
+    std::vector<Json> lines = twist_stream({"s0", "s1"}, 25, "space");
+    lines.push_back(lines.front());
+    write_json_lines(input, lines);
+    dds::Participant participant(static_cast<dds_domainid_t>(domain_));
+    auto status = dds::make_status_reader(participant);
+    service.emplace(start_service({"--instance", instance}));
+    send_file(input);
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    std::optional<dualpose_msg_ServiceStatus> last;
+    while (std::chrono::steady_clock::now() < deadline && !(last && last->twists_received == 51 && last->bodies == 2))
+      if (const auto s = status.wait(500ms)) last = s;
+    return last;
+  }
   /// `bodies` interleaved sample by sample, `count` samples each, sent at `rate_hz` in all through a
   /// running service and read on `topic`: each body's poses equal its offline integration, bitwise.
   void expect_interleaved_bodies_exact(ChildProcess& service, const std::vector<std::string>& bodies, int count,
@@ -208,46 +227,22 @@ TEST_F(Service, ClientRestart) {
 
 // The status topic: bodies and counters, rejections counted.
 TEST_F(Service, StatusTopic) {
-  const std::string input = scratch_.path("twists.jsonl");
-  std::vector<Json> lines = twist_stream({"s0", "s1"}, 25, "space");
-  lines.push_back(lines.front());  // s0 seq 1 again: rejected (seq not increasing)
-  write_json_lines(input, lines);
-  dds::Participant participant(static_cast<dds_domainid_t>(domain_));
-  auto status = dds::make_status_reader(participant);
-  ChildProcess service = start_service({"--instance", "it-status"});
-  send_file(input);
-  const auto deadline = std::chrono::steady_clock::now() + 10s;
-  std::optional<dualpose_msg_ServiceStatus> last;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (const auto s = status.wait(500ms)) last = s;
-    if (last && last->twists_received == 51 && last->bodies == 2) break;
-  }
+  std::optional<ChildProcess> service;
+  const std::optional<dualpose_msg_ServiceStatus> last = run_two_bodies_and_a_repeat("it-status", service);
   ASSERT_TRUE(last.has_value()) << "no status message";
   EXPECT_EQ(dds::key_view(last->instance), "it-status");
   EXPECT_EQ(last->bodies, 2u);
   EXPECT_EQ(last->twists_received, 51u);
   EXPECT_EQ(last->twists_rejected, 1u);
   EXPECT_GT(last->stamp_ns, 0);
-  EXPECT_EQ(service.stop(10s), 0);
+  EXPECT_EQ(service->stop(10s), 0);
 }
 
 // `dualpose status` prints a running instance's report as one JSON line: its status numbers and
 // every counter by name, the two halves of one report (one stamp), for the instance asked for.
 TEST_F(Service, StatusCommandPrintsTheStatusAndEveryCounterOfAnInstance) {
-  const std::string input = scratch_.path("twists.jsonl");
-  std::vector<Json> lines = twist_stream({"s0", "s1"}, 25, "space");
-  lines.push_back(lines.front());  // s0's first sample again: rejected (its stamp is not after the last)
-  write_json_lines(input, lines);
-  dds::Participant participant(static_cast<dds_domainid_t>(domain_));
-  auto status = dds::make_status_reader(participant);
-  ChildProcess service = start_service({"--instance", "it-status-cli"});
-  send_file(input);
-  // Once a report has counted every sample.
-  const auto deadline = std::chrono::steady_clock::now() + 10s;
-  std::optional<dualpose_msg_ServiceStatus> last;
-  while (std::chrono::steady_clock::now() < deadline && !(last && last->twists_received == 51)) {
-    if (const auto s = status.wait(500ms)) last = s;
-  }
+  std::optional<ChildProcess> service;
+  const std::optional<dualpose_msg_ServiceStatus> last = run_two_bodies_and_a_repeat("it-status-cli", service);
   ASSERT_TRUE(last && last->twists_received == 51u);
   // The topics are transient-local: the first report printed is that one or a later one.
   ChildProcess cli = start_cli({"status", "--instance", "it-status-cli", "--count", "1", "--timeout", "10"}, "status");
@@ -269,7 +264,7 @@ TEST_F(Service, StatusCommandPrintsTheStatusAndEveryCounterOfAnInstance) {
   ChildProcess none = start_cli({"status", "--instance", "not-running", "--count", "1", "--timeout", "2"}, "none");
   EXPECT_EQ(wait_exit(none, 20s, "dualpose status"), 1);
   EXPECT_TRUE(read_json_lines(scratch_.path("none.out")).empty());
-  EXPECT_EQ(service.stop(10s), 0);
+  EXPECT_EQ(service->stop(10s), 0);
 }
 
 // A bad configuration: non-zero exit and exactly one clear line naming the problem.
