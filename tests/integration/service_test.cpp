@@ -50,7 +50,7 @@ class Service : public ProcessTest {
   /// (rejected: its stamp is not after the last) and waits until its status has counted them all
   /// (51 received, 2 bodies): that status (nullopt if none came within 10 s).
   std::optional<dualpose_msg_ServiceStatus> run_two_bodies_and_a_repeat(const std::string& instance,
-                                                                       std::optional<ChildProcess>& service) {
+                                                                        std::optional<ChildProcess>& service) {
     const std::string input = scratch_.path("twists.jsonl");
     std::vector<Json> lines = twist_stream({"s0", "s1"}, 25, "space");
     lines.push_back(lines.front());
