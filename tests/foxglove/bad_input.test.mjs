@@ -9,7 +9,7 @@ import WebSocket from "ws";
 
 import { cliBackground, scratch, skipOutsideNetns, startService, waitFor } from "./lib.mjs";
 
-const DOMAIN = "204";
+const DOMAIN = "113";
 
 test("protocol errors are answered and the connection keeps working", { skip: skipOutsideNetns, timeout: 120000 }, async () => {
   const service = await startService(scratch("bad"), ["--domain", DOMAIN]);

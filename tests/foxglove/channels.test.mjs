@@ -13,7 +13,7 @@ import Ajv2020 from "ajv/dist/2020.js";
 
 import { cli, cliBackground, connect, jsonLines, makeTwists, scratch, skipOutsideNetns, startService, waitFor } from "./lib.mjs";
 
-const DOMAIN = "201";
+const DOMAIN = "110";
 const PER_BODY = 300;
 const FORMS = ["dual_quaternion", "dual_tensor", "matrix", "position_quaternion", "rodrigues", "screw", "exponential"];
 

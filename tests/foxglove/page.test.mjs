@@ -15,7 +15,7 @@ import { chromium } from "playwright-core";
 
 import { OUT_DIR, cliBackground, connect, scratch, skipOutsideNetns, startService, waitFor } from "./lib.mjs";
 
-const DOMAIN = "203";
+const DOMAIN = "112";
 const BODIES = 3;
 const RATE = 100;
 const COUNT = 800; // 8 s at 100 Hz: the trails grow while the page is watched

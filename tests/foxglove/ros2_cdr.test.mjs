@@ -14,7 +14,7 @@ import { MessageReader } from "@foxglove/rosmsg2-serialization";
 
 import { SOURCE_DIR, cli, cliBackground, connect, jsonLines, makeTwists, scratch, skipOutsideNetns, startService, waitFor } from "./lib.mjs";
 
-const DOMAIN = "205";
+const DOMAIN = "114";
 const PER_BODY = 200;
 
 /// The rosbag2-style concatenated definition of a type, from the .msg files (as tests/ros2/node/cdr.js

@@ -11,7 +11,7 @@ import WebSocket from "ws";
 
 import { cliBackground, connect, jsonLines, scratch, skipOutsideNetns, startService, waitFor } from "./lib.mjs";
 
-const DOMAIN = "202";
+const DOMAIN = "111";
 const RATE = 500; // per body
 const COUNT = 2000; // samples per body: 4 s
 const BODIES = 2;

@@ -9,7 +9,7 @@ import { test } from "node:test";
 
 import { cli, decoderOf, jsonLines, makeTwists, near, openIndexed, scratch, skipOutsideNetns, start, startService, streamRecords, toJsonl, waitFor, DUALPOSE } from "./lib.mjs";
 
-const DOMAIN = "228";
+const DOMAIN = "104";
 const PER_BODY = 200;
 
 test("the service's flight recording reads with the reference libraries", { skip: skipOutsideNetns, timeout: 120000 }, async () => {

@@ -24,10 +24,10 @@
 namespace dualpose::it {
 namespace {
 
-/// Domains 224..227: above tests/mcap/*.mjs's 220..223 (the record_read node test takes 228).
+/// Domains: 80 + the rank in this binary, as record_play_test.cpp (tests/integration/harness.hpp lists every range).
 class FlightRecorder : public McapProcessTest {
  protected:
-  FlightRecorder() : McapProcessTest(224) {}
+  FlightRecorder() : McapProcessTest(80) {}
 
   /// dualposed --instance flight --record FILE ARGS..., once it runs.
   ChildProcess start_recording_service(const std::string& file, const std::vector<std::string>& args = {}) {

@@ -24,10 +24,10 @@
 namespace dualpose::it {
 namespace {
 
-/// Domains of this binary: 210 and up (the other suites use 20.., 160.., 180.., 190.., 201..205).
+/// Domains of this binary: 80 + the rank of a test in it (tests/integration/harness.hpp lists every range).
 class Mcap : public McapProcessTest {
  protected:
-  Mcap() : McapProcessTest(210) {}
+  Mcap() : McapProcessTest(80) {}
 };
 
 // The recording holds every dualpose topic, each sample as sent (twists) or published (poses):

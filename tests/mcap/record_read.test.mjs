@@ -11,7 +11,7 @@ import { test } from "node:test";
 
 import { cli, decoderOf, jsonLines, makeTwists, near, openIndexed, scratch, skipOutsideNetns, start, startRecord, startService, streamRecords, toJsonl, waitFor, DUALPOSE } from "./lib.mjs";
 
-const DOMAIN = "220";
+const DOMAIN = "100";
 const PER_BODY = 300;
 const TOL = 1e-12;
 

@@ -18,8 +18,8 @@ import { McapWriter } from "@mcap/core";
 
 import { DUALPOSE, cli, jsonLines, makeTwists, ros2msg, scratch, skipOutsideNetns, start, startService, toJsonl, waitFor } from "./lib.mjs";
 
-const DOMAIN = "221";
-const ROS2_DOMAIN = "222";
+const DOMAIN = "101";
+const ROS2_DOMAIN = "102";
 
 // The test's own IDL of the type (as another program would write it), not the repository's.
 const TWIST_IDL = `module dualpose { module msg {

@@ -9,7 +9,7 @@ import { test } from "node:test";
 
 import { DUALPOSE, cli, decoderOf, jsonLines, makeTwists, near, openIndexed, ros2msg, scratch, skipOutsideNetns, start, startRecord, startService, toJsonl, waitFor } from "./lib.mjs";
 
-const DOMAIN = "223";
+const DOMAIN = "103";
 const TOL = 1e-12;
 
 test("a --ros2 recording is a rosbag2-style MCAP whose poses are integrate's", { skip: skipOutsideNetns, timeout: 180000 }, async () => {
