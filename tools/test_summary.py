@@ -7,7 +7,7 @@ scripts (tools/hosts.sh, tools/netns.sh, tests/foxglove/run_file.mjs) print "ski
 ctest's JUnit file (--output-junit) holds both the outcome and the output of every test; the
 labels come from `ctest --show-only=json-v1`.
 
-Usage: python3 tools/test_summary.py --test-dir BUILD JUNIT_XML
+Usage: python3 tools/test_summary.py --test-dir BUILD JUNIT_XML [JUNIT_XML...]   (several runs of one tree)
        python3 tools/test_summary.py --self-test
 """
 
@@ -111,7 +111,7 @@ def self_test():
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--test-dir")
-    parser.add_argument("junit", nargs="?")
+    parser.add_argument("junit", nargs="*")
     parser.add_argument("--self-test", action="store_true")
     args = parser.parse_args()
     if args.self_test:
@@ -119,7 +119,8 @@ def main():
         return 0
     if not args.test_dir or not args.junit:
         parser.error("--test-dir and JUNIT_XML are needed")
-    for line in summary(read_junit(args.junit), labels_of(args.test_dir)):
+    results = [result for path in args.junit for result in read_junit(path)]
+    for line in summary(results, labels_of(args.test_dir)):
         print(f"test.sh: {line}", file=sys.stderr)
     return 0
 

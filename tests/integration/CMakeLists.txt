@@ -22,6 +22,8 @@ dualpose_set_warnings(dualpose_integration_tests)
 gtest_discover_tests(dualpose_integration_tests TEST_FILTER "-Expiry.*"
   PROPERTIES LABELS integration TIMEOUT 120 DISCOVERY_TIMEOUT 60)
 # The churn tests measure dualposed's RSS and count every pose of 10^5 bodies: alone, not beside
-# other tests that load the 2 cores (their queues, not a leak, would grow the RSS).
+# other tests that load the 2 cores (their queues, not a leak, would grow the RSS). Label `alone`:
+# tools/test.sh runs them after everything else, when no other work is on the machine (even work in
+# the idle scheduling class beside a test slows it enough, through the caches, to move its RSS).
 gtest_discover_tests(dualpose_integration_tests TEST_FILTER "Expiry.*"
-  PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
+  PROPERTIES LABELS "integration;alone" TIMEOUT 300 RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
