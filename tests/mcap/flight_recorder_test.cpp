@@ -176,12 +176,16 @@ TEST_F(FlightRecorder, RotationKeepsTheNewestFilesEachComplete) {
   ChildProcess service = start_recording_service(base, {"--record-max-bytes", "16384", "--record-keep", "2"});
   const std::string input = scratch_.path("twists.jsonl");
   write_json_lines(input, twist_stream(kBodies, 400, "body"));
-  ChildProcess echo = start_echo("dual_quaternion", 1200, "echo");
   send_file(input, 4000);
-  ASSERT_EQ(wait_exit(echo, 60s, "echo"), 0);
+  // Every twist in and its messages recorded (a pose subscriber could miss poses: keep-last 1).
   const Counters c = counters_of(
-      domain_, "flight", [](const Counters& k) { return counter(k, "recorder_messages").value_or(0) >= 3 * 1200; },
-      10s);
+      domain_, "flight",
+      [](const Counters& k) {
+        return counter(k, "twists_received").value_or(0) == 1200 &&
+               counter(k, "recorder_messages").value_or(0) >= 3 * 1200;
+      },
+      30s);
+  ASSERT_EQ(counter(c, "twists_received"), 1200u);
   const std::uint64_t begun = counter(c, "recorder_files").value_or(0);
   EXPECT_EQ(service.stop(10s), 0) << read_text(scratch_.path("dualposed.log"));
 
@@ -215,9 +219,15 @@ TEST_F(FlightRecorder, AServiceKilledOutrightLeavesARecoverableFile) {
   ChildProcess service = start_recording_service(file);
   const std::string input = scratch_.path("twists.jsonl");
   write_json_lines(input, twist_stream(kBodies, 200, "body"));
-  ChildProcess echo = start_echo("dual_quaternion", 600, "echo");
   send_file(input, 3000);
-  ASSERT_EQ(wait_exit(echo, 60s, "echo"), 0);
+  const Counters in = counters_of(
+      domain_, "flight",
+      [](const Counters& k) {
+        return counter(k, "twists_received").value_or(0) == 600 &&
+               counter(k, "recorder_messages").value_or(0) >= 3 * 600;
+      },
+      30s);
+  ASSERT_EQ(counter(in, "twists_received"), 600u);
   std::this_thread::sleep_for(1500ms);  // past the recorder's chunk interval (1 s)
   service.signal(SIGKILL);
   EXPECT_EQ(service.wait_for(10s).value_or(0), 128 + SIGKILL);
