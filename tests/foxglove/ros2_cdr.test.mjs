@@ -175,7 +175,12 @@ test("every body gets its own /dualpose/<body>/odom channel at run time, as ROS 
     for (const b of bodies) {
       let previous = 0n;
       const messages = fox.messages.get(topic(b));
-      assert.ok(messages.length > PER_BODY / 2, `${b}: ${messages.length} messages`);
+      // The channel is advertised once the body's odometry writer exists (made on the service's
+      // main loop, after its first pose), so the subscription starts some poses in: of those sent
+      // from the first one received on, most arrive.
+      assert.ok(messages.length > 0, `${b}: no odometry`);
+      const first = (messages[0].logTime - 1765000000123456789n - BigInt(bodies.indexOf(b)) * 17n) / 1000000n;
+      assert.ok(messages.length > (PER_BODY - Number(first)) / 2, `${b}: ${messages.length} messages from sample ${first} on`);
       for (const { logTime, bytes } of messages) {
         const odom = reader.readMessage(bytes);
         const stamp = BigInt(odom.header.stamp.sec) * 1000000000n + BigInt(odom.header.stamp.nanosec);
