@@ -52,9 +52,9 @@ std::unique_ptr<TwistOutput> open_twist_output(const TransportOptions& options, 
 
 /// One received pose, transport-neutral: the header and the value in its docs/protocol.md §JSON forms
 /// JSON form, made by the client/json codec from the core value rebuilt from the wire message.
-// NOLINTNEXTLINE(bugprone-exception-escape): nlohmann::json's noexcept destructor may allocate (it
-// moves nested values onto a std::vector before freeing them), so clang-tidy sees a bad_alloc escape.
-struct ReceivedPose {
+// clang-tidy sees a bad_alloc escape from the implicit members: nlohmann::json's noexcept
+// destructor may allocate (it moves nested values onto a std::vector before freeing them).
+struct ReceivedPose {  // NOLINT(bugprone-exception-escape)
   std::string body;
   std::int64_t stamp_ns = 0;
   std::uint64_t seq = 0;

@@ -26,4 +26,4 @@ gtest_discover_tests(dualpose_integration_tests TEST_FILTER "-Expiry.*"
 # tools/test.sh runs them after everything else, when no other work is on the machine (even work in
 # the idle scheduling class beside a test slows it enough, through the caches, to move its RSS).
 gtest_discover_tests(dualpose_integration_tests TEST_FILTER "Expiry.*"
-  PROPERTIES LABELS "integration;alone" TIMEOUT 300 RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
+  PROPERTIES LABELS alone TIMEOUT 300 RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
