@@ -80,9 +80,9 @@ class ProcessTest : public ::testing::Test {
 /// The DDS domain id of a test: kFirstDomain + the rank of its full name "Suite.Name" among
 /// every test of the binary (distinct per test, the same in every ctest job). ctest runs the
 /// binaries side by side, so each suite has a range of its own (a shared domain is cross-talk):
-///   20..79 tests/integration    80..99 tests/mcap process tests   100..104 tests/mcap (node)
-///   110..114 tests/foxglove (node)   120..139 tests/ros2 sinks   146 tests/python
-///   160..179 tests/recovery   180..189 tests/ros2 wire   190..219 tests/security   220..229 tests/lcm
+///   20..79 tests/integration   80..89 tests/mcap process tests (Mcap), 90..99 (FlightRecorder)   100..104 tests/mcap
+///   (node) 110..114 tests/foxglove (node)   120..139 tests/ros2 sinks   146 tests/python 160..179 tests/recovery
+///   180..189 tests/ros2 wire   190..219 tests/security   220..229 tests/lcm
 inline constexpr std::uint32_t kFirstDomain = 20;
 std::uint32_t domain_for(const std::string& full_name);
 /// Every test's full name, sorted.

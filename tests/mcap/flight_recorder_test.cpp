@@ -24,10 +24,11 @@
 namespace dualpose::it {
 namespace {
 
-/// Domains: 80 + the rank in this binary, as record_play_test.cpp (tests/integration/harness.hpp lists every range).
+/// Domains: 90 + the rank in this binary (record_play_test.cpp, another binary, has 80..; tests/integration/harness.hpp
+/// lists every range).
 class FlightRecorder : public McapProcessTest {
  protected:
-  FlightRecorder() : McapProcessTest(80) {}
+  FlightRecorder() : McapProcessTest(90) {}
 
   /// dualposed --instance flight --record FILE ARGS..., once it runs.
   ChildProcess start_recording_service(const std::string& file, const std::vector<std::string>& args = {}) {
