@@ -39,6 +39,17 @@ class FlightRecorder : public McapProcessTest {
         << read_text(scratch_.path("dualposed.log"));
     return service;
   }
+  /// The service's counters once it has received `twists` twists and recorded their messages (the
+  /// twist, its pose, its frame: 3 each); a pose subscriber could miss poses (keep-last 1).
+  Counters once_recorded(std::uint64_t twists) {
+    return counters_of(
+        domain_, "flight",
+        [twists](const Counters& k) {
+          return counter(k, "twists_received").value_or(0) == twists &&
+                 counter(k, "recorder_messages").value_or(0) >= 3 * twists;
+        },
+        30s);
+  }
   /// The JSON lines of a finished echo (or integrate): one per pose.
   std::vector<Json> lines_of(const std::string& name) { return read_json_lines(scratch_.path(name + ".out")); }
   /// The files of a rotating recording `base` on disk, by number.
@@ -178,14 +189,7 @@ TEST_F(FlightRecorder, RotationKeepsTheNewestFilesEachComplete) {
   const std::string input = scratch_.path("twists.jsonl");
   write_json_lines(input, twist_stream(kBodies, 400, "body"));
   send_file(input, 4000);
-  // Every twist in and its messages recorded (a pose subscriber could miss poses: keep-last 1).
-  const Counters c = counters_of(
-      domain_, "flight",
-      [](const Counters& k) {
-        return counter(k, "twists_received").value_or(0) == 1200 &&
-               counter(k, "recorder_messages").value_or(0) >= 3 * 1200;
-      },
-      30s);
+  const Counters c = once_recorded(1200);
   ASSERT_EQ(counter(c, "twists_received"), 1200u);
   const std::uint64_t begun = counter(c, "recorder_files").value_or(0);
   EXPECT_EQ(service.stop(10s), 0) << read_text(scratch_.path("dualposed.log"));
@@ -221,14 +225,7 @@ TEST_F(FlightRecorder, AServiceKilledOutrightLeavesARecoverableFile) {
   const std::string input = scratch_.path("twists.jsonl");
   write_json_lines(input, twist_stream(kBodies, 200, "body"));
   send_file(input, 3000);
-  const Counters in = counters_of(
-      domain_, "flight",
-      [](const Counters& k) {
-        return counter(k, "twists_received").value_or(0) == 600 &&
-               counter(k, "recorder_messages").value_or(0) >= 3 * 600;
-      },
-      30s);
-  ASSERT_EQ(counter(in, "twists_received"), 600u);
+  ASSERT_EQ(counter(once_recorded(600), "twists_received"), 600u);
   std::this_thread::sleep_for(1500ms);  // past the recorder's chunk interval (1 s)
   service.signal(SIGKILL);
   EXPECT_EQ(service.wait_for(10s).value_or(0), 128 + SIGKILL);
