@@ -8,6 +8,9 @@ option(DUALPOSE_BUILD_SERVICE "Build the DDS/LCM service and the client CLI"  ON
 option(DUALPOSE_SANITIZE      "Build with AddressSanitizer and UBSan"          OFF)
 option(DUALPOSE_BUILD_PYTHON  "Build the Python module (import dualpose; needs the service's DDS client)" ON)
 option(DUALPOSE_BUILD_FUZZ    "Build the libFuzzer harnesses (clang; own build dir)" OFF)
+# Targets whose files each parse the same heavy headers again (the core's tests: Eigen; the CLI:
+# CLI11 and nlohmann::json) compile in batches; OFF compiles file by file, quicker after editing one.
+option(DUALPOSE_UNITY         "Compile the heaviest targets in batches (unity build)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

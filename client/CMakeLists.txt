@@ -79,6 +79,12 @@ if(DUALPOSE_CLI_SOURCES AND DUALPOSE_BUILD_SERVICE)
     $<TARGET_NAME_IF_EXISTS:dualpose_dds> $<TARGET_NAME_IF_EXISTS:dualpose_lcm>
     $<TARGET_NAME_IF_EXISTS:dualpose_recording>)
   dualpose_set_warnings(dualpose_cli_lib)
+  # Each subcommand's file parses CLI11 and nlohmann::json again (about 12 s of CPU each, most of
+  # the CLI's build): compiled in batches (unity build) it builds in about a third of the time.
+  # The files keep their helpers in anonymous namespaces with distinct names for that.
+  if(DUALPOSE_UNITY)
+    set_target_properties(dualpose_cli_lib PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
   add_executable(dualpose cli/main.cpp)
   target_link_libraries(dualpose PRIVATE dualpose_cli_lib)
   dualpose_set_warnings(dualpose)

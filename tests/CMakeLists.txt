@@ -17,9 +17,8 @@ target_compile_definitions(dualpose_core_tests PRIVATE DUALPOSE_VECTORS_DIR="${D
 dualpose_set_warnings(dualpose_core_tests)
 # Each file instantiates much of Eigen and the core again: compiled in batches (unity build), the
 # core's tests build in about half the time (most of a clean build, twice in CI with the sanitizers).
-# -DDUALPOSE_UNITY_TESTS=OFF compiles them one by one, quicker after editing a single test.
-option(DUALPOSE_UNITY_TESTS "Compile the core's tests in batches (unity build)" ON)
-if(DUALPOSE_UNITY_TESTS)
+# -DDUALPOSE_UNITY=OFF compiles them one by one, quicker after editing a single test.
+if(DUALPOSE_UNITY)
   set_target_properties(dualpose_core_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
   # It replaces the global operator new: kept out of the batches.
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/core/alloc_counter.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

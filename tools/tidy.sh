@@ -25,12 +25,21 @@ done
 command -v clang-tidy >/dev/null || { echo "tidy: clang-tidy not found (bash tools/setup.sh installs it)" >&2; exit 2; }
 db="$build/compile_commands.json"
 [ -f "$db" ] || { echo "tidy: no $db: configure a build first (cmake -S . -B $build)" >&2; exit 2; }
+# A target built in batches (DUALPOSE_UNITY) lists its batch files (build/.../Unity/unity_N_cxx.cxx)
+# instead of its sources: a batch is checked when a source it includes matches (the header filter
+# reports the findings in that source), so each source is parsed once, as the build compiles it.
 mapfile -t units < <(python3 - "$db" "$PWD" "$regex" <<'PY'
 import json, os, re, sys
 db, root, regex = sys.argv[1], sys.argv[2], re.compile(sys.argv[3])
+batched = re.compile(r'^#include "(.+)"$', re.M)
 for entry in json.load(open(db)):
     path = os.path.relpath(os.path.join(entry["directory"], entry["file"]), root)
-    if regex.search(path) and os.path.isfile(path):
+    if not os.path.isfile(path):
+        continue
+    sources = [path]
+    if "/Unity/unity_" in path:
+        sources = [os.path.relpath(s, root) for s in batched.findall(open(path).read())]
+    if any(regex.search(s) for s in sources):
         print(path)
 PY
 )

@@ -79,9 +79,9 @@ void run_recover(const RecordOptions& o) {
 
 /// The once-a-second progress line, on a terminal only (rewritten in place), as lcm-logger and
 /// ros2 bag record show one.
-class Progress {
+class RecordProgress {
  public:
-  explicit Progress(bool quiet) : shown_(!quiet && ::isatty(STDERR_FILENO) == 1) {}
+  explicit RecordProgress(bool quiet) : shown_(!quiet && ::isatty(STDERR_FILENO) == 1) {}
   void tick(const mcap::RecorderStats& s, std::size_t topics, std::int32_t writers, bool force = false) {
     const auto now = Clock::now();
     if (!shown_ || (!force && now < next_)) return;
@@ -148,7 +148,7 @@ void run_record(const RecordOptions& o) {
     if (!o.quiet)
       std::fprintf(stderr, "dualpose record: recording %zu topics into %s (Ctrl-C to finish)\n", capture.topics(),
                    o.max_bytes > 0 ? mcap::Recorder::numbered_path(o.path, 1).c_str() : o.path.c_str());
-    Progress progress(o.quiet);
+    RecordProgress progress(o.quiet);
     const auto end =
         o.duration_s > 0
             ? Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.duration_s))
