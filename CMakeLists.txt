@@ -25,6 +25,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 
 include(GNUInstallDirs)
 include(cmake/Warnings.cmake)
+include(cmake/Batches.cmake)
 if(DUALPOSE_BUILD_FUZZ)
   include(cmake/Fuzz.cmake)
 endif()

@@ -144,3 +144,16 @@ if(TARGET dualpose_recording)
   dualpose_set_warnings(dualpose_mcap_bench)
 endif()
 # ---- end dualpose_mcap_bench -------------------------------------------------------------------
+
+# The benchmarks build on request, `cmake --build build --target <name>` (each command in
+# BENCHMARKS.md names its targets) or `--target benchmarks` for all of them, and not with
+# `cmake --build build`: they are not tests, and compiling them at -O3 is ~150 s of CPU that the test
+# command (tools/test.sh, CI's 20 minutes on 2 cores) cannot spare. dualpose_soak is the
+# exception: ctest's soak.short runs it.
+get_property(DUALPOSE_BENCH_TARGETS DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
+list(REMOVE_ITEM DUALPOSE_BENCH_TARGETS dualpose_soak)
+if(DUALPOSE_BENCH_TARGETS)
+  set_target_properties(${DUALPOSE_BENCH_TARGETS} PROPERTIES EXCLUDE_FROM_ALL ON)
+  add_custom_target(benchmarks)
+  add_dependencies(benchmarks ${DUALPOSE_BENCH_TARGETS})
+endif()

@@ -65,6 +65,8 @@ if(DUALPOSE_BUILD_SERVICE)
                       FILES idl/dualpose.idl client/recording/schemas/FrameTransforms.json ${DUALPOSE_ROS2_MSGS})
   dualpose_client_library(recording dualpose::mcap dualpose::dds dualpose::json dualpose::idl_ros2)
   target_sources(dualpose_recording PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/recording_embedded_text.cpp)
+  # frames.cpp specializes frames_of<Msg> after its declaration, which a batch would instantiate first.
+  dualpose_compile_in_batches(dualpose_recording SKIP ${CMAKE_CURRENT_SOURCE_DIR}/recording/frames.cpp)
 endif()
 
 # The CLI: cli/main.cpp dispatches to one cli/cmd_<name>.cpp per subcommand. Everything but main()
@@ -80,11 +82,8 @@ if(DUALPOSE_CLI_SOURCES AND DUALPOSE_BUILD_SERVICE)
     $<TARGET_NAME_IF_EXISTS:dualpose_recording>)
   dualpose_set_warnings(dualpose_cli_lib)
   # Each subcommand's file parses CLI11 and nlohmann::json again (about 12 s of CPU each, most of
-  # the CLI's build): compiled in batches (unity build) it builds in about a third of the time.
-  # The files keep their helpers in anonymous namespaces with distinct names for that.
-  if(DUALPOSE_UNITY)
-    set_target_properties(dualpose_cli_lib PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
-  endif()
+  # the CLI's build): in batches it builds in about a third of the time.
+  dualpose_compile_in_batches(dualpose_cli_lib)
   add_executable(dualpose cli/main.cpp)
   target_link_libraries(dualpose PRIVATE dualpose_cli_lib)
   dualpose_set_warnings(dualpose)

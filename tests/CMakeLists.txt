@@ -18,11 +18,8 @@ dualpose_set_warnings(dualpose_core_tests)
 # Each file instantiates much of Eigen and the core again: compiled in batches (unity build), the
 # core's tests build in about half the time (most of a clean build, twice in CI with the sanitizers).
 # -DDUALPOSE_UNITY=OFF compiles them one by one, quicker after editing a single test.
-if(DUALPOSE_UNITY)
-  set_target_properties(dualpose_core_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
-  # It replaces the global operator new: kept out of the batches.
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/core/alloc_counter.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
-endif()
+# alloc_counter.cpp replaces the global operator new: kept out of the batches.
+dualpose_compile_in_batches(dualpose_core_tests SIZE 7 SKIP ${CMAKE_CURRENT_SOURCE_DIR}/core/alloc_counter.cpp)
 gtest_discover_tests(dualpose_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(repo)  # the repository stands alone; every vector file is used

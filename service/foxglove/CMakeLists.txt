@@ -38,3 +38,5 @@ dualposed_library(foxglove DEPENDS pipeline
   SOURCES ${assets_cpp} ${msgs_cpp}
   LIBS dualpose::dds dualpose::json spdlog::spdlog Threads::Threads
   PRIVATE_LIBS Boost::headers nlohmann_json::nlohmann_json)
+# The two generated tables name their arrays alike (embed_assets.cmake): kept out of the batches.
+dualpose_compile_in_batches(dualposed_foxglove SKIP ${assets_cpp} ${msgs_cpp})

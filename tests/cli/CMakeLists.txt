@@ -6,6 +6,7 @@ if(TARGET dualpose)  # only with DUALPOSE_BUILD_SERVICE
   list(APPEND DUALPOSE_CLI_TEST_SOURCES ${DUALPOSE_CLI_PROCESS_TEST_SOURCES})
 endif()
 add_executable(dualpose_cli_tests ${DUALPOSE_CLI_TEST_SOURCES})
+dualpose_compile_in_batches(dualpose_cli_tests)
 target_link_libraries(dualpose_cli_tests PRIVATE dualpose::json GTest::gtest GTest::gtest_main)
 target_compile_definitions(dualpose_cli_tests PRIVATE DUALPOSE_VECTORS_DIR="${DUALPOSE_VECTORS_DIR}"
                                                      DUALPOSE_BASELINE_DIR="${DUALPOSE_BASELINE_DIR}")

@@ -15,6 +15,7 @@ target_compile_definitions(dualpose_test_harness PRIVATE
 dualpose_set_warnings(dualpose_test_harness)
 
 add_executable(dualpose_integration_tests service_test.cpp state_test.cpp expiry_test.cpp)
+dualpose_compile_in_batches(dualpose_integration_tests)
 target_link_libraries(dualpose_integration_tests PRIVATE
   dualpose_test_harness dualpose::dds dualpose::json GTest::gtest GTest::gtest_main)
 add_dependencies(dualpose_integration_tests dualposed dualpose)

@@ -6,6 +6,7 @@ if(NOT TARGET dualpose_lcm)
 endif()
 file(GLOB DUALPOSE_LCM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(dualpose_lcm_tests ${DUALPOSE_LCM_TEST_SOURCES})
+dualpose_compile_in_batches(dualpose_lcm_tests)
 target_link_libraries(dualpose_lcm_tests PRIVATE dualpose::lcm GTest::gtest GTest::gtest_main)
 target_compile_definitions(dualpose_lcm_tests PRIVATE
   DUALPOSE_JAVA="${Java_JAVA_EXECUTABLE}"

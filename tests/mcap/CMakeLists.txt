@@ -8,6 +8,7 @@ target_link_libraries(dualpose_mcap_tests PRIVATE dualpose::mcap GTest::gtest GT
 target_compile_definitions(dualpose_mcap_tests PRIVATE
   DUALPOSE_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/tests/data/mcap/conformance")
 dualpose_set_warnings(dualpose_mcap_tests)
+dualpose_compile_in_batches(dualpose_mcap_tests)
 gtest_discover_tests(dualpose_mcap_tests PROPERTIES LABELS mcap TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 
 # record, play, integrate --input and mcap info with the real dualposed over real Cyclone DDS, inside

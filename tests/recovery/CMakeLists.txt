@@ -11,6 +11,7 @@ target_compile_definitions(dualpose_recovery_support PRIVATE DUALPOSE_CLI_PATH="
 dualpose_set_warnings(dualpose_recovery_support)
 
 add_executable(dualpose_recovery_tests recovery_test.cpp checkpoint_file_test.cpp standby_test.cpp shard_test.cpp)
+dualpose_compile_in_batches(dualpose_recovery_tests)
 target_link_libraries(dualpose_recovery_tests PRIVATE dualpose_recovery_support GTest::gtest_main)
 target_compile_definitions(dualpose_recovery_tests PRIVATE
   DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>")
