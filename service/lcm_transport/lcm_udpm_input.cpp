@@ -3,11 +3,9 @@
 #include <arpa/inet.h>
 #include <linux/filter.h>
 #include <sys/socket.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
 #include <cstring>
 #include <stdexcept>
 
@@ -15,13 +13,12 @@ namespace dualpose::service {
 
 namespace {
 
-// LCM's UDP framing (liblcm lcm_udpm.c, lcm2_header_short_t / lcm2_header_long_t), big-endian.
-constexpr std::uint32_t kMagicShort = 0x4c433032;  // "LC02"
-constexpr std::uint32_t kMagicLong = 0x4c433033;   // "LC03"
-constexpr std::size_t kShortHeader = 8;            // magic, seqno
-constexpr std::size_t kLongHeader = 20;  // magic, seqno, msg_size, fragment_offset, fragment_no (u16), count (u16)
-constexpr std::size_t kFragmentNoOffset = 16;
-constexpr std::size_t kMaxChannel = 63;  // LCM_MAX_CHANNEL_NAME_LENGTH
+using udpm_wire::kFragmentNoOffset;
+using udpm_wire::kLongHeader;
+using udpm_wire::kMagicLong;
+using udpm_wire::kMagicShort;
+using udpm_wire::kMaxChannel;
+using udpm_wire::kShortHeader;
 
 // A socket filter sees a UDP datagram from its UDP header on.
 constexpr std::uint32_t kUdpHeader = 8;
@@ -77,87 +74,30 @@ std::vector<sock_filter> channel_filter(std::string_view channel) {
   return prog;
 }
 
-[[noreturn]] void fail(const std::string& what, const UdpmEndpoint& e) {
-  const int err = errno;
-  char group[INET_ADDRSTRLEN] = "?";
-  ::inet_ntop(AF_INET, &e.group, group, sizeof(group));
-  throw std::runtime_error("lcm: udpm " + std::string(group) + ":" + std::to_string(e.port) + ": " + what + ": " +
-                           std::strerror(err));
-}
-
-bool parse_int(std::string_view s, int& out) {
-  if (s.empty()) return false;
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
-  return r.ec == std::errc{} && r.ptr == s.data() + s.size();
-}
-
 }  // namespace
 
-std::optional<UdpmEndpoint> parse_udpm_url(std::string_view url) {
-  constexpr std::string_view kScheme = "udpm://";
-  if (url.substr(0, kScheme.size()) != kScheme) return std::nullopt;
-  url.remove_prefix(kScheme.size());
-  const std::size_t q = url.find('?');
-  std::string_view network = url.substr(0, q);
-  std::string_view query = q == std::string_view::npos ? std::string_view{} : url.substr(q + 1);
-  if (network.empty()) network = "239.255.76.67:7667";  // liblcm's default
-  UdpmEndpoint e;
-  const std::size_t colon = network.find(':');
-  const std::string address(network.substr(0, colon));
-  if (::inet_pton(AF_INET, address.c_str(), &e.group) != 1) return std::nullopt;
-  int port = 7667;
-  if (colon != std::string_view::npos && !parse_int(network.substr(colon + 1), port)) return std::nullopt;
-  if (port <= 0 || port > 65535) return std::nullopt;
-  e.port = static_cast<std::uint16_t>(port);
-  while (!query.empty()) {
-    const std::size_t amp = query.find('&');
-    const std::string_view pair = query.substr(0, amp);
-    query = amp == std::string_view::npos ? std::string_view{} : query.substr(amp + 1);
-    const std::size_t eq = pair.find('=');
-    if (eq == std::string_view::npos) return std::nullopt;
-    const std::string_view key = pair.substr(0, eq), value = pair.substr(eq + 1);
-    if (key == "recv_buf_size") {
-      if (!parse_int(value, e.recv_buf_size) || e.recv_buf_size < 0) return std::nullopt;
-    } else if (key != "ttl") {  // the sending side's, liblcm's business
-      return std::nullopt;
-    }
-  }
-  return e;
-}
-
 UdpmChannelInput::UdpmChannelInput(const UdpmEndpoint& e, std::string_view channel, std::size_t queue)
-    : channel_(channel), buffers_(std::max<std::size_t>(queue, 1) * kSlot), lengths_(std::max<std::size_t>(queue, 1)) {
+    : channel_(channel),
+      socket_(e, SOCK_NONBLOCK, "receive"),
+      buffers_(std::max<std::size_t>(queue, 1) * kSlot),
+      lengths_(std::max<std::size_t>(queue, 1)) {
   if (channel.empty() || channel.size() > kMaxChannel)
     throw std::invalid_argument("lcm: bad channel name '" + std::string(channel) + "'");
   std::vector<sock_filter> prog = channel_filter(channel);
-  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-  if (fd_ < 0) fail("socket", e);
-  try {
-    const int one = 1;
-    // Filter first: nothing of another channel is queued even between bind and attach.
-    const sock_fprog fprog{static_cast<unsigned short>(prog.size()), prog.data()};
-    if (::setsockopt(fd_, SOL_SOCKET, SO_ATTACH_FILTER, &fprog, sizeof(fprog)) < 0) fail("SO_ATTACH_FILTER", e);
-    // As liblcm: other receivers on this host share the port.
-    if (::setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one)) < 0) fail("SO_REUSEADDR", e);
-    if (e.recv_buf_size > 0 && ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &e.recv_buf_size, sizeof(e.recv_buf_size)) < 0)
-      fail("SO_RCVBUF", e);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_addr.s_addr = htonl(INADDR_ANY);
-    addr.sin_port = htons(e.port);
-    if (::bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) < 0) fail("bind", e);
-    ip_mreq mreq{};
-    mreq.imr_multiaddr = e.group;
-    mreq.imr_interface.s_addr = htonl(INADDR_ANY);
-    if (::setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof(mreq)) < 0)
-      fail("IP_ADD_MEMBERSHIP (is there a multicast route?)", e);
-  } catch (...) {
-    ::close(fd_);
-    throw;
-  }
+  // Filter first: nothing of another channel is queued even between bind and attach.
+  const sock_fprog fprog{static_cast<unsigned short>(prog.size()), prog.data()};
+  if (::setsockopt(socket_.fd(), SOL_SOCKET, SO_ATTACH_FILTER, &fprog, sizeof(fprog)) < 0)
+    throw_udpm_error("SO_ATTACH_FILTER", e);
+  // As liblcm: other receivers on this host share the port.
+  socket_.set(SOL_SOCKET, SO_REUSEADDR, 1, "SO_REUSEADDR");
+  if (e.recv_buf_size > 0) socket_.set(SOL_SOCKET, SO_RCVBUF, e.recv_buf_size, "SO_RCVBUF");
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_ANY);
+  addr.sin_port = htons(e.port);
+  if (::bind(socket_.fd(), reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) < 0) throw_udpm_error("bind", e);
+  socket_.join_group();
 }
-
-UdpmChannelInput::~UdpmChannelInput() { ::close(fd_); }
 
 void UdpmChannelInput::fill() noexcept {
   const std::size_t size = lengths_.size();
@@ -173,7 +113,7 @@ void UdpmChannelInput::fill() noexcept {
       msgs[i].msg_hdr.msg_iov = &iov[i];
       msgs[i].msg_hdr.msg_iovlen = 1;
     }
-    const int r = ::recvmmsg(fd_, msgs, static_cast<unsigned>(n), MSG_DONTWAIT | MSG_TRUNC, nullptr);
+    const int r = ::recvmmsg(socket_.fd(), msgs, static_cast<unsigned>(n), MSG_DONTWAIT | MSG_TRUNC, nullptr);
     if (r < 0) {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) ++read_errors_;
       return;

@@ -7,6 +7,8 @@
 // sleeps on it directly and wakes for twists alone. The framing is LCM's UDP multicast protocol
 // (liblcm's lcm_udpm.c): a short message is magic "LC02", seqno, NUL-terminated channel, payload;
 // a long one comes in fragments "LC03" whose first one carries the channel.
+#include "lcm_transport/udpm_endpoint.hpp"
+
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -15,21 +17,7 @@
 #include <string_view>
 #include <vector>
 
-#include <netinet/in.h>
-
 namespace dualpose::service {
-
-/// What a udpm:// URL says about receiving: group, port, receive buffer (liblcm's defaults for
-/// what it omits).
-struct UdpmEndpoint {
-  in_addr group{};
-  std::uint16_t port = 0;  ///< host order
-  int recv_buf_size = 0;   ///< SO_RCVBUF to ask for; 0 keeps the kernel's
-};
-
-/// The endpoint of a udpm:// URL liblcm accepts; nullopt for any other provider, or for a URL this
-/// parser does not read the way liblcm does (the bridge then lets liblcm receive).
-std::optional<UdpmEndpoint> parse_udpm_url(std::string_view url);
 
 /// One channel's messages from a udpm group, read on the caller's thread into a queue of its own:
 /// between two messages handled, whatever the kernel holds is moved to the queue, so that a burst
@@ -50,12 +38,11 @@ class UdpmChannelInput {
   /// can wait in the queue (at least 1). Throws std::runtime_error naming the group and the failing
   /// call.
   UdpmChannelInput(const UdpmEndpoint& endpoint, std::string_view channel, std::size_t queue = 4096);
-  ~UdpmChannelInput();
   UdpmChannelInput(const UdpmChannelInput&) = delete;
   UdpmChannelInput& operator=(const UdpmChannelInput&) = delete;
 
   /// Readable when a datagram of the channel is waiting in the kernel (for poll).
-  int fd() const noexcept { return fd_; }
+  int fd() const noexcept { return socket_.fd(); }
 
   /// Handles at most `budget` datagrams, oldest first, without blocking: f(const Message&) for each
   /// that is the channel's (the bytes are valid during the call). Returns how many were taken
@@ -85,7 +72,7 @@ class UdpmChannelInput {
   std::optional<Message> parse(std::size_t slot) noexcept;
 
   std::string channel_;
-  int fd_ = -1;
+  UdpSocket socket_;
   std::vector<std::uint8_t> buffers_;  // one kSlot-byte slot per queue entry
   std::vector<std::size_t> lengths_;   // per slot: the datagram's size (may exceed kSlot: cut)
   std::size_t head_ = 0, count_ = 0;   // the queue: slots head_ .. head_ + count_ - 1 (mod size)
