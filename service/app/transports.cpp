@@ -19,9 +19,11 @@ LcmBridgeOptions lcm_bridge_options(const ServiceConfig& config) {
   o.kinds = config.topics;
   o.rodrigues_orders = config.rodrigues_orders;
   o.reject_log_interval_ns = log_interval_ns(config.reject_log_interval_s);
-  // A diagnostic, and the LCM benchmark's baseline (BENCHMARKS.md): liblcm receives on udpm too.
+  // Diagnostics, and the LCM benchmarks' baselines (BENCHMARKS.md): liblcm receives, or sends, on udpm too.
   if (const char* input = std::getenv("DUALPOSE_LCM_INPUT"); input && std::string_view(input) == "liblcm")
     o.udpm_own_socket = false;
+  if (const char* output = std::getenv("DUALPOSE_LCM_OUTPUT"); output && std::string_view(output) == "liblcm")
+    o.udpm_own_output = false;
   return o;
 }
 

@@ -13,10 +13,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
+#include <system_error>
 
 namespace dualpose::service {
 
 namespace {
+
+// Every pose message the bridge makes fits one datagram of the batch, whatever the channel.
+static_assert(lcm::kMaxEncodedSize <= UdpmBatchSender::kMaxPayload);
 
 /// Set poses are rare (an operator's correction): a short queue, apart from the twists'.
 constexpr int kSetPoseQueue = 256;
@@ -59,6 +63,8 @@ LcmBridge::LcmBridge(LcmBridgeOptions options, std::shared_ptr<spdlog::logger> l
           },
           [this](lcm::WireError why, std::string_view) { pipeline_->on_undecodable_set_pose(lcm::to_string(why)); }) {
   for (int n : options_.rodrigues_orders) orders_.push_back(&cayley_order(n));
+  if (options_.udpm_own_output)
+    if (const std::optional<UdpmEndpoint> endpoint = parse_udpm_url(lcm_.url())) poses_out_.emplace(*endpoint);
   // Names up to wire::kMaxNameBytes then never allocate on the bridge thread.
   wire::for_each_pose_kind(
       [&](auto kind) { messages_.get<decltype(kind)::value>().body.reserve(wire::kMaxNameBytes + 1); });
@@ -82,8 +88,9 @@ void LcmBridge::start(Pipeline& pipeline) {
   set_poses_.open(lcm_, endpoint, kSetPoseQueue);
   stop_.store(false, std::memory_order_relaxed);
   thread_ = std::thread([this] { run(); });
-  log_->info("lcm: bridge on {}: {} ({}) -> pose channels, {}", lcm_.url(), lcm::kTwistChannel,
-             twists_.udpm ? "own sockets" : "liblcm", lcm::kStatusChannel);
+  log_->info("lcm: bridge on {}: {} ({}) -> pose channels ({}), {}", lcm_.url(), lcm::kTwistChannel,
+             twists_.udpm ? "own sockets" : "liblcm", poses_out_ ? "own socket, batched" : "liblcm",
+             lcm::kStatusChannel);
 }
 
 void LcmBridge::stop() noexcept {
@@ -120,14 +127,33 @@ template <class Msg>
 void LcmBridge::send_message(const Msg& msg) noexcept {
   lcm::WireError error = lcm::WireError::kNone;
   const std::size_t n = lcm::encode(msg, buffer_, &error);
-  const bool ok = error == lcm::WireError::kNone &&
-                  lcm_.publish(lcm::default_channel<Msg>().data(), std::span<const std::uint8_t>(buffer_.data(), n));
-  if (ok) {
-    counters_.messages_published.fetch_add(1, std::memory_order_relaxed);
-    pipeline_->stats().poses_published.fetch_add(1, std::memory_order_relaxed);
-  } else {
-    counters_.publish_failed.fetch_add(1, std::memory_order_relaxed);
-    pipeline_->stats().publish_errors.fetch_add(1, std::memory_order_relaxed);
+  const std::span<const std::uint8_t> bytes(buffer_.data(), n);
+  constexpr std::string_view channel = lcm::default_channel<Msg>();
+  if (error != lcm::WireError::kNone) return count_sent(0, 1);
+  if (!poses_out_) {
+    const bool ok = lcm_.publish(channel.data(), bytes);
+    return count_sent(ok ? 1 : 0, ok ? 0 : 1);
+  }
+  // Counted when the batch leaves (flush_poses).
+  if (!poses_out_->add(channel, bytes)) count_sent(0, 1);
+}
+
+void LcmBridge::flush_poses() noexcept {
+  if (!poses_out_) return;
+  poses_out_->flush();
+  const SendCount c = poses_out_->take();
+  send_failed_ += c.failed;
+  count_sent(c.sent, c.failed);
+}
+
+void LcmBridge::count_sent(std::uint64_t sent, std::uint64_t failed) noexcept {
+  if (sent != 0) {
+    counters_.messages_published.fetch_add(sent, std::memory_order_relaxed);
+    pipeline_->stats().poses_published.fetch_add(sent, std::memory_order_relaxed);
+  }
+  if (failed != 0) {
+    counters_.publish_failed.fetch_add(failed, std::memory_order_relaxed);
+    pipeline_->stats().publish_errors.fetch_add(failed, std::memory_order_relaxed);
   }
 }
 
@@ -152,6 +178,7 @@ void LcmBridge::send(const PoseRing::Entry& e) noexcept {
 void LcmBridge::drain() noexcept {
   PoseRing::Entry e;
   while (ring_.pop(e)) send(e);
+  flush_poses();  // the batch leaves once the ring is empty (and, inside add(), whenever it is full)
 }
 
 template <class Msg>
@@ -236,6 +263,14 @@ void LcmBridge::report_refused(bool force) noexcept {
     if (const std::uint64_t dropped = poses_dropped(); dropped != dropped_logged_) {
       log_->warn("lcm: {} pose updates dropped so far (the bridge fell {} updates behind)", dropped, ring_.capacity());
       dropped_logged_ = dropped;
+    }
+  } catch (...) {
+  }
+  try {
+    if (send_failed_ != send_failed_logged_) {
+      log_->warn("lcm: {} pose datagrams refused by the kernel so far (the last: {})", send_failed_,
+                 std::error_code(poses_out_->last_error(), std::generic_category()).message());
+      send_failed_logged_ = send_failed_;
     }
   } catch (...) {
   }

@@ -10,7 +10,11 @@
 // channel in the kernel (lcm_transport/lcm_udpm_input.hpp): a twist wakes one thread, the one that
 // integrates it and sends its poses, and the poses it sends do not wake it. On any other provider
 // liblcm receives (its own thread, then a pipe to the bridge thread).
+// On udpm:// the poses of one drain of the ring leave together, one sendmmsg for up to 64
+// datagrams, from a send socket of the bridge's own (lcm_transport/lcm_udpm_output.hpp); on any
+// other provider, and for the status messages of the status loop, liblcm sends.
 #include "lcm_transport/lcm_udpm_input.hpp"
+#include "lcm_transport/lcm_udpm_output.hpp"
 #include "pipeline/counters.hpp"
 #include "pipeline/pipeline.hpp"
 #include "pipeline/pose_ring.hpp"
@@ -57,13 +61,16 @@ struct LcmBridgeOptions {
   /// receive, as on every other provider (the tests run both; from(): false when the environment
   /// has DUALPOSE_LCM_INPUT=liblcm).
   bool udpm_own_socket = true;
+  /// On udpm://, send the poses in batches from the bridge's own socket; false lets liblcm send
+  /// each (from(): false when the environment has DUALPOSE_LCM_OUTPUT=liblcm).
+  bool udpm_own_output = true;
   std::int64_t reject_log_interval_ns = 1'000'000'000;  ///< at most one summary of refused messages per interval
 };
 
 /// The bridge's own counters (relaxed atomics; any thread may read them).
 struct LcmBridgeCounters {
   std::atomic<std::uint64_t> messages_published{0};  ///< pose and status messages sent
-  std::atomic<std::uint64_t> publish_failed{0};      ///< encode or lcm_publish failures
+  std::atomic<std::uint64_t> publish_failed{0};      ///< encode or send failures
   std::atomic<std::uint64_t> handler_errors{0};      ///< liblcm dispatch errors (lcm_handle < 0)
 };
 
@@ -152,6 +159,9 @@ class LcmBridge {
   void send(const PoseRing::Entry& entry) noexcept;
   template <class Msg>
   void send_message(const Msg& msg) noexcept;
+  /// Sends what the batch holds and counts what it sent.
+  void flush_poses() noexcept;
+  void count_sent(std::uint64_t sent, std::uint64_t failed) noexcept;
   void wake() noexcept;
   void report_refused(bool force) noexcept;
 
@@ -161,6 +171,7 @@ class LcmBridge {
   std::vector<const CayleyOrder*> orders_;  // the core's shared tables
 
   lcm::Lcm lcm_;
+  std::optional<UdpmBatchSender> poses_out_;  // on udpm:// (udpm_own_output): the bridge thread's
   PoseRing ring_;
   Sink sink_{*this};
   LcmBridgeCounters counters_;
@@ -189,6 +200,8 @@ class LcmBridge {
   std::int64_t next_refused_log_ns_ = 0;
   std::uint64_t refused_logged_ = 0;
   std::uint64_t dropped_logged_ = 0;
+  std::uint64_t send_failed_ = 0;  // datagrams the batch's socket refused
+  std::uint64_t send_failed_logged_ = 0;
 };
 
 }  // namespace dualpose::service

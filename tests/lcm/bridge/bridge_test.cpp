@@ -20,6 +20,10 @@
 #include "lcm/pose_subscriber.hpp"
 #include "lcm/twist_publisher.hpp"
 #include "lcm_transport/lcm_bridge.hpp"
+#include "lcm_transport/lcm_udpm_output.hpp"
+
+#include <arpa/inet.h>
+#include <sys/socket.h>
 
 namespace dl = dualpose::lcm;
 namespace ds = dualpose::service;
@@ -131,13 +135,15 @@ bool in_netns() {
   return in && std::string(in) == "1";
 }
 
-/// Each test twice: the bridge reading its own udpm socket (true), and liblcm receiving (false).
+/// Each test twice: the bridge reading and sending on udpm sockets of its own (true), and liblcm
+/// receiving and sending (false). The clients are liblcm's.
 class BridgeOverUdpm : public ::testing::TestWithParam<bool> {
  protected:
   /// `port`: this test's own (7301..7318, 20 less for the liblcm runs; tests/lcm/process uses 7320 and up).
   void open(int port, ds::LcmBridgeOptions o = {}) {
     if (!in_netns()) GTEST_SKIP() << "udpm runs only inside tools/netns.sh (a loopback-only namespace)";
     o.udpm_own_socket = GetParam();
+    o.udpm_own_output = GetParam();
     if (!o.udpm_own_socket) port -= 20;
     url_ = "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
     o.url = url_;
@@ -402,24 +408,29 @@ TEST_P(BridgeOverUdpm, StopKeepsTheTwistCountsAndLogsThem) {
 INSTANTIATE_TEST_SUITE_P(Input, BridgeOverUdpm, ::testing::Bool(),
                          [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "OwnSocket" : "Liblcm"; });
 
-TEST(UdpmUrl, ReadsGroupPortAndReceiveBufferAsLiblcmDoes) {
+TEST(UdpmUrl, ReadsGroupPortReceiveBufferAndTtlAsLiblcmDoes) {
   auto e = ds::parse_udpm_url("udpm://239.255.76.67:7667?ttl=0&recv_buf_size=8388608");
   ASSERT_TRUE(e);
   EXPECT_EQ(ntohl(e->group.s_addr), 0xefff4c43u);
   EXPECT_EQ(e->port, 7667);
   EXPECT_EQ(e->recv_buf_size, 8388608);
+  EXPECT_EQ(e->ttl, 0);
   e = ds::parse_udpm_url("udpm://");  // liblcm's defaults
   ASSERT_TRUE(e);
   EXPECT_EQ(ntohl(e->group.s_addr), 0xefff4c43u);
   EXPECT_EQ(e->port, 7667);
   EXPECT_EQ(e->recv_buf_size, 0);
-  e = ds::parse_udpm_url("udpm://239.1.2.3");
+  EXPECT_EQ(e->ttl, 0);
+  e = ds::parse_udpm_url("udpm://239.1.2.3:7700?ttl=255");
   ASSERT_TRUE(e);
-  EXPECT_EQ(e->port, 7667);
-  // Other providers, and what this parser does not read as liblcm would: liblcm receives.
+  EXPECT_EQ(e->port, 7700);
+  EXPECT_EQ(e->ttl, 255);
+  // Other providers, and what this parser does not read as liblcm would: liblcm receives and sends.
+  // liblcm's port for "udpm://<group>" is 0; its TTL a uint8_t, so 256 would wrap there.
   for (const char* url : {"memq://", "file:///tmp/x.log?mode=r", "tcpq://localhost:7700", "udpm://host:1",
-                          "udpm://239.1.2.3:x", "udpm://239.1.2.3:70000", "udpm://239.1.2.3:7667?recv_buf_size=big",
-                          "udpm://239.1.2.3:7667?mystery=1", "udpm://239.1.2.3:7667?ttl"})
+                          "udpm://239.1.2.3", "udpm://239.1.2.3:x", "udpm://239.1.2.3:70000",
+                          "udpm://239.1.2.3:7667?recv_buf_size=big", "udpm://239.1.2.3:7667?mystery=1",
+                          "udpm://239.1.2.3:7667?ttl", "udpm://239.1.2.3:7667?ttl=256", "udpm://239.1.2.3:7667?ttl=-1"})
     EXPECT_FALSE(ds::parse_udpm_url(url)) << url;
 }
 
@@ -463,6 +474,210 @@ TEST(UdpmChannelInput, TheKernelPassesOnlyTheChannel) {
   EXPECT_TRUE(std::equal(bytes[1].begin(), bytes[1].end(), large.begin()));
   EXPECT_FALSE(got[2].partial);
   EXPECT_EQ(bytes[2], small);
+}
+
+/// Every datagram that reaches a plain socket joined to a udpm group, with the TTL it came with:
+/// the wire itself, read without liblcm.
+class DatagramCapture {
+ public:
+  struct Datagram {
+    std::vector<std::uint8_t> bytes;
+    int ttl = -1;
+  };
+  explicit DatagramCapture(const ds::UdpmEndpoint& e) : socket_(e, SOCK_NONBLOCK, "capture") {
+    socket_.set(SOL_SOCKET, SO_REUSEADDR, 1, "SO_REUSEADDR");
+    socket_.set(SOL_SOCKET, SO_RCVBUF, 4 << 20, "SO_RCVBUF");
+    socket_.set(IPPROTO_IP, IP_RECVTTL, 1, "IP_RECVTTL");
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(e.port);
+    if (::bind(socket_.fd(), reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) < 0)
+      ds::throw_udpm_error("bind (capture)", e);
+    socket_.join_group();
+  }
+  /// What arrived, once `n` datagrams have (or 5 s passed), and 50 ms later for any surplus.
+  std::vector<Datagram> take(std::size_t n) {
+    std::vector<Datagram> got;
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    auto read_all = [&] {
+      for (;;) {
+        std::vector<std::uint8_t> buf(70000);
+        iovec iov{buf.data(), buf.size()};
+        alignas(cmsghdr) char control[CMSG_SPACE(sizeof(int))];
+        msghdr msg{};
+        msg.msg_iov = &iov;
+        msg.msg_iovlen = 1;
+        msg.msg_control = control;
+        msg.msg_controllen = sizeof(control);
+        const ssize_t r = ::recvmsg(socket_.fd(), &msg, 0);
+        if (r < 0) return;
+        buf.resize(static_cast<std::size_t>(r));
+        Datagram d{std::move(buf), -1};
+        for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c))
+          if (c->cmsg_level == IPPROTO_IP && c->cmsg_type == IP_TTL) std::memcpy(&d.ttl, CMSG_DATA(c), sizeof(int));
+        got.push_back(std::move(d));
+      }
+    };
+    while (got.size() < n && std::chrono::steady_clock::now() < deadline) {
+      read_all();
+      std::this_thread::sleep_for(1ms);
+    }
+    std::this_thread::sleep_for(50ms);
+    read_all();
+    return got;
+  }
+
+ private:
+  ds::UdpSocket socket_;
+};
+
+std::vector<std::uint8_t> counting_bytes(std::size_t n, std::size_t seed) {
+  std::vector<std::uint8_t> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<std::uint8_t>(seed * 31 + i * 7);
+  return v;
+}
+
+/// Each pose channel, the longest channel name LCM allows, and payloads from empty to the longest
+/// a slot holds (the largest dualpose message is dl::kMaxEncodedSize): more messages than one batch.
+std::vector<std::pair<std::string, std::vector<std::uint8_t>>> mixed_messages() {
+  const std::vector<std::string> channels{"DUALPOSE_POSE_DUAL_QUATERNION",
+                                          "DUALPOSE_POSE_DUAL_TENSOR",
+                                          "DUALPOSE_POSE_POSITION_QUATERNION",
+                                          "DUALPOSE_POSE_RODRIGUES",
+                                          "DUALPOSE_POSE_SCREW",
+                                          std::string(63, 'C'),
+                                          "X"};
+  const std::vector<std::size_t> sizes{0, 1, 100, 236, dl::kMaxEncodedSize, ds::UdpmBatchSender::kMaxPayload};
+  std::vector<std::pair<std::string, std::vector<std::uint8_t>>> out;
+  for (std::size_t i = 0; i < 3 * ds::UdpmBatchSender::kBatch + 5; ++i)
+    out.emplace_back(channels[i % channels.size()], counting_bytes(sizes[i % sizes.size()], i));
+  return out;
+}
+
+// Byte for byte what liblcm puts on the wire for the same messages, its sequence numbers included
+// (each sender counts from 0): any LCM reader reads them as liblcm's.
+TEST(UdpmBatchSender, EachDatagramIsTheOneLiblcmSendsForTheSameMessage) {
+  if (!in_netns()) GTEST_SKIP() << "udpm runs only inside tools/netns.sh (a loopback-only namespace)";
+  const std::string url = "udpm://239.255.76.67:7308?ttl=0";
+  const ds::UdpmEndpoint endpoint = *ds::parse_udpm_url(url);
+  DatagramCapture capture(endpoint);
+  const auto messages = mixed_messages();
+  {
+    dl::Lcm liblcm(url);
+    for (const auto& [channel, payload] : messages) ASSERT_TRUE(liblcm.publish(channel.c_str(), payload));
+  }
+  const std::vector<DatagramCapture::Datagram> expected = capture.take(messages.size());
+  ASSERT_EQ(expected.size(), messages.size());
+  ds::UdpmBatchSender sender(endpoint);
+  for (const auto& [channel, payload] : messages) ASSERT_TRUE(sender.add(channel, payload));
+  sender.flush();
+  EXPECT_TRUE(sender.empty());
+  const ds::SendCount count = sender.take();
+  EXPECT_EQ(count.sent, messages.size());
+  EXPECT_EQ(count.failed, 0u);
+  const std::vector<DatagramCapture::Datagram> got = capture.take(messages.size());
+  ASSERT_EQ(got.size(), messages.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].bytes, expected[i].bytes) << "datagram " << i;
+    EXPECT_EQ(got[i].ttl, expected[i].ttl) << "datagram " << i;
+  }
+}
+
+// The URL's TTL is the datagrams' TTL, as on liblcm's (0, its default, keeps them on this host).
+TEST(UdpmBatchSender, SendsWithTheUrlsTtlAsLiblcmDoes) {
+  if (!in_netns()) GTEST_SKIP() << "udpm runs only inside tools/netns.sh (a loopback-only namespace)";
+  for (const int ttl : {0, 1, 7}) {
+    const std::string url = "udpm://239.255.76.67:7309?ttl=" + std::to_string(ttl);
+    const ds::UdpmEndpoint endpoint = *ds::parse_udpm_url(url);
+    DatagramCapture capture(endpoint);
+    const std::vector<std::uint8_t> payload = counting_bytes(50, 1);
+    {
+      dl::Lcm liblcm(url);
+      ASSERT_TRUE(liblcm.publish("TTL", payload));
+    }
+    ds::UdpmBatchSender sender(endpoint);
+    ASSERT_TRUE(sender.add("TTL", payload));
+    sender.flush();
+    const std::vector<DatagramCapture::Datagram> got = capture.take(2);
+    ASSERT_EQ(got.size(), 2u) << "ttl " << ttl;
+    EXPECT_EQ(got[0].ttl, ttl) << "liblcm";
+    EXPECT_EQ(got[1].ttl, ttl) << "ours";
+    EXPECT_EQ(got[1].bytes, got[0].bytes);
+  }
+}
+
+// liblcm readers (two of them, each its own lcm_t) get every message of every batch, in order,
+// decoded equal.
+TEST(UdpmBatchSender, LiblcmSubscribersReceiveEveryMessageInOrder) {
+  if (!in_netns()) GTEST_SKIP() << "udpm runs only inside tools/netns.sh (a loopback-only namespace)";
+  const std::string url = "udpm://239.255.76.67:7310?ttl=0";
+  const auto messages = mixed_messages();
+  std::vector<std::unique_ptr<dl::Lcm>> readers;
+  std::vector<std::vector<std::pair<std::string, std::vector<std::uint8_t>>>> got(2);
+  std::vector<dl::Lcm::Subscription> subscriptions;
+  for (std::size_t r = 0; r < 2; ++r) {
+    readers.push_back(std::make_unique<dl::Lcm>(url));
+    for (const std::string& channel : std::vector<std::string>{"DUALPOSE_POSE_.*", std::string(63, 'C'), "X"})
+      subscriptions.push_back(readers[r]->subscribe(
+          channel,
+          [&got, r, channel](std::span<const std::uint8_t> bytes, std::int64_t) {
+            got[r].emplace_back(channel, std::vector<std::uint8_t>(bytes.begin(), bytes.end()));
+          },
+          static_cast<int>(messages.size())));
+  }
+  ds::UdpmBatchSender sender(*ds::parse_udpm_url(url));
+  for (const auto& [channel, payload] : messages) ASSERT_TRUE(sender.add(channel, payload));
+  sender.flush();
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while ((got[0].size() < messages.size() || got[1].size() < messages.size()) &&
+         std::chrono::steady_clock::now() < deadline)
+    for (auto& reader : readers) reader->handle(5ms);
+  for (std::size_t r = 0; r < 2; ++r) {
+    ASSERT_EQ(got[r].size(), messages.size()) << "reader " << r;
+    for (std::size_t i = 0; i < messages.size(); ++i) {
+      EXPECT_EQ(got[r][i].second, messages[i].second) << "reader " << r << " message " << i;
+      const std::string& channel = messages[i].first;
+      EXPECT_EQ(got[r][i].first, channel.rfind("DUALPOSE_POSE_", 0) == 0 ? "DUALPOSE_POSE_.*" : channel);
+    }
+  }
+}
+
+TEST(UdpmBatchSender, RefusesWhatLiblcmWouldNotSendAsOneShortMessage) {
+  if (!in_netns()) GTEST_SKIP() << "udpm runs only inside tools/netns.sh (a loopback-only namespace)";
+  ds::UdpmBatchSender sender(*ds::parse_udpm_url("udpm://239.255.76.67:7311?ttl=0"));
+  EXPECT_FALSE(sender.add(std::string(64, 'C'), counting_bytes(10, 0)));  // liblcm: channel name too long
+  EXPECT_FALSE(sender.add("X", counting_bytes(ds::UdpmBatchSender::kSlot, 0)));
+  EXPECT_FALSE(sender.add(std::string("A\0B", 3), counting_bytes(10, 0)));  // would name channel "A"
+  EXPECT_TRUE(sender.empty());
+}
+
+// In the loop a refused datagram is counted with its reason, never thrown: here the kernel refuses
+// every one (destination port 0: EINVAL), and every one is counted.
+TEST(UdpmBatchSender, EveryDatagramTheKernelRefusesIsCounted) {
+  if (!in_netns()) GTEST_SKIP() << "udpm runs only inside tools/netns.sh (a loopback-only namespace)";
+  ds::UdpmEndpoint endpoint = *ds::parse_udpm_url("udpm://239.255.76.67:7312?ttl=0");
+  endpoint.port = 0;
+  ds::UdpmBatchSender sender(endpoint);
+  const std::size_t n = ds::UdpmBatchSender::kBatch + 10;
+  for (std::size_t i = 0; i < n; ++i) ASSERT_TRUE(sender.add("X", counting_bytes(20, i)));
+  sender.flush();
+  const ds::SendCount count = sender.take();
+  EXPECT_EQ(count.sent, 0u);
+  EXPECT_EQ(count.failed, n);
+  EXPECT_EQ(sender.last_error(), EINVAL);
+  EXPECT_EQ(sender.take().failed, 0u);  // taken once
+}
+
+TEST(UdpmBatchSender, ASocketThatCannotBeSetUpIsAnErrorNamingTheGroupAndTheCall) {
+  if (!in_netns()) GTEST_SKIP() << "udpm runs only inside tools/netns.sh (a loopback-only namespace)";
+  ds::UdpmEndpoint endpoint = *ds::parse_udpm_url("udpm://239.255.76.67:7313?ttl=0");
+  ::inet_pton(AF_INET, "127.0.0.1", &endpoint.group);  // not a multicast group: no membership
+  try {
+    ds::UdpmBatchSender sender(endpoint);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("udpm 127.0.0.1:7313: IP_ADD_MEMBERSHIP"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
