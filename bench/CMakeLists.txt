@@ -51,6 +51,17 @@ if(TARGET dualpose_lcm AND TARGET dualposed)
 endif()
 # ---- end dualpose_lcm_bridge_bench ---------------------------------------------------------------
 
+# ---- dualpose_lcm_send_bench: the bridge's sustained pose output (issue 22, item 1) -------------
+# Datagrams per second out of a real LcmBridge (batched sendmmsg, and lcm_publish per message)
+# beside one thread of bare lcm_publish of the same messages, in the same run. Networked: run
+# inside tools/netns.sh (BENCHMARKS.md "LCM pose output").
+if(TARGET dualposed_lcm_transport)
+  add_executable(dualpose_lcm_send_bench lcm_send.cpp)
+  target_link_libraries(dualpose_lcm_send_bench PRIVATE dualposed_lcm_transport dualpose::lcm Threads::Threads)
+  dualpose_set_warnings(dualpose_lcm_send_bench)
+endif()
+# ---- end dualpose_lcm_send_bench -----------------------------------------------------------------
+
 # ---- relay: the thinnest possible service, the latency baseline ------------------------------
 # A plain Cyclone C program; self-contained so that the Google Benchmark targets need nothing of it.
 if(DUALPOSE_BUILD_SERVICE AND TARGET dualpose::idl_dds)
