@@ -80,12 +80,7 @@ class DatagramCounter {
     const timeval tick{0, 20000};  // how soon the thread sees stop_
     if (::setsockopt(socket_.fd(), SOL_SOCKET, SO_RCVTIMEO, &tick, sizeof(tick)) < 0)
       ds::throw_udpm_error("SO_RCVTIMEO", e);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(e.port);
-    if (::bind(socket_.fd(), reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) < 0)
-      ds::throw_udpm_error("bind (counter)", e);
-    socket_.join_group();
+    socket_.bind_port();
     thread_ = std::thread([this] { run(); });
   }
   ~DatagramCounter() {
@@ -225,8 +220,7 @@ Result bridge_run(const Options& o, bool own_output, const DatagramCounter& coun
   }
   // The window closes when what was pushed has left (or was refused): the ring's backlog counts.
   const auto left = [&] {
-    return bridge.counters().messages_published.load() - published0 + bridge.counters().publish_failed.load() -
-           failed0;
+    return bridge.counters().messages_published.load() - published0 + bridge.counters().publish_failed.load() - failed0;
   };
   const std::int64_t give_up = now_ns() + 10'000'000'000;
   while (left() + bridge.poses_dropped() * per_update < pushed * per_update && now_ns() < give_up)

@@ -91,11 +91,7 @@ UdpmChannelInput::UdpmChannelInput(const UdpmEndpoint& e, std::string_view chann
   // As liblcm: other receivers on this host share the port.
   socket_.set(SOL_SOCKET, SO_REUSEADDR, 1, "SO_REUSEADDR");
   if (e.recv_buf_size > 0) socket_.set(SOL_SOCKET, SO_RCVBUF, e.recv_buf_size, "SO_RCVBUF");
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_ANY);
-  addr.sin_port = htons(e.port);
-  if (::bind(socket_.fd(), reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) < 0) throw_udpm_error("bind", e);
+  socket_.bind_port();
   socket_.join_group();
 }
 

@@ -77,6 +77,14 @@ void UdpSocket::set(int level, int option, int value, const char* what) const {
   if (::setsockopt(fd_, level, option, &value, sizeof(value)) < 0) throw_udpm_error(what, endpoint_);
 }
 
+void UdpSocket::bind_port() const {
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_ANY);
+  addr.sin_port = htons(endpoint_.port);
+  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) < 0) throw_udpm_error("bind", endpoint_);
+}
+
 void UdpSocket::join_group() const {
   ip_mreq mreq{};
   mreq.imr_multiaddr = endpoint_.group;

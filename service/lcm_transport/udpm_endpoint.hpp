@@ -41,6 +41,9 @@ class UdpSocket {
   int fd() const noexcept { return fd_; }
   /// setsockopt of one int; `what` names the option in the error.
   void set(int level, int option, int value, const char* what) const;
+  /// Binds to the endpoint's port on every address, as liblcm's receive socket: what any socket
+  /// bound so gets of the group is every datagram sent to it.
+  void bind_port() const;
   /// Joins the endpoint's group on the default interface, as liblcm joins with both its sockets.
   void join_group() const;
 

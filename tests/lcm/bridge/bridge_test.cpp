@@ -488,12 +488,7 @@ class DatagramCapture {
     socket_.set(SOL_SOCKET, SO_REUSEADDR, 1, "SO_REUSEADDR");
     socket_.set(SOL_SOCKET, SO_RCVBUF, 4 << 20, "SO_RCVBUF");
     socket_.set(IPPROTO_IP, IP_RECVTTL, 1, "IP_RECVTTL");
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(e.port);
-    if (::bind(socket_.fd(), reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) < 0)
-      ds::throw_udpm_error("bind (capture)", e);
-    socket_.join_group();
+    socket_.bind_port();
   }
   /// What arrived, once `n` datagrams have (or 5 s passed), and 50 ms later for any surplus.
   std::vector<Datagram> take(std::size_t n) {
