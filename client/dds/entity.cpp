@@ -14,8 +14,8 @@ dds_return_t check(dds_return_t rc, const char* what) {
   return rc;
 }
 
-Participant::Participant(dds_domainid_t domain)
-    : entity_(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant") {}
+Participant::Participant(dds_domainid_t domain, const dds_qos_t* qos)
+    : entity_(dds_create_participant(domain, qos, nullptr), "dds_create_participant") {}
 
 Listener::Listener(void* arg) : listener_(dds_create_listener(arg)) {
   if (listener_ == nullptr) throw std::runtime_error("dds_create_listener: out of memory");

@@ -46,7 +46,9 @@ class Entity {
 /// configuration, else 0", which is what docs/protocol.md §Service asks of `dualposed` with no arguments.
 class Participant {
  public:
-  explicit Participant(dds_domainid_t domain = DDS_DOMAIN_DEFAULT);
+  /// `qos`: the participant's QoS (e.g. participant_qos(lease) of dds/qos.hpp), or null for the
+  /// configuration's defaults.
+  explicit Participant(dds_domainid_t domain = DDS_DOMAIN_DEFAULT, const dds_qos_t* qos = nullptr);
   dds_entity_t get() const noexcept { return entity_.get(); }
 
  private:

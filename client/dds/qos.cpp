@@ -24,6 +24,11 @@ Qos& Qos::keep_last(std::int32_t depth) {
   return *this;
 }
 
+Qos& Qos::keep_all() {
+  dds_qset_history(qos_, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);
+  return *this;
+}
+
 Qos& Qos::durability(Durability d) {
   dds_qset_durability(qos_, d == Durability::Volatile ? DDS_DURABILITY_VOLATILE : DDS_DURABILITY_TRANSIENT_LOCAL);
   return *this;
@@ -39,10 +44,21 @@ Qos& Qos::user_data(std::string_view bytes) {
   return *this;
 }
 
-Qos& Qos::liveliness_manual_by_topic(double lease_s) {
+namespace {
+dds_duration_t lease_of(double lease_s) {
   if (!(lease_s > 0.0 && lease_s <= 3600.0))
     throw std::invalid_argument("liveliness lease must be in (0, 3600] s, got " + std::to_string(lease_s));
-  dds_qset_liveliness(qos_, DDS_LIVELINESS_MANUAL_BY_TOPIC, static_cast<dds_duration_t>(lease_s * 1e9));
+  return static_cast<dds_duration_t>(lease_s * 1e9);
+}
+}  // namespace
+
+Qos& Qos::liveliness_manual_by_topic(double lease_s) {
+  dds_qset_liveliness(qos_, DDS_LIVELINESS_MANUAL_BY_TOPIC, lease_of(lease_s));
+  return *this;
+}
+
+Qos& Qos::liveliness_automatic(double lease_s) {
+  dds_qset_liveliness(qos_, DDS_LIVELINESS_AUTOMATIC, lease_of(lease_s));
   return *this;
 }
 
@@ -66,15 +82,25 @@ Qos state_qos(double lease_s) {
   return q;
 }
 
+Qos participant_qos(double lease_s) {
+  Qos q;
+  q.liveliness_automatic(lease_s);
+  return q;
+}
+
 Qos set_pose_qos() {
   Qos q;
   q.reliable().keep_last(16).durability(Durability::Volatile);
   return q;
 }
 
-Qos twist_qos(std::int32_t depth, Durability durability) {
+Qos twist_qos(std::int32_t depth, Durability durability, History history) {
   Qos q;
-  q.reliable().keep_last(depth).durability(durability);
+  q.reliable().durability(durability);
+  if (history == History::KeepAll)
+    q.keep_all();
+  else
+    q.keep_last(depth);
   // What a transient-local writer keeps for a reader that joins later is the durability service's
   // history (default keep-last 1): the same depth, so that a restarted dualposed gets all of it.
   if (durability == Durability::TransientLocal)

@@ -8,7 +8,7 @@
 namespace dualpose::dds {
 
 TwistPublisher::TwistPublisher(const Participant& participant, const TwistPublisherOptions& options)
-    : writer_(participant, options.names.twist(), twist_qos(options.depth, options.durability)) {}
+    : writer_(participant, options.names.twist(), twist_qos(options.depth, options.durability, options.history)) {}
 
 namespace {
 dualpose_msg_Twist keyed(std::string_view body) {
@@ -21,9 +21,19 @@ dualpose_msg_Twist keyed(std::string_view body) {
 }  // namespace
 
 void TwistPublisher::publish(std::string_view body, const TwistSample& sample) {
+  if (!try_publish(body, sample))
+    throw std::runtime_error(
+        "dds_write: timed out (the writer's history is full of samples a reader has not "
+        "acknowledged)");
+}
+
+bool TwistPublisher::try_publish(std::string_view body, const TwistSample& sample) {
   dualpose_msg_Twist msg = keyed(body);
   to_wire(sample, msg);
-  writer_.write_or_throw(msg);
+  const dds_return_t rc = writer_.write(msg);
+  if (rc == DDS_RETCODE_TIMEOUT) return false;
+  check(rc, "dds_write");
+  return true;
 }
 
 void TwistPublisher::unregister(std::string_view body) {

@@ -20,6 +20,9 @@ struct TwistPublisherOptions {
   /// Transient-local: the last `depth` samples of each body stay with the writer, for a reader
   /// that (re)joins, e.g. a restarted dualposed.
   Durability durability = Durability::TransientLocal;
+  /// KeepAll: no sample is replaced before every reader acknowledged it; a write waits while the
+  /// unacknowledged ones fill the writer's history (try_publish()).
+  History history = History::KeepLast;
 };
 
 class TwistPublisher {
@@ -28,6 +31,10 @@ class TwistPublisher {
   /// Publishes one sample for `body`. Throws std::invalid_argument for a body longer than
   /// wire::kMaxNameBytes, std::runtime_error if the write fails.
   void publish(std::string_view body, const TwistSample& sample);
+  /// As publish(), but false (nothing written) when the write timed out: a keep-all writer whose
+  /// history stayed full of unacknowledged samples for the reliability's max blocking time (100 ms).
+  /// The caller may try again.
+  bool try_publish(std::string_view body, const TwistSample& sample);
   /// Done with `body`: unregisters its instance, so that this writer and every reader that has no
   /// other writer of it free it (a publisher whose body names churn). Throws as publish() does.
   void unregister(std::string_view body);
