@@ -3,6 +3,7 @@
 #include "app/signals.hpp"
 #include "app/status_reporter.hpp"
 #include "app/transports.hpp"
+#include "dds/qos.hpp"
 #include "flight_recorder/flight_recorder.hpp"
 #include "pipeline/admission.hpp"
 #include "pipeline/catch_up.hpp"
@@ -19,9 +20,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace dualpose::service {
@@ -50,6 +53,21 @@ std::string join_kinds(const std::vector<wire::PoseKind>& kinds) {
   return s;
 }
 
+/// The service's participant. With a liveliness lease (standby, shards) its lease is the same
+/// (Cyclone's participant liveliness QoS, sent as the SPDP lease): the peers drop a killed
+/// instance, and with it its twist readers, within the lease, so a sender's reliable writer stops
+/// waiting for their acknowledgements then, not at Cyclone's Discovery/LeaseDuration (10 s). A
+/// keep-all writer would stall that long. DUALPOSE_PARTICIPANT_LEASE=cyclone keeps Cyclone's
+/// lease: the baseline of tools/bench_lease_stall.sh (BENCHMARKS.md).
+dds::Participant open_participant(const ServiceConfig& c, spdlog::logger& log) {
+  const dds_domainid_t domain = c.domain ? static_cast<dds_domainid_t>(*c.domain) : DDS_DOMAIN_DEFAULT;
+  const char* keep = std::getenv("DUALPOSE_PARTICIPANT_LEASE");
+  if (c.liveliness_lease_s <= 0.0 || (keep != nullptr && std::string_view(keep) == "cyclone"))
+    return dds::Participant(domain);
+  log.info("dds: participant lease {} s (dds.liveliness_lease_s)", c.liveliness_lease_s);
+  return dds::Participant(domain, dds::participant_qos(c.liveliness_lease_s).get());
+}
+
 /// Runs every part's due work, then sleeps until the earliest next one or a wakeup, until stopped.
 void main_loop(const std::vector<Periodic*>& parts, const StopSignals& signals, const Waker& waker) {
   while (!signals.stop_requested()) {
@@ -75,7 +93,7 @@ int run(const ServiceConfig& config) {
   std::optional<FlightRecorder> recorder;
   if (!config.record.empty()) recorder.emplace(config, log);
   const dds::TopicNames names{config.prefix};
-  const dds::Participant participant(config.domain ? *config.domain : DDS_DOMAIN_DEFAULT);
+  const dds::Participant participant = open_participant(config, *log);
 
   // Where poses go, who may integrate a sample, and the pipeline between them.
   Transports transports(config, participant, log, wake);

@@ -90,7 +90,8 @@ std::vector<KeyFlag> key_flags() {
       {"--order", "integrator.order", "INT", "Cayley order n (1.." + std::to_string(CayleyOrder::kMaxOrder) + ")",
        [](C& c, S t) { c.integrator.order = number<int>(t); }},
       {"--liveliness-lease", "dds.liveliness_lease_s", "FLOAT",
-       "lease (s) of the state writer's liveliness, for a standby (0: no state topic)",
+       "lease (s) of the state writer's liveliness, for a standby or shards, and of the DDS participant (0: no state "
+       "topic, Cyclone's participant lease)",
        [](C& c, S t) { c.liveliness_lease_s = number<double>(t); }},
       {"--checkpoint", "service.checkpoint", "FILE", "checkpoint file: every body's state, restored at start",
        [](C& c, S t) { c.checkpoint = t; }},
