@@ -1,10 +1,12 @@
 // dualpose send [--motion screw|coning|two-screw --rate HZ --bodies N --duration S | < twists.jsonl]
-//               [--wait-readers N] [--depth N] [--durability transient-local|volatile] [--transport dds] [--domain D]
-//               [--prefix P]
+//               [--wait-readers N] [--depth N] [--history keep-last|keep-all]
+//               [--durability transient-local|volatile] [--transport dds] [--domain D] [--prefix P]
 //
 // Publishes twist samples on <prefix>twist: either the JSON lines of stdin (docs/protocol.md
 // §Twist samples, through the client/json twist codec; a bad line prints {"error":..} and is skipped), or
-// a built-in motion sampled in real time. A progress line goes to stderr once a second.
+// a built-in motion sampled in real time. A progress line goes to stderr once a second; at the end,
+// on DDS, the longest write and how far the writes fell behind the --rate schedule: what a reader
+// that does not acknowledge (a killed one, until its lease ends) costs a keep-all writer.
 #include <unistd.h>
 #include <algorithm>
 #include <chrono>
@@ -12,7 +14,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -27,6 +28,7 @@
 #include "json/twist_json.hpp"
 #include "motions/reference_motions.hpp"
 #include "process/stop_signal.hpp"
+#include "wire/enum_text.hpp"
 
 namespace dualpose::cli {
 
@@ -47,6 +49,7 @@ struct SendOptions {
   double wait_timeout_s = 30.0;
   std::int32_t depth = dds::kDefaultTwistDepth;
   dds::Durability durability = dds::Durability::TransientLocal;
+  dds::History history = dds::History::KeepLast;
   bool quiet = false;
 };
 
@@ -79,6 +82,12 @@ std::unique_ptr<Motion> make_motion(const std::string& name) {
   if (name == "coning") return std::make_unique<ConingMotionSource>();
   if (name == "two-screw") return std::make_unique<TwoScrewMotionSource>();
   throw std::invalid_argument("unknown motion " + name);
+}
+
+std::string fmt_seconds(Clock::duration d) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3f", std::chrono::duration<double>(d).count());
+  return text;
 }
 
 std::int64_t wall_ns() {
@@ -121,8 +130,21 @@ void wait_for_readers(const SendOptions& options, const TwistOutput& out) {
                              std::to_string(options.wait_timeout_s) + " s (is dualposed running on this domain?)");
 }
 
-/// Stdin: one twist sample a line, paced at --rate when given.
-void send_stdin(const SendOptions& options, TwistOutput& out) {
+/// How far a paced sender fell behind its schedule: a write that waits for a reader holds every
+/// sample after it back, and a writer that waits 100 ms a write, write after write, is as stalled
+/// as one that waits once for as long (Cyclone's throttled keep-all writer does the former).
+class Schedule {
+ public:
+  /// A sample due at `due` was written now.
+  void written(Clock::time_point due) { behind_ = std::max(behind_, Clock::now() - due); }
+  Clock::duration behind() const { return behind_; }
+
+ private:
+  Clock::duration behind_{0};
+};
+
+/// Stdin: one twist sample a line, paced at --rate when given. How far it fell behind (paced only).
+std::optional<Clock::duration> send_stdin(const SendOptions& options, TwistOutput& out) {
   Progress progress(options.quiet, out);
   std::uint64_t sent = 0;
   std::vector<std::string> bodies_seen;  // for the progress line only (small inputs)
@@ -131,12 +153,15 @@ void send_stdin(const SendOptions& options, TwistOutput& out) {
           ? std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options.rate_hz))
           : Clock::duration::zero();
   auto next = Clock::now();
+  Schedule schedule;
   const int status =
       run_json_lines(std::cin, std::cout, std::cerr, "send", [&](const json::Json& input) -> std::optional<json::Json> {
         if (process::stop_requested()) throw std::runtime_error("interrupted");
         const json::BodyTwistSample in = json::twist_sample_from_json(input);
+        const auto due = next;
         if (period > Clock::duration::zero()) std::this_thread::sleep_until(next), next += period;
         out.publish(in.body, in.sample);
+        schedule.written(due);
         ++sent;
         if (bodies_seen.size() < 10000 &&
             std::find(bodies_seen.begin(), bodies_seen.end(), in.body) == bodies_seen.end())
@@ -146,10 +171,13 @@ void send_stdin(const SendOptions& options, TwistOutput& out) {
       });
   progress.done(sent, bodies_seen.size());
   if (status != 0) throw CLI::RuntimeError(status);
+  if (period == Clock::duration::zero()) return std::nullopt;
+  return schedule.behind();
 }
 
-/// A built-in motion in real time: every body sampled at --rate, stamps from the wall clock.
-void send_motion(const SendOptions& options, TwistOutput& out) {
+/// A built-in motion in real time: every body sampled at --rate, stamps from the wall clock. How
+/// far it fell behind.
+Clock::duration send_motion(const SendOptions& options, TwistOutput& out) {
   const std::unique_ptr<Motion> motion = make_motion(options.motion);
   std::vector<std::string> names;
   const std::string base = options.name.empty() ? options.motion : options.name;
@@ -164,6 +192,7 @@ void send_motion(const SendOptions& options, TwistOutput& out) {
   Progress progress(options.quiet, out);
   std::uint64_t sent = 0;
   auto next = start;
+  Schedule schedule;
   for (std::uint64_t seq = 1; !process::stop_requested() && (options.count == 0 || seq <= options.count); ++seq) {
     const auto now = Clock::now();
     if (now >= end) break;
@@ -173,11 +202,13 @@ void send_motion(const SendOptions& options, TwistOutput& out) {
       out.publish(names[static_cast<std::size_t>(i)], TwistSample{stamp, seq, Frame::Body, motion->body_twist(t, i)});
       ++sent;
     }
+    schedule.written(next);
     progress.tick(sent, names.size());
     next += period;
     if (next > Clock::now()) std::this_thread::sleep_until(std::min(next, end));
   }
   progress.done(sent, names.size());
+  return schedule.behind();
 }
 
 void run_send(SendOptions options) {
@@ -185,15 +216,21 @@ void run_send(SendOptions options) {
   if (options.motion.empty() && !options.rate_given) options.rate_hz = 0.0;
   if (!options.motion.empty() && !(options.rate_hz > 0))
     throw CLI::ValidationError("--rate", "must be positive with --motion");
-  const std::unique_ptr<TwistOutput> out = open_twist_output(options.transport, options.depth, options.durability);
+  const std::unique_ptr<TwistOutput> out =
+      open_twist_output(options.transport, options.depth, options.durability, options.history);
   wait_for_readers(options, *out);
-  if (options.motion.empty())
-    send_stdin(options, *out);
-  else
-    send_motion(options, *out);
+  const std::optional<Clock::duration> behind =
+      options.motion.empty() ? send_stdin(options, *out) : send_motion(options, *out);
   // Deleting the writer drops what a slow reader has not acknowledged yet.
   if (!out->wait_for_acks(std::chrono::seconds(10)) && !options.quiet)
     std::fprintf(stderr, "dualpose send: not every reader acknowledged every sample within 10 s\n");
+  const std::optional<WriteStalls> stalls = out->write_stalls();
+  if (!stalls || options.quiet) return;
+  const std::string schedule =
+      behind ? ", behind schedule " + fmt_seconds(*behind) + " s at most" : std::string(" (unpaced)");
+  std::fprintf(stderr, "dualpose send: longest write %s s%s, %llu writes waited for room in the history\n",
+               fmt_seconds(stalls->longest).c_str(), schedule.c_str(),
+               static_cast<unsigned long long>(stalls->retried_writes));
 }
 
 }  // namespace
@@ -223,17 +260,23 @@ void register_send(CLI::App& app) {
   sub->add_option("--wait-timeout", options->wait_timeout_s, "Seconds --wait-readers waits before failing")
       ->capture_default_str();
   sub->add_option("--depth", options->depth,
-                  "Writer keep-last depth per body; to lose nothing across a network cut, at least the rate per body "
-                  "times the cut (docs/deployment.md §When the network fails)")
+                  "Writer keep-last depth per body (with --history keep-all: what a (re)joining reader replays); to "
+                  "lose nothing across a network cut, at least the rate per body times the cut (docs/deployment.md "
+                  "§When the network fails)")
       ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  sub->add_option(
+         "--history", options->history,
+         "What the writer keeps per body until every reader acknowledged it: " + wire::enum_help_text<dds::History>() +
+             ". dualposed's participant lease is dds.liveliness_lease_s when set (else 10 s)")
+      ->transform(CLI::CheckedTransformer(wire::enum_name_map<dds::History>()))
       ->capture_default_str();
   sub->add_option("--durability", options->durability,
                   "transient-local: a dualposed that restarts (or joins) replays the last --depth samples of each "
                   "body (docs/state-and-recovery.md); volatile: samples sent while it is down are lost")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, dds::Durability>{
-          {"volatile", dds::Durability::Volatile}, {"transient-local", dds::Durability::TransientLocal}}))
+      ->transform(CLI::CheckedTransformer(wire::enum_name_map<dds::Durability>()))
       ->capture_default_str();
-  sub->add_flag("--quiet,-q", options->quiet, "No progress line");
+  sub->add_flag("--quiet,-q", options->quiet, "No progress line, nor the longest write at the end");
   sub->callback([options, rate] {
     SendOptions o = *options;
     o.rate_given = rate->count() > 0;

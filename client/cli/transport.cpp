@@ -1,5 +1,6 @@
 #include "cli/transport.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <type_traits>
 #include <variant>
@@ -12,6 +13,7 @@
 #include "dds/pose_subscriber.hpp"
 #include "dds/twist_publisher.hpp"
 #include "json/pose_json.hpp"
+#include "process/stop_signal.hpp"
 
 namespace dualpose::cli {
 
@@ -23,9 +25,21 @@ dds::Participant make_participant(const TransportOptions& options) {
 
 class DdsTwistOutput final : public TwistOutput {
  public:
-  DdsTwistOutput(const TransportOptions& options, std::int32_t depth, dds::Durability durability)
-      : participant_(make_participant(options)), publisher_(participant_, make_options(options, depth, durability)) {}
-  void publish(std::string_view body, const TwistSample& sample) override { publisher_.publish(body, sample); }
+  DdsTwistOutput(const TransportOptions& options, std::int32_t depth, dds::Durability durability, dds::History history)
+      : participant_(make_participant(options)),
+        publisher_(participant_, make_options(options, depth, durability, history)) {}
+  void publish(std::string_view body, const TwistSample& sample) override {
+    const auto start = std::chrono::steady_clock::now();
+    // A timed-out write wrote nothing: trying again loses no sample, however long the reader holds it.
+    if (!publisher_.try_publish(body, sample)) {
+      ++stalls_.retried_writes;
+      while (!publisher_.try_publish(body, sample))
+        if (process::stop_requested())
+          throw std::runtime_error("interrupted while the writer's history was full (a reader not acknowledging)");
+    }
+    stalls_.longest = std::max(stalls_.longest, std::chrono::steady_clock::now() - start);
+  }
+  std::optional<WriteStalls> write_stalls() const override { return stalls_; }
   std::int32_t matched_readers() const override { return publisher_.matched_readers(); }
   bool wait_for_readers(std::int32_t n, std::chrono::nanoseconds timeout) const override {
     return publisher_.wait_for_readers(n, timeout);
@@ -34,15 +48,17 @@ class DdsTwistOutput final : public TwistOutput {
 
  private:
   static dds::TwistPublisherOptions make_options(const TransportOptions& options, std::int32_t depth,
-                                                 dds::Durability durability) {
+                                                 dds::Durability durability, dds::History history) {
     dds::TwistPublisherOptions o;
     o.names.prefix = options.prefix;
     o.depth = depth;
     o.durability = durability;
+    o.history = history;
     return o;
   }
   dds::Participant participant_;  // outlives the publisher (declared first)
   dds::TwistPublisher publisher_;
+  WriteStalls stalls_;
 };
 
 /// A 3x3 row-major wire matrix.
@@ -120,8 +136,8 @@ CLI::Option* add_domain_option(CLI::App& sub, std::optional<std::uint32_t>& doma
 }
 
 std::unique_ptr<TwistOutput> open_twist_output(const TransportOptions& options, std::int32_t depth,
-                                               dds::Durability durability) {
-  if (options.transport == "dds") return std::make_unique<DdsTwistOutput>(options, depth, durability);
+                                               dds::Durability durability, dds::History history) {
+  if (options.transport == "dds") return std::make_unique<DdsTwistOutput>(options, depth, durability, history);
   if (options.transport == "lcm") return open_lcm_twist_output(options);
   unknown_transport(options.transport);
 }

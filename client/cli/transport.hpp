@@ -33,22 +33,34 @@ void add_transport_options(CLI::App& sub, TransportOptions& options);
 /// --domain alone (`demo` passes it on to its children).
 CLI::Option* add_domain_option(CLI::App& sub, std::optional<std::uint32_t>& domain);
 
+/// How long a sender's writes waited for room in the writer's history: a reliable reader that does
+/// not acknowledge holds it full (a dead one until the peers drop its participant, at its lease).
+struct WriteStalls {
+  std::chrono::nanoseconds longest{0};  ///< the longest publish() call, its retries included
+  std::uint64_t retried_writes =
+      0;  ///< publish() calls that found the history full past the reliability's max blocking time
+};
+
 /// Where `send` writes twist samples.
 class TwistOutput {
  public:
   virtual ~TwistOutput() = default;
-  /// Throws std::invalid_argument for a bad body name, std::runtime_error if the write fails.
+  /// Throws std::invalid_argument for a bad body name, std::runtime_error if the write fails. A
+  /// write that finds the writer's history full waits for room (until a stop is requested).
   virtual void publish(std::string_view body, const TwistSample& sample) = 0;
   virtual std::int32_t matched_readers() const = 0;
   virtual bool wait_for_readers(std::int32_t n, std::chrono::nanoseconds timeout) const = 0;
   /// Waits until every matched reader acknowledged every sample (DDS: a reader behind, e.g. a
   /// restarted dualposed replaying, would otherwise lose what is in flight when the writer goes).
   virtual bool wait_for_acks(std::chrono::nanoseconds timeout) { return timeout.count() >= 0; }
+  /// The writes' waits so far; nullopt where the transport never waits (LCM).
+  virtual std::optional<WriteStalls> write_stalls() const { return std::nullopt; }
 };
 /// `depth`: the writer's keep-last depth per body; `durability`: whether a (re)joining reader gets
-/// those samples (DDS only).
+/// those samples; `history`: keep-last `depth`, or keep-all (DDS only).
 std::unique_ptr<TwistOutput> open_twist_output(const TransportOptions& options, std::int32_t depth,
-                                               dds::Durability durability = dds::Durability::TransientLocal);
+                                               dds::Durability durability = dds::Durability::TransientLocal,
+                                               dds::History history = dds::History::KeepLast);
 
 /// One received pose, transport-neutral: the header and the value in its docs/protocol.md §JSON forms
 /// JSON form, made by the client/json codec from the core value rebuilt from the wire message.

@@ -3,6 +3,7 @@
 /// The texts made from an enumeration's table (dualpose/enum_names.hpp) for messages, --help and
 /// the lists of allowed values of flags and configuration keys.
 
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,6 +17,14 @@ template <class E>
 std::vector<std::string> enum_name_list() {
   std::vector<std::string> names;
   for (const EnumEntry<E>& e : enum_entries<E>()) names.emplace_back(e.name);
+  return names;
+}
+
+/// Each name of E with its enumerator, e.g. for CLI::CheckedTransformer (a flag parsed into E).
+template <class E>
+std::map<std::string, E> enum_name_map() {
+  std::map<std::string, E> names;
+  for (const EnumEntry<E>& e : enum_entries<E>()) names.emplace(e.name, e.value);
   return names;
 }
 
