@@ -83,6 +83,7 @@ class ProcessTest : public ::testing::Test {
 ///   20..79 tests/integration   80..89 tests/mcap process tests (Mcap), 90..99 (FlightRecorder)   100..104 tests/mcap
 ///   (node) 110..114 tests/foxglove (node)   120..139 tests/ros2 sinks   146 tests/python 160..179 tests/recovery
 ///   180..189 tests/ros2 wire   190..219 tests/security   220..229 tests/lcm
+///   150..159 tests/recovery dead reader (no id above 232: Cyclone's ports would pass 65535)
 inline constexpr std::uint32_t kFirstDomain = 20;
 std::uint32_t domain_for(const std::string& full_name);
 /// Every test's full name, sorted.

@@ -17,3 +17,16 @@ target_compile_definitions(dualpose_recovery_tests PRIVATE
 add_dependencies(dualpose_recovery_tests dualposed dualpose)
 dualpose_set_warnings(dualpose_recovery_tests)
 gtest_discover_tests(dualpose_recovery_tests PROPERTIES LABELS "recovery;integration" TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+
+# No stall behind a dead reader: a keep-all `dualpose send` across a shard's and an active instance's
+# kill -9 (domains 150..159: a binary of its own, apart from the recovery tests' 160..179). Three
+# shards and 10 000 twists/s fill both cores: run serially, so that no other test's load stretches
+# a shard's stall past the lease.
+add_executable(dualpose_dead_reader_tests dead_reader_test.cpp)
+target_link_libraries(dualpose_dead_reader_tests PRIVATE dualpose_recovery_support GTest::gtest_main)
+target_compile_definitions(dualpose_dead_reader_tests PRIVATE
+  DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>")
+add_dependencies(dualpose_dead_reader_tests dualposed dualpose)
+dualpose_set_warnings(dualpose_dead_reader_tests)
+gtest_discover_tests(dualpose_dead_reader_tests PROPERTIES LABELS "recovery;integration" TIMEOUT 300 RUN_SERIAL TRUE
+  DISCOVERY_TIMEOUT 60)
