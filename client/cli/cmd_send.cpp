@@ -228,9 +228,9 @@ void run_send(SendOptions options) {
   if (!stalls || options.quiet) return;
   const std::string schedule =
       behind ? ", behind schedule " + fmt_seconds(*behind) + " s at most" : std::string(" (unpaced)");
-  std::fprintf(stderr, "dualpose send: longest write %s s%s, %llu writes waited for room in the history\n",
+  std::fprintf(stderr, "dualpose send: longest write %s s%s, %llu writes waited for room in the history, %s s in all\n",
                fmt_seconds(stalls->longest).c_str(), schedule.c_str(),
-               static_cast<unsigned long long>(stalls->retried_writes));
+               static_cast<unsigned long long>(stalls->retried_writes), fmt_seconds(stalls->retried_time).c_str());
 }
 
 }  // namespace

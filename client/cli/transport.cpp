@@ -31,13 +31,14 @@ class DdsTwistOutput final : public TwistOutput {
   void publish(std::string_view body, const TwistSample& sample) override {
     const auto start = std::chrono::steady_clock::now();
     // A timed-out write wrote nothing: trying again loses no sample, however long the reader holds it.
-    if (!publisher_.try_publish(body, sample)) {
-      ++stalls_.retried_writes;
+    const bool retried = !publisher_.try_publish(body, sample);
+    if (retried)
       while (!publisher_.try_publish(body, sample))
         if (process::stop_requested())
           throw std::runtime_error("interrupted while the writer's history was full (a reader not acknowledging)");
-    }
-    stalls_.longest = std::max(stalls_.longest, std::chrono::steady_clock::now() - start);
+    const std::chrono::nanoseconds took = std::chrono::steady_clock::now() - start;
+    stalls_.longest = std::max(stalls_.longest, took);
+    if (retried) ++stalls_.retried_writes, stalls_.retried_time += took;
   }
   std::optional<WriteStalls> write_stalls() const override { return stalls_; }
   std::int32_t matched_readers() const override { return publisher_.matched_readers(); }

@@ -37,8 +37,11 @@ CLI::Option* add_domain_option(CLI::App& sub, std::optional<std::uint32_t>& doma
 /// not acknowledge holds it full (a dead one until the peers drop its participant, at its lease).
 struct WriteStalls {
   std::chrono::nanoseconds longest{0};  ///< the longest publish() call, its retries included
-  std::uint64_t retried_writes =
-      0;  ///< publish() calls that found the history full past the reliability's max blocking time
+  /// publish() calls that found the history full past the reliability's max blocking time, and
+  /// their time in all: the stall (a throttled writer's retry often gets through, and its next write
+  /// waits again, so no one write is long).
+  std::uint64_t retried_writes = 0;
+  std::chrono::nanoseconds retried_time{0};
 };
 
 /// Where `send` writes twist samples.

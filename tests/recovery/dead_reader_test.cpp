@@ -73,13 +73,14 @@ class DeadReader : public ProcessTest {
          std::to_string(kRate), "--count", std::to_string(kCount), "--wait-readers", std::to_string(readers)},
         "send");
   }
-  /// How far the sender fell behind its schedule, from its report "... behind schedule S s ..."
-  /// (NaN, and the test failed, without one). Not its longest write: a throttled keep-all writer
-  /// times out after 100 ms and its next try gets through, write after write, for as long as the
-  /// dead reader is matched.
-  double behind_schedule_s() {
+  /// The sender's report "... N writes waited for room in the history, S s in all": S, the time
+  /// its writes waited (NaN, and the test failed, without one). Not its longest write: a throttled
+  /// keep-all writer times out after 100 ms and its next try gets through, write after write, for
+  /// as long as the dead reader is matched. Nor how far it fell behind its schedule, which also
+  /// counts what a loaded machine's scheduler costs.
+  double write_waits_s() {
     const std::string err = read_text(scratch_.path("send.err"));
-    const std::string key = "behind schedule ";
+    const std::string key = "waited for room in the history, ";
     const std::size_t at = err.rfind(key);
     if (at == std::string::npos) {
       ADD_FAILURE() << "no \"" << key << "\" line from dualpose send:\n" << err;
@@ -89,11 +90,11 @@ class DeadReader : public ProcessTest {
     std::cout << err.substr(line + 1, err.find('\n', at) - line - 1) << '\n';
     return std::stod(err.substr(at + key.size()));
   }
-  /// Expects the sender no further behind its schedule than the lease + 0.5 s, and records it.
+  /// Expects the sender's writes to have waited less than the lease + 0.5 s, and records it.
   void expect_no_stall_beyond_the_lease() {
-    const double behind = behind_schedule_s();
-    ::testing::Test::RecordProperty("behind_schedule_s", std::to_string(behind));
-    EXPECT_LT(behind, kLease + 0.5) << "the writes waited for a dead reader beyond the lease";
+    const double waited = write_waits_s();
+    ::testing::Test::RecordProperty("write_waits_s", std::to_string(waited));
+    EXPECT_LT(waited, kLease + 0.5) << "the writes waited for a dead reader beyond the lease";
   }
   /// Every pose received is `dualpose integrate`'s for its body and seq, each body's last pose that
   /// of its last sample, and every sample sent was recorded.
