@@ -17,7 +17,8 @@ target_compile_definitions(dualpose_recovery_tests PRIVATE
   DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>")
 add_dependencies(dualpose_recovery_tests dualposed dualpose)
 dualpose_set_warnings(dualpose_recovery_tests)
-gtest_discover_tests(dualpose_recovery_tests PROPERTIES LABELS "recovery;integration" TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+# One label each: gtest_discover_tests (CMake 3.25) applies only the first of a list ("recovery;integration").
+gtest_discover_tests(dualpose_recovery_tests PROPERTIES LABELS recovery TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 
 # No stall behind a dead reader: a keep-all `dualpose send` across a shard's and an active instance's
 # kill -9 (domains 150..159: a binary of its own, apart from the recovery tests' 160..179). Three
@@ -29,5 +30,5 @@ target_compile_definitions(dualpose_dead_reader_tests PRIVATE
   DUALPOSED_PATH="$<TARGET_FILE:dualposed>" DUALPOSE_CLI_PATH="$<TARGET_FILE:dualpose>")
 add_dependencies(dualpose_dead_reader_tests dualposed dualpose)
 dualpose_set_warnings(dualpose_dead_reader_tests)
-gtest_discover_tests(dualpose_dead_reader_tests PROPERTIES LABELS "recovery;integration" TIMEOUT 300 RUN_SERIAL TRUE
+gtest_discover_tests(dualpose_dead_reader_tests PROPERTIES LABELS recovery TIMEOUT 300 RUN_SERIAL TRUE
   DISCOVERY_TIMEOUT 60)
