@@ -15,6 +15,7 @@ function(dualpose_client_library folder)
   target_include_directories(dualpose_${folder} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(dualpose_${folder} PUBLIC ${ARGN})
   dualpose_set_warnings(dualpose_${folder})
+  dualpose_compile_in_batches(dualpose_${folder})
 endfunction()
 
 # Wire limits, defaults and the names of enumerations (header-only): shared by every library below,

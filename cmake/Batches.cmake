@@ -1,10 +1,12 @@
-# dualpose_compile_in_batches(target [SIZE n] [SKIP file...]): with DUALPOSE_UNITY (on by default), the
-# target's files compile in batches of n (default 8; a unity build), so that the heavy headers they
-# share (Eigen, GoogleTest, CLI11, nlohmann::json, pybind11, Boost.Beast) are parsed once a batch
-# rather than once a file: about a fifth of a clean build's CPU, which CI's 20 minutes on 2 cores
-# need. Used on targets whose files keep their file-local names distinct; SKIP keeps files out of the
-# batches (generated tables with clashing local names, a file that replaces operator new, explicit
-# specializations a batch would instantiate first). tools/tidy.sh checks a batch for its files.
+# dualpose_compile_in_batches(target [SIZE n] [SKIP file...]): with DUALPOSE_UNITY (on by default),
+# the target's files compile in batches of n (default 8; a unity build), so that the heavy headers
+# they share (Eigen, GoogleTest, CLI11, nlohmann::json, spdlog, pybind11, Boost.Beast) are parsed once
+# a batch rather than once a file: about a fifth of a clean build's CPU, which CI's 20 minutes on 2
+# cores need. Every library of client/ and service/ is built so, and the test binaries and the
+# Python module whose files share the most; their files keep file-local names distinct. SKIP keeps
+# files out of the batches (generated tables with clashing local names, a file that replaces
+# operator new, explicit specializations a batch would instantiate first). tools/tidy.sh checks a
+# batch for its files.
 function(dualpose_compile_in_batches target)
   cmake_parse_arguments(arg "" "SIZE" "SKIP" ${ARGN})
   if(NOT DUALPOSE_UNITY)

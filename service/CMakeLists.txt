@@ -21,6 +21,7 @@ function(dualposed_library folder)
   list(TRANSFORM ARG_DEPENDS PREPEND dualposed_ OUTPUT_VARIABLE depends)
   target_link_libraries(dualposed_${folder} PUBLIC ${depends} ${ARG_LIBS} PRIVATE ${ARG_PRIVATE_LIBS})
   dualpose_set_warnings(dualposed_${folder})
+  dualpose_compile_in_batches(dualposed_${folder})
 endfunction()
 
 # The configuration alone (file, flags, validation, printing): what the config fuzzer needs.

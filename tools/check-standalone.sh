@@ -8,9 +8,9 @@
 #   --keep   leave the temporary clone (and its build trees) in place for inspection
 #   COMMIT   what to clone (default HEAD); uncommitted changes are not part of the check
 #
-# It takes as long as a CI run (a full build, every test, and the sanitizer build of the core:
-# about 15 minutes on 2 cores) and needs what tools/test.sh needs (root, for the network
-# namespace). CI does not run it: CI itself already runs on a clean clone. The quick static half
+# It takes as long as a CI run (a full build, every test, and beside them the sanitizer tests, the
+# fuzzers' CI form and clang-tidy: under 20 minutes on 2 cores, BENCHMARKS.md "CI") and needs what
+# tools/test.sh needs. CI does not run it: CI itself already runs on a clean clone. The quick static half
 # of the check, that no tracked file refers outside the repository, runs in every ctest run
 # (tests/repo/check_no_outside_refs.sh, ctest repo.standalone).
 set -euo pipefail
