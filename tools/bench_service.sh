@@ -15,7 +15,7 @@
 #     h2, deploy/cyclonedds-lan.xml), with no loss and with 5% of UDP packets dropped at random on
 #     the service's host (nftables), in alternating rounds.
 # Usage: bash tools/bench_service.sh [BUILD_DIR]      (default build; needs the targets dualposed,
-#        relay, dualpose_service_load). Env: SECTIONS (default "latency throughput memory"; also
+#        dualpose_relay, dualpose_service_load). Env: SECTIONS (default "latency throughput memory"; also
 #        "security", "loss", "foxglove"), LAT_S (latency seconds, 10), TRIAL_S (seconds per throughput rate,
 #        2), MEM_BODIES (100000), ROUNDS (latency rounds, 3). Prints Markdown tables on stdout.
 set -euo pipefail
