@@ -59,6 +59,24 @@ def collect(subscriber, last_seq, timeout=30.0):
     raise AssertionError(f"timed out; got {len(got)} poses")
 
 
+def until_the_service_sends_to(subscriber, publisher, timeout=20.0):
+    """Twists of a warm-up body, a new stamp each, until one's pose reaches `subscriber`.
+
+    The reader seeing the service's pose writer (wait_for_writers) does not mean that writer has
+    matched the reader yet; a pose it writes before then reaches the reader only as its latest pose
+    (transient-local, keep-last 1), so the first poses of a body can be missed. A pose received
+    shows both sides matched. The warm-up body is not in any test's expected lines.
+    """
+    deadline = time.monotonic() + timeout
+    k = 0
+    while time.monotonic() < deadline:
+        k += 1
+        publisher.send("warm-up", 1_000_000_000 + k * 1_000_000, k, "space", [0.0, 0.0, 0.1, 0.0, 0.0, 0.0])
+        if any(body == "warm-up" for body, _, _, _ in subscriber.take(timeout=0.2)):
+            return
+    raise AssertionError("no pose of the warm-up body within the timeout")
+
+
 def check_every_pose(got, expected, form):
     by_key = {(line["body"], line["seq"]): line for line in expected}
     bodies = {line["body"] for line in expected}
@@ -97,6 +115,7 @@ def test_twist_publisher_and_set_pose_reach_the_service(service):
     with dualpose.PoseSubscriber("position_quaternion", domain=DOMAIN) as subscriber, \
             dualpose.TwistPublisher(domain=DOMAIN) as publisher:
         assert publisher.wait_for_readers(1, timeout=20) and subscriber.wait_for_writers(1, timeout=20)
+        until_the_service_sends_to(subscriber, publisher)
         lines = samples("py", "space", 80, 2.0)
         for line in lines:
             publisher.send(line["body"], line["stamp_ns"], line["seq"], line["frame"],

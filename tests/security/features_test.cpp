@@ -237,15 +237,35 @@ TEST_F(SecureFeatures, Ros2NodeFeedsAndReadsTheProfileUnderItsGrants) {
     const RosTwist t = ros_twist(sample);
     ASSERT_TRUE(node.send(t.body.c_str(), t.sec, t.nanosec, t.linear, t.angular));
   };
+  // This node's reader seeing the service's /tf writer (wait_for_service) does not mean that
+  // writer has matched the reader yet (DDS Security's handshake makes the gap longer), and a /tf
+  // written before then is lost (volatile). A warm-up body, a new stamp each, until one of its
+  // transforms is back shows both sides matched; its transforms are left out of what is counted.
+  const std::string warm_up = "warm-up";
+  auto is_warm_up = [&](const ros2_node::Received<TFMessage>& m) {
+    return m.msg->transforms._length > 0 && warm_up == m.msg->transforms._buffer[0].child_frame_id;
+  };
+  {
+    const double still[3]{0.0, 0.0, 0.0}, turning[3]{0.0, 0.0, 0.1};
+    bool back = false;
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    for (std::uint32_t k = 1; !back && std::chrono::steady_clock::now() < deadline; ++k) {
+      ASSERT_TRUE(node.send(warm_up.c_str(), 1, k * 1'000'000U, still, turning));
+      node.wait_for_tf(200ms);
+      for (const auto& m : node.take_tf()) back = back || is_warm_up(m);
+    }
+    ASSERT_TRUE(back) << log_of("dualposed");
+  }
   std::vector<ros2_node::Received<TFMessage>> tf;
   auto take_tf_until = [&](std::size_t n) {
     const auto deadline = std::chrono::steady_clock::now() + 20s;
     while (tf.size() < n && std::chrono::steady_clock::now() < deadline) {
       node.wait_for_tf(100ms);
-      for (auto& m : node.take_tf()) tf.push_back(std::move(m));
+      for (auto& m : node.take_tf())
+        if (!is_warm_up(m)) tf.push_back(std::move(m));
     }
   };
-  // Each body's first sample until its pose is back on /tf: both directions matched on both sides.
+  // Each body's first sample until its pose is back on /tf, so that the body's odometry topic exists.
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     send(samples[i]);
     take_tf_until(i + 1);
